@@ -1,0 +1,2 @@
+string[] names
+AnalogIOState[] states

@@ -1,0 +1,2 @@
+string[] names
+DigitalIOState[] states

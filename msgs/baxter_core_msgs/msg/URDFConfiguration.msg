@@ -1,0 +1,4 @@
+time time
+string link
+string joint
+string urdf
