@@ -1,0 +1,33 @@
+# iropro-baxter: the two commands are `make demo` and `make test`; both set up what they need.
+SHELL := /bin/bash
+VENV  := .venv
+PY    := $(VENV)/bin/python
+ENV   := source env.sh &&
+PYTEST_ARGS ?=
+
+.PHONY: setup demo test test-all bench sim clean
+
+setup:
+	@bash tools/setup.sh
+
+demo: setup
+	@$(ENV) $(PY) -m iropro_baxter.demo
+
+# Default suite (slow end-to-end runs are marked `slow` and run by test-all / bench).
+# pytest exit code 5 ("no tests collected") is treated as a failure with a message.
+test: setup
+	@$(ENV) $(PY) -m pytest -q -m "not slow" $(PYTEST_ARGS); rc=$$?; \
+	 if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi; exit $$rc
+
+test-all: setup
+	@$(ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
+
+bench: setup
+	@$(ENV) for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+# Just the simulator on a private roscore, for poking at it with rostopic (see README).
+sim: setup
+	@$(ENV) roslaunch iropro_baxter sim.launch
+
+clean:
+	rm -rf build .stamps .pytest_cache

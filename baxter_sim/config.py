@@ -1,0 +1,60 @@
+"""Configuration of the simulator node, read once from ``~private`` rosparams.
+
+Every field has the default a user expects from a real Baxter: wall-clock time, 100 Hz state
+topics, the default scene. ``sim_time`` switches to a ``/clock`` published by the simulator that
+runs as fast as the machine allows (``rate_factor`` caps it: 0 = no cap).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+DEFAULT_SCENE = Path(__file__).resolve().parent / "scenes" / "default.yaml"
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Simulator node parameters (``rosparam`` names are the field names)."""
+
+    scene: str = str(DEFAULT_SCENE)
+    gui: bool = False                 # open pybullet's own OpenGL window
+    sim_time: bool = False            # publish /clock from t = 0 and run faster than real time
+    rate_factor: float = 0.0          # sim_time only: max sim seconds per wall second (0 = unlimited)
+    seed: int = -1                    # -1: take the scene's seed
+    left_gripper: str = "electric"
+    right_gripper: str = "suction"
+    io_rate: float = 10.0             # Hz of digital IO / navigator state topics
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> "SimConfig":
+        """Build from a dict of private params; unknown keys are an error naming the key."""
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(params) - set(known))
+        if unknown:
+            raise ValueError(f"unknown baxter_sim parameter(s) {unknown}; known: {sorted(known)}")
+        values: dict[str, Any] = {}
+        for name, value in params.items():
+            typ = type(getattr(cls(), name))
+            try:
+                values[name] = typ(value) if typ is not bool else _to_bool(name, value)
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"parameter ~{name}={value!r}: expected {typ.__name__} ({e})") from None
+        cfg = cls(**values)
+        for side, kind in (("left_gripper", cfg.left_gripper), ("right_gripper", cfg.right_gripper)):
+            if kind not in ("electric", "suction", "none"):
+                raise ValueError(f"parameter ~{side}={kind!r}: use electric, suction or none")
+        if cfg.rate_factor < 0:
+            raise ValueError("parameter ~rate_factor must be >= 0 (0 = as fast as possible)")
+        return cfg
+
+
+def _to_bool(name: str, value: Any) -> bool:
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, str) and value.lower() in ("true", "false", "1", "0"):
+        return value.lower() in ("true", "1")
+    if isinstance(value, int) and value in (0, 1):
+        return bool(value)
+    raise ValueError(f"parameter ~{name}={value!r}: expected true or false")

@@ -1,0 +1,138 @@
+"""``baxter_sim`` node: one process, one thread owning pybullet, speaking the Baxter SDK topics.
+
+Each loop iteration is one 10 ms control tick: apply queued ROS commands, run the gripper
+protocols, step the physics, publish state (and ``/clock`` in sim-time mode). In wall-clock mode
+the loop is paced to real time; in sim-time mode it runs as fast as the machine allows (or at
+``~rate_factor`` × real time).
+
+Run: ``rosrun iropro_baxter baxter_sim _scene:=... _sim_time:=true`` or ``roslaunch iropro_baxter
+sim.launch``. Parameters: :class:`baxter_sim.config.SimConfig`.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import rospy
+from rosgraph_msgs.msg import Clock
+
+from .config import SimConfig
+from .robot_model import SIDES, RobotConfig, build_urdf, write_urdf
+
+SOFTWARE_VERSION = "1.2.0"
+
+
+def _cache_dir() -> Path:
+    base = Path(os.environ.get("ROS_HOME", Path.home() / ".ros"))
+    return base / "baxter_sim"
+
+
+class SimNode:
+    """Owns the world and the ROS bridges; :meth:`spin` is the main loop."""
+
+    def __init__(self, cfg: SimConfig) -> None:
+        import pybullet
+        from pybullet_utils.bullet_client import BulletClient
+
+        from .ros_bridge import SdkBridge
+        from .ros_grippers import GripperBridge
+        from .ros_services import IKServer, MainThreadServices
+        from .scene import load_scene
+
+        self.cfg = cfg
+        self.robot_cfg = RobotConfig(left=cfg.left_gripper, right=cfg.right_gripper)  # type: ignore[arg-type]
+        self.scene = load_scene(Path(cfg.scene))
+        self.client = BulletClient(connection_mode=pybullet.GUI if cfg.gui else pybullet.DIRECT)
+        tag = f"{cfg.left_gripper}_{cfg.right_gripper}"
+        self.urdf_path = write_urdf(_cache_dir() / f"baxter_{tag}.urdf", self.robot_cfg)
+        rospy.set_param("/rethink/software_version", SOFTWARE_VERSION)
+        if not rospy.has_param("/robot_description"):
+            rospy.set_param("/robot_description", build_urdf(self.robot_cfg, mesh_uri="file"))
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if cfg.sim_time else None
+        if self.clock_pub:
+            self.clock_pub.publish(Clock(clock=rospy.Time(0)))
+        self.world = self._make_world()
+        self.latest_joints: dict[str, float] = {}
+        self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate)
+        self.grippers = GripperBridge(self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper})
+        self.ik = IKServer(self.urdf_path, lambda: self.latest_joints)
+        self.services = MainThreadServices()
+        rospy.loginfo(f"baxter_sim: scene {cfg.scene}, grippers left={cfg.left_gripper} right={cfg.right_gripper}, "
+                      f"{'sim time' if cfg.sim_time else 'wall clock'}; robot starts disabled")
+
+    def _make_world(self) -> Any:
+        from .world import SimWorld
+
+        seed = self.cfg.seed if self.cfg.seed >= 0 else None
+        return SimWorld(self.client, self.scene, self.robot_cfg, seed=seed, urdf_path=self.urdf_path)
+
+    def _stamp(self) -> rospy.Time:
+        return rospy.Time.from_sec(self.world.time) if self.cfg.sim_time else rospy.Time.now()
+
+    def ground_truth(self) -> dict:
+        """Object poses, contacts and grasps (tests and benchmarks only; perception never reads it)."""
+        objs = {name: {"type": o.type, "position": list(map(float, o.position)),
+                       "orientation": list(map(float, o.orientation_xyzw)), "dims": list(map(float, o.dims))}
+                for name, o in self.world.objects().items()}
+        return {"time": self.world.time, "objects": objs,
+                "contacts": [list(c) for c in self.world.contacts()],
+                "grasped": {s: self.world.grasped(s) for s in SIDES},
+                "joints": self.latest_joints}
+
+    def reset(self) -> None:
+        """Back to the scene's start: objects, arms at neutral, robot disabled, grippers fresh."""
+        from .robot_state import RobotStateMachine
+
+        self.client.resetSimulation()
+        self.world = self._make_world()
+        self.bridge.world = self.world
+        self.bridge.robot = RobotStateMachine()
+        self.grippers.reset(self.world)
+        rospy.loginfo("baxter_sim: scene reset")
+
+    def tick(self) -> None:
+        self.bridge.apply_commands()
+        self.grippers.apply_commands(self.world.time)
+        self.services.serve(self.ground_truth, self.reset)
+        self.grippers.step(self.world.time)
+        self.world.step()
+        stamp = self._stamp()
+        if self.clock_pub:
+            self.clock_pub.publish(Clock(clock=stamp))
+        self.latest_joints = self.bridge.publish(stamp)
+        self.grippers.publish(self.world.time, stamp)
+
+    def spin(self) -> None:
+        dt = self.world.dt
+        period = dt if not self.cfg.sim_time else (dt / self.cfg.rate_factor if self.cfg.rate_factor > 0 else 0.0)
+        deadline = time.monotonic()
+        while not rospy.is_shutdown():
+            self.tick()
+            if period <= 0:
+                continue
+            deadline += period
+            lag = deadline - time.monotonic()
+            if lag > 0:
+                time.sleep(lag)
+            elif lag < -0.1:
+                rospy.logwarn_throttle(10.0, f"baxter_sim: running {-lag:.2f} s behind real time; skipping ahead")
+                deadline = time.monotonic()
+        self.ik.shutdown()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of ``rosrun iropro_baxter baxter_sim`` and the ``baxter-sim`` console script."""
+    rospy.init_node("baxter_sim", argv=argv if argv is not None else sys.argv)
+    try:
+        cfg = SimConfig.from_params(rospy.get_param("~", {}))
+    except ValueError as e:
+        rospy.logfatal(f"baxter_sim: {e}")
+        sys.exit(2)
+    if cfg.sim_time and not rospy.get_param("/use_sim_time", False):
+        rospy.logwarn("baxter_sim: ~sim_time is true but /use_sim_time is not set; set it before starting "
+                      "other nodes (sim.launch sim_time:=true does)")
+    SimNode(cfg).spin()

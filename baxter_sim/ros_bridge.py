@@ -1,0 +1,210 @@
+"""The Baxter SDK ROS interface of the simulator: topics of the robot, arms, head and IO.
+
+Threading rule: rospy runs subscriber callbacks on its own threads, but pybullet belongs to the
+node's main thread. Callbacks therefore only append ``(handler, msg)`` to a deque; the main loop
+calls :meth:`SdkBridge.apply_commands` before each tick, which validates and applies them, and
+:meth:`SdkBridge.publish` after it. Bad commands are logged (throttled) and dropped, never raised.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from typing import Any, Callable
+
+import rospy
+from baxter_core_msgs.msg import (AssemblyState, DigitalIOState, DigitalOutputCommand, EndpointState,
+                                  HeadPanCommand, HeadState, JointCommand, NavigatorState)
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Empty, Float64, UInt16
+
+from .robot_model import SIDES, arm_joint_names
+from .robot_state import RobotStateMachine
+
+#: Digital IO the SDK constructors wait for: inputs (cuffs, buttons) and navigator lights (outputs).
+IO_INPUTS = [f"{s}_{n}" for s in SIDES for n in ("lower_cuff", "lower_button", "upper_button", "shoulder_button")]
+NAVIGATORS = ["left", "right", "torso_left", "torso_right"]
+IO_OUTPUTS = [f"{loc}_{n}_light" for loc in NAVIGATORS for n in ("inner", "outer")]
+NOD_SECONDS = 1.0
+
+Handler = Callable[[Any], None]
+
+
+class SdkBridge:
+    """Publishes robot/arm/head/IO state and applies their commands to a :class:`SimWorld`."""
+
+    def __init__(self, world: Any, io_rate: float = 10.0) -> None:
+        self.world = world
+        self.robot = RobotStateMachine()
+        self._inbox: collections.deque[tuple[Handler, Any]] = collections.deque()
+        self._io_period = 1.0 / max(io_rate, 0.1)
+        self._next_io = 0.0
+        self._nod_until = -1.0
+        self._outputs = {name: False for name in IO_OUTPUTS}
+        self._arm_names = {side: set(arm_joint_names(side)) for side in SIDES}
+        self.requested_rate = 100
+        self._make_pubs()
+        self._make_subs()
+
+    # ------------------------------------------------------------------ wiring
+    def _make_pubs(self) -> None:
+        P = rospy.Publisher
+        self.pub_state = P("/robot/state", AssemblyState, queue_size=1)
+        self.pub_joints = P("/robot/joint_states", JointState, queue_size=10, tcp_nodelay=True)
+        self.pub_endpoint = {s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=10,
+                                  tcp_nodelay=True) for s in SIDES}
+        self.pub_head = P("/robot/head/head_state", HeadState, queue_size=1)
+        self.pub_io = {n: P(f"/robot/digital_io/{n}/state", DigitalIOState, queue_size=1, latch=True)
+                       for n in IO_INPUTS + IO_OUTPUTS}
+        self.pub_nav = {loc: P(f"/robot/navigators/{loc}_navigator/state", NavigatorState, queue_size=1,
+                               latch=True) for loc in NAVIGATORS}
+
+    def _sub(self, topic: str, typ: type, handler: Handler, **kw: Any) -> None:
+        rospy.Subscriber(topic, typ, lambda m, h=handler: self._inbox.append((h, m)), **kw)
+
+    def _make_subs(self) -> None:
+        self._sub("/robot/set_super_enable", Bool, lambda m: self.robot.enable(bool(m.data)))
+        self._sub("/robot/set_super_reset", Empty, lambda m: self.robot.reset())
+        self._sub("/robot/set_super_stop", Empty, lambda m: self.robot.stop())
+        self._sub("/robot/joint_state_publish_rate", UInt16, self._on_rate)
+        for side in SIDES:
+            self._sub(f"/robot/limb/{side}/joint_command", JointCommand,
+                      lambda m, s=side: self._on_joint_command(s, m), queue_size=10, tcp_nodelay=True)
+            self._sub(f"/robot/limb/{side}/set_speed_ratio", Float64,
+                      lambda m, s=side: self._on_speed_ratio(s, m))
+            self._sub(f"/robot/limb/{side}/joint_command_timeout", Float64,
+                      lambda m, s=side: self._on_timeout(s, m))
+        self._sub("/robot/head/command_head_pan", HeadPanCommand, self._on_head_pan)
+        self._sub("/robot/head/command_head_nod", Bool, self._on_head_nod)
+        self._sub("/robot/digital_io/command", DigitalOutputCommand, self._on_digital_output)
+
+    # ---------------------------------------------------------------- commands
+    def apply_commands(self) -> None:
+        """Apply every queued command in arrival order (main thread only)."""
+        while self._inbox:
+            handler, msg = self._inbox.popleft()
+            try:
+                handler(msg)
+            except Exception as e:  # a bad message must never stop the simulator
+                rospy.logerr(f"baxter_sim: dropped {type(msg).__name__}: {e}")
+        self.world.set_enabled(self.robot.enabled)
+
+    def _on_rate(self, msg: UInt16) -> None:
+        self.requested_rate = int(msg.data)  # accepted for compatibility; state topics stay at 100 Hz
+
+    def _on_joint_command(self, side: str, msg: JointCommand) -> None:
+        problem = validate_joint_command(msg, self._arm_names[side])
+        if problem:
+            rospy.logwarn_throttle(1.0, f"baxter_sim: ignored /robot/limb/{side}/joint_command: {problem}")
+            return
+        if not self.robot.enabled:
+            rospy.logwarn_throttle(2.0, f"baxter_sim: joint_command on {side} ignored: robot is disabled. "
+                                        "Enable the robot (rostopic pub /robot/set_super_enable std_msgs/Bool true)")
+            return
+        targets = dict(zip(msg.names, msg.command))
+        arm = self.world.arm(side)
+        if msg.mode == JointCommand.POSITION_MODE:
+            arm.set_positions(targets, raw=False)
+        elif msg.mode == JointCommand.RAW_POSITION_MODE:
+            arm.set_positions(targets, raw=True)
+        elif msg.mode == JointCommand.VELOCITY_MODE:
+            arm.set_velocities(targets)
+        else:
+            arm.set_torques(targets)
+
+    def _on_speed_ratio(self, side: str, msg: Float64) -> None:
+        if not math.isfinite(msg.data):
+            rospy.logwarn(f"baxter_sim: set_speed_ratio on {side} must be finite, got {msg.data}")
+            return
+        self.world.arm(side).set_speed_ratio(min(max(msg.data, 0.0), 1.0))
+
+    def _on_timeout(self, side: str, msg: Float64) -> None:
+        if not math.isfinite(msg.data) or msg.data <= 0:
+            rospy.logwarn(f"baxter_sim: joint_command_timeout on {side} must be > 0 s, got {msg.data}")
+            return
+        self.world.arm(side).set_command_timeout(float(msg.data))
+
+    def _on_head_pan(self, msg: HeadPanCommand) -> None:
+        if not (math.isfinite(msg.target) and math.isfinite(msg.speed_ratio)):
+            rospy.logwarn("baxter_sim: command_head_pan needs finite target and speed_ratio")
+            return
+        if not self.robot.enabled:
+            rospy.logwarn_throttle(2.0, "baxter_sim: head pan ignored: robot is disabled")
+            return
+        if msg.enable_pan_request != HeadPanCommand.REQUEST_PAN_DISABLE:
+            self.world.set_head_pan(float(msg.target), min(max(float(msg.speed_ratio), 0.0), 1.0))
+
+    def _on_head_nod(self, msg: Bool) -> None:
+        if msg.data and self.robot.enabled:
+            self._nod_until = self.world.time + NOD_SECONDS
+
+    def _on_digital_output(self, msg: DigitalOutputCommand) -> None:
+        if msg.name not in self._outputs:
+            rospy.logwarn(f"baxter_sim: digital_io/command: {msg.name!r} is not an output; "
+                          f"outputs are {sorted(self._outputs)}")
+            return
+        self._outputs[msg.name] = bool(msg.value)
+        self._next_io = 0.0  # publish the change at once
+
+    # ----------------------------------------------------------------- publish
+    def publish(self, stamp: rospy.Time) -> dict[str, float]:
+        """Publish all state topics for the current tick; returns the joint positions by name."""
+        f = self.robot.fields()
+        self.pub_state.publish(AssemblyState(**f))
+        names, pos, vel, eff = self.world.joint_state()
+        js = JointState(name=list(names), position=list(pos), velocity=list(vel), effort=list(eff))
+        js.header.stamp = stamp
+        self.pub_joints.publish(js)
+        for side in SIDES:
+            self.pub_endpoint[side].publish(endpoint_msg(self.world.endpoint_state(side), stamp))
+        pan, turning = self.world.head_state()
+        self.pub_head.publish(HeadState(pan=pan, isTurning=turning, isNodding=self.world.time < self._nod_until,
+                                        isPanEnabled=True))
+        if self.world.time >= self._next_io:
+            self._next_io = self.world.time + self._io_period
+            self._publish_io()
+        return dict(zip(names, pos))
+
+    def _publish_io(self) -> None:
+        for name in IO_INPUTS:
+            self.pub_io[name].publish(DigitalIOState(state=DigitalIOState.OFF, isInputOnly=True))
+        for name, on in self._outputs.items():
+            self.pub_io[name].publish(DigitalIOState(state=int(on), isInputOnly=False))
+        for loc in NAVIGATORS:
+            lights = [self._outputs[f"{loc}_inner_light"], self._outputs[f"{loc}_outer_light"]]
+            self.pub_nav[loc].publish(NavigatorState(button_names=["ok", "back", "show"], buttons=[False] * 3,
+                                                     wheel=0, light_names=["inner", "outer"], lights=lights))
+
+
+def validate_joint_command(msg: JointCommand, allowed: set[str]) -> str | None:
+    """Return why ``msg`` cannot be applied to an arm with joints ``allowed``, or None if it can."""
+    if msg.mode not in (1, 2, 3, 4):
+        return f"mode {msg.mode} is unknown; use 1 POSITION, 2 VELOCITY, 3 TORQUE or 4 RAW_POSITION"
+    if len(msg.names) != len(msg.command):
+        return f"{len(msg.names)} names but {len(msg.command)} command values; give one value per name"
+    if not msg.names:
+        return "no joints named"
+    unknown = [n for n in msg.names if n not in allowed]
+    if unknown:
+        return f"unknown joint name(s) {unknown}; this arm's joints are {sorted(allowed)}"
+    if len(set(msg.names)) != len(msg.names):
+        return "a joint is named twice"
+    bad = [n for n, v in zip(msg.names, msg.command) if not math.isfinite(v)]
+    if bad:
+        return f"non-finite value (NaN or inf) for {bad}"
+    return None
+
+
+def endpoint_msg(reading: Any, stamp: rospy.Time) -> EndpointState:
+    """EndpointState in frame ``base`` from a world endpoint reading (quaternion xyzw)."""
+    m = EndpointState()
+    m.header.stamp = stamp
+    m.header.frame_id = "base"
+    p, q = m.pose.position, m.pose.orientation
+    p.x, p.y, p.z = map(float, reading.position)
+    q.x, q.y, q.z, q.w = map(float, reading.orientation)
+    m.twist.linear.x, m.twist.linear.y, m.twist.linear.z = map(float, reading.linear_velocity)
+    m.twist.angular.x, m.twist.angular.y, m.twist.angular.z = map(float, reading.angular_velocity)
+    m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = map(float, reading.force)
+    m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = map(float, reading.torque)
+    return m

@@ -1,0 +1,88 @@
+"""Gripper topics of the simulator: ``/robot/end_effector/<side>_gripper/{state,properties,command}``.
+
+The protocol (ids, echo of sender/sequence, de-duplication, calibration, JSON suction state)
+lives in :mod:`baxter_sim.gripper_protocol`; the physics (fingers, vacuum, grasp constraints) in
+the world. This module only moves data between them and ROS, on the main thread.
+"""
+
+from __future__ import annotations
+
+import collections
+from typing import Any
+
+import rospy
+from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
+
+from . import gripper_protocol as gp
+from .robot_model import SIDES
+
+
+def make_protocol(kind: str) -> Any:
+    """Protocol object for a gripper kind (``electric``, ``suction`` or ``none``)."""
+    if kind == "electric":
+        return gp.ElectricGripperProtocol()
+    if kind == "suction":
+        return gp.SuctionGripperProtocol()
+    return gp.NoGripperProtocol()
+
+
+class GripperBridge:
+    """Both grippers: queue commands from ROS, run the protocol each tick, drive the physics."""
+
+    def __init__(self, world: Any, kinds: dict[str, str]) -> None:
+        self.world = world
+        self.kinds = dict(kinds)
+        self.protocols = {s: make_protocol(self.kinds[s]) for s in SIDES}
+        self._inbox: collections.deque[tuple[str, EndEffectorCommand]] = collections.deque()
+        ns = {s: f"/robot/end_effector/{s}_gripper" for s in SIDES}
+        self.pub_state = {s: rospy.Publisher(f"{ns[s]}/state", EndEffectorState, queue_size=10, tcp_nodelay=True)
+                          for s in SIDES}
+        self.pub_props = {s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1,
+                                             latch=True) for s in SIDES}
+        for s in SIDES:
+            rospy.Subscriber(f"{ns[s]}/command", EndEffectorCommand,
+                             lambda m, side=s: self._inbox.append((side, m)), queue_size=20, tcp_nodelay=True)
+        self._props_sent = False
+
+    def reset(self, world: Any) -> None:
+        """Fresh protocols for a fresh world (scene reset)."""
+        self.world = world
+        self.protocols = {s: make_protocol(self.kinds[s]) for s in SIDES}
+        self._inbox.clear()
+        self._props_sent = False
+
+    def apply_commands(self, now: float) -> None:
+        while self._inbox:
+            side, m = self._inbox.popleft()
+            cmd = gp.GripperCommand(id=int(m.id), command=m.command, args=m.args, sender=m.sender,
+                                    sequence=int(m.sequence))
+            reason = self.protocols[side].handle(cmd, now)
+            if reason:
+                rospy.logwarn_throttle(1.0, f"baxter_sim: {side} gripper ignored '{m.command}': {reason}")
+
+    def step(self, now: float) -> None:
+        """Run each protocol on physics feedback and send its request to the physics."""
+        for side in SIDES:
+            kind = self.kinds[side]
+            proto = self.protocols[side]
+            if kind == "electric":
+                req = proto.update(now, self.world.finger_feedback(side))
+                if req is not None:
+                    self.world.set_fingers(side, req.position_pct, req.force_pct)
+            elif kind == "suction":
+                req = proto.update(now, self.world.suction_feedback(side))
+                if req is not None:
+                    self.world.set_suction(side, req.on)
+            else:
+                proto.update(now, None)
+
+    def publish(self, now: float, stamp: rospy.Time) -> None:
+        for side in SIDES:
+            f = self.protocols[side].state_fields(now)
+            f = dict(f)
+            f["timestamp"] = stamp
+            self.pub_state[side].publish(EndEffectorState(**f))
+        if not self._props_sent:
+            for side in SIDES:
+                self.pub_props[side].publish(EndEffectorProperties(**self.protocols[side].properties_fields()))
+            self._props_sent = True

@@ -1,0 +1,15 @@
+<launch>
+  <!-- Top-level iRoPro stack. sim:=true (default) runs baxter_sim in place of the robot;
+       sim:=false expects a real Baxter on ROS_MASTER_URI (it publishes the same topics and /tf).
+       Later parts (perception, planner, GUI) are added here. -->
+  <arg name="sim" default="true"/>
+  <arg name="scene" default="$(find iropro_baxter)/baxter_sim/scenes/default.yaml"/>
+  <arg name="sim_time" default="false"/>
+  <arg name="gui" default="false"/>
+
+  <include if="$(arg sim)" file="$(find iropro_baxter)/launch/sim.launch">
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="sim_time" value="$(arg sim_time)"/>
+    <arg name="gui" value="$(arg gui)"/>
+  </include>
+</launch>

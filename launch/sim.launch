@@ -1,0 +1,30 @@
+<launch>
+  <!-- The Baxter emulator alone: SDK topics, IK services, /tf, /robot_description.
+       roslaunch iropro_baxter sim.launch [scene:=FILE] [gui:=true] [sim_time:=true] -->
+  <arg name="scene" default="$(find iropro_baxter)/baxter_sim/scenes/default.yaml"/>
+  <arg name="gui" default="false"/>            <!-- pybullet's own window -->
+  <arg name="sim_time" default="false"/>       <!-- /clock from t = 0, faster than real time -->
+  <arg name="rate_factor" default="0.0"/>      <!-- sim_time only: cap on sim/wall speed, 0 = none -->
+  <arg name="seed" default="-1"/>
+  <arg name="left_gripper" default="electric"/>
+  <arg name="right_gripper" default="suction"/>
+  <arg name="tf" default="true"/>              <!-- robot_state_publisher on /robot/joint_states -->
+
+  <param name="/use_sim_time" value="$(arg sim_time)"/>
+  <param name="/robot_description"
+         command="$(find iropro_baxter)/scripts/baxter_urdf --left $(arg left_gripper) --right $(arg right_gripper)"/>
+
+  <node pkg="iropro_baxter" type="baxter_sim" name="baxter_sim" output="screen" required="true">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="sim_time" value="$(arg sim_time)"/>
+    <param name="rate_factor" value="$(arg rate_factor)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="left_gripper" value="$(arg left_gripper)"/>
+    <param name="right_gripper" value="$(arg right_gripper)"/>
+  </node>
+
+  <node if="$(arg tf)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
+    <remap from="joint_states" to="/robot/joint_states"/>
+  </node>
+</launch>

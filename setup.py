@@ -1,0 +1,62 @@
+"""pip / catkin build of iropro-baxter.
+
+One source of truth for name and version: package.xml. Installed Python packages:
+``iropro_baxter`` (core + ROS adapters), ``baxter_sim`` (the emulator), ``iropro_gui`` (from the
+``gui/`` folder, so no top-level ``gui`` package is installed) and, for a pip install, the
+generated message packages of ``msgs/`` (``baxter_core_msgs`` ...), built by tools/build_msgs.py.
+"""
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from setuptools import find_packages, setup
+from setuptools.command.build_py import build_py
+
+HERE = Path(__file__).resolve().parent
+IN_CATKIN = "CATKIN_BINARY_DIR" in __import__("os").environ or any("catkin" in a for a in sys.argv)
+
+
+class BuildWithMessages(build_py):
+    """Generate msgs/* with genpy (Debian's /usr/bin/python3 has it) into the build tree."""
+
+    def run(self) -> None:
+        super().run()
+        out = Path(self.build_lib)
+        gen = HERE / "tools" / "build_msgs.py"
+        cmd = [sys.executable, str(gen), "--out", str(out / "_ros_msgs")]
+        try:
+            import genpy  # noqa: F401
+        except ImportError:
+            cmd[0] = "/usr/bin/python3"
+        subprocess.run(cmd, check=True)
+        for pkg in (out / "_ros_msgs").iterdir():
+            if pkg.is_dir():
+                dest = out / pkg.name
+                if dest.exists():
+                    continue
+                pkg.rename(dest)
+
+
+pkg_xml = ET.parse(HERE / "package.xml").getroot()
+packages = find_packages(include=["iropro_baxter", "iropro_baxter.*", "baxter_sim", "baxter_sim.*"])
+packages += ["iropro_gui"] + ["iropro_gui." + p for p in find_packages(where="gui")]
+kwargs = dict(
+    name=pkg_xml.findtext("name"),
+    version=pkg_xml.findtext("version"),
+    description=" ".join(pkg_xml.findtext("description").split()),
+    license=pkg_xml.findtext("license"),
+    packages=packages,
+    package_dir={"iropro_gui": "gui"},
+    package_data={"baxter_sim": ["scenes/*.yaml"]},
+    python_requires=">=3.8",
+)
+if not IN_CATKIN:
+    kwargs.update(
+        cmdclass={"build_py": BuildWithMessages},
+        install_requires=[l.split("#")[0].strip() for l in (HERE / "requirements.txt").read_text().splitlines()
+                          if l.split("#")[0].strip() and not l.startswith(("pytest", "playwright"))],
+        entry_points={"console_scripts": ["baxter-sim=baxter_sim.node:main", "iropro=iropro_baxter.cli:main"]},
+    )
+setup(**kwargs)

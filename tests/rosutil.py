@@ -1,0 +1,94 @@
+"""Helpers for tests that need a ROS master: a private roscore and nodes as subprocesses.
+
+Why a private master: another roscore may already own 11311 on a shared host, and tests must
+not see each other's topics. Each pytest session gets ``roscore -p <free port>`` with ROS_HOME
+and logs in a temporary folder; nodes under test run as subprocesses (rospy can only
+``init_node`` once per process, so the test process is a single probe node).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import time
+from contextlib import closing
+from pathlib import Path
+from typing import Callable
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    """A TCP port that was free a moment ago on 127.0.0.1."""
+    with closing(socket.socket(socket.AF_INET, socket.SOCK_STREAM)) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def wait_until(pred: Callable[[], bool], timeout: float, what: str, period: float = 0.02) -> None:
+    """Poll ``pred`` until it holds; raise TimeoutError naming ``what`` otherwise."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if pred():
+            return
+        time.sleep(period)
+    raise TimeoutError(f"timed out after {timeout:.1f} s waiting for {what}")
+
+
+def ros_env(port: int, home: Path) -> dict[str, str]:
+    """Environment for a private master on ``port`` (loopback only)."""
+    env = dict(os.environ)
+    env.update(
+        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
+        ROS_HOSTNAME="127.0.0.1",
+        ROS_HOME=str(home),
+        ROS_LOG_DIR=str(home / "log"),
+        ROS_PACKAGE_PATH=f"{ROOT}:{ROOT / 'msgs'}" + (":" + env["ROS_PACKAGE_PATH"] if env.get("ROS_PACKAGE_PATH") else ""),
+        PYTHONPATH=f"{ROOT / 'build' / 'ros_py'}:{ROOT}" + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
+        PATH=f"{ROOT / '.venv' / 'bin'}:{env.get('PATH', '')}",
+        PYTHONUNBUFFERED="1",
+    )
+    env.pop("ROS_IP", None)
+    return env
+
+
+class Proc:
+    """A subprocess in its own process group, stopped (SIGINT, then SIGKILL) as a group."""
+
+    def __init__(self, args: list[str], env: dict[str, str], log: Path) -> None:
+        self.log_path = log
+        self._log = open(log, "wb")
+        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                  start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def stop(self, timeout: float = 10.0) -> None:
+        if self.alive():
+            try:
+                os.killpg(self.p.pid, signal.SIGINT)
+                self.p.wait(timeout)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                pass
+        if self.alive():
+            try:
+                os.killpg(self.p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.p.wait(5)
+        self._log.close()
+
+    def kill9(self) -> None:
+        """Crash the process group at once (fault-injection tests)."""
+        try:
+            os.killpg(self.p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.p.wait(5)
+
+    def output(self) -> str:
+        self._log.flush()
+        return self.log_path.read_text(errors="replace")

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Idempotent set-up for a Debian 12 machine: apt packages, .venv, pip requirements, messages.
+# A second run only checks (each step has a cheap "already done" test) and prints "ok".
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$ROOT"
+VENV="$ROOT/.venv"
+STAMPS="$ROOT/.stamps"
+mkdir -p "$STAMPS"
+say() { echo "setup: $*"; }
+
+# 1. apt packages (one list: ci/apt-packages.txt)
+mapfile -t PKGS < <(grep -v '^\s*#' ci/apt-packages.txt | awk 'NF{print $1}')
+MISSING=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || MISSING+=("$p")
+done
+if [ ${#MISSING[@]} -gt 0 ]; then
+  say "installing ${#MISSING[@]} apt packages: ${MISSING[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${MISSING[@]}"
+fi
+
+# 2. venv on Debian's /usr/bin/python3 (the only interpreter Debian's rospy serves)
+if [ -f /opt/ros/noetic/setup.bash ]; then set +u; . /opt/ros/noetic/setup.bash; set -u; fi
+if [ ! -x "$VENV/bin/python" ]; then
+  say "creating .venv (system site packages: Debian rospy/genpy stay visible)"
+  /usr/bin/python3 -m venv --system-site-packages "$VENV"
+fi
+
+# 3. pinned pip requirements, re-run only when requirements.txt changes
+REQ_HASH="$(sha256sum requirements.txt | cut -d' ' -f1)"
+if [ "$(cat "$STAMPS/pip" 2>/dev/null)" != "$REQ_HASH" ]; then
+  say "pip install -r requirements.txt"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r requirements.txt
+  echo "$REQ_HASH" > "$STAMPS/pip"
+fi
+
+# 4. message packages (genpy; no-op when inputs are unchanged)
+/usr/bin/python3 tools/build_msgs.py --out "$ROOT/build/ros_py" | sed 's/^/setup: /'
+
+# 5. make the checkout importable in the venv (like `pip install -e .`, without a build step)
+SITE="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
+PTH="$SITE/iropro_baxter_dev.pth"
+WANT="$(printf '%s\n%s\n' "$ROOT/build/ros_py" "$ROOT")"
+if [ "$(cat "$PTH" 2>/dev/null)" != "$WANT" ]; then
+  printf '%s\n' "$WANT" > "$PTH"
+  say "linked checkout into the venv ($PTH)"
+fi
+"$VENV/bin/python" -c "import rospy, pybullet, viser, baxter_core_msgs.msg, baxter_sim" \
+  || { echo "setup: import check failed" >&2; exit 1; }
+say "ok"
