@@ -11,6 +11,7 @@ sim.launch``. Parameters: :class:`baxter_sim.config.SimConfig`.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -46,6 +47,8 @@ class SimNode:
         self.cfg = cfg
         self.robot_cfg = RobotConfig(left=cfg.left_gripper, right=cfg.right_gripper)  # type: ignore[arg-type]
         self.scene = load_scene(Path(cfg.scene))
+        if cfg.seed >= 0:
+            self.scene = dataclasses.replace(self.scene, seed=cfg.seed)
         self.client = BulletClient(connection_mode=pybullet.GUI if cfg.gui else pybullet.DIRECT)
         tag = f"{cfg.left_gripper}_{cfg.right_gripper}"
         self.urdf_path = write_urdf(_cache_dir() / f"baxter_{tag}.urdf", self.robot_cfg)
@@ -67,8 +70,7 @@ class SimNode:
     def _make_world(self) -> Any:
         from .world import SimWorld
 
-        seed = self.cfg.seed if self.cfg.seed >= 0 else None
-        return SimWorld(self.client, self.scene, self.robot_cfg, seed=seed, urdf_path=self.urdf_path)
+        return SimWorld(self.client, self.scene, self.robot_cfg)
 
     def _stamp(self) -> rospy.Time:
         return rospy.Time.from_sec(self.world.time) if self.cfg.sim_time else rospy.Time.now()

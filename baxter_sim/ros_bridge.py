@@ -95,7 +95,7 @@ class SdkBridge:
     def _on_joint_command(self, side: str, msg: JointCommand) -> None:
         problem = validate_joint_command(msg, self._arm_names[side])
         if problem:
-            rospy.logwarn_throttle(1.0, f"baxter_sim: ignored /robot/limb/{side}/joint_command: {problem}")
+            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: ignored /robot/limb/{side}/joint_command: {problem}")
             return
         if not self.robot.enabled:
             rospy.logwarn_throttle(2.0, f"baxter_sim: joint_command on {side} ignored: robot is disabled. "

@@ -56,9 +56,9 @@ class GripperBridge:
             side, m = self._inbox.popleft()
             cmd = gp.GripperCommand(id=int(m.id), command=m.command, args=m.args, sender=m.sender,
                                     sequence=int(m.sequence))
-            reason = self.protocols[side].handle(cmd, now)
-            if reason:
-                rospy.logwarn_throttle(1.0, f"baxter_sim: {side} gripper ignored '{m.command}': {reason}")
+            self.protocols[side].handle(cmd, now)
+            for note in self.protocols[side].drain_log():
+                rospy.logwarn_throttle(1.0, f"baxter_sim: {side} gripper: {note}")
 
     def step(self, now: float) -> None:
         """Run each protocol on physics feedback and send its request to the physics."""

@@ -33,16 +33,25 @@ class IKServer:
         self._current = current_joints
         self._jobs: queue.Queue[tuple[str, Any, Future] | None] = queue.Queue()
         self._ready = threading.Event()
+        self._error = None
         self._thread = threading.Thread(target=self._run, args=(urdf_path,), name="ik", daemon=True)
         self._thread.start()
-        self._ready.wait(60.0)
+        if not self._ready.wait(60.0):
+            raise RuntimeError("IK solver did not start within 60 s")
+        if self._error is not None:
+            raise RuntimeError(f"IK solver failed to start: {self._error}") from self._error
         self._services = [rospy.Service(IK_SERVICE.format(side=s), SolvePositionIK,
                                         lambda req, side=s: self._call(side, req)) for s in SIDES]
 
     def _run(self, urdf_path: Path) -> None:
-        from .ik import IKSolver  # imported here: the solver's pybullet client is created on this thread
+        try:
+            from .ik import IKSolver  # imported here: the solver's pybullet client belongs to this thread
 
-        solver = IKSolver(urdf_path)
+            solver = IKSolver(urdf_path)
+        except Exception as e:  # surfaced by the constructor: the node must not run without IK
+            self._error = e
+            self._ready.set()
+            return
         self._ready.set()
         while True:
             job = self._jobs.get()
@@ -62,6 +71,7 @@ class IKServer:
     def _solve(self, solver: Any, side: str, req: Any) -> SolvePositionIKResponse:
         names = arm_joint_names(side)
         resp = SolvePositionIKResponse()
+        result_types: list[int] = []  # uint8[] defaults to bytes in genpy: build a list, assign at the end
         current = {n: v for n, v in self._current().items() if n in names}
         for i, ps in enumerate(req.pose_stamp):
             frame = ps.header.frame_id.lstrip("/")
@@ -81,7 +91,8 @@ class IKServer:
                     joints = res.joints
             resp.joints.append(JointState(name=list(names), position=[float(joints[n]) for n in names]))
             resp.isValid.append(valid)
-            resp.result_type.append(rtype if valid else 0)
+            result_types.append(rtype if valid else 0)
+        resp.result_type = result_types
         return resp
 
     def shutdown(self) -> None:

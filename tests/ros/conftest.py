@@ -1,0 +1,71 @@
+"""Fixtures for tests against a running simulator: ``roslaunch iropro_baxter sim.launch`` on the
+session's private master, reset to its scene before every test."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from rosutil import ROOT, Proc, wait_until
+
+GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
+
+
+def launch_sim(env: dict[str, str], log: Path, **args: str) -> Proc:
+    """Start sim.launch with ``args`` on the master in ``env`` and wait for /robot/state."""
+    import rospy
+    from baxter_core_msgs.msg import AssemblyState
+
+    cmd = ["roslaunch", "--wait", "iropro_baxter", "sim.launch"] + [f"{k}:={v}" for k, v in args.items()]
+    proc = Proc(cmd, env, log)
+    try:
+        wait_until(lambda: _has_state(rospy, AssemblyState) or not proc.alive(), 60.0, "baxter_sim /robot/state")
+    except TimeoutError:
+        proc.stop()
+        raise
+    if not proc.alive():
+        raise RuntimeError(f"sim.launch exited:\n{proc.output()[-3000:]}")
+    return proc
+
+
+def _has_state(rospy, typ) -> bool:  # type: ignore[no-untyped-def]
+    try:
+        rospy.wait_for_message("/robot/state", typ, timeout=0.5)
+        return True
+    except rospy.ROSException:
+        return False
+
+
+@pytest.fixture(scope="session")
+def sim(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.TempPathFactory) -> Iterator[Proc]:
+    """One wall-clock simulator for the session (like a real robot), with the grasp test scene."""
+    log = tmp_path_factory.mktemp("sim") / "sim.log"
+    proc = launch_sim(ros_master, log, scene=str(GRASP_SCENE))
+    yield proc
+    proc.stop()
+
+
+def call_trigger(name: str) -> str:
+    import rospy
+    from std_srvs.srv import Trigger
+
+    rospy.wait_for_service(name, timeout=10.0)
+    resp = rospy.ServiceProxy(name, Trigger)()
+    assert resp.success, resp.message
+    return resp.message
+
+
+def ground_truth() -> dict:
+    """Object poses, contacts and grasps from the simulator (test-only service)."""
+    return json.loads(call_trigger("/baxter_sim/ground_truth"))
+
+
+@pytest.fixture
+def fresh_sim(sim: Proc) -> Proc:
+    """The simulator back at its scene's start (robot disabled, arms at neutral)."""
+    assert sim.alive(), sim.output()[-3000:]
+    call_trigger("/baxter_sim/reset")
+    return sim
