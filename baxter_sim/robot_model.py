@@ -44,6 +44,11 @@ NEUTRAL: tuple[float, ...] = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)
 #: Electric-gripper finger travel (prismatic, metres per finger).
 FINGER_TRAVEL: float = 0.020833
 
+#: Extra outward mounting offset of each electric finger (metres, the "slot"). The stock URDF
+#: mounting gives a 0.016..0.058 m aperture, too narrow for iRoPro's 0.066 m CUBE; 0.010 gives
+#: 0.036 m closed (below the 0.04 m ROOF) .. 0.078 m open (CUBE + 12 mm margin).
+FINGER_SLOT_OFFSET: float = 0.010
+
 #: Distance from ``<side>_hand`` to the endpoint ``<side>_gripper`` per gripper kind (metres).
 ENDPOINT_OFFSET: dict[str, float] = {"electric": 0.025 + 0.1327, "suction": 0.08, "none": 0.025}
 
@@ -136,13 +141,26 @@ def _set_gripper_base_geometry(root: ET.Element, side: str, kind: GripperKind) -
             ET.SubElement(mat, "color", rgba="0.25 0.25 0.25 1")
 
 
-def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "file"] = "path") -> str:
+def _shift_finger_slots(root: ET.Element, side: str, offset: float) -> None:
+    """Move the l finger mount by +offset and the r finger by -offset along the finger axis (y)."""
+    p = side[0]
+    for j in root.findall("joint"):  # top-level only: <transmission> also holds <joint> tags
+        for finger, sign in (("l", 1.0), ("r", -1.0)):
+            if j.get("name") == f"{p}_gripper_{finger}_finger_joint":
+                origin = j.find("origin")
+                x, y, z = (float(v) for v in origin.get("xyz").split())
+                origin.set("xyz", f"{x} {y + sign * offset:.6f} {z}")
+
+
+def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "file"] = "path",
+               finger_slot_offset: float = FINGER_SLOT_OFFSET) -> str:
     """Return the Baxter URDF text for ``config``.
 
     Args:
         config: gripper per arm.
         mesh_uri: ``"path"`` writes absolute file paths (pybullet cannot resolve ``package://``);
             ``"file"`` writes ``file://`` URIs, which rviz and yourdfpy both resolve.
+        finger_slot_offset: outward shift of each electric finger's mount (see FINGER_SLOT_OFFSET).
     """
     ddir = description_dir()
     tree = ET.parse(ddir / "urdf/baxter.urdf")
@@ -160,6 +178,7 @@ def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "f
     for side in SIDES:
         kind = config.gripper(side)
         if kind == "electric":
+            _shift_finger_slots(root, side, finger_slot_offset)
             continue
         _strip_fingers(root, side)
         _set_gripper_base_geometry(root, side, kind)

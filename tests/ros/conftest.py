@@ -9,7 +9,7 @@ from typing import Iterator
 
 import pytest
 
-from rosutil import ROOT, Proc, wait_until
+from iropro_baxter.rosproc import ROOT, Proc, wait_until
 
 GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
 

@@ -18,7 +18,7 @@ from std_msgs.msg import Bool, Empty
 
 from iropro_baxter.robot import IK, Limb, Robot
 from iropro_baxter.robot.limb import NEUTRAL
-from rosutil import wait_until
+from iropro_baxter.rosproc import wait_until
 
 pytestmark = pytest.mark.ros
 ARM = [f"left_{j}" for j in NEUTRAL]

@@ -1,4 +1,4 @@
-"""Helpers for tests that need a ROS master: a private roscore and nodes as subprocesses.
+"""A private ROS master and nodes as subprocesses, for tests, benchmarks and the CLI.
 
 Why a private master: another roscore may already own 11311 on a shared host, and tests must
 not see each other's topics. Each pytest session gets ``roscore -p <free port>`` with ROS_HOME
@@ -17,7 +17,7 @@ from contextlib import closing
 from pathlib import Path
 from typing import Callable
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent  # the checkout (build/ros_py, msgs/, launch/)
 
 
 def free_port() -> int:
@@ -92,3 +92,33 @@ class Proc:
     def output(self) -> str:
         self._log.flush()
         return self.log_path.read_text(errors="replace")
+
+
+class PrivateMaster:
+    """``roscore -p <free port>`` with its own ROS_HOME; a context manager.
+
+    Use :attr:`env` for subprocesses; :meth:`export` puts it into ``os.environ`` so that this
+    process's rospy talks to the same master.
+    """
+
+    def __init__(self, home: Path, port: int | None = None) -> None:
+        self.port = port or free_port()
+        self.home = home
+        home.mkdir(parents=True, exist_ok=True)
+        self.env = ros_env(self.port, home)
+        self.proc: Proc | None = None
+
+    def __enter__(self) -> "PrivateMaster":
+        import rosgraph
+
+        self.proc = Proc(["roscore", "-p", str(self.port)], self.env, self.home / "roscore.log")
+        master = rosgraph.Master("/probe", master_uri=self.env["ROS_MASTER_URI"])
+        wait_until(master.is_online, 20.0, f"roscore on port {self.port}")
+        return self
+
+    def export(self) -> None:
+        os.environ.update(self.env)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.proc:
+            self.proc.stop()

@@ -1,0 +1,205 @@
+"""Physical side of Baxter's grippers: claw fingers and suction cup (the protocol lives elsewhere).
+
+Why constraints: pybullet friction grasps slip under fast arm moves at a 200 Hz physics rate, so
+once a grasp is *physically* established we weld the object to the gripper with a fixed
+constraint at its current relative pose, and remove it on release. The weld is only created on
+real contact: for the claw both finger tips must touch the same object while the fingers are
+stalled short of their target; for suction the cup must touch the flat top face of an object
+whose type has a flat top, with the cup roughly perpendicular to it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from . import robot_model as rm
+from .scene import ObjectType
+
+FINGER_MAX_FORCE: float = 20.0  # N, URDF effort limit of the finger joints
+FINGER_SPEED: float = 0.05  # m/s per finger (the real claw closes in ~0.4 s)
+STALL_SPEED: float = 0.004  # m/s below which a blocked finger counts as stalled
+STALL_TICKS: int = 3
+SEAL_COS: float = float(np.cos(np.radians(20.0)))  # cup axis within 20 deg of the face normal
+VACUUM_SEALED: int = 230  # sensor reading with a good seal (SDK default threshold is 18)
+VACUUM_LEAK: int = 4  # sucking in free air
+VACUUM_RISE: int = 60  # sensor counts gained per tick while sealing
+
+
+@dataclass(frozen=True)
+class FingerFeedback:
+    """Claw state: 0 = closed, 100 = open; ``gripping`` = stalled on an object touched by both fingers."""
+
+    position_pct: float
+    moving: bool
+    contact_object: str | None
+    gripping: bool
+    force_pct: float
+
+
+@dataclass(frozen=True)
+class SuctionFeedback:
+    """Suction state: ``vacuum_sensor`` 0..255 as in the SDK's JSON state; attached object name."""
+
+    vacuum_sensor: int
+    attached_object: str | None
+
+
+def _weld(pb: Any, robot: int, link: int, body: int, max_force: float) -> int:
+    """Fixed constraint keeping ``body`` at its current pose relative to ``link`` (COM frames)."""
+    ls = pb.getLinkState(robot, link, computeForwardKinematics=1)
+    opos, oorn = pb.getBasePositionAndOrientation(body)
+    inv_p, inv_o = pb.invertTransform(ls[0], ls[1])
+    rel_p, rel_o = pb.multiplyTransforms(inv_p, inv_o, opos, oorn)
+    cid = pb.createConstraint(robot, link, body, -1, pb.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o)
+    pb.changeConstraint(cid, maxForce=max_force)
+    return cid
+
+
+class Claw:
+    """Electric gripper fingers: two prismatic joints driven together (r mimics l x -1)."""
+
+    def __init__(self, pb: Any, robot: int, side: str, joints: tuple[int, int], tips: tuple[set[int], set[int]],
+                 palm: int, names: Mapping[int, str]) -> None:
+        self.pb, self.robot, self.side = pb, robot, side
+        self.joints, self.tips, self.palm, self.names = joints, tips, palm, names
+        self.target = rm.FINGER_TRAVEL  # start open
+        self.force_pct = 30.0
+        self.q = np.array([rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL])
+        self.v = np.zeros(2)
+        self.applied = 0.0
+        self.contact: str | None = None
+        self.grasped: str | None = None
+        self._cid: int | None = None
+        self._stall = 0
+        self._apply()
+
+    def _apply(self) -> None:
+        # setJointMotorControl2, not the array form: only it takes a per-joint maxVelocity
+        # (changeDynamics(maxJointVelocity) would cap the whole robot).
+        force = max(1.0, FINGER_MAX_FORCE * self.force_pct / 100.0)
+        for j, target in zip(self.joints, (self.target, -self.target)):
+            self.pb.setJointMotorControl2(self.robot, j, self.pb.POSITION_CONTROL, targetPosition=target, force=force,
+                                          positionGain=0.3, velocityGain=1.0, maxVelocity=FINGER_SPEED)
+
+    def command(self, position_pct: float, force_pct: float) -> None:
+        """Drive the fingers to ``position_pct`` (0 closed .. 100 open) with ``force_pct`` of max force."""
+        target = float(np.clip(position_pct, 0.0, 100.0)) / 100.0 * rm.FINGER_TRAVEL
+        self.force_pct = float(np.clip(force_pct, 0.0, 100.0))
+        if self._cid is not None and target > self.position + 0.0005:
+            self.release()  # opening lets go of the object
+        self.target = target
+        self._apply()
+
+    @property
+    def position(self) -> float:
+        """Mean finger opening (m, 0..FINGER_TRAVEL)."""
+        return float(0.5 * (self.q[0] - self.q[1]))
+
+    def release(self) -> None:
+        if self._cid is not None:
+            self.pb.removeConstraint(self._cid)
+        self._cid, self.grasped, self._stall = None, None, 0
+
+    def _touching(self) -> str | None:
+        """Name of the object touched by both finger tips, else any touched object (or None)."""
+        touched: list[set[int]] = [set(), set()]
+        for c in self.pb.getContactPoints(bodyA=self.robot):
+            if c[2] in self.names:
+                for k in (0, 1):
+                    if c[3] in self.tips[k]:
+                        touched[k].add(c[2])
+        both = touched[0] & touched[1]
+        if both:
+            return self.names[min(both)]
+        anyone = touched[0] | touched[1]
+        return self.names[min(anyone)] if anyone else None
+
+    def update(self, q: np.ndarray, v: np.ndarray, applied: float, bodies: Mapping[str, int]) -> None:
+        """Post-physics bookkeeping for one tick: contact, stall detection and welding."""
+        self.q, self.v, self.applied = q, v, applied
+        if self._cid is not None:
+            return
+        closing = self.target < self.position - 0.001
+        slow = bool(np.all(np.abs(v) < STALL_SPEED))
+        self.contact = self._touching() if closing or self.position < rm.FINGER_TRAVEL - 0.001 else None
+        both = self.contact is not None and self._both_touch(bodies[self.contact])
+        self._stall = self._stall + 1 if (closing and slow and both) else 0
+        if self._stall >= STALL_TICKS and self.contact is not None:
+            self._cid = _weld(self.pb, self.robot, self.palm, bodies[self.contact], 200.0)
+            self.grasped = self.contact
+
+    def _both_touch(self, body: int) -> bool:
+        hit = [False, False]
+        for c in self.pb.getContactPoints(bodyA=self.robot, bodyB=body):
+            for k in (0, 1):
+                hit[k] = hit[k] or c[3] in self.tips[k]
+        return all(hit)
+
+    def feedback(self) -> FingerFeedback:
+        pct = 100.0 * self.position / rm.FINGER_TRAVEL
+        gripping = self.grasped is not None
+        moving = not gripping and abs(self.target - self.position) > 0.0005 and float(np.max(np.abs(self.v))) > 1e-3
+        force = float(np.clip(100.0 * abs(self.applied) / FINGER_MAX_FORCE, 0.0, 100.0))
+        contact = self.grasped or self.contact
+        return FingerFeedback(float(np.clip(pct, 0.0, 100.0)), moving, contact, gripping, force)
+
+
+class Suction:
+    """Vacuum cup: seals only on the flat top face of a flat-topped object type, then welds it."""
+
+    def __init__(self, pb: Any, robot: int, side: str, cup: int, names: Mapping[int, str],
+                 types: Mapping[str, ObjectType]) -> None:
+        self.pb, self.robot, self.side, self.cup = pb, robot, side, cup
+        self.names, self.types = names, types
+        self.on = False
+        self.vacuum = 0
+        self.attached: str | None = None
+        self._cid: int | None = None
+
+    def set(self, on: bool) -> None:
+        """Start (True) or stop (False) sucking; stopping drops any attached object."""
+        self.on = bool(on)
+        if not self.on:
+            if self._cid is not None:
+                self.pb.removeConstraint(self._cid)
+            self._cid, self.attached, self.vacuum = None, None, 0
+
+    def _sealing_on(self) -> int | None:
+        """Body id whose flat top the cup is pressed against squarely, if any."""
+        cup_orn = self.pb.getLinkState(self.robot, self.cup)[5]  # link frame, not COM frame
+        cup_axis = np.array(self.pb.getMatrixFromQuaternion(cup_orn)).reshape(3, 3)[:, 2]
+        for c in self.pb.getContactPoints(bodyA=self.robot, linkIndexA=self.cup):
+            body = c[2]
+            if body not in self.names:
+                continue
+            typ = self.types[self.names[body]]
+            if not typ.flat_top:
+                continue
+            pos, orn = self.pb.getBasePositionAndOrientation(body)
+            rot = np.array(self.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            up = rot[:, 2]
+            local = rot.T @ (np.array(c[6]) - np.array(pos))
+            on_top = abs(local[2] - typ.dims[2] / 2) < 0.004
+            if on_top and float(np.dot(cup_axis, -up)) > SEAL_COS:
+                return body
+        return None
+
+    def update(self, bodies: Mapping[str, int]) -> None:
+        """Per-tick vacuum build-up; attach once the sensor passes half of the sealed value."""
+        if not self.on or self._cid is not None:
+            return
+        body = self._sealing_on()
+        if body is None:
+            self.vacuum = VACUUM_LEAK
+            return
+        self.vacuum = min(VACUUM_SEALED, max(self.vacuum, VACUUM_LEAK) + VACUUM_RISE)
+        if self.vacuum >= VACUUM_SEALED // 2:
+            self._cid = _weld(self.pb, self.robot, self.cup, body, 200.0)
+            self.attached = self.names[body]
+            self.vacuum = VACUUM_SEALED
+
+    def feedback(self) -> SuctionFeedback:
+        return SuctionFeedback(int(self.vacuum), self.attached)

@@ -1,0 +1,528 @@
+"""Gripper command protocol of the Baxter SDK, as state machines decoupled from physics.
+
+``baxter_interface.Gripper`` talks to ``/robot/end_effector/<side>_gripper/{command,state,
+properties}``. Its blocking calls re-publish one ``EndEffectorCommand`` at 100 Hz until
+``state.command_sender/command_sequence`` echo it, then poll a command-specific test
+(baxter_sdk_contract.md §1.3). The classes here implement that contract without ROS or
+pybullet, so it can be unit tested with fake feedback:
+
+* the ROS bridge calls :meth:`GripperProtocol.handle` for every received command and
+  publishes :meth:`~GripperProtocol.state_fields` / :meth:`~GripperProtocol.properties_fields`;
+* the simulation tick (10 ms) calls :meth:`~GripperProtocol.update` with what the physics
+  measured (:class:`FingerFeedback` / :class:`SuctionFeedback`) and applies the returned
+  :class:`FingerRequest` / :class:`SuctionRequest`.
+
+Protocol rules shared by all grippers:
+
+* Only commands whose ``id`` equals the published ``state.id`` are handled (the SDK sends
+  ``state.id``); others are dropped with a reason in :meth:`~GripperProtocol.drain_log`.
+* ``args`` is JSON (``""`` means ``{}``); bad JSON or a non-object is dropped with a reason.
+* A handled command is echoed at once in ``command``, ``command_sender`` and
+  ``command_sequence``. Dropped commands are not echoed.
+* Repeats of one command (same sender, sequence, command and args, each arriving within
+  :data:`DEDUPE_WINDOW_S` of the previous copy) count as ONE command: the SDK re-sends while
+  it waits, and re-running ``calibrate`` or ``go`` 100 times per second would never finish.
+  The window lets a restarted client that reuses sender and sequence be heard again.
+
+Vacuum mapping (suction): the sensor is a raw count 0..255 and the SDK's
+``vacuum_sensor_threshold`` is a percentage, so ``vacuum = sensor * 100 / 255 >
+threshold`` (default 18 % ≈ 46 counts). :data:`VACUUM_SENSOR_SEALED` (200 ≈ 78 %) and
+:data:`VACUUM_SENSOR_OPEN_AIR` (8 ≈ 3 %) are the readings the physics should report for a
+sealed and an open cup while sucking.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+from dataclasses import dataclass
+from typing import Any, Union
+
+DEDUPE_WINDOW_S = 1.0
+CALIBRATION_TIME_S = 0.5
+#: Electric fingers count as "at the target" within this many percent.
+REACH_TOLERANCE_PCT = 1.0
+#: Consecutive 10 ms ticks without finger motion short of the target that end a move.
+STALL_TICKS = 5
+MOVE_TIMEOUT_S = 10.0
+VACUUM_SENSOR_SEALED = 200
+VACUUM_SENSOR_OPEN_AIR = 8
+STATE_FALSE, STATE_TRUE = 0, 1
+
+
+@dataclass(frozen=True)
+class GripperCommand:
+    """Plain mirror of ``baxter_core_msgs/EndEffectorCommand``."""
+
+    id: int
+    command: str
+    args: str = ""
+    sender: str = ""
+    sequence: int = 0
+
+
+@dataclass(frozen=True)
+class FingerFeedback:
+    """What the physics measured for an electric gripper this tick (0 % closed, 100 % open)."""
+
+    position_pct: float
+    moving: bool
+    contact_object: str | None = None
+    gripping: bool = False
+    force_pct: float = 0.0
+
+
+@dataclass(frozen=True)
+class SuctionFeedback:
+    """Suction cup measurement: raw vacuum count 0..255 and the object held, if any."""
+
+    vacuum_sensor: int
+    attached_object: str | None = None
+
+
+@dataclass(frozen=True)
+class FingerRequest:
+    """Finger set-point for the physics: target opening and force limit, both in %."""
+
+    position_pct: float
+    force_pct: float
+    velocity_pct: float = 50.0
+
+
+@dataclass(frozen=True)
+class SuctionRequest:
+    """Suction set-point: ``on`` sucks (attach on contact); ``blow`` pushes the object off."""
+
+    on: bool
+    blow: bool = False
+
+
+ActuatorRequest = Union[FingerRequest, SuctionRequest, None]
+#: Feedback is duck-typed: any object with the attributes of :class:`FingerFeedback` or
+#: :class:`SuctionFeedback` works (the physics module defines its own matching dataclasses).
+Feedback = Any
+
+
+class GripperProtocol:
+    """Command handling shared by every gripper kind; subclasses add the behaviour.
+
+    Not meant to be used directly: use :class:`ElectricGripperProtocol`,
+    :class:`SuctionGripperProtocol` or :class:`NoGripperProtocol` (or :func:`make_gripper_protocol`).
+    All public methods take one lock, so ROS callbacks and the physics tick may call them from
+    different threads.
+    """
+
+    UI_TYPE = 0
+    DEFAULT_ID = 0
+    PROPERTIES: dict[str, Any] = {}
+
+    def __init__(self, hardware_id: int | None = None) -> None:
+        self._lock = threading.RLock()
+        self.id = self.DEFAULT_ID if hardware_id is None else hardware_id
+        self.enabled, self.calibrated, self.ready, self.error = 1, 1, 1, 0
+        self.moving, self.gripping, self.missed, self.reverse = 0, 0, 0, 0
+        self.position, self.force = 0.0, 0.0
+        self.params: dict[str, Any] = {}
+        self._echo = ("", "", 0)  # command, sender, sequence
+        self._last_key: tuple[str, int, str, str] | None = None
+        self._last_key_time = -math.inf
+        self._log: list[str] = []
+        #: Reason the last *new* command was dropped or refused (None if it was carried out).
+        self.last_reason: str | None = None
+
+    # -- public API --------------------------------------------------------------------------
+
+    def handle(self, cmd: GripperCommand, now: float) -> None:
+        """Process one received command (a repeat of the previous one is a no-op)."""
+        with self._lock:
+            self._advance(now)
+            key = (cmd.sender, cmd.sequence, cmd.command, cmd.args)
+            if key == self._last_key and now - self._last_key_time <= DEDUPE_WINDOW_S:
+                self._last_key_time = now
+                return
+            self._last_key, self._last_key_time = key, now
+            self.last_reason = None
+            if cmd.id != self.id:
+                return self._note(f"ignored {cmd.command!r} from {cmd.sender!r}: id {cmd.id} != gripper id {self.id}")
+            try:
+                args = json.loads(cmd.args) if cmd.args.strip() else {}
+            except ValueError as exc:
+                return self._note(f"ignored {cmd.command!r}: args are not JSON ({exc}): {cmd.args!r}")
+            if not isinstance(args, dict):
+                return self._note(f"ignored {cmd.command!r}: args must be a JSON object, got {cmd.args!r}")
+            handler = getattr(self, f"_cmd_{cmd.command}", None)
+            if handler is None:
+                return self._note(f"ignored unknown command {cmd.command!r}")
+            self._echo = (cmd.command, cmd.sender, cmd.sequence)
+            reason = handler(args, now)
+            if reason:
+                self._note(f"{cmd.command}: {reason}")
+
+    def update(self, now: float, feedback: Feedback = None) -> ActuatorRequest:
+        """Advance timers with the physics' measurement; return what the physics should do."""
+        with self._lock:
+            self._advance(now)
+            return self._update(now, feedback)
+
+    def state_fields(self, now: float) -> dict[str, Any]:
+        """Every ``EndEffectorState`` field; ``timestamp`` is ``now`` in float seconds."""
+        with self._lock:
+            self._advance(now)
+            command, sender, sequence = self._echo
+            return {
+                "timestamp": now, "id": self.id, "enabled": self.enabled, "calibrated": self.calibrated,
+                "ready": self.ready, "moving": self.moving, "gripping": self.gripping, "missed": self.missed,
+                "error": self.error, "reverse": self.reverse, "position": float(self.position),
+                "force": float(self.force), "state": self._state_json(), "command": command,
+                "command_sender": sender, "command_sequence": sequence,
+            }
+
+    def properties_fields(self) -> dict[str, Any]:
+        """Every ``EndEffectorProperties`` field (``id`` always equals the state's id)."""
+        with self._lock:
+            defaults: dict[str, Any] = {
+                "manufacturer": "", "product": "", "serial_number": "", "hardware_rev": "",
+                "firmware_rev": "", "firmware_date": "", "has_calibration": False, "controls_grip": False,
+                "senses_grip": False, "reverses_grip": False, "controls_force": False, "senses_force": False,
+                "controls_position": False, "senses_position": False, "properties": "",
+            }
+            return {"id": self.id, "ui_type": self.UI_TYPE, **defaults, **self.PROPERTIES}
+
+    def drain_log(self) -> list[str]:
+        """Messages (dropped or refused commands) since the last call, for the bridge to log."""
+        with self._lock:
+            out, self._log = self._log, []
+            return out
+
+    # -- hooks for subclasses ----------------------------------------------------------------
+
+    def _advance(self, now: float) -> None:
+        """Timed transitions that need no feedback (calibration end, blow-off end)."""
+
+    def _update(self, now: float, feedback: Feedback) -> ActuatorRequest:
+        return None
+
+    def _state_json(self) -> str:
+        return ""
+
+    def _configure(self, args: dict[str, Any], ranges: dict[str, tuple[float, float]]) -> str | None:
+        """Store known numeric parameters clipped to their range; report the rest."""
+        bad = []
+        for name, value in args.items():
+            if name not in ranges or isinstance(value, bool) or not isinstance(value, (int, float)):
+                bad.append(name)
+                continue
+            lo, hi = ranges[name]
+            self.params[name] = min(max(float(value), lo), hi)
+        return f"ignored parameters {sorted(bad)}" if bad else None
+
+    def _note(self, message: str) -> None:
+        self.last_reason = message
+        self._log.append(message)
+
+    # Commands every kind accepts (acknowledged, no effect unless overridden).
+    def _cmd_no_op(self, args: dict[str, Any], now: float) -> str | None:
+        return None
+
+    def _cmd_configure(self, args: dict[str, Any], now: float) -> str | None:
+        self.params.update(args)
+        return None
+
+    def _cmd_reset(self, args: dict[str, Any], now: float) -> str | None:
+        self.error, self.ready = 0, 1
+        return None
+
+    def _cmd_reboot(self, args: dict[str, Any], now: float) -> str | None:
+        self.enabled, self.ready, self.error = 1, 1, 0
+        return None
+
+    def _unsupported(self, args: dict[str, Any], now: float) -> str | None:
+        return f"not supported by a {type(self).__name__}, acknowledged without effect"
+
+    _cmd_calibrate = _cmd_clear_calibration = _cmd_go = _cmd_release = _cmd_stop = _unsupported
+    _cmd_set = _cmd_prepare_to_grip = _cmd_grip = _unsupported
+
+
+_ELECTRIC_RANGES = {"velocity": (0.0, 100.0), "moving_force": (0.0, 100.0),
+                    "holding_force": (0.0, 100.0), "dead_zone": (0.0, 100.0)}
+_SUCTION_RANGES = {"vacuum_sensor_threshold": (0.0, 100.0), "blow_off_seconds": (0.0, 10.0)}
+_FIRMWARE = {"manufacturer": "Rethink Robotics", "serial_number": "3712199347", "hardware_rev": "2",
+             "firmware_rev": "3.0.0 5.5", "firmware_date": "2014/7/24 18:30:00"}
+
+
+class ElectricGripperProtocol(GripperProtocol):
+    """Rethink electric parallel gripper (``ui_type`` 2, id 65538).
+
+    ``go`` moves the fingers to ``position`` (0 closed .. 100 open) with ``moving_force``.
+    The move ends when the physics reports the fingers at rest: at the target (a *closing*
+    move that meets nothing sets ``missed``), or stalled on an object (``gripping``; the
+    fingers then squeeze with ``holding_force``). ``stop`` holds the current opening;
+    ``release`` opens fully, since letting go is what a client means by it.
+
+    Args:
+        hardware_id: id published in state and properties (the SDK echoes it back).
+        start_calibrated: the real gripper boots uncalibrated, but the Gazebo emulator always
+            reports ``calibrated=1`` and clients written against it never calibrate; True
+            (default) serves both kinds of client, False models the real robot.
+        initial_position_pct: opening reported before the first physics feedback.
+    """
+
+    UI_TYPE = 2
+    DEFAULT_ID = 65538
+    PROPERTIES = {**_FIRMWARE, "product": "Electric Parallel Gripper", "has_calibration": True,
+                  "controls_grip": True, "senses_grip": True, "controls_force": True, "senses_force": True,
+                  "controls_position": True, "senses_position": True}
+
+    def __init__(self, hardware_id: int | None = None, *, start_calibrated: bool = True,
+                 initial_position_pct: float = 100.0) -> None:
+        super().__init__(hardware_id)
+        self.calibrated = int(start_calibrated)
+        self.params = {"velocity": 50.0, "moving_force": 40.0, "holding_force": 30.0, "dead_zone": 5.0}
+        self.position = initial_position_pct
+        self.target = initial_position_pct
+        self._phase = "idle"  # idle | calibrating | moving | holding
+        self._phase_end = math.inf
+        self._closing = False
+        self._stall_ticks = 0
+
+    def _start(self, phase: str, target: float, now: float, duration: float) -> None:
+        self._phase, self.target, self._phase_end = phase, target, now + duration
+        self._closing = target < self.position - REACH_TOLERANCE_PCT
+        self._stall_ticks = 0
+        self.moving = 1
+        self.gripping = self.missed = 0
+
+    def _cmd_configure(self, args: dict[str, Any], now: float) -> str | None:
+        return self._configure(args, _ELECTRIC_RANGES)
+
+    def _cmd_calibrate(self, args: dict[str, Any], now: float) -> str | None:
+        # Calibration opens and closes the fingers on the real gripper; here it opens them.
+        self.calibrated, self.ready, self.error = 0, 0, 0
+        self._start("calibrating", 100.0, now, CALIBRATION_TIME_S)
+        return None
+
+    def _cmd_clear_calibration(self, args: dict[str, Any], now: float) -> str | None:
+        self._hold()
+        self.calibrated, self.ready = 0, 1
+        return None
+
+    def _cmd_reset(self, args: dict[str, Any], now: float) -> str | None:
+        if self._phase == "calibrating":
+            self._hold()  # an interrupted calibration leaves the gripper uncalibrated
+        return super()._cmd_reset(args, now)
+
+    def _cmd_reboot(self, args: dict[str, Any], now: float) -> str | None:
+        self._hold()
+        self.calibrated = 0
+        self.gripping = self.missed = 0
+        return super()._cmd_reboot(args, now)
+
+    def _cmd_go(self, args: dict[str, Any], now: float) -> str | None:
+        if self.calibrated != STATE_TRUE or self._phase == "calibrating":
+            return "refused: gripper is not calibrated"
+        if self.error:
+            return "refused: gripper is in error, send reset"
+        value = args.get("position")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            return f"refused: 'position' must be a number, got {value!r}"
+        self._start("moving", min(max(float(value), 0.0), 100.0), now, MOVE_TIMEOUT_S)
+        return None
+
+    def _cmd_release(self, args: dict[str, Any], now: float) -> str | None:
+        return self._cmd_go({"position": 100.0}, now)
+
+    def _cmd_stop(self, args: dict[str, Any], now: float) -> str | None:
+        self._hold()
+        return None
+
+    def _hold(self) -> None:
+        """Stop where the fingers are and keep that opening."""
+        if self._phase != "holding":
+            self.target = self.position
+        self._phase, self._phase_end, self.moving = "idle", math.inf, 0
+
+    def _advance(self, now: float) -> None:
+        if now < self._phase_end:
+            return
+        if self._phase == "calibrating":
+            self.calibrated, self.ready = 1, 1
+            self._phase, self.moving, self._phase_end = "idle", 0, math.inf
+        elif self._phase == "moving":  # never came to rest: give up, keep the fingers where they are
+            self._hold()
+
+    def _update(self, now: float, feedback: Feedback) -> ActuatorRequest:
+        fb = feedback if hasattr(feedback, "position_pct") else None
+        if fb is not None:
+            previous = self.position
+            self.position, self.force = fb.position_pct, fb.force_pct
+            contact = fb.gripping or fb.contact_object is not None
+            if self._phase == "moving":
+                self._track_move(fb, contact, previous)
+            elif self._phase == "holding" and not contact:
+                # The object slipped out or was taken away: keep closing toward the target.
+                self._phase, self._phase_end, self.gripping = "moving", now + MOVE_TIMEOUT_S, 0
+                self.moving, self._stall_ticks = 1, 0
+        force = self.params["holding_force"] if self._phase == "holding" else self.params["moving_force"]
+        return FingerRequest(self.target, force, self.params["velocity"])
+
+    def _track_move(self, fb: Any, contact: bool, previous: float) -> None:
+        reached = abs(fb.position_pct - self.target) <= REACH_TOLERANCE_PCT
+        at_rest = not fb.moving and abs(fb.position_pct - previous) < 0.05
+        self._stall_ticks = self._stall_ticks + 1 if at_rest and not reached else 0
+        if not (fb.gripping and self._closing) and not (at_rest and (reached or self._stall_ticks >= STALL_TICKS)):
+            return  # still travelling
+        self._phase_end, self.moving = math.inf, 0
+        if contact and self._closing:
+            self._phase, self.gripping, self.missed = "holding", 1, 0
+        else:
+            self._phase, self.missed = "idle", int(self._closing)
+
+
+class SuctionGripperProtocol(GripperProtocol):
+    """Rethink vacuum (suction cup) gripper (``ui_type`` 1, id 65537).
+
+    ``go`` sucks for up to ``grip_attempt_seconds``: the grasp succeeds (``gripping=1``,
+    ``"vacuum": true``) once the vacuum sensor passes ``vacuum_sensor_threshold``, otherwise
+    sucking stops with ``missed=1``. ``release`` (and ``stop``) stop sucking and, only after a
+    successful grasp, blow for ``blow_off_seconds``. ``calibrated`` is always 1 because the
+    SDK's ``command_position`` refuses uncalibrated grippers, suction ones included.
+    ``position`` reads 0 while sucking or holding and 100 otherwise; ``force`` is the vacuum
+    in % while holding.
+    """
+
+    UI_TYPE = 1
+    DEFAULT_ID = 65537
+    PROPERTIES = {**_FIRMWARE, "product": "Vacuum Gripper", "serial_number": "3712199346",
+                  "controls_grip": True, "senses_grip": True}
+
+    def __init__(self, hardware_id: int | None = None) -> None:
+        super().__init__(hardware_id)
+        self.params = {"vacuum_sensor_threshold": 18.0, "blow_off_seconds": 0.4}
+        self.position = 100.0
+        self.vacuum_sensor = 0
+        self.vacuum = False
+        self._phase = "idle"  # idle | sucking | holding | blowing
+        self._phase_end = math.inf
+
+    @property
+    def sucking(self) -> bool:
+        return self._phase in ("sucking", "holding")
+
+    @property
+    def blowing(self) -> bool:
+        return self._phase == "blowing"
+
+    def _set_phase(self, phase: str, end: float = math.inf) -> None:
+        self._phase, self._phase_end = phase, end
+        self.position = 0.0 if self.sucking else 100.0
+        if not self.sucking:
+            self.gripping, self.force = 0, 0.0
+
+    def _cmd_configure(self, args: dict[str, Any], now: float) -> str | None:
+        return self._configure(args, _SUCTION_RANGES)
+
+    def _cmd_go(self, args: dict[str, Any], now: float) -> str | None:
+        seconds = args.get("grip_attempt_seconds", 5.0)
+        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not seconds >= 0:
+            return f"refused: 'grip_attempt_seconds' must be a number >= 0, got {seconds!r}"
+        self.missed = 0
+        if self._phase != "holding":
+            self._set_phase("sucking", now + float(seconds))
+        return None
+
+    def _cmd_release(self, args: dict[str, Any], now: float) -> str | None:
+        held = self._phase == "holding"
+        blow = self.params["blow_off_seconds"]
+        self.missed = 0
+        self._set_phase("blowing", now + blow) if held and blow > 0 else self._set_phase("idle")
+        return None
+
+    _cmd_stop = _cmd_release
+
+    def _cmd_calibrate(self, args: dict[str, Any], now: float) -> str | None:
+        return "suction grippers need no calibration (calibrated stays 1)"
+
+    _cmd_clear_calibration = _cmd_calibrate
+
+    def _cmd_reboot(self, args: dict[str, Any], now: float) -> str | None:
+        self._set_phase("idle")
+        self.missed = 0
+        return super()._cmd_reboot(args, now)
+
+    def _advance(self, now: float) -> None:
+        if now < self._phase_end:
+            return
+        if self._phase == "sucking":  # attempt timed out without a seal
+            self._set_phase("idle")
+            self.missed = 1
+        elif self._phase == "blowing":
+            self._set_phase("idle")
+
+    def _update(self, now: float, feedback: Feedback) -> ActuatorRequest:
+        if hasattr(feedback, "vacuum_sensor"):
+            self.vacuum_sensor = min(max(int(feedback.vacuum_sensor), 0), 255)
+            percent = self.vacuum_sensor * 100.0 / 255.0
+            self.vacuum = percent > self.params["vacuum_sensor_threshold"]
+            if self.sucking:
+                # Holding follows the seal: a lost seal clears gripping but keeps sucking.
+                if self.vacuum:
+                    self._phase, self._phase_end = "holding", math.inf
+                self.gripping = int(self.vacuum and self._phase == "holding")
+                self.force = percent if self.gripping else 0.0
+        return SuctionRequest(on=self.sucking, blow=self.blowing)
+
+    def _state_json(self) -> str:
+        return json.dumps({"vacuum sensor": self.vacuum_sensor, "vacuum": self.vacuum,
+                           "blowing": self.blowing, "sucking": self.sucking})
+
+
+class NoGripperProtocol(GripperProtocol):
+    """No gripper mounted: an SDK "custom" end effector (``ui_type`` 3, id 131073).
+
+    ``ui_type`` 0 (NO_GRIPPER) would make ``Gripper()`` fail in the SDK, so, like the Gazebo
+    emulator, an empty wrist reports the SDK's default custom end effector. Every command is
+    acknowledged and has no effect; ``rsdk/set_state`` / ``rsdk/set_properties`` overrides go
+    through :meth:`apply_custom_state` / :meth:`apply_custom_properties`.
+    """
+
+    UI_TYPE = 3
+    DEFAULT_ID = 131073
+    PROPERTIES = {"manufacturer": "Rethink Research Robot", "product": "SDK End Effector"}
+
+    def __init__(self, hardware_id: int | None = None) -> None:
+        super().__init__(hardware_id)
+        self.PROPERTIES = dict(type(self).PROPERTIES)
+        self._custom_state = ""
+
+    def apply_custom_state(self, fields: dict[str, Any]) -> None:
+        """Apply an ``EndEffectorState`` sent by a client on ``rsdk/set_state``."""
+        with self._lock:
+            for name in ("id", "enabled", "calibrated", "ready", "moving", "gripping", "missed", "error",
+                         "reverse", "position", "force"):
+                if name in fields:
+                    setattr(self, name, fields[name])
+            self._custom_state = str(fields.get("state", self._custom_state))
+
+    def apply_custom_properties(self, fields: dict[str, Any]) -> None:
+        """Apply ``EndEffectorProperties`` from ``rsdk/set_properties`` (``ui_type`` stays 3)."""
+        with self._lock:
+            if "id" in fields:
+                self.id = int(fields["id"])
+            self.PROPERTIES.update({k: v for k, v in fields.items() if k not in ("id", "ui_type")})
+
+    def _cmd_configure(self, args: dict[str, Any], now: float) -> str | None:
+        self.params.update(args)
+        return None
+
+    def _state_json(self) -> str:
+        return self._custom_state
+
+
+def make_gripper_protocol(kind: str) -> GripperProtocol:
+    """Protocol object for a ``robot_model.GripperKind``: "electric", "suction" or "none"."""
+    kinds: dict[str, type[GripperProtocol]] = {
+        "electric": ElectricGripperProtocol, "suction": SuctionGripperProtocol, "none": NoGripperProtocol}
+    if kind not in kinds:
+        raise ValueError(f"unknown gripper kind {kind!r}; expected one of {sorted(kinds)}")
+    return kinds[kind]()

@@ -1,0 +1,248 @@
+"""Scene description for the pybullet Baxter emulator: YAML schema -> frozen dataclasses.
+
+Why a separate, validated schema: scenes are written by hand (and by benchmark/test authors), so a
+typo must fail loudly with the field path and the fix instead of silently spawning a wrong world.
+
+All coordinates are in the robot ``base`` frame (the simulator puts ``base`` at the world origin).
+The table top defaults to ``z = -0.22`` m: low enough that both arms reach iRoPro's four marked
+positions with the gripper pointing straight down, high enough that the CUBE top (-0.17 m) is
+reached without the elbows hitting the table edge.
+
+Object types are x*y*z boxes (BASE, CUBE) or a ``roof`` prism (ROOF): vertical side walls for the
+bottom half (so the claw can squeeze its 0.04 m width) and a gable ridge on top, so its top is
+not flat and a suction cup cannot seal on it.
+
+Example::
+
+    table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
+    objects:
+      - {name: obj1, type: BASE, at: posA}
+      - {name: obj2, type: CUBE, xy: [0.70, 0.10], yaw: 0.3, color: [0.1, 0.4, 0.9, 1]}
+      - {name: obj3, type: ROOF, on: obj1}
+    seed: 0
+    gravity: -9.81
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+Vec = tuple[float, ...]
+
+
+class SceneError(ValueError):
+    """A scene file is invalid; the message names the field path and how to fix it."""
+
+
+@dataclass(frozen=True)
+class Table:
+    size: tuple[float, float] = (0.7, 1.5)  # x, y extent (m)
+    center_xy: tuple[float, float] = (0.75, 0.0)
+    top_z: float = -0.22  # table top height in the robot base frame (m)
+    floor_z: float = -0.93  # floor height in base (Baxter's base is ~0.93 m above the floor)
+
+
+@dataclass(frozen=True)
+class Position:
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class ObjectType:
+    name: str
+    dims: tuple[float, float, float]  # x, y, z (m)
+    shape: str = "box"  # "box" or "roof"
+    mass: float = 0.08  # kg
+    color: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
+
+    @property
+    def flat_top(self) -> bool:
+        """Whether a suction cup can seal on the top face."""
+        return self.shape == "box"
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    name: str
+    type: str
+    at: str | None = None  # a position name
+    xy: tuple[float, float] | None = None
+    on: str | None = None  # another object's name (stack)
+    yaw: float = 0.0
+    color: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    table: Table = Table()
+    positions: tuple[Position, ...] = ()
+    object_types: Mapping[str, ObjectType] = field(default_factory=dict)
+    objects: tuple[SceneObject, ...] = ()
+    seed: int = 0
+    gravity: float = -9.81
+    jitter: float = 0.0  # seeded uniform xy noise (m) added to every object placed with at/xy
+
+    def position(self, name: str) -> Position:
+        return next(p for p in self.positions if p.name == name)
+
+
+DEFAULT_POSITIONS: tuple[Position, ...] = (
+    Position("posC", 0.656, 0.25), Position("posM", 0.656, -0.02),
+    Position("posA", 0.656, -0.33), Position("posB", 0.76, -0.01),
+)
+DEFAULT_TYPES: dict[str, ObjectType] = {
+    "BASE": ObjectType("BASE", (0.04, 0.11, 0.04), "box", 0.06, (0.9, 0.2, 0.2, 1.0)),
+    "CUBE": ObjectType("CUBE", (0.066, 0.066, 0.05), "box", 0.08, (0.2, 0.4, 0.9, 1.0)),
+    "ROOF": ObjectType("ROOF", (0.04, 0.067, 0.05), "roof", 0.05, (0.2, 0.8, 0.3, 1.0)),
+}
+_SHAPES = ("box", "roof")
+
+
+def _num(v: Any, path: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise SceneError(f"{path}: expected a number, got {v!r}")
+    return float(v)
+
+
+def _vec(v: Any, n: int, path: str, positive: bool = False) -> Vec:
+    if not isinstance(v, (list, tuple)) or len(v) != n:
+        raise SceneError(f"{path}: expected a list of {n} numbers, got {v!r}")
+    out = tuple(_num(x, f"{path}[{i}]") for i, x in enumerate(v))
+    if positive and any(x <= 0 for x in out):
+        raise SceneError(f"{path}: all values must be > 0, got {list(out)}")
+    return out
+
+
+def _map(v: Any, path: str, allowed: set[str]) -> dict[str, Any]:
+    if not isinstance(v, dict):
+        raise SceneError(f"{path}: expected a mapping, got {type(v).__name__}")
+    unknown = sorted(str(k) for k in set(v) - allowed)
+    if unknown:
+        raise SceneError(f"{path}: unknown key {unknown[0]!r}; allowed keys are {', '.join(sorted(allowed))}")
+    return v
+
+
+def _color(v: Any, path: str) -> tuple[float, float, float, float]:
+    c = _vec(v, 4, path) if isinstance(v, (list, tuple)) and len(v) == 4 else _vec(v, 3, path) + (1.0,)
+    if any(not 0.0 <= x <= 1.0 for x in c):
+        raise SceneError(f"{path}: colour components must be in [0, 1], got {list(c)}")
+    return c  # type: ignore[return-value]
+
+
+def _table(d: Any) -> Table:
+    d = _map(d, "table", {"size", "center_xy", "top_z", "floor_z"})
+    t = Table()
+    size = _vec(d.get("size", t.size), 2, "table.size", positive=True)
+    top = _num(d.get("top_z", t.top_z), "table.top_z")
+    floor = _num(d.get("floor_z", t.floor_z), "table.floor_z")
+    if top <= floor:
+        raise SceneError(f"table.top_z: {top} must be above table.floor_z ({floor}); raise top_z")
+    return Table((size[0], size[1]), _vec(d.get("center_xy", t.center_xy), 2, "table.center_xy"), top, floor)  # type: ignore[arg-type]
+
+
+def _types(d: Any) -> dict[str, ObjectType]:
+    types = dict(DEFAULT_TYPES)
+    for name, spec in _map(d, "object_types", set(d) if isinstance(d, dict) else set()).items():
+        path = f"object_types.{name}"
+        spec = _map(spec, path, {"dims", "shape", "mass", "color"})
+        base = types.get(name, ObjectType(name, (0.05, 0.05, 0.05)))
+        shape = spec.get("shape", base.shape)
+        if shape not in _SHAPES:
+            raise SceneError(f"{path}.shape: {shape!r} is not a known shape; use one of {', '.join(_SHAPES)}")
+        mass = _num(spec.get("mass", base.mass), f"{path}.mass")
+        if mass <= 0:
+            raise SceneError(f"{path}.mass: must be > 0 kg, got {mass}")
+        dims = _vec(spec.get("dims", base.dims), 3, f"{path}.dims", positive=True)
+        col = _color(spec["color"], f"{path}.color") if "color" in spec else base.color
+        types[name] = ObjectType(name, dims, shape, mass, col)  # type: ignore[arg-type]
+    return types
+
+
+def _positions(d: Any) -> tuple[Position, ...]:
+    if not isinstance(d, list):
+        raise SceneError(f"positions: expected a list of {{name, x, y}}, got {type(d).__name__}")
+    out: list[Position] = []
+    for i, p in enumerate(d):
+        p = _map(p, f"positions[{i}]", {"name", "x", "y"})
+        for k in ("name", "x", "y"):
+            if k not in p:
+                raise SceneError(f"positions[{i}].{k}: missing; every position needs name, x and y")
+        if any(q.name == p["name"] for q in out):
+            raise SceneError(f"positions[{i}].name: duplicate {p['name']!r}; position names must be unique")
+        out.append(Position(str(p["name"]), _num(p["x"], f"positions[{i}].x"), _num(p["y"], f"positions[{i}].y")))
+    return tuple(out)
+
+
+def _objects(d: Any, types: Mapping[str, ObjectType], positions: tuple[Position, ...]) -> tuple[SceneObject, ...]:
+    if not isinstance(d, list):
+        raise SceneError(f"objects: expected a list of objects, got {type(d).__name__}")
+    out: list[SceneObject] = []
+    pos_names = [p.name for p in positions]
+    for i, o in enumerate(d):
+        path = f"objects[{i}]"
+        if isinstance(o, dict) and True in o:  # YAML 1.1 reads a bare `on:` key as the boolean True
+            o = {("on" if k is True else k): v for k, v in o.items()}
+        o = _map(o, path, {"name", "type", "at", "xy", "on", "yaw", "color"})
+        if "name" not in o:
+            raise SceneError(f"{path}.name: missing; give every object a unique name (e.g. obj{i + 1})")
+        name = str(o["name"])
+        if any(q.name == name for q in out):
+            raise SceneError(f"{path}.name: duplicate {name!r}; object names must be unique")
+        typ = o.get("type")
+        if typ not in types:
+            raise SceneError(f"{path}.type: {typ!r} is not a known type; use one of {', '.join(sorted(types))}")
+        placements = [k for k in ("at", "xy", "on") if k in o]
+        if len(placements) != 1:
+            raise SceneError(f"{path}: give exactly one of at/xy/on (got {placements or 'none'})")
+        at, xy, on = o.get("at"), None, o.get("on")
+        if at is not None and at not in pos_names:
+            raise SceneError(f"{path}.at: {at!r} is not a position; use one of {', '.join(pos_names)} or xy: [x, y]")
+        if "xy" in o:
+            xy = _vec(o["xy"], 2, f"{path}.xy")
+        if on is not None and on not in [q.name for q in out]:
+            raise SceneError(f"{path}.on: {on!r} is not an object listed before this one; list the supporting object first")
+        col = _color(o["color"], f"{path}.color") if "color" in o else None
+        out.append(SceneObject(name, typ, at, xy, on, _num(o.get("yaw", 0.0), f"{path}.yaw"), col))  # type: ignore[arg-type]
+    return tuple(out)
+
+
+def parse_scene(d: Mapping[str, Any] | None) -> Scene:
+    """Validate a scene mapping (as loaded from YAML) and return a frozen :class:`Scene`.
+
+    Raises :class:`SceneError` naming the offending field (``objects[2].type``) and the fix.
+    """
+    d = _map(dict(d or {}), "scene", {"table", "positions", "object_types", "objects", "seed", "gravity", "jitter"})
+    seed = d.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise SceneError(f"seed: expected a non-negative integer, got {seed!r}")
+    jitter = _num(d.get("jitter", 0.0), "jitter")
+    if jitter < 0:
+        raise SceneError(f"jitter: must be >= 0 m, got {jitter}")
+    types = _types(d.get("object_types", {}))
+    positions = _positions(d["positions"]) if "positions" in d else DEFAULT_POSITIONS
+    return Scene(_table(d.get("table", {})), positions, types, _objects(d.get("objects", []), types, positions),
+                 seed, _num(d.get("gravity", -9.81), "gravity"), jitter)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Load and validate a scene YAML file (errors are prefixed with the file name)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise SceneError(f"{path}: not valid YAML: {exc}") from exc
+    try:
+        return parse_scene(data)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from exc
+
+
+def scene_path(name: str) -> Path:
+    """Path of a bundled scene (``default``, ``six_objects``)."""
+    return Path(__file__).parent / "scenes" / f"{name}.yaml"

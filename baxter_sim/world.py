@@ -1,0 +1,366 @@
+"""SimWorld: the pybullet Baxter, its table and objects, advanced one 10 ms control tick at a time.
+
+Why an injected ``BulletClient``: tests run many worlds side by side in DIRECT mode, the
+viewer uses GUI mode, and determinism needs one private physics server per world. The world
+frame equals the robot ``base`` frame (the robot's root link sits at the origin), so every pose
+returned here is already in ``base``, as the SDK topics expect. Joints and links are looked up
+by name, never by index, so URDF edits cannot silently re-wire the controllers.
+
+Physics runs ``SUBSTEPS`` (1) pybullet steps per tick (100 Hz), or ``TORQUE_SUBSTEPS`` (4,
+400 Hz) while an arm is in TORQUE mode. Why so coarse: one step of the 52-link Baxter costs
+~0.15-0.2 ms, and the tick budget is <= 0.4 ms. Position/velocity control uses pybullet's
+constraint motors, which are stable and accurate at 100 Hz; grasps are welded (see grasp.py) so
+the coarse step does not cost grip stability; explicit torques are not, hence the finer step.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet
+
+from . import robot_model as rm
+from .arm_control import ArmController, ArmOutput
+from .grasp import Claw, FingerFeedback, Suction, SuctionFeedback
+from .scene import ObjectType, Scene, parse_scene
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+SUBSTEPS: int = 1
+TORQUE_SUBSTEPS: int = 4  # explicit torques on Baxter's light wrists need a finer step (400 Hz)
+HEAD_MAX_SPEED: float = 2.0  # rad/s at speed_ratio 1 (the URDF's 10000 is a placeholder)
+ARM_GAIN: float = 0.1  # pybullet motor position gain: 0.5+ rings after full-speed stops, 0.1 settles to ~1e-4 rad
+
+
+@dataclass(frozen=True)
+class EndpointReading:
+    """``<side>_gripper`` state in ``base``; force/torque = estimated load of a held object."""
+
+    position: Vec3
+    orientation: Quat
+    linear_velocity: Vec3
+    angular_velocity: Vec3
+    force: Vec3
+    torque: Vec3
+
+
+@dataclass(frozen=True)
+class ObjectTruth:
+    """Ground-truth pose of a scene object (tests and benchmarks only, not for perception)."""
+
+    type: str
+    position: Vec3
+    orientation_xyzw: Quat
+    dims: Vec3
+
+
+def _roof_mesh(dims: Vec3) -> tuple[list[list[float]], list[int]]:
+    """Pentagonal prism centred on its bounding box: walls up to mid-height, then a ridge along y."""
+    a, b, h = dims[0] / 2, dims[1] / 2, dims[2] / 2
+    section = [(-a, -h), (a, -h), (a, 0.0), (0.0, h), (-a, 0.0)]
+    verts = [[x, y, z] for y in (-b, b) for x, z in section]
+    idx = [0, 2, 1, 0, 3, 2, 0, 4, 3, 5, 6, 7, 5, 7, 8, 5, 8, 9]
+    for i in range(5):
+        j = (i + 1) % 5
+        idx += [i, j, j + 5, i, j + 5, i + 5]
+    return verts, idx
+
+
+class SimWorld:
+    """The emulated robot and its scene. All methods are called from ONE thread (the bridge's)."""
+
+    dt: float = 0.01
+
+    def __init__(self, client: Any, scene: Scene | None = None, robot: rm.RobotConfig = rm.RobotConfig(),
+                 substeps: int = SUBSTEPS) -> None:
+        self.pb = client
+        self.scene = scene if scene is not None else parse_scene({})
+        self.config = robot
+        self.substeps = int(substeps)
+        self.time = 0.0
+        self.ticks = 0
+        self.enabled = True
+        gui = client.getConnectionInfo()["connectionMethod"] == pybullet.GUI
+        pb = client
+        pb.resetSimulation()
+        pb.setGravity(0, 0, self.scene.gravity)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.substeps, numSubSteps=0,
+                                     numSolverIterations=30, deterministicOverlappingPairs=1)
+        self._n_sub = self.substeps
+        self._load_static()
+        self.robot = pb.loadURDF(str(self._urdf_file(keep_visuals=gui)), [0, 0, 0], useFixedBase=True,
+                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {pb.getBodyInfo(self.robot)[0].decode(): -1}
+        self._joint_limits: dict[str, tuple[float, float]] = {}
+        for i in range(pb.getNumJoints(self.robot)):
+            info = pb.getJointInfo(self.robot, i)
+            self.link_index[info[12].decode()] = i
+            if info[2] != pybullet.JOINT_FIXED:
+                self.joint_index[info[1].decode()] = i
+                self._joint_limits[info[1].decode()] = (info[8], info[9])
+        self._movable = sorted(self.joint_index.values())
+        self._slot = {j: k for k, j in enumerate(self._movable)}
+        self.names: dict[int, str] = {}
+        self.bodies: dict[str, int] = {}
+        self.types: dict[str, ObjectType] = {}
+        self._load_objects()
+        self.arms = {s: ArmController(s, lambda: self.time) for s in rm.SIDES}
+        self._arm_idx = {s: [self.joint_index[n] for n in rm.arm_joint_names(s)] for s in rm.SIDES}
+        self._torque_mode = {s: False for s in rm.SIDES}
+        for s in rm.SIDES:
+            self._reset_joints(self._arm_idx[s], rm.NEUTRAL)
+        self.head_target, self.head_setpoint, self.head_speed = 0.0, 0.0, 1.0
+        pb.setJointMotorControl2(self.robot, self.joint_index["head_pan"], pybullet.POSITION_CONTROL,
+                                 targetPosition=0.0, force=50.0, positionGain=ARM_GAIN)
+        self.claws: dict[str, Claw] = {}
+        self.suctions: dict[str, Suction] = {}
+        for s in rm.SIDES:
+            kind = robot.gripper(s)
+            if kind == "electric":
+                fj = rm.finger_joint_names(s)
+                tips = tuple({self.link_index[f"{s[0]}_gripper_{f}_finger{t}"] for t in ("", "_tip")} for f in "lr")
+                for link in set.union(*tips):
+                    pb.changeDynamics(self.robot, link, lateralFriction=1.5)
+                self._reset_joints([self.joint_index[fj[0]], self.joint_index[fj[1]]], (rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL))
+                self.claws[s] = Claw(pb, self.robot, s, (self.joint_index[fj[0]], self.joint_index[fj[1]]),
+                                     tips, self.link_index[f"{s}_gripper_base"], self.names)  # type: ignore[arg-type]
+            elif kind == "suction":
+                self.suctions[s] = Suction(pb, self.robot, s, self.link_index[f"{s}_gripper_base"], self.names, self.types)
+        self._read_state()
+        for s in rm.SIDES:
+            self._apply_arm(s, self.arms[s].update(self._arm_q(s), self.dt))
+
+    # ------------------------------------------------------------------ loading
+    def _urdf_file(self, keep_visuals: bool) -> Path:
+        """Write the URDF once per content hash; DIRECT mode drops visuals (1.1 s -> 0.04 s load)."""
+        text = rm.build_urdf(self.config)
+        if not keep_visuals:
+            text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)
+        digest = hashlib.sha1(text.encode()).hexdigest()[:16]
+        path = Path(tempfile.gettempdir()) / "baxter_sim_urdf" / f"baxter_{digest}.urdf"
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{id(self)}.tmp")
+            tmp.write_text(text)
+            tmp.replace(path)
+        return path
+
+    def _load_static(self) -> None:
+        pb, t = self.pb, self.scene.table
+        plane = pb.createCollisionShape(pybullet.GEOM_PLANE)
+        self.ground = pb.createMultiBody(0, plane, -1, [0, 0, t.floor_z])
+        half = [t.size[0] / 2, t.size[1] / 2, (t.top_z - t.floor_z) / 2]
+        col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1])
+        self.table = pb.createMultiBody(0, col, vis, [t.center_xy[0], t.center_xy[1], (t.top_z + t.floor_z) / 2])
+        pb.changeDynamics(self.table, -1, lateralFriction=0.8)
+
+    def _load_objects(self) -> None:
+        pb, sc = self.pb, self.scene
+        rng = np.random.default_rng(sc.seed)
+        placed: dict[str, tuple[float, float, float]] = {}
+        for o in sc.objects:
+            typ = sc.object_types[o.type]
+            dims = typ.dims
+            if o.on is not None:
+                sx, sy, sz = placed[o.on]
+                x, y, z = sx, sy, sz + self.types[o.on].dims[2] / 2 + dims[2] / 2 + 0.0005
+            else:
+                x, y = (sc.position(o.at).x, sc.position(o.at).y) if o.at is not None else o.xy  # type: ignore[misc]
+                x, y = x + rng.uniform(-sc.jitter, sc.jitter), y + rng.uniform(-sc.jitter, sc.jitter)
+                z = sc.table.top_z + dims[2] / 2 + 0.0005
+            color = list(o.color or typ.color)
+            if typ.shape == "roof":
+                verts, idx = _roof_mesh(dims)
+                col = pb.createCollisionShape(pybullet.GEOM_MESH, vertices=verts)
+                vis = pb.createVisualShape(pybullet.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=color)
+            else:
+                half = [d / 2 for d in dims]
+                col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+                vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=color)
+            body = pb.createMultiBody(typ.mass, col, vis, [x, y, z], pb.getQuaternionFromEuler([0, 0, o.yaw]))
+            pb.changeDynamics(body, -1, lateralFriction=0.8, spinningFriction=0.001, rollingFriction=0.0)
+            self.names[body], self.bodies[o.name], self.types[o.name] = o.name, body, typ
+            placed[o.name] = (x, y, z)
+
+    def _reset_joints(self, idx: list[int], q: Any) -> None:
+        for j, v in zip(idx, q):
+            self.pb.resetJointState(self.robot, j, float(v), 0.0)
+
+    # ------------------------------------------------------------------ control
+    def arm(self, side: str) -> ArmController:
+        """The JointCommand controller of ``side`` (set_positions/velocities/torques, speed ratio...)."""
+        return self.arms[side]
+
+    def set_enabled(self, enabled: bool) -> None:
+        """Robot enable: when disabled both arms hold their current angles and refuse commands."""
+        self.enabled = bool(enabled)
+        for s in rm.SIDES:
+            self.arms[s].set_enabled(self.enabled)
+
+    def reset_arm_positions(self, side: str, positions: dict[str, float]) -> None:
+        """Teleport joints (tests); the controller then holds the new angles."""
+        for name, v in positions.items():
+            self.pb.resetJointState(self.robot, self.joint_index[name], float(v), 0.0)
+        self._read_state()
+        self.arms[side].hold(self._arm_q(side))
+
+    def set_fingers(self, side: str, position_pct: float, force_pct: float) -> None:
+        """Electric claw: 0 = closed, 100 = open; force in % of the 20 N finger limit."""
+        self._claw(side).command(position_pct, force_pct)
+
+    def finger_feedback(self, side: str) -> FingerFeedback:
+        return self._claw(side).feedback()
+
+    def set_suction(self, side: str, on: bool) -> None:
+        """Suction cup on/off; off drops the attached object."""
+        self._suction(side).set(on)
+
+    def suction_feedback(self, side: str) -> SuctionFeedback:
+        return self._suction(side).feedback()
+
+    def _claw(self, side: str) -> Claw:
+        if side not in self.claws:
+            raise ValueError(f"{side} arm has no electric gripper (it has {self.config.gripper(side)!r})")
+        return self.claws[side]
+
+    def _suction(self, side: str) -> Suction:
+        if side not in self.suctions:
+            raise ValueError(f"{side} arm has no suction gripper (it has {self.config.gripper(side)!r})")
+        return self.suctions[side]
+
+    def set_head_pan(self, target: float, speed_ratio: float = 1.0) -> None:
+        """Pan the head toward ``target`` (rad, clipped) at ``speed_ratio`` x HEAD_MAX_SPEED."""
+        lo, hi = self._joint_limits["head_pan"]
+        self.head_target = float(np.clip(target, max(lo, rm.HEAD_PAN_LIMITS[0]), min(hi, rm.HEAD_PAN_LIMITS[1])))
+        self.head_speed = float(np.clip(speed_ratio, 0.0, 1.0))
+
+    def head_state(self) -> tuple[float, bool]:
+        """(pan angle, is_turning)."""
+        pan = float(self._q[self._slot[self.joint_index["head_pan"]]])
+        return pan, abs(self.head_setpoint - self.head_target) > 1e-6 or abs(pan - self.head_target) > 0.01
+
+    # ------------------------------------------------------------------ stepping
+    def _arm_q(self, side: str) -> np.ndarray:
+        return self._q[[self._slot[j] for j in self._arm_idx[side]]]
+
+    def _read_state(self) -> None:
+        states = self.pb.getJointStates(self.robot, self._movable)
+        self._q = np.array([s[0] for s in states])
+        self._v = np.array([s[1] for s in states])
+        self._effort = np.array([s[3] for s in states])
+
+    def _apply_arm(self, side: str, out: ArmOutput) -> None:
+        arm, idx = self.arms[side], self._arm_idx[side]
+        if out.torque_mode:
+            if not self._torque_mode[side]:
+                self.pb.setJointMotorControlArray(self.robot, idx, pybullet.VELOCITY_CONTROL, forces=[0.0] * 7)
+                self._torque_mode[side] = True
+            return
+        self._torque_mode[side] = False
+        self.pb.setJointMotorControlArray(self.robot, idx, pybullet.POSITION_CONTROL,
+                                          targetPositions=out.positions.tolist(),
+                                          targetVelocities=out.velocities.tolist(),
+                                          forces=arm.effort.tolist(), positionGains=[ARM_GAIN] * 7,
+                                          velocityGains=[1.0] * 7)
+
+    def _gravity_torques(self) -> np.ndarray:
+        return np.array(self.pb.calculateInverseDynamics(self.robot, self._q.tolist(), [0.0] * len(self._q),
+                                                         [0.0] * len(self._q)))
+
+    def step(self) -> None:
+        """Advance one control tick (``dt`` = 10 ms): controllers, ``substeps`` physics steps, grippers."""
+        torques: dict[str, np.ndarray] = {}
+        for s in rm.SIDES:
+            out = self.arms[s].update(self._arm_q(s), self.dt)
+            self._apply_arm(s, out)
+            if out.torque_mode:
+                torques[s] = out.torques
+        if self.head_setpoint != self.head_target:
+            step = HEAD_MAX_SPEED * self.head_speed * self.dt
+            self.head_setpoint += float(np.clip(self.head_target - self.head_setpoint, -step, step))
+            self.pb.setJointMotorControl2(self.robot, self.joint_index["head_pan"], pybullet.POSITION_CONTROL,
+                                          targetPosition=self.head_setpoint, force=50.0, positionGain=ARM_GAIN)
+        n = TORQUE_SUBSTEPS if torques else self.substeps
+        if n != self._n_sub:
+            self.pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / n)
+            self._n_sub = n
+        for _ in range(n):
+            if torques:
+                g = self._gravity_torques()
+                for s, tau in torques.items():
+                    idx = self._arm_idx[s]
+                    total = np.clip(g[[self._slot[j] for j in idx]] + tau, -self.arms[s].effort, self.arms[s].effort)
+                    self.pb.setJointMotorControlArray(self.robot, idx, pybullet.TORQUE_CONTROL, forces=total.tolist())
+            self.pb.stepSimulation()
+            if torques:
+                self._read_state()
+        if not torques:
+            self._read_state()
+        for s, claw in self.claws.items():
+            fj = [self._slot[j] for j in claw.joints]
+            claw.update(self._q[fj], self._v[fj], float(self._effort[fj[0]]), self.bodies)
+        for suction in self.suctions.values():
+            suction.update(self.bodies)
+        self.ticks += 1
+        self.time = self.ticks * self.dt
+
+    # ------------------------------------------------------------------ readout
+    def joint_state(self) -> tuple[list[str], list[float], list[float], list[float]]:
+        """(names, positions, velocities, efforts): the 17 robot names, then electric finger joints."""
+        names = list(rm.ROBOT_JOINT_NAMES) + [n for s in self.claws for n in rm.finger_joint_names(s)]
+        pos, vel, eff = [], [], []
+        for n in names:
+            k = self._slot.get(self.joint_index.get(n, -1))
+            pos.append(0.0 if k is None else float(self._q[k]))
+            vel.append(0.0 if k is None else float(self._v[k]))
+            eff.append(0.0 if k is None else float(self._effort[k]))
+        return names, pos, vel, eff
+
+    def link_pose(self, link_name: str) -> tuple[Vec3, Quat]:
+        """Pose of a URDF link frame in ``base`` (== world)."""
+        i = self.link_index[link_name]
+        if i == -1:
+            p, o = self.pb.getBasePositionAndOrientation(self.robot)
+            return tuple(p), tuple(o)  # type: ignore[return-value]
+        ls = self.pb.getLinkState(self.robot, i, computeForwardKinematics=1)
+        return tuple(ls[4]), tuple(ls[5])  # type: ignore[return-value]
+
+    def endpoint_state(self, side: str) -> EndpointReading:
+        """Endpoint (``<side>_gripper``) pose and twist in ``base``; wrench = held object's weight."""
+        ls = self.pb.getLinkState(self.robot, self.link_index[f"{side}_gripper"], computeLinkVelocity=1,
+                                  computeForwardKinematics=1)
+        held = self.grasped(side)
+        fz = -self.types[held].mass * -self.scene.gravity if held else 0.0
+        return EndpointReading(tuple(ls[4]), tuple(ls[5]), tuple(ls[6]), tuple(ls[7]), (0.0, 0.0, fz), (0.0, 0.0, 0.0))  # type: ignore[arg-type]
+
+    def objects(self) -> dict[str, ObjectTruth]:
+        """Ground truth poses of all scene objects (tests/benchmarks)."""
+        out = {}
+        for name, body in self.bodies.items():
+            p, o = self.pb.getBasePositionAndOrientation(body)
+            out[name] = ObjectTruth(self.types[name].name, tuple(p), tuple(o), self.types[name].dims)  # type: ignore[arg-type]
+        return out
+
+    def contacts(self) -> list[tuple[str, str]]:
+        """Sorted unique touching body pairs; names are object names, 'robot', 'table', 'ground'."""
+        fixed = {self.robot: "robot", self.table: "table", self.ground: "ground"}
+        pairs = set()
+        for c in self.pb.getContactPoints():
+            a, b = (self.names.get(c[k], fixed.get(c[k], str(c[k]))) for k in (1, 2))
+            pairs.add(tuple(sorted((a, b))))
+        return sorted(pairs)  # type: ignore[arg-type]
+
+    def grasped(self, side: str) -> str | None:
+        """Name of the object welded to ``side``'s gripper, if any."""
+        if side in self.claws:
+            return self.claws[side].grasped
+        return self.suctions[side].attached if side in self.suctions else None
