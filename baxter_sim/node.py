@@ -55,13 +55,14 @@ class SimNode:
         rospy.set_param("/rethink/software_version", SOFTWARE_VERSION)
         if not rospy.has_param("/robot_description"):
             rospy.set_param("/robot_description", build_urdf(self.robot_cfg, mesh_uri="file"))
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10) if cfg.sim_time else None
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None) if cfg.sim_time else None
         if self.clock_pub:
             self.clock_pub.publish(Clock(clock=rospy.Time(0)))
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}
-        self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate)
-        self.grippers = GripperBridge(self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper})
+        self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate, sync_publish=cfg.sim_time)
+        self.grippers = GripperBridge(self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper},
+                                      sync_publish=cfg.sim_time)
         self.ik = IKServer(self.urdf_path, lambda: self.latest_joints)
         self.services = MainThreadServices()
         rospy.loginfo(f"baxter_sim: scene {cfg.scene}, grippers left={cfg.left_gripper} right={cfg.right_gripper}, "
@@ -129,6 +130,8 @@ class SimNode:
 def main(argv: list[str] | None = None) -> None:
     """Entry point of ``rosrun iropro_baxter baxter_sim`` and the ``baxter-sim`` console script."""
     rospy.init_node("baxter_sim", argv=argv if argv is not None else sys.argv)
+    # Hand the GIL back to the main (physics) thread quickly after rospy's I/O threads run.
+    sys.setswitchinterval(0.0005)
     try:
         cfg = SimConfig.from_params(rospy.get_param("~", {}))
     except ValueError as e:

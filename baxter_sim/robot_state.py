@@ -90,7 +90,7 @@ class RobotStateMachine:
     def fields(self) -> dict[str, bool | int]:
         """Every ``AssemblyState`` field by name, ready to splat into the ROS message."""
         with self._lock:
-            return asdict(self._s)
+            return dict(vars(self._s))  # flat dataclass of primitives: a cheap copy (called at 100 Hz)
 
     # -- commands ----------------------------------------------------------------------------
 

@@ -33,8 +33,11 @@ Handler = Callable[[Any], None]
 class SdkBridge:
     """Publishes robot/arm/head/IO state and applies their commands to a :class:`SimWorld`."""
 
-    def __init__(self, world: Any, io_rate: float = 10.0) -> None:
+    def __init__(self, world: Any, io_rate: float = 10.0, sync_publish: bool = False) -> None:
         self.world = world
+        # Sim-time mode publishes synchronously: rospy's queued publishers yield the GIL on every
+        # message (time.sleep(0) in QueuedConnection.write_data), which halved the real-time factor.
+        self._q: int | None = None if sync_publish else 10
         self.robot = RobotStateMachine()
         self._inbox: collections.deque[tuple[Handler, Any]] = collections.deque()
         self._io_period = 1.0 / max(io_rate, 0.1)
@@ -49,11 +52,12 @@ class SdkBridge:
     # ------------------------------------------------------------------ wiring
     def _make_pubs(self) -> None:
         P = rospy.Publisher
-        self.pub_state = P("/robot/state", AssemblyState, queue_size=1)
-        self.pub_joints = P("/robot/joint_states", JointState, queue_size=10, tcp_nodelay=True)
-        self.pub_endpoint = {s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=10,
+        q = self._q
+        self.pub_state = P("/robot/state", AssemblyState, queue_size=q)
+        self.pub_joints = P("/robot/joint_states", JointState, queue_size=q, tcp_nodelay=True)
+        self.pub_endpoint = {s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=q,
                                   tcp_nodelay=True) for s in SIDES}
-        self.pub_head = P("/robot/head/head_state", HeadState, queue_size=1)
+        self.pub_head = P("/robot/head/head_state", HeadState, queue_size=q)
         self.pub_io = {n: P(f"/robot/digital_io/{n}/state", DigitalIOState, queue_size=1, latch=True)
                        for n in IO_INPUTS + IO_OUTPUTS}
         self.pub_nav = {loc: P(f"/robot/navigators/{loc}_navigator/state", NavigatorState, queue_size=1,
@@ -148,18 +152,25 @@ class SdkBridge:
 
     # ----------------------------------------------------------------- publish
     def publish(self, stamp: rospy.Time) -> dict[str, float]:
-        """Publish all state topics for the current tick; returns the joint positions by name."""
-        f = self.robot.fields()
-        self.pub_state.publish(AssemblyState(**f))
+        """Publish all state topics for the current tick; returns the joint positions by name.
+
+        Messages are only built for topics that have subscribers (building genpy messages is a
+        large share of a tick in sim-time mode).
+        """
+        if self.pub_state.get_num_connections():
+            self.pub_state.publish(AssemblyState(**self.robot.fields()))
         names, pos, vel, eff = self.world.joint_state()
-        js = JointState(name=list(names), position=list(pos), velocity=list(vel), effort=list(eff))
-        js.header.stamp = stamp
-        self.pub_joints.publish(js)
+        if self.pub_joints.get_num_connections():
+            js = JointState(name=list(names), position=list(pos), velocity=list(vel), effort=list(eff))
+            js.header.stamp = stamp
+            self.pub_joints.publish(js)
         for side in SIDES:
-            self.pub_endpoint[side].publish(endpoint_msg(self.world.endpoint_state(side), stamp))
-        pan, turning = self.world.head_state()
-        self.pub_head.publish(HeadState(pan=pan, isTurning=turning, isNodding=self.world.time < self._nod_until,
-                                        isPanEnabled=True))
+            if self.pub_endpoint[side].get_num_connections():
+                self.pub_endpoint[side].publish(endpoint_msg(self.world.endpoint_state(side), stamp))
+        if self.pub_head.get_num_connections():
+            pan, turning = self.world.head_state()
+            self.pub_head.publish(HeadState(pan=pan, isTurning=turning, isNodding=self.world.time < self._nod_until,
+                                            isPanEnabled=True))
         if self.world.time >= self._next_io:
             self._next_io = self.world.time + self._io_period
             self._publish_io()

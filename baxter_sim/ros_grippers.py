@@ -29,13 +29,14 @@ def make_protocol(kind: str) -> Any:
 class GripperBridge:
     """Both grippers: queue commands from ROS, run the protocol each tick, drive the physics."""
 
-    def __init__(self, world: Any, kinds: dict[str, str]) -> None:
+    def __init__(self, world: Any, kinds: dict[str, str], sync_publish: bool = False) -> None:
         self.world = world
         self.kinds = dict(kinds)
         self.protocols = {s: make_protocol(self.kinds[s]) for s in SIDES}
         self._inbox: collections.deque[tuple[str, EndEffectorCommand]] = collections.deque()
         ns = {s: f"/robot/end_effector/{s}_gripper" for s in SIDES}
-        self.pub_state = {s: rospy.Publisher(f"{ns[s]}/state", EndEffectorState, queue_size=10, tcp_nodelay=True)
+        self.pub_state = {s: rospy.Publisher(f"{ns[s]}/state", EndEffectorState,
+                                          queue_size=None if sync_publish else 10, tcp_nodelay=True)
                           for s in SIDES}
         self.pub_props = {s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1,
                                              latch=True) for s in SIDES}
@@ -78,8 +79,9 @@ class GripperBridge:
 
     def publish(self, now: float, stamp: rospy.Time) -> None:
         for side in SIDES:
-            f = self.protocols[side].state_fields(now)
-            f = dict(f)
+            if not self.pub_state[side].get_num_connections():
+                continue
+            f = dict(self.protocols[side].state_fields(now))
             f["timestamp"] = stamp
             self.pub_state[side].publish(EndEffectorState(**f))
         if not self._props_sent:

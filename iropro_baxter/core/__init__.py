@@ -1,0 +1,1 @@
+"""Pure core of iropro-baxter: no rospy, no pybullet; unit-tested in milliseconds."""

@@ -1,0 +1,100 @@
+"""Poses and quaternions, the one place where quaternion conventions are converted.
+
+Conventions: ROS messages and pybullet store quaternions as (x, y, z, w); viser uses
+(w, x, y, z). Every function here takes and returns **xyzw** unless its name says ``wxyz``.
+A pose is (position xyz, quaternion xyzw); ``T_a_b`` is the pose of frame b in frame a.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+Pose = tuple[Vec3, Quat]
+
+
+def xyzw_to_wxyz(q: Sequence[float]) -> tuple[float, float, float, float]:
+    """ROS/pybullet order → viser order."""
+    x, y, z, w = q
+    return (w, x, y, z)
+
+
+def wxyz_to_xyzw(q: Sequence[float]) -> Quat:
+    """viser order → ROS/pybullet order."""
+    w, x, y, z = q
+    return (x, y, z, w)
+
+
+def normalize(q: Sequence[float]) -> Quat:
+    n = math.sqrt(sum(c * c for c in q))
+    if not math.isfinite(n) or n < 1e-12:
+        raise ValueError(f"quaternion {tuple(q)} has no direction (norm {n}); give a unit quaternion")
+    x, y, z, w = (c / n for c in q)
+    return (x, y, z, w)
+
+
+def quat_multiply(a: Sequence[float], b: Sequence[float]) -> Quat:
+    """Hamilton product a ⊗ b (apply b first, then a)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def quat_conjugate(q: Sequence[float]) -> Quat:
+    x, y, z, w = q
+    return (-x, -y, -z, w)
+
+
+def quat_from_euler(roll: float, pitch: float, yaw: float) -> Quat:
+    """Fixed-axis roll (x), pitch (y), yaw (z), applied in that order (as pybullet and tf)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy)
+
+
+def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    x, y, z, w = normalize(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rotate(q: Sequence[float], v: Sequence[float]) -> Vec3:
+    r = quat_to_matrix(q) @ np.asarray(v, dtype=float)
+    return (float(r[0]), float(r[1]), float(r[2]))
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    """T_x_b = T_x_a · T_a_b."""
+    (pa, qa), (pb, qb) = a, b
+    r = rotate(qa, pb)
+    return ((pa[0] + r[0], pa[1] + r[1], pa[2] + r[2]), normalize(quat_multiply(qa, qb)))
+
+
+def inverse(a: Pose) -> Pose:
+    p, q = a
+    qi = quat_conjugate(q)
+    r = rotate(qi, p)
+    return ((-r[0], -r[1], -r[2]), qi)
+
+
+def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
+    """Rotation angle (rad) between two orientations, in [0, π]."""
+    dot = abs(sum(x * y for x, y in zip(normalize(a), normalize(b))))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def top_down(yaw: float = 0.0) -> Quat:
+    """Gripper z axis pointing straight down at the table, turned by ``yaw`` about the vertical."""
+    return quat_from_euler(math.pi, 0.0, yaw)
