@@ -3,12 +3,12 @@ session's private master, reset to its scene before every test."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Iterator
 
 import pytest
 
+from iropro_baxter.robot.sim_tools import reset_sim
 from iropro_baxter.rosproc import ROOT, Proc, wait_until
 
 GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
@@ -48,24 +48,9 @@ def sim(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.Temp
     proc.stop()
 
 
-def call_trigger(name: str) -> str:
-    import rospy
-    from std_srvs.srv import Trigger
-
-    rospy.wait_for_service(name, timeout=10.0)
-    resp = rospy.ServiceProxy(name, Trigger)()
-    assert resp.success, resp.message
-    return resp.message
-
-
-def ground_truth() -> dict:
-    """Object poses, contacts and grasps from the simulator (test-only service)."""
-    return json.loads(call_trigger("/baxter_sim/ground_truth"))
-
-
 @pytest.fixture
 def fresh_sim(sim: Proc) -> Proc:
     """The simulator back at its scene's start (robot disabled, arms at neutral)."""
     assert sim.alive(), sim.output()[-3000:]
-    call_trigger("/baxter_sim/reset")
+    reset_sim()
     return sim

@@ -221,7 +221,7 @@ def test_ik_round_trip_through_the_robot(fresh_sim) -> None:
 
 
 def test_ground_truth_lists_scene_objects(fresh_sim) -> None:
-    from conftest import ground_truth
+    from iropro_baxter.robot.sim_tools import ground_truth
 
     gt = ground_truth()
     assert set(gt["objects"]) == {"cube1", "roof1", "base1"}

@@ -1,0 +1,64 @@
+"""``make demo``: a private ROS master plus the simulated Baxter stack, until Ctrl-C.
+
+Prints the master URI to use from another shell (``source env.sh; export ROS_MASTER_URI=...``).
+The GUI, perception and planner join this launch as they are built.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+from .rosproc import PrivateMaster, Proc, wait_until
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene", default=None, help="scene YAML (default: baxter_sim/scenes/default.yaml)")
+    ap.add_argument("--port", type=int, default=0, help="ROS master port (default: a free one)")
+    ap.add_argument("--seconds", type=float, default=0.0, help="stop after this long (0: until Ctrl-C)")
+    args = ap.parse_args(argv)
+    home = Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "iropro_demo"
+    with PrivateMaster(home, args.port or None) as master:
+        cmd = ["roslaunch", "iropro_baxter", "iropro.launch"] + ([f"scene:={args.scene}"] if args.scene else [])
+        stack = Proc(cmd, master.env, home / "demo.log")
+        master.export()
+        import rospy
+        from baxter_core_msgs.msg import AssemblyState
+
+        rospy.init_node("iropro_demo", anonymous=True, disable_signals=True)
+        try:
+            print(f"demo: starting the simulated Baxter (log: {home / 'demo.log'}) ...", flush=True)
+            wait_until(lambda: _up(rospy, AssemblyState) or not stack.alive(), 90.0, "the simulator")
+            if not stack.alive():
+                print(stack.output()[-3000:], file=sys.stderr)
+                return 1
+            uri = master.env["ROS_MASTER_URI"]
+            print(f"demo: running. In another shell:\n  source env.sh && export ROS_MASTER_URI={uri}\n"
+                  "  rostopic echo -n1 /robot/state\n(Ctrl-C to stop)", flush=True)
+            deadline = time.monotonic() + args.seconds if args.seconds > 0 else None
+            signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+            while stack.alive() and (deadline is None or time.monotonic() < deadline):
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            rospy.signal_shutdown("demo stopped")
+            stack.stop()
+    return 0
+
+
+def _up(rospy, typ) -> bool:  # type: ignore[no-untyped-def]
+    try:
+        rospy.wait_for_message("/robot/state", typ, timeout=0.5)
+        return True
+    except rospy.ROSException:
+        return False
+
+
+if __name__ == "__main__":
+    sys.exit(main())
