@@ -10,7 +10,7 @@
   <license>BSD</license>
   <buildtool_depend>catkin</buildtool_depend>
   <depend>baxter_core_msgs</depend>
-  <exec_depend>rospy</exec_depend>
+  <depend>rospy</depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -1,8 +1,8 @@
 """pip / catkin build of iropro-baxter.
 
 One source of truth for name and version: package.xml. Installed Python packages:
-``iropro_baxter`` (core + ROS adapters), ``baxter_sim`` (the emulator), ``iropro_gui`` (from the
-``gui/`` folder, so no top-level ``gui`` package is installed) and, for a pip install, the
+``iropro_baxter`` (core + ROS adapters), ``baxter_sim`` (the emulator), ``iropro_gui`` (in
+``gui/iropro_gui``, so no top-level ``gui`` package is installed) and, for a pip install, the
 generated message packages of ``msgs/`` (``baxter_core_msgs`` ...), built by tools/build_msgs.py.
 """
 
@@ -41,14 +41,14 @@ class BuildWithMessages(build_py):
 
 pkg_xml = ET.parse(HERE / "package.xml").getroot()
 packages = find_packages(include=["iropro_baxter", "iropro_baxter.*", "baxter_sim", "baxter_sim.*"])
-packages += ["iropro_gui"] + ["iropro_gui." + p for p in find_packages(where="gui")]
+packages += find_packages(where="gui", include=["iropro_gui", "iropro_gui.*"])
 kwargs = dict(
     name=pkg_xml.findtext("name"),
     version=pkg_xml.findtext("version"),
     description=" ".join(pkg_xml.findtext("description").split()),
     license=pkg_xml.findtext("license"),
     packages=packages,
-    package_dir={"iropro_gui": "gui"},
+    package_dir={"iropro_gui": "gui/iropro_gui"},
     package_data={"baxter_sim": ["scenes/*.yaml"]},
     python_requires=">=3.8",
 )

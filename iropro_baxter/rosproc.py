@@ -46,7 +46,7 @@ def ros_env(port: int, home: Path) -> dict[str, str]:
         ROS_HOME=str(home),
         ROS_LOG_DIR=str(home / "log"),
         ROS_PACKAGE_PATH=f"{ROOT}:{ROOT / 'msgs'}" + (":" + env["ROS_PACKAGE_PATH"] if env.get("ROS_PACKAGE_PATH") else ""),
-        PYTHONPATH=f"{ROOT / 'build' / 'ros_py'}:{ROOT}" + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
+        PYTHONPATH=f"{ROOT / 'build' / 'ros_py'}:{ROOT}:{ROOT / 'gui'}" + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
         PATH=f"{ROOT / '.venv' / 'bin'}:{env.get('PATH', '')}",
         PYTHONUNBUFFERED="1",
     )

@@ -43,7 +43,7 @@ fi
 # 5. make the checkout importable in the venv (like `pip install -e .`, without a build step)
 SITE="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
 PTH="$SITE/iropro_baxter_dev.pth"
-WANT="$(printf '%s\n%s\n' "$ROOT/build/ros_py" "$ROOT")"
+WANT="$(printf '%s\n%s\n%s\n' "$ROOT/build/ros_py" "$ROOT" "$ROOT/gui")"
 if [ "$(cat "$PTH" 2>/dev/null)" != "$WANT" ]; then
   printf '%s\n' "$WANT" > "$PTH"
   say "linked checkout into the venv ($PTH)"
