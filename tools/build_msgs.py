@@ -28,7 +28,28 @@ def _packages() -> list[Path]:
     return sorted(p for p in MSGS.iterdir() if (p / "package.xml").is_file())
 
 
-def _search_path(own: list[Path]) -> dict[str, list[str]]:
+GENACTION = Path("/usr/lib/actionlib_msgs/genaction.py")
+
+
+def _expand_actions(pkgs: list[Path], tmp: Path) -> dict[str, Path]:
+    """Run actionlib's genaction on every ``.action`` (7 .msg files each) into ``tmp/<pkg>``."""
+    import subprocess
+
+    out: dict[str, Path] = {}
+    for pkg in pkgs:
+        actions = sorted((pkg / "action").glob("*.action")) if (pkg / "action").is_dir() else []
+        if not actions:
+            continue
+        dest = tmp / pkg.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for a in actions:
+            subprocess.run(["/usr/bin/python3", str(GENACTION), str(a), "-o", str(dest)], check=True,
+                           stdout=subprocess.DEVNULL)
+        out[pkg.name] = dest
+    return out
+
+
+def _search_path(own: list[Path], action_dirs: dict[str, Path]) -> dict[str, list[str]]:
     """genmsg search path: our packages plus every installed package that has msg files."""
     sp: dict[str, list[str]] = {}
     for share in SYSTEM_SHARES:
@@ -39,6 +60,8 @@ def _search_path(own: list[Path]) -> dict[str, list[str]]:
                 sp[d.name] = [str(d / "msg")]
     for pkg in own:
         sp[pkg.name] = [str(pkg / "msg")] + ([str(pkg / "srv")] if (pkg / "srv").is_dir() else [])
+        if pkg.name in action_dirs:
+            sp[pkg.name].append(str(action_dirs[pkg.name]))
     return sp
 
 
@@ -65,11 +88,14 @@ def build(out: Path, force: bool = False) -> bool:
         return False
     if out.exists():
         shutil.rmtree(out)
-    search = _search_path(pkgs)
+    action_dirs = _expand_actions(pkgs, out / "_actions")
+    search = _search_path(pkgs, action_dirs)
     for pkg in pkgs:
         for kind, gen, ext in (("msg", genpy.generator.MsgGenerator(), ".msg"),
                                ("srv", genpy.generator.SrvGenerator(), ".srv")):
             files = sorted(str(f) for f in (pkg / kind).glob(f"*{ext}")) if (pkg / kind).is_dir() else []
+            if kind == "msg" and pkg.name in action_dirs:
+                files += sorted(str(f) for f in action_dirs[pkg.name].glob("*.msg"))
             if not files:
                 continue
             dest = out / pkg.name / kind
@@ -78,7 +104,8 @@ def build(out: Path, force: bool = False) -> bool:
             if rc:
                 raise SystemExit(f"genpy failed for {pkg.name}/{kind} (code {rc})")
             genpy.genpy_main.write_modules(str(dest))
-        (out / pkg.name / "__init__.py").write_text("")
+        if (out / pkg.name).is_dir():
+            (out / pkg.name / "__init__.py").write_text("")
     out.mkdir(parents=True, exist_ok=True)
     stamp.write_text(digest)
     return True

@@ -1,0 +1,1 @@
+"""Actions: keyframe programs (how) and PDDL schemas (when)."""

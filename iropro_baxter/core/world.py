@@ -1,0 +1,193 @@
+"""World state shared by perception, action inference, PDDL generation and execution.
+
+A :class:`State` is the typed objects of a scene plus the ground atoms that hold (closed world:
+what is not listed is false). Types form a tree (:class:`TypeHierarchy`; default iRoPro's
+element > position, object > base | cube | roof). Predicates have typed signatures
+(:data:`DEFAULT_PREDICATES`). Everything is immutable and hashable so states can be compared,
+diffed (action inference) and used as planner search keys.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping
+
+from .names import check_name
+
+ROOT_TYPE = "element"
+DEFAULT_TYPES: dict[str, str | None] = {"element": None, "position": "element", "object": "element",
+                                        "base": "object", "cube": "object", "roof": "object"}
+
+
+class WorldError(ValueError):
+    """Invalid types, predicates or atoms; the message names the field and the fix."""
+
+
+@dataclass(frozen=True)
+class TypeHierarchy:
+    """A tree of types: ``parents[t]`` is t's parent, None for the root."""
+
+    parents: Mapping[str, str | None] = field(default_factory=lambda: dict(DEFAULT_TYPES))
+
+    def __post_init__(self) -> None:
+        roots = [t for t, p in self.parents.items() if p is None]
+        if len(roots) != 1:
+            raise WorldError(f"types: need exactly one root type, got {roots}")
+        for t, p in self.parents.items():
+            check_name(t, f"types[{t!r}]")
+            if p is not None and p not in self.parents:
+                raise WorldError(f"types[{t!r}]: parent {p!r} is not a type; add it or use one of {sorted(self.parents)}")
+        for t in self.parents:  # no cycles
+            seen: set[str] = set()
+            while t is not None:
+                if t in seen:
+                    raise WorldError(f"types: cycle through {t!r}")
+                seen.add(t)
+                t = self.parents[t]
+
+    @property
+    def root(self) -> str:
+        return next(t for t, p in self.parents.items() if p is None)
+
+    def ancestors(self, t: str) -> list[str]:
+        """``t`` and every type above it, nearest first."""
+        self.check(t, "type")
+        out: list[str] = []
+        cur: str | None = t
+        while cur is not None:
+            out.append(cur)
+            cur = self.parents[cur]
+        return out
+
+    def is_a(self, t: str, ancestor: str) -> bool:
+        return ancestor in self.ancestors(t)
+
+    def children(self, t: str) -> list[str]:
+        return sorted(c for c, p in self.parents.items() if p == t)
+
+    def check(self, t: str, field_name: str) -> str:
+        if t not in self.parents:
+            raise WorldError(f"{field_name}: {t!r} is not a type; use one of {sorted(self.parents)}")
+        return t
+
+
+@dataclass(frozen=True)
+class PredicateSig:
+    """A predicate and the types of its arguments."""
+
+    name: str
+    arg_types: tuple[str, ...]
+
+    @property
+    def arity(self) -> int:
+        return len(self.arg_types)
+
+
+DEFAULT_PREDICATES: dict[str, PredicateSig] = {
+    "clear": PredicateSig("clear", ("element",)),
+    "on": PredicateSig("on", ("object", "element")),
+    "stackable": PredicateSig("stackable", ("object", "element")),
+    "flat": PredicateSig("flat", ("element",)),
+    "thin": PredicateSig("thin", ("element",)),
+}
+
+#: Plain-language templates for each predicate (GUI and diagnosis).
+ENGLISH: dict[str, tuple[str, str]] = {
+    "clear": ("{0} is clear", "{0} is not clear"),
+    "on": ("{0} is on {1}", "{0} is not on {1}"),
+    "stackable": ("{0} can be stacked on {1}", "{0} cannot be stacked on {1}"),
+    "flat": ("{0} is flat", "{0} is not flat"),
+    "thin": ("{0} is thin", "{0} is not thin"),
+}
+
+
+@dataclass(frozen=True, order=True)
+class Atom:
+    """A predicate applied to arguments (object names, or ``?variables`` in action schemas)."""
+
+    predicate: str
+    args: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return f"({' '.join((self.predicate,) + self.args)})"
+
+
+@dataclass(frozen=True, order=True)
+class Literal:
+    """An atom or its negation."""
+
+    atom: Atom
+    positive: bool = True
+
+    def negate(self) -> "Literal":
+        return Literal(self.atom, not self.positive)
+
+    def __str__(self) -> str:
+        return str(self.atom) if self.positive else f"(not {self.atom})"
+
+    def english(self) -> str:
+        pos, neg = ENGLISH.get(self.atom.predicate, ("{p}({a})", "not {p}({a})"))
+        tmpl = pos if self.positive else neg
+        args = [a.lstrip("?") for a in self.atom.args]
+        return tmpl.format(*args, p=self.atom.predicate, a=", ".join(args))
+
+
+@dataclass(frozen=True)
+class State:
+    """Typed objects and the atoms that hold. Closed world: absent atoms are false."""
+
+    objects: Mapping[str, str]
+    atoms: frozenset[Atom] = frozenset()
+
+    def holds(self, lit: Literal) -> bool:
+        return (lit.atom in self.atoms) == lit.positive
+
+    def with_atoms(self, atoms: Iterable[Atom]) -> "State":
+        return State(dict(self.objects), frozenset(atoms))
+
+    def of_type(self, t: str, types: TypeHierarchy) -> list[str]:
+        return sorted(o for o, ot in self.objects.items() if types.is_a(ot, t))
+
+    def literals(self) -> set[Literal]:
+        return {Literal(a) for a in self.atoms}
+
+
+def check_atom(atom: Atom, objects: Mapping[str, str], types: TypeHierarchy,
+               predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES, field_name: str = "atom") -> Atom:
+    """Validate an atom over ``objects`` (name → type): known predicate, arity, argument types."""
+    sig = predicates.get(atom.predicate)
+    if sig is None:
+        raise WorldError(f"{field_name}: unknown predicate {atom.predicate!r}; use one of {sorted(predicates)}")
+    if len(atom.args) != sig.arity:
+        raise WorldError(f"{field_name}: {atom.predicate} takes {sig.arity} argument(s), got {len(atom.args)}")
+    for i, (arg, want) in enumerate(zip(atom.args, sig.arg_types)):
+        if arg not in objects:
+            raise WorldError(f"{field_name}: argument {i + 1} {arg!r} is not a known object; "
+                             f"known: {sorted(objects)}")
+        if not types.is_a(objects[arg], want):
+            raise WorldError(f"{field_name}: {atom.predicate} needs argument {i + 1} to be a {want}, "
+                             f"but {arg!r} is a {objects[arg]}")
+    return atom
+
+
+@dataclass(frozen=True)
+class Landmark:
+    """A perceived object or a marked table position: its type, pose in ``base`` and box size.
+
+    ``orientation`` is a quaternion xyzw (see :mod:`iropro_baxter.core.geometry`).
+    """
+
+    name: str
+    type: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    dims: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Perceived:
+    """One detection: the symbolic state and the landmarks it was computed from."""
+
+    state: State
+    landmarks: Mapping[str, Landmark]
+    stamp: float = 0.0
