@@ -48,3 +48,11 @@ def is_valid_name(value: object) -> bool:
         return True
     except NameError_:
         return False
+
+
+def check_type_name(value: object, field: str) -> str:
+    """Like :func:`check_name`, but ``object`` is allowed: iRoPro's hierarchy has a type named
+    ``object``, which the PDDL writer renames (PDDL's own root type is ``object``)."""
+    if value == "object":
+        return value
+    return check_name(value, field)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
-from .names import check_name
+from .names import check_name, check_type_name
 
 ROOT_TYPE = "element"
 DEFAULT_TYPES: dict[str, str | None] = {"element": None, "position": "element", "object": "element",
@@ -34,7 +34,7 @@ class TypeHierarchy:
         if len(roots) != 1:
             raise WorldError(f"types: need exactly one root type, got {roots}")
         for t, p in self.parents.items():
-            check_name(t, f"types[{t!r}]")
+            check_type_name(t, f"types[{t!r}]")
             if p is not None and p not in self.parents:
                 raise WorldError(f"types[{t!r}]: parent {p!r} is not a type; add it or use one of {sorted(self.parents)}")
         for t in self.parents:  # no cycles
