@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from iropro_baxter.rosproc import PrivateMaster, Proc, wait_until  # noqa: E402
+from iropro_baxter.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
 
 SIX = ROOT / "baxter_sim" / "scenes" / "six_objects.yaml"
 
@@ -40,20 +40,17 @@ def phase_sim_time(seconds: float) -> dict[str, float]:
         drive = subprocess.Popen([sys.executable, __file__, "--drive"], env=master.env,
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            import rosgraph
-            import xmlrpc.client  # noqa: F401
             from rosgraph_msgs.msg import Clock
             import rospy
 
             master.export()
             rospy.init_node("bench_probe", anonymous=True, disable_signals=True)
-            wait_until(lambda: _first(rospy, "/clock", Clock, 0.5) is not None, 60.0, "/clock")
-            wait_until(lambda: rosgraph.Master("/b").lookupNode("/bench_drive") is not None if _node_up() else False,
-                       30.0, "the driving node")
+            wait_until(lambda: first_message("/clock", Clock, 0.5) is not None, 60.0, "/clock")
+            wait_until(_node_up, 30.0, "the driving node")
             time.sleep(2.0)  # let the drive loop start moving the arms
-            c0, w0 = _first(rospy, "/clock", Clock, 2.0).clock.to_sec(), time.monotonic()
+            c0, w0 = first_message("/clock", Clock, 2.0).clock.to_sec(), time.monotonic()
             time.sleep(seconds)
-            c1, w1 = _first(rospy, "/clock", Clock, 2.0).clock.to_sec(), time.monotonic()
+            c1, w1 = first_message("/clock", Clock, 2.0).clock.to_sec(), time.monotonic()
             return {"rtf": (c1 - c0) / (w1 - w0), "sim_s": c1 - c0}
         finally:
             drive.terminate()
@@ -67,13 +64,6 @@ def _node_up() -> bool:
         return "/bench_drive" in rosnode.get_node_names()
     except Exception:
         return False
-
-
-def _first(rospy, topic, typ, timeout):  # type: ignore[no-untyped-def]
-    try:
-        return rospy.wait_for_message(topic, typ, timeout=timeout)
-    except rospy.ROSException:
-        return None
 
 
 def drive() -> None:
@@ -111,7 +101,7 @@ def phase_wall(seconds: float, ik_calls: int) -> dict[str, float]:
 
             master.export()
             rospy.init_node("bench_probe", anonymous=True, disable_signals=True)
-            wait_until(lambda: _first(rospy, "/robot/joint_states", JointState, 0.5) is not None, 60.0,
+            wait_until(lambda: first_message("/robot/joint_states", JointState, 0.5) is not None, 60.0,
                        "/robot/joint_states")
             stamps: list[float] = []
             sub = rospy.Subscriber("/robot/joint_states", JointState, lambda m: stamps.append(time.monotonic()),

@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from .rosproc import PrivateMaster, Proc, wait_until
+from .rosproc import PrivateMaster, Proc, first_message, wait_until
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,7 +33,8 @@ def main(argv: list[str] | None = None) -> int:
         rospy.init_node("iropro_demo", anonymous=True, disable_signals=True)
         try:
             print(f"demo: starting the simulated Baxter (log: {home / 'demo.log'}) ...", flush=True)
-            wait_until(lambda: _up(rospy, AssemblyState) or not stack.alive(), 90.0, "the simulator")
+            wait_until(lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not stack.alive(),
+                       90.0, "the simulator")
             if not stack.alive():
                 print(stack.output()[-3000:], file=sys.stderr)
                 return 1
@@ -50,14 +51,6 @@ def main(argv: list[str] | None = None) -> int:
             rospy.signal_shutdown("demo stopped")
             stack.stop()
     return 0
-
-
-def _up(rospy, typ) -> bool:  # type: ignore[no-untyped-def]
-    try:
-        rospy.wait_for_message("/robot/state", typ, timeout=0.5)
-        return True
-    except rospy.ROSException:
-        return False
 
 
 if __name__ == "__main__":

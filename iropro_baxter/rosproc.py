@@ -122,3 +122,13 @@ class PrivateMaster:
     def __exit__(self, *exc: object) -> None:
         if self.proc:
             self.proc.stop()
+
+
+def first_message(topic: str, typ: type, timeout: float) -> object | None:
+    """The next message on ``topic`` within ``timeout`` s, or None (needs an initialised node)."""
+    import rospy
+
+    try:
+        return rospy.wait_for_message(topic, typ, timeout=timeout)
+    except rospy.ROSException:
+        return None
