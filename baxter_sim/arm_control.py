@@ -1,6 +1,6 @@
-"""Per-arm controller implementing the Baxter SDK ``JointCommand`` modes (pure numpy, no pybullet).
+"""Per-arm controller implementing the Baxter SDK ``JointCommand`` modes (pure Python, no pybullet).
 
-Why pure numpy: the mode/timeout/speed-ratio semantics are the part of the emulator that client
+Why no pybullet: the mode/timeout/speed-ratio semantics are the part of the emulator that client
 code depends on most (``move_to_joint_positions``, the JTAS, velocity wobblers), so they must be
 testable without a physics engine. The world feeds measured angles in and receives set-points
 (position/velocity, or torques) that it hands to pybullet's motors.
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -39,34 +39,48 @@ class Mode(IntEnum):
 
 @dataclass(frozen=True)
 class ArmOutput:
-    """What the world must apply this tick: motor set-points, or torques when ``torque_mode``."""
+    """What the world must apply this tick: motor set-points, or torques when ``torque_mode``.
+
+    Plain float sequences, not numpy: for 7 values the per-tick numpy overhead is larger than
+    the arithmetic (this runs twice per 10 ms tick).
+    """
 
     torque_mode: bool
-    positions: np.ndarray  # set-point angles (rad)
-    velocities: np.ndarray  # feed-forward set-point velocity (rad/s)
-    torques: np.ndarray  # extra Nm on top of gravity compensation (torque mode only)
+    positions: Sequence[float]  # set-point angles (rad)
+    velocities: Sequence[float]  # feed-forward set-point velocity (rad/s)
+    torques: Sequence[float]  # extra Nm on top of gravity compensation (torque mode only)
 
 
 DEFAULT_SPEED_RATIO: float = 0.3
 DEFAULT_COMMAND_TIMEOUT: float = 0.2
+_ZEROS: tuple[float, ...] = (0.0,) * 7
+
+
+def _clip(values: Sequence[float], lower: Sequence[float], upper: Sequence[float]) -> list[float]:
+    """Element-wise clip (same result as ``np.clip`` for finite values)."""
+    return [lo if v < lo else (hi if v > hi else v) for v, lo, hi in zip(values, lower, upper)]
 
 
 class ArmController:
     """State machine for one arm. ``clock`` returns sim time (s), used for command timeouts."""
 
-    def __init__(self, side: str, clock: Callable[[], float], q0: np.ndarray | None = None) -> None:
+    def __init__(self, side: str, clock: Callable[[], float], q0: Sequence[float] | None = None) -> None:
         self.side = side
         self.joint_names: list[str] = rm.arm_joint_names(side)
         self._index = {n: i for i, n in enumerate(self.joint_names)}
         lim = np.array([rm.joint_limits(n) for n in self.joint_names])
         self.lower, self.upper, self.vmax, self.effort = lim[:, 0], lim[:, 1], lim[:, 2], lim[:, 3]
+        self._lo, self._hi = [float(v) for v in self.lower], [float(v) for v in self.upper]
+        self._vmax = [float(v) for v in self.vmax]
+        self._neg_vmax = [-v for v in self._vmax]
+        self._effort, self._neg_effort = [float(v) for v in self.effort], [-float(v) for v in self.effort]
         self._clock = clock
-        q = np.array(rm.NEUTRAL if q0 is None else q0, dtype=float)
-        self._q = q.copy()  # last measured angles
-        self._target = q.copy()
-        self._setpoint = q.copy()
-        self._vel_cmd = np.zeros(7)
-        self._tau_cmd = np.zeros(7)
+        q = [float(v) for v in (rm.NEUTRAL if q0 is None else q0)]
+        self._q = list(q)  # last measured angles
+        self._target = list(q)
+        self._setpoint = list(q)
+        self._vel_cmd = [0.0] * 7
+        self._tau_cmd = [0.0] * 7
         self._mode = Mode.POSITION
         self._last_cmd = 0.0
         self.speed_ratio = DEFAULT_SPEED_RATIO
@@ -83,10 +97,10 @@ class ArmController:
     @property
     def target(self) -> np.ndarray:
         """Current position target (rad), s0..w2."""
-        return self._target.copy()
+        return np.array(self._target)
 
-    def _vector(self, cmd: Mapping[str, float], base: np.ndarray) -> np.ndarray:
-        out = base.copy()
+    def _vector(self, cmd: Mapping[str, float], base: list[float]) -> list[float]:
+        out = list(base)
         for name, value in cmd.items():
             if name not in self._index:
                 raise KeyError(f"{name!r} is not a {self.side} arm joint; use one of {self.joint_names}")
@@ -97,11 +111,11 @@ class ArmController:
         if mode == self._mode:
             return
         if self._mode == Mode.TORQUE or mode in (Mode.VELOCITY, Mode.TORQUE):
-            self._setpoint = self._q.copy()  # restart from where the arm really is
+            self._setpoint = list(self._q)  # restart from where the arm really is
         if mode in (Mode.POSITION, Mode.RAW_POSITION) and self._mode in (Mode.VELOCITY, Mode.TORQUE):
-            self._target = self._setpoint.copy()
-        self._vel_cmd[:] = 0.0
-        self._tau_cmd[:] = 0.0
+            self._target = list(self._setpoint)
+        self._vel_cmd = [0.0] * 7
+        self._tau_cmd = [0.0] * 7
         self._mode = mode
 
     def set_positions(self, cmd: Mapping[str, float], raw: bool = False) -> bool:
@@ -112,7 +126,7 @@ class ArmController:
         if not self.enabled:
             return False
         self._enter(Mode.RAW_POSITION if raw else Mode.POSITION)
-        self._target = np.clip(self._vector(cmd, self._target), self.lower, self.upper)
+        self._target = _clip(self._vector(cmd, self._target), self._lo, self._hi)
         self._last_cmd = self._clock()
         return True
 
@@ -121,7 +135,7 @@ class ArmController:
         if not self.enabled:
             return False
         self._enter(Mode.VELOCITY)
-        self._vel_cmd = np.clip(self._vector(cmd, self._vel_cmd), -self.vmax, self.vmax)
+        self._vel_cmd = _clip(self._vector(cmd, self._vel_cmd), self._neg_vmax, self._vmax)
         self._last_cmd = self._clock()
         return True
 
@@ -130,10 +144,9 @@ class ArmController:
         if not self.enabled:
             return False
         self._enter(Mode.TORQUE)
-        self._tau_cmd = np.clip(self._vector(cmd, self._tau_cmd), -self.effort, self.effort)
+        self._tau_cmd = _clip(self._vector(cmd, self._tau_cmd), self._neg_effort, self._effort)
         self._last_cmd = self._clock()
         return True
-
     def set_command(self, mode: int, names: list[str], values: list[float]) -> bool:
         """One ``JointCommand`` message (mode, names, command) as the bridge receives it."""
         if len(names) != len(values):
@@ -152,15 +165,15 @@ class ArmController:
         """Timeout (s) for VELOCITY/TORQUE streams (``joint_command_timeout`` topic)."""
         self.command_timeout = max(0.0, float(seconds))
 
-    def hold(self, q: np.ndarray | None = None) -> None:
+    def hold(self, q: Sequence[float] | None = None) -> None:
         """Switch to POSITION mode holding ``q`` (default: the last measured angles)."""
-        q = self._q if q is None else np.asarray(q, dtype=float)
-        self._q = q.copy()
+        q = list(self._q) if q is None else [float(v) for v in q]
+        self._q = list(q)
         self._mode = Mode.POSITION
-        self._target = np.clip(q, self.lower, self.upper)
-        self._setpoint = q.copy()
-        self._vel_cmd[:] = 0.0
-        self._tau_cmd[:] = 0.0
+        self._target = _clip(q, self._lo, self._hi)
+        self._setpoint = list(q)
+        self._vel_cmd = [0.0] * 7
+        self._tau_cmd = [0.0] * 7
 
     def set_enabled(self, enabled: bool) -> None:
         """Disabling freezes the arm where it is; commands are refused until re-enabled."""
@@ -169,22 +182,28 @@ class ArmController:
         self.enabled = bool(enabled)
 
     # ----------------------------------------------------------------- control tick
-    def update(self, q: np.ndarray, dt: float) -> ArmOutput:
+    def update(self, q: Sequence[float], dt: float) -> ArmOutput:
         """Advance one control tick given measured angles ``q``; returns the motor set-points."""
-        self._q = np.asarray(q, dtype=float).copy()
-        if self._mode in (Mode.VELOCITY, Mode.TORQUE) and self._clock() - self._last_cmd > self.command_timeout:
+        self._q = [float(v) for v in q]
+        mode = self._mode
+        if mode in (Mode.VELOCITY, Mode.TORQUE) and self._clock() - self._last_cmd > self.command_timeout:
             self.timeouts += 1
             self.hold()
-        zeros = np.zeros(7)
-        if self._mode == Mode.TORQUE:
-            return ArmOutput(True, self._q.copy(), zeros, self._tau_cmd.copy())
-        if self._mode == Mode.VELOCITY:
-            vel = self._vel_cmd.copy()
-            new = np.clip(self._setpoint + vel * dt, self.lower, self.upper)
+            mode = self._mode
+        if mode == Mode.TORQUE:
+            return ArmOutput(True, tuple(self._q), _ZEROS, tuple(self._tau_cmd))
+        sp = self._setpoint
+        if mode == Mode.VELOCITY:
+            new = _clip([s + v * dt for s, v in zip(sp, self._vel_cmd)], self._lo, self._hi)
+        elif sp == self._target:
+            return ArmOutput(False, tuple(sp), _ZEROS, _ZEROS)  # holding: nothing to integrate
         else:
-            vlim = self.vmax * (self.speed_ratio if self._mode == Mode.POSITION else 1.0)
-            step = np.clip(self._target - self._setpoint, -vlim * dt, vlim * dt)
-            new = self._setpoint + step
-        vel = (new - self._setpoint) / dt if dt > 0 else zeros
+            ratio = self.speed_ratio if mode == Mode.POSITION else 1.0
+            new = []
+            for s, t, vm in zip(sp, self._target, self._vmax):
+                lim = vm * ratio * dt
+                d = t - s
+                new.append(s + (lim if d > lim else (-lim if d < -lim else d)))
+        vel = tuple((n - s) / dt for n, s in zip(new, sp)) if dt > 0 else _ZEROS
         self._setpoint = new
-        return ArmOutput(False, new.copy(), vel, zeros)
+        return ArmOutput(False, tuple(new), vel, _ZEROS)

@@ -11,7 +11,7 @@ whose type has a flat top, with the cup roughly perpendicular to it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -67,8 +67,8 @@ class Claw:
         self.joints, self.tips, self.palm, self.names = joints, tips, palm, names
         self.target = rm.FINGER_TRAVEL  # start open
         self.force_pct = 30.0
-        self.q = np.array([rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL])
-        self.v = np.zeros(2)
+        self.q: Sequence[float] = (rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL)
+        self.v: Sequence[float] = (0.0, 0.0)
         self.applied = 0.0
         self.contact: str | None = None
         self.grasped: str | None = None
@@ -103,45 +103,49 @@ class Claw:
             self.pb.removeConstraint(self._cid)
         self._cid, self.grasped, self._stall = None, None, 0
 
-    def _touching(self) -> str | None:
-        """Name of the object touched by both finger tips, else any touched object (or None)."""
-        touched: list[set[int]] = [set(), set()]
+    def _touching(self) -> tuple[str | None, bool]:
+        """(object touched by both finger tips, else any touched object (or None); whether both touch it).
+
+        One contact query per tick: the robot's contacts are few (the base no longer collides
+        with the table and ground), and both answers come out of the same list.
+        """
+        touched: tuple[set[int], set[int]] = (set(), set())
+        tips0, tips1, names = self.tips[0], self.tips[1], self.names
         for c in self.pb.getContactPoints(bodyA=self.robot):
-            if c[2] in self.names:
-                for k in (0, 1):
-                    if c[3] in self.tips[k]:
-                        touched[k].add(c[2])
+            body = c[2]
+            if body in names:
+                link = c[3]
+                if link in tips0:
+                    touched[0].add(body)
+                if link in tips1:
+                    touched[1].add(body)
         both = touched[0] & touched[1]
         if both:
-            return self.names[min(both)]
+            return names[min(both)], True
         anyone = touched[0] | touched[1]
-        return self.names[min(anyone)] if anyone else None
+        return (names[min(anyone)] if anyone else None), False
 
-    def update(self, q: np.ndarray, v: np.ndarray, applied: float, bodies: Mapping[str, int]) -> None:
+    def update(self, q: Sequence[float], v: Sequence[float], applied: float, bodies: Mapping[str, int]) -> None:
         """Post-physics bookkeeping for one tick: contact, stall detection and welding."""
         self.q, self.v, self.applied = q, v, applied
         if self._cid is not None:
             return
-        closing = self.target < self.position - 0.001
-        slow = bool(np.all(np.abs(v) < STALL_SPEED))
-        self.contact = self._touching() if closing or self.position < rm.FINGER_TRAVEL - 0.001 else None
-        both = self.contact is not None and self._both_touch(bodies[self.contact])
+        position = 0.5 * (q[0] - q[1])
+        closing = self.target < position - 0.001
+        if closing or position < rm.FINGER_TRAVEL - 0.001:
+            self.contact, both = self._touching()
+        else:
+            self.contact, both = None, False
+        slow = abs(v[0]) < STALL_SPEED and abs(v[1]) < STALL_SPEED
         self._stall = self._stall + 1 if (closing and slow and both) else 0
         if self._stall >= STALL_TICKS and self.contact is not None:
             self._cid = _weld(self.pb, self.robot, self.palm, bodies[self.contact], 200.0)
             self.grasped = self.contact
 
-    def _both_touch(self, body: int) -> bool:
-        hit = [False, False]
-        for c in self.pb.getContactPoints(bodyA=self.robot, bodyB=body):
-            for k in (0, 1):
-                hit[k] = hit[k] or c[3] in self.tips[k]
-        return all(hit)
-
     def feedback(self) -> FingerFeedback:
         pct = 100.0 * self.position / rm.FINGER_TRAVEL
         gripping = self.grasped is not None
-        moving = not gripping and abs(self.target - self.position) > 0.0005 and float(np.max(np.abs(self.v))) > 1e-3
+        moving = not gripping and abs(self.target - self.position) > 0.0005 and max(abs(v) for v in self.v) > 1e-3
         force = float(np.clip(100.0 * abs(self.applied) / FINGER_MAX_FORCE, 0.0, 100.0))
         contact = self.grasped or self.contact
         return FingerFeedback(float(np.clip(pct, 0.0, 100.0)), moving, contact, gripping, force)

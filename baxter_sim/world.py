@@ -7,17 +7,28 @@ returned here is already in ``base``, as the SDK topics expect. Joints and links
 by name, never by index, so URDF edits cannot silently re-wire the controllers.
 
 Physics runs ``SUBSTEPS`` (1) pybullet steps per tick (100 Hz), or ``TORQUE_SUBSTEPS`` (4,
-400 Hz) while an arm is in TORQUE mode. Why so coarse: one step of the 52-link Baxter costs
-~0.15-0.2 ms, and the tick budget is <= 0.4 ms. Position/velocity control uses pybullet's
-constraint motors, which are stable and accurate at 100 Hz; grasps are welded (see grasp.py) so
-the coarse step does not cost grip stability; explicit torques are not, hence the finer step.
+400 Hz) while an arm is in TORQUE mode. Why so coarse: the tick budget is <= 0.15 ms so that the
+emulator, ROS publishing included, runs >= 10x real time. Position/velocity control uses
+pybullet's constraint motors, which are stable and accurate at 100 Hz; grasps are welded (see
+grasp.py) so the coarse step does not cost grip stability; explicit torques are not, hence the
+finer step.
+
+Where the step time goes (benchmarks/bench_sim_core.py): the URDF's 34 fixed links are merged
+into their moving parents (:func:`merge_fixed_links`; 52 -> 18 pybullet links), the immovable
+base does not collide with the static ground/table, resting objects may sleep, and the per-tick
+Python path batches pybullet calls and skips motor commands that did not change. Merged link
+frames (``<side>_gripper``, ``<side>_hand``, finger tips...) are recomputed from their host link
+and the fixed-joint offsets, so :meth:`SimWorld.link_pose` / :meth:`SimWorld.endpoint_state`
+return the same values as with the unmerged model.
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,6 +47,10 @@ Quat = tuple[float, float, float, float]
 SUBSTEPS: int = 1
 TORQUE_SUBSTEPS: int = 4  # explicit torques on Baxter's light wrists need a finer step (400 Hz)
 HEAD_MAX_SPEED: float = 2.0  # rad/s at speed_ratio 1 (the URDF's 10000 is a placeholder)
+CONTACT_BREAKING_THRESHOLD: float = 0.02  # pybullet's default: contact points are kept up to this distance
+#: Objects at rest (Bullet: < ~0.2 m/s for 2 s) stop being simulated until something touches
+#: them: six resting objects' table contacts otherwise cost ~40 % of a step.
+OBJECT_SLEEPING: bool = True
 ARM_GAIN: float = 0.1  # pybullet motor position gain: 0.5+ rings after full-speed stops, 0.1 settles to ~1e-4 rad
 
 
@@ -73,6 +88,146 @@ def _roof_mesh(dims: Vec3) -> tuple[list[list[float]], list[int]]:
     return verts, idx
 
 
+# ---------------------------------------------------------------------------------- fixed-link merge
+Frame = tuple[str, tuple[float, float, float], tuple[float, float, float, float]]
+
+
+def _rpy_matrix(rpy: Any) -> np.ndarray:
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _matrix_rpy(m: np.ndarray) -> tuple[float, float, float]:
+    pitch = math.atan2(-m[2, 0], math.hypot(m[0, 0], m[1, 0]))
+    if math.hypot(m[0, 0], m[1, 0]) < 1e-9:  # gimbal lock: put all of the yaw/roll in roll
+        return math.atan2(-m[1, 2], m[1, 1]), pitch, 0.0
+    return math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0])
+
+
+def _matrix_quat(m: np.ndarray) -> tuple[float, float, float, float]:
+    """Rotation matrix -> (x, y, z, w), numerically robust (Shepperd)."""
+    t = m[0, 0] + m[1, 1] + m[2, 2]
+    if t > 0:
+        s = math.sqrt(t + 1.0) * 2
+        q = ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s)
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        q = (0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s)
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        q = ((m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s)
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        q = ((m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s)
+    n = math.sqrt(sum(c * c for c in q))
+    return tuple(float(c / n) for c in q)  # type: ignore[return-value]
+
+
+def _origin(el: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(R, p) of an element's <origin> (identity when absent)."""
+    o = el.find("origin") if el is not None else None
+    xyz = [float(v) for v in o.get("xyz", "0 0 0").split()] if o is not None else [0.0, 0.0, 0.0]
+    rpy = [float(v) for v in o.get("rpy", "0 0 0").split()] if o is not None else [0.0, 0.0, 0.0]
+    return _rpy_matrix(rpy), np.array(xyz)
+
+
+def _set_origin(el: Any, rot: np.ndarray, pos: np.ndarray) -> None:
+    o = el.find("origin")
+    if o is None:
+        o = ET.Element("origin")
+        el.insert(0, o)
+    o.set("xyz", " ".join(repr(float(v)) for v in pos))
+    o.set("rpy", " ".join(repr(float(v)) for v in _matrix_rpy(rot)))
+
+
+def merge_fixed_links(urdf: str, keep: set[str]) -> tuple[str, dict[str, Frame]]:
+    """Fold every link hanging on a fixed joint into its nearest moving (or root, or ``keep``) ancestor.
+
+    Why ourselves and not ``pybullet.URDF_MERGE_FIXED_LINKS``: pybullet's merge drops the parent's
+    inertial offset and orientation (e.g. the lower shoulder's COM moves by 7 cm), changing the
+    dynamics. Here visuals/collisions move over with their composed origins and inertias are
+    combined exactly (parallel-axis theorem). Returns the new URDF and, for every original link,
+    (surviving link, position, quaternion xyzw) of its frame in the surviving link's frame.
+    """
+    root = ET.fromstring(urdf)
+    links = {l.get("name"): l for l in root.findall("link")}
+    joints = root.findall("joint")
+    parent_joint = {j.find("child").get("link"): j for j in joints}
+    top = next(n for n in links if n not in parent_joint)
+    real: dict[str, str] = {top: top}
+    rel: dict[str, tuple[np.ndarray, np.ndarray]] = {top: (np.eye(3), np.zeros(3))}
+    children: dict[str, list[Any]] = {}
+    for j in joints:
+        children.setdefault(j.find("parent").get("link"), []).append(j)
+    order = [top]
+    for name in order:  # breadth first: parents before children
+        for j in children.get(name, []):
+            child = j.find("child").get("link")
+            order.append(child)
+            if j.get("type") != "fixed" or child in keep:
+                real[child], rel[child] = child, (np.eye(3), np.zeros(3))
+            else:
+                pr, pp = rel[name]
+                jr, jp = _origin(j)
+                real[child], rel[child] = real[name], (pr @ jr, pr @ jp + pp)
+    # combine inertias and move geometry
+    acc: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {}
+    for name in order:
+        link, target = links[name], real[name]
+        r, p = rel[name]
+        inertial = link.find("inertial")
+        if inertial is not None and target != top:
+            ir, ip = _origin(inertial)
+            m = float(inertial.find("mass").get("value"))
+            i = inertial.find("inertia")
+            g = {k: float(i.get(k, "0")) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+            tensor = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
+            rot = r @ ir
+            acc.setdefault(target, []).append((m, r @ ip + p, rot @ tensor @ rot.T))
+        if target == name:
+            continue
+        dest = links[target]
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                er, ep = _origin(el)
+                _set_origin(el, r @ er, r @ ep + p)
+                dest.append(el)
+    merged_into = {real[n] for n in order if real[n] != n}
+    for target, parts in acc.items():
+        if target not in merged_into:
+            continue  # nothing merged in: keep the original inertial verbatim
+        mass = sum(m for m, _, _ in parts)
+        com = sum(m * c for m, c, _ in parts) / mass
+        tensor = sum(t + m * (float(np.dot(c - com, c - com)) * np.eye(3) - np.outer(c - com, c - com))
+                     for m, c, t in parts)
+        link = links[target]
+        for el in link.findall("inertial"):
+            link.remove(el)
+        el = ET.SubElement(link, "inertial")
+        ET.SubElement(el, "origin", xyz=" ".join(repr(float(v)) for v in com), rpy="0 0 0")
+        ET.SubElement(el, "mass", value=repr(float(mass)))
+        ET.SubElement(el, "inertia", ixx=repr(float(tensor[0, 0])), ixy=repr(float(tensor[0, 1])),
+                      ixz=repr(float(tensor[0, 2])), iyy=repr(float(tensor[1, 1])), iyz=repr(float(tensor[1, 2])),
+                      izz=repr(float(tensor[2, 2])))
+    for j in joints:
+        child, par = j.find("child").get("link"), j.find("parent").get("link")
+        if real[child] != child:
+            root.remove(j)
+        elif real[par] != par:
+            pr, pp = rel[par]
+            jr, jp = _origin(j)
+            _set_origin(j, pr @ jr, pr @ jp + pp)
+            j.find("parent").set("link", real[par])
+    for name, link in links.items():
+        if real[name] != name:
+            root.remove(link)
+    frames = {n: (real[n], tuple(float(v) for v in rel[n][1]), _matrix_quat(rel[n][0])) for n in order}
+    return ET.tostring(root, encoding="unicode"), frames  # type: ignore[return-value]
+
+
 class SimWorld:
     """The emulated robot and its scene. All methods are called from ONE thread (the bridge's)."""
 
@@ -95,9 +250,10 @@ class SimWorld:
                                      numSolverIterations=30, deterministicOverlappingPairs=1)
         self._n_sub = self.substeps
         self._load_static()
-        self.robot = pb.loadURDF(str(self._urdf_file(keep_visuals=gui)), [0, 0, 0], useFixedBase=True,
-                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+        urdf, self._frame_of = self._urdf_file(keep_visuals=gui)
+        self.robot = pb.loadURDF(str(urdf), [0, 0, 0], useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
         self.joint_index: dict[str, int] = {}
+        #: pybullet index of every link that exists in pybullet (fixed links are merged, see link_frame).
         self.link_index: dict[str, int] = {pb.getBodyInfo(self.robot)[0].decode(): -1}
         self._joint_limits: dict[str, tuple[float, float]] = {}
         for i in range(pb.getNumJoints(self.robot)):
@@ -106,15 +262,22 @@ class SimWorld:
             if info[2] != pybullet.JOINT_FIXED:
                 self.joint_index[info[1].decode()] = i
                 self._joint_limits[info[1].decode()] = (info[8], info[9])
+        # every original URDF link -> (pybullet index, offset position, offset orientation, is identity)
+        self._frames: dict[str, tuple[int, Vec3, Quat, bool]] = {
+            name: (self.link_index[host], pos, orn, host == name) for name, (host, pos, orn) in self._frame_of.items()}
         self._movable = sorted(self.joint_index.values())
         self._slot = {j: k for k, j in enumerate(self._movable)}
         self.names: dict[int, str] = {}
         self.bodies: dict[str, int] = {}
         self.types: dict[str, ObjectType] = {}
         self._load_objects()
+        self._static_contacts = self._fix_base_collisions()
         self.arms = {s: ArmController(s, lambda: self.time) for s in rm.SIDES}
         self._arm_idx = {s: [self.joint_index[n] for n in rm.arm_joint_names(s)] for s in rm.SIDES}
+        self._arm_slots = {s: [self._slot[j] for j in self._arm_idx[s]] for s in rm.SIDES}
+        self._arm_effort = {s: [float(e) for e in self.arms[s].effort] for s in rm.SIDES}
         self._torque_mode = {s: False for s in rm.SIDES}
+        self._applied: dict[str, Any] = {s: None for s in rm.SIDES}  # last motor set-points sent per arm
         for s in rm.SIDES:
             self._reset_joints(self._arm_idx[s], rm.NEUTRAL)
         self.head_target, self.head_setpoint, self.head_speed = 0.0, 0.0, 1.0
@@ -126,24 +289,38 @@ class SimWorld:
             kind = robot.gripper(s)
             if kind == "electric":
                 fj = rm.finger_joint_names(s)
-                tips = tuple({self.link_index[f"{s[0]}_gripper_{f}_finger{t}"] for t in ("", "_tip")} for f in "lr")
+                tips = tuple({self._frames[f"{s[0]}_gripper_{f}_finger{t}"][0] for t in ("", "_tip")} for f in "lr")
                 for link in set.union(*tips):
                     pb.changeDynamics(self.robot, link, lateralFriction=1.5)
                 self._reset_joints([self.joint_index[fj[0]], self.joint_index[fj[1]]], (rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL))
                 self.claws[s] = Claw(pb, self.robot, s, (self.joint_index[fj[0]], self.joint_index[fj[1]]),
-                                     tips, self.link_index[f"{s}_gripper_base"], self.names)  # type: ignore[arg-type]
+                                     tips, self._frames[f"{s}_gripper_base"][0], self.names)  # type: ignore[arg-type]
             elif kind == "suction":
                 self.suctions[s] = Suction(pb, self.robot, s, self.link_index[f"{s}_gripper_base"], self.names, self.types)
+        self._claw_slots = {s: [self._slot[j] for j in c.joints] for s, c in self.claws.items()}
+        self._js_names = list(rm.ROBOT_JOINT_NAMES) + [n for s in self.claws for n in rm.finger_joint_names(s)]
+        self._js_slots = [self._slot.get(self.joint_index.get(n, -1)) for n in self._js_names]
+        # bound pybullet calls of the per-tick path (BulletClient builds a partial on every lookup)
+        self._pb_step = pb.stepSimulation
+        self._pb_states = pb.getJointStates
+        self._pb_motors = pb.setJointMotorControlArray
         self._read_state()
         for s in rm.SIDES:
             self._apply_arm(s, self.arms[s].update(self._arm_q(s), self.dt))
 
     # ------------------------------------------------------------------ loading
-    def _urdf_file(self, keep_visuals: bool) -> Path:
-        """Write the URDF once per content hash; DIRECT mode drops visuals (1.1 s -> 0.04 s load)."""
+    def _urdf_file(self, keep_visuals: bool) -> tuple[Path, dict[str, Frame]]:
+        """Write the URDF once per content hash; DIRECT mode drops visuals (1.1 s -> 0.04 s load).
+
+        Fixed links are merged into their moving parents (52 -> 18 pybullet links, ~40 % of the
+        step cost); suction cups stay separate links, as their contacts must be told apart from
+        the hand's. Returns the file and where each original link frame lives now.
+        """
         text = rm.build_urdf(self.config)
         if not keep_visuals:
             text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)
+        keep = {f"{s}_gripper_base" for s in rm.SIDES if self.config.gripper(s) == "suction"}
+        text, frames = merge_fixed_links(text, keep)
         digest = hashlib.sha1(text.encode()).hexdigest()[:16]
         path = Path(tempfile.gettempdir()) / "baxter_sim_urdf" / f"baxter_{digest}.urdf"
         if not path.exists():
@@ -151,7 +328,21 @@ class SimWorld:
             tmp = path.with_suffix(f".{id(self)}.tmp")
             tmp.write_text(text)
             tmp.replace(path)
-        return path
+        return path, frames
+
+    def _fix_base_collisions(self) -> set[tuple[str, str]]:
+        """Stop colliding the fixed robot base (pedestal, torso) with the static ground and table.
+
+        Both sides are immovable, so those contacts never produce a force, yet they cost ~30 % of a
+        step. The pairs that touch are remembered so that :meth:`contacts` still reports them.
+        """
+        pairs = set()
+        for body, name in ((self.ground, "ground"), (self.table, "table")):
+            # pybullet reports contacts up to its contact breaking threshold (0.02 m) apart
+            if self.pb.getClosestPoints(self.robot, body, CONTACT_BREAKING_THRESHOLD, linkIndexA=-1):
+                pairs.add(tuple(sorted(("robot", name))))
+            self.pb.setCollisionFilterPair(self.robot, body, -1, -1, 0)
+        return pairs  # type: ignore[return-value]
 
     def _load_static(self) -> None:
         pb, t = self.pb, self.scene.table
@@ -188,6 +379,8 @@ class SimWorld:
                 vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=color)
             body = pb.createMultiBody(typ.mass, col, vis, [x, y, z], pb.getQuaternionFromEuler([0, 0, o.yaw]))
             pb.changeDynamics(body, -1, lateralFriction=0.8, spinningFriction=0.001, rollingFriction=0.0)
+            if OBJECT_SLEEPING:
+                pb.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING)
             self.names[body], self.bodies[o.name], self.types[o.name] = o.name, body, typ
             placed[o.name] = (x, y, z)
 
@@ -211,6 +404,7 @@ class SimWorld:
         for name, v in positions.items():
             self.pb.resetJointState(self.robot, self.joint_index[name], float(v), 0.0)
         self._read_state()
+        self._applied[side] = None
         self.arms[side].hold(self._arm_q(side))
 
     def set_fingers(self, side: str, position_pct: float, force_pct: float) -> None:
@@ -249,65 +443,93 @@ class SimWorld:
         return pan, abs(self.head_setpoint - self.head_target) > 1e-6 or abs(pan - self.head_target) > 0.01
 
     # ------------------------------------------------------------------ stepping
-    def _arm_q(self, side: str) -> np.ndarray:
-        return self._q[[self._slot[j] for j in self._arm_idx[side]]]
+    def _arm_q(self, side: str) -> list[float]:
+        q = self._q
+        return [q[k] for k in self._arm_slots[side]]
 
     def _read_state(self) -> None:
-        states = self.pb.getJointStates(self.robot, self._movable)
-        self._q = np.array([s[0] for s in states])
-        self._v = np.array([s[1] for s in states])
-        self._effort = np.array([s[3] for s in states])
+        q, v, _, e = zip(*self._pb_states(self.robot, self._movable))
+        self._q, self._v, self._effort = q, v, e
 
-    def _apply_arm(self, side: str, out: ArmOutput) -> None:
-        arm, idx = self.arms[side], self._arm_idx[side]
+    def _arm_motor_args(self, side: str, out: ArmOutput) -> tuple[list[float], list[float]] | None:
+        """Set-points to send for ``side`` this tick, or None when torque mode / unchanged."""
         if out.torque_mode:
             if not self._torque_mode[side]:
-                self.pb.setJointMotorControlArray(self.robot, idx, pybullet.VELOCITY_CONTROL, forces=[0.0] * 7)
+                self._pb_motors(self.robot, self._arm_idx[side], pybullet.VELOCITY_CONTROL, forces=[0.0] * 7)
                 self._torque_mode[side] = True
-            return
+                self._applied[side] = None
+            return None
         self._torque_mode[side] = False
-        self.pb.setJointMotorControlArray(self.robot, idx, pybullet.POSITION_CONTROL,
-                                          targetPositions=out.positions.tolist(),
-                                          targetVelocities=out.velocities.tolist(),
-                                          forces=arm.effort.tolist(), positionGains=[ARM_GAIN] * 7,
-                                          velocityGains=[1.0] * 7)
+        sent = (list(out.positions), list(out.velocities))
+        if sent == self._applied[side]:
+            return None  # pybullet motors keep their last set-points
+        self._applied[side] = sent
+        return sent
+
+    def _apply_arm(self, side: str, out: ArmOutput) -> None:
+        sent = self._arm_motor_args(side, out)
+        if sent is not None:
+            self._send_motors([side], [sent])
+
+    def _send_motors(self, sides: list[str], sent: list[tuple[list[float], list[float]]]) -> None:
+        idx, pos, vel, force = [], [], [], []
+        for s, (p, v) in zip(sides, sent):
+            idx += self._arm_idx[s]
+            pos += p
+            vel += v
+            force += self._arm_effort[s]
+        n = len(idx)
+        self._pb_motors(self.robot, idx, pybullet.POSITION_CONTROL, targetPositions=pos, targetVelocities=vel,
+                        forces=force, positionGains=[ARM_GAIN] * n, velocityGains=[1.0] * n)
 
     def _gravity_torques(self) -> np.ndarray:
-        return np.array(self.pb.calculateInverseDynamics(self.robot, self._q.tolist(), [0.0] * len(self._q),
-                                                         [0.0] * len(self._q)))
+        zeros = [0.0] * len(self._q)
+        return np.array(self.pb.calculateInverseDynamics(self.robot, list(self._q), zeros, zeros))
 
     def step(self) -> None:
         """Advance one control tick (``dt`` = 10 ms): controllers, ``substeps`` physics steps, grippers."""
         torques: dict[str, np.ndarray] = {}
-        for s in rm.SIDES:
-            out = self.arms[s].update(self._arm_q(s), self.dt)
-            self._apply_arm(s, out)
+        outs = [(s, self.arms[s].update(self._arm_q(s), self.dt)) for s in rm.SIDES]
+        for s, out in outs:
             if out.torque_mode:
-                torques[s] = out.torques
+                torques[s] = np.asarray(out.torques, dtype=float)
+        n = TORQUE_SUBSTEPS if torques else self.substeps
+        if n != self._n_sub:
+            # before any motor command: pybullet turns motor forces into impulses with the current step
+            self.pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / n)
+            self._n_sub = n
+            self._applied = {s: None for s in rm.SIDES}
+        sides, sent = [], []
+        for s, out in outs:
+            args = self._arm_motor_args(s, out)
+            if args is not None:
+                sides.append(s)
+                sent.append(args)
+        if sides:
+            self._send_motors(sides, sent)
         if self.head_setpoint != self.head_target:
             step = HEAD_MAX_SPEED * self.head_speed * self.dt
             self.head_setpoint += float(np.clip(self.head_target - self.head_setpoint, -step, step))
             self.pb.setJointMotorControl2(self.robot, self.joint_index["head_pan"], pybullet.POSITION_CONTROL,
                                           targetPosition=self.head_setpoint, force=50.0, positionGain=ARM_GAIN)
-        n = TORQUE_SUBSTEPS if torques else self.substeps
-        if n != self._n_sub:
-            self.pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / n)
-            self._n_sub = n
-        for _ in range(n):
-            if torques:
+        if torques:
+            for _ in range(n):
                 g = self._gravity_torques()
                 for s, tau in torques.items():
-                    idx = self._arm_idx[s]
-                    total = np.clip(g[[self._slot[j] for j in idx]] + tau, -self.arms[s].effort, self.arms[s].effort)
-                    self.pb.setJointMotorControlArray(self.robot, idx, pybullet.TORQUE_CONTROL, forces=total.tolist())
-            self.pb.stepSimulation()
-            if torques:
+                    effort = self.arms[s].effort
+                    total = np.clip(g[self._arm_slots[s]] + tau, -effort, effort)
+                    self._pb_motors(self.robot, self._arm_idx[s], pybullet.TORQUE_CONTROL, forces=total.tolist())
+                self._pb_step()
                 self._read_state()
-        if not torques:
+        else:
+            for _ in range(n):
+                self._pb_step()
             self._read_state()
-        for s, claw in self.claws.items():
-            fj = [self._slot[j] for j in claw.joints]
-            claw.update(self._q[fj], self._v[fj], float(self._effort[fj[0]]), self.bodies)
+        if self.claws:
+            q, v, e = self._q, self._v, self._effort
+            for s, claw in self.claws.items():
+                a, b = self._claw_slots[s]
+                claw.update((q[a], q[b]), (v[a], v[b]), float(e[a]), self.bodies)
         for suction in self.suctions.values():
             suction.update(self.bodies)
         self.ticks += 1
@@ -316,31 +538,52 @@ class SimWorld:
     # ------------------------------------------------------------------ readout
     def joint_state(self) -> tuple[list[str], list[float], list[float], list[float]]:
         """(names, positions, velocities, efforts): the 17 robot names, then electric finger joints."""
-        names = list(rm.ROBOT_JOINT_NAMES) + [n for s in self.claws for n in rm.finger_joint_names(s)]
-        pos, vel, eff = [], [], []
-        for n in names:
-            k = self._slot.get(self.joint_index.get(n, -1))
-            pos.append(0.0 if k is None else float(self._q[k]))
-            vel.append(0.0 if k is None else float(self._v[k]))
-            eff.append(0.0 if k is None else float(self._effort[k]))
-        return names, pos, vel, eff
+        q, v, e = self._q, self._v, self._effort
+        pos = [0.0 if k is None else float(q[k]) for k in self._js_slots]
+        vel = [0.0 if k is None else float(v[k]) for k in self._js_slots]
+        eff = [0.0 if k is None else float(e[k]) for k in self._js_slots]
+        return list(self._js_names), pos, vel, eff
+
+    def link_frame(self, link_name: str) -> tuple[int, Vec3, Quat]:
+        """(pybullet link index, position, orientation) of a URDF link frame in the pybullet link it was merged into."""
+        i, p, o, _ = self._frames[link_name]
+        return i, p, o
+
+    def _frame_pose(self, link_name: str, velocity: bool = False) -> tuple[Any, ...]:
+        """(position, orientation[, linear velocity, angular velocity]) of a URDF link frame."""
+        i, off_p, off_o, ident = self._frames[link_name]
+        pb = self.pb
+        if i == -1:
+            p, o = pb.getBasePositionAndOrientation(self.robot)
+            if velocity:
+                lin, ang = pb.getBaseVelocity(self.robot)
+        else:
+            ls = pb.getLinkState(self.robot, i, computeLinkVelocity=int(velocity), computeForwardKinematics=1)
+            p, o = ls[4], ls[5]
+            if velocity:
+                lin, ang = ls[6], ls[7]
+        if not ident:
+            p, o = pb.multiplyTransforms(p, o, off_p, off_o)
+            if velocity and i != -1:
+                # the frame's velocity is that of a point of the host link: v_com + w x (p - com)
+                c = ls[0]
+                r = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
+                lin = (lin[0] + ang[1] * r[2] - ang[2] * r[1], lin[1] + ang[2] * r[0] - ang[0] * r[2],
+                       lin[2] + ang[0] * r[1] - ang[1] * r[0])
+        if velocity:
+            return tuple(p), tuple(o), tuple(lin), tuple(ang)
+        return tuple(p), tuple(o)
 
     def link_pose(self, link_name: str) -> tuple[Vec3, Quat]:
         """Pose of a URDF link frame in ``base`` (== world)."""
-        i = self.link_index[link_name]
-        if i == -1:
-            p, o = self.pb.getBasePositionAndOrientation(self.robot)
-            return tuple(p), tuple(o)  # type: ignore[return-value]
-        ls = self.pb.getLinkState(self.robot, i, computeForwardKinematics=1)
-        return tuple(ls[4]), tuple(ls[5])  # type: ignore[return-value]
+        return self._frame_pose(link_name)  # type: ignore[return-value]
 
     def endpoint_state(self, side: str) -> EndpointReading:
         """Endpoint (``<side>_gripper``) pose and twist in ``base``; wrench = held object's weight."""
-        ls = self.pb.getLinkState(self.robot, self.link_index[f"{side}_gripper"], computeLinkVelocity=1,
-                                  computeForwardKinematics=1)
+        p, o, lin, ang = self._frame_pose(f"{side}_gripper", velocity=True)
         held = self.grasped(side)
         fz = -self.types[held].mass * -self.scene.gravity if held else 0.0
-        return EndpointReading(tuple(ls[4]), tuple(ls[5]), tuple(ls[6]), tuple(ls[7]), (0.0, 0.0, fz), (0.0, 0.0, 0.0))  # type: ignore[arg-type]
+        return EndpointReading(p, o, lin, ang, (0.0, 0.0, fz), (0.0, 0.0, 0.0))
 
     def objects(self) -> dict[str, ObjectTruth]:
         """Ground truth poses of all scene objects (tests/benchmarks)."""
@@ -353,7 +596,7 @@ class SimWorld:
     def contacts(self) -> list[tuple[str, str]]:
         """Sorted unique touching body pairs; names are object names, 'robot', 'table', 'ground'."""
         fixed = {self.robot: "robot", self.table: "table", self.ground: "ground"}
-        pairs = set()
+        pairs = set(self._static_contacts) if self.ticks else set()
         for c in self.pb.getContactPoints():
             a, b = (self.names.get(c[k], fixed.get(c[k], str(c[k]))) for k in (1, 2))
             pairs.add(tuple(sorted((a, b))))

@@ -1,7 +1,8 @@
 """Benchmark of SimWorld.step(): both arms moving (POSITION + VELOCITY streams), 6 objects.
 
 Why: the emulator must run >= 10x real time *including* ROS publishing, so the physics core
-alone should cost <= ~0.4 ms per 10 ms tick. Prints ms/tick p50/p95 and the real-time factor.
+alone should cost <= 0.15 ms (p50) per 10 ms tick at 100 Hz physics. Prints ms/tick p50/p95 and
+the real-time factor.
 
 Run: .venv/bin/python benchmarks/bench_sim_core.py [--ticks 3000] [--substeps 2]
 """

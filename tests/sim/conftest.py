@@ -44,7 +44,10 @@ def arm_q(w: SimWorld, side: str) -> np.ndarray:
 def ik(w: SimWorld, side: str, xyz: tuple[float, float, float], yaw: float = 0.0) -> dict[str, float]:
     """Joint angles placing ``<side>_gripper`` at xyz pointing down, rotated by ``yaw`` (tests only)."""
     orn = w.pb.getQuaternionFromEuler((math.pi, 0.0, yaw))
-    link = w.link_index[f"{side}_gripper"]
+    # <side>_gripper is merged into a pybullet link: solve for that link's frame instead
+    link, off_p, off_o = w.link_frame(f"{side}_gripper")
+    inv_p, inv_o = w.pb.invertTransform(off_p, off_o)
+    xyz, orn = w.pb.multiplyTransforms(xyz, orn, inv_p, inv_o)
     names = rm.arm_joint_names(side)
     movable = sorted(w.joint_index.values())
     lower = [w._joint_limits[n][0] if n in w._joint_limits else -1 for n in sorted(w.joint_index, key=w.joint_index.get)]

@@ -142,3 +142,39 @@ def test_subset_clip_raw_and_unknown() -> None:
         c.set_positions({"right_s0": 0.0})
     with pytest.raises(ValueError):
         c.set_command(9, [], [])
+
+
+def test_merged_link_frames_match_unmerged_model(world_factory: Callable[..., SimWorld]) -> None:
+    """Fixed links are merged for speed; their frames must equal FK of the unmerged URDF (1e-6)."""
+    import random
+    import re
+    import tempfile
+    from pathlib import Path
+
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    w = world_factory()
+    text = re.sub(r"<visual>.*?</visual>", "", rm.build_urdf(w.config), flags=re.S)
+    path = Path(tempfile.mkdtemp()) / "unmerged.urdf"
+    path.write_text(text)
+    ref = BulletClient(pybullet.DIRECT)
+    body = ref.loadURDF(str(path), useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE)
+    links = {ref.getJointInfo(body, i)[12].decode(): i for i in range(ref.getNumJoints(body))}
+    joints = {ref.getJointInfo(body, i)[1].decode(): i for i in range(ref.getNumJoints(body))}
+    rng = random.Random(4)
+    for name, j in w.joint_index.items():
+        q, v = (rng.uniform(0.0, 0.02) * (1 if "_l_" in name else -1), 0.0) if "finger" in name else (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        w.pb.resetJointState(w.robot, j, q, v)
+        ref.resetJointState(body, joints[name], q, v)
+    assert len(links) > 3 * ref.getNumJoints(body) // 4 and ref.getNumJoints(body) > w.pb.getNumJoints(w.robot)
+    for name, i in links.items():
+        ls = ref.getLinkState(body, i, computeLinkVelocity=1, computeForwardKinematics=1)
+        p, o = w.link_pose(name)
+        sign = 1.0 if np.dot(o, ls[5]) >= 0 else -1.0
+        assert np.allclose(p, ls[4], atol=1e-6) and np.allclose(sign * np.array(o), ls[5], atol=1e-6), name
+        if name.endswith("_gripper") and name[:-8] in rm.SIDES:
+            ep = w.endpoint_state(name[:-8])
+            assert np.allclose(ep.position, ls[4], atol=1e-6)
+            assert np.allclose(ep.linear_velocity, ls[6], atol=1e-6) and np.allclose(ep.angular_velocity, ls[7], atol=1e-6)
+    ref.disconnect()

@@ -131,3 +131,35 @@ def test_determinism() -> None:
     assert a.objects() == b.objects()
     a.pb.disconnect()
     b.pb.disconnect()
+
+
+def test_resting_objects_wake_when_pushed(world_factory: Callable[..., SimWorld]) -> None:
+    """Objects at rest fall asleep (world.OBJECT_SLEEPING); a sweeping arm must still push them."""
+    w = world_factory(SCENE)
+    for _ in range(300):  # 3 s: everything on the table is asleep by now
+        w.step()
+    x, y, z = w.objects()["cube_l"].position
+    w.set_fingers("left", 0, 50)
+    move_to(w, "left", (x, y + 0.12, z + 0.01))
+    linear_move(w, "left", (x, y + 0.12, z + 0.01), (x, y - 0.04, z + 0.01), steps=8)
+    assert w.objects()["cube_l"].position[1] < y - 0.03  # shoved along -y by the closed claw
+
+
+@pytest.mark.parametrize("side,obj", [("left", "cube_l"), ("right", "cube_r")])
+def test_grasp_survives_long_still_hold(world_factory: Callable[..., SimWorld], side: str, obj: str) -> None:
+    """A welded object held motionless for 5 s (long enough to fall asleep) still follows the arm."""
+    w = world_factory(SCENE)
+    if side == "left":
+        claw_pick(w, obj, 0.0)
+    else:
+        suction_pick(w, obj)
+    assert w.grasped(side) == obj
+    for _ in range(500):
+        w.step()
+    w.arm(side).set_positions({f"{side}_s0": arm_q(w, side)[0] + (-0.6 if side == "left" else 0.6)}, raw=True)
+    for _ in range(60):
+        w.step()
+    ep = np.array(w.endpoint_state(side).position)
+    offset = 0.0 if side == "left" else w.objects()[obj].dims[2] / 2
+    assert w.grasped(side) == obj
+    assert abs(np.linalg.norm(np.array(w.objects()[obj].position) - ep) - offset) < 0.01
