@@ -185,6 +185,11 @@ def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "f
         endpoint = next(j for j in root.iter("joint") if j.find("child") is not None
                         and j.find("child").get("link") == f"{side}_gripper")
         endpoint.find("origin").set("xyz", f"0 0 {ENDPOINT_OFFSET[kind] - 0.025:.4f}")
+    for link in root.iter("link"):  # massless frames: a tiny inertia keeps pybullet from warning
+        if link.find("inertial") is None:
+            inertial = ET.SubElement(link, "inertial")
+            ET.SubElement(inertial, "mass", value="0.0001")
+            ET.SubElement(inertial, "inertia", ixx="1e-8", ixy="0", ixz="0", iyy="1e-8", iyz="0", izz="1e-8")
     return ET.tostring(root, encoding="unicode")
 
 
