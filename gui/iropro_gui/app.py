@@ -1,0 +1,148 @@
+"""The iropro-baxter Viser app as a ROS node: ``rosrun iropro_baxter gui [_host:=...] [_port:=...]``.
+
+Threads: rospy subscriber threads only store the newest message; one render thread pushes the
+scene at ≤ 30 Hz; GUI callbacks enqueue work on the :class:`JobRunner` and return. The server
+binds 127.0.0.1 unless told otherwise (a warning is printed for any other address).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .jobs import Job, JobRunner
+from .scene_view import SceneView, landmarks_from_positions
+
+RENDER_HZ = 30.0
+DEFAULT_POSITIONS = {"posC": (0.656, 0.25), "posM": (0.656, -0.02), "posA": (0.656, -0.33), "posB": (0.76, -0.01)}
+
+
+@dataclass(frozen=True)
+class GuiConfig:
+    host: str = "127.0.0.1"
+    port: int = 8080
+    left_gripper: str = "electric"
+    right_gripper: str = "suction"
+    table_top_z: float = -0.22
+
+
+def robot_urdf(cfg: GuiConfig) -> Path:
+    """The Baxter URDF with this robot's grippers, written where yourdfpy can load it."""
+    from baxter_sim.robot_model import RobotConfig, write_urdf
+
+    out = Path(tempfile.gettempdir()) / "iropro_gui" / f"baxter_{cfg.left_gripper}_{cfg.right_gripper}.urdf"
+    return write_urdf(out, RobotConfig(left=cfg.left_gripper, right=cfg.right_gripper))  # type: ignore[arg-type]
+
+
+class GuiApp:
+    """Server, scene, status bar, stop button and the job runner; panels attach to it."""
+
+    def __init__(self, cfg: GuiConfig, *, with_robot_model: bool = True) -> None:
+        import viser
+
+        self.cfg = cfg
+        if cfg.host not in ("127.0.0.1", "localhost", "::1"):
+            print(f"WARNING: the GUI is reachable from other machines on {cfg.host}:{cfg.port}; anyone who can "
+                  "reach it can move the robot. Use --host 127.0.0.1 unless you mean it.", file=sys.stderr)
+        self.server = viser.ViserServer(host=cfg.host, port=cfg.port, verbose=False)
+        self.port = self.server.get_port()
+        self.server.scene.set_up_direction("+z")
+        self.server.initial_camera.position = (2.1, -0.9, 0.9)  # behind-right of the table, looking at it
+        self.server.initial_camera.look_at = (0.6, 0.0, -0.15)
+        self.server.scene.world_axes.visible = False
+        self.jobs = JobRunner()
+        self.scene = SceneView(self.server, robot_urdf(cfg) if with_robot_model else None, table_top_z=cfg.table_top_z)
+        self.scene.set_landmarks(landmarks_from_positions(DEFAULT_POSITIONS, cfg.table_top_z))
+        self.stop_handlers: list[Callable[[], None]] = []
+        self.robot_status = "no robot yet"
+        gui = self.server.gui
+        self.status = gui.add_html(self._status_html(), order=0)
+        self.progress = gui.add_progress_bar(0.0, visible=False, order=1)
+        self.stop_button = gui.add_button("STOP", color="red", order=2, hint="Stop the robot and any running job")
+        self.stop_button.on_click(lambda _: self.stop())
+        self.tabs = gui.add_tab_group(order=3)
+        self.jobs.on_change(self._on_job)
+        self._running = True
+        self._render_thread = threading.Thread(target=self._render_loop, name="gui-render", daemon=True)
+        self._render_thread.start()
+
+    # ----------------------------------------------------------------- status
+    def _status_html(self, job: Job | None = None) -> str:
+        line = f"<b>Robot:</b> {self.robot_status}"
+        if job is not None and job.state in ("queued", "running"):
+            line += f"<br><b>{job.title}</b>: {job.message or job.state}"
+        elif job is not None and job.state == "failed":
+            line += f"<br><span style='color:#b00'><b>{job.title} failed:</b> {job.error}</span>"
+        elif job is not None and job.state == "cancelled":
+            line += f"<br><b>{job.title}</b>: stopped"
+        return f"<div style='font-size:0.9em'>{line}</div>"
+
+    def set_robot_status(self, text: str) -> None:
+        if text != self.robot_status:
+            self.robot_status = text
+            self.status.content = self._status_html(self.jobs.current)
+
+    def _on_job(self, job: Job) -> None:
+        self.status.content = self._status_html(job)
+        active = job.state in ("queued", "running")
+        self.progress.visible = active
+        self.progress.value = 100.0 * job.progress
+        if job.state in ("failed", "done") and job.state == "failed":
+            for client in self.server.get_clients().values():
+                client.add_notification(title=f"{job.title} failed", body=job.error, color="red",
+                                        auto_close_seconds=8.0)
+
+    def stop(self) -> None:
+        """The STOP button: cancel jobs, then every registered stop handler (e.g. hold the arms)."""
+        self.jobs.cancel_all()
+        for fn in self.stop_handlers:
+            try:
+                fn()
+            except Exception as e:
+                print(f"gui: stop handler failed: {e}", file=sys.stderr)
+
+    # ----------------------------------------------------------------- render
+    def _render_loop(self) -> None:
+        period = 1.0 / RENDER_HZ
+        while self._running:
+            t0 = time.monotonic()
+            try:
+                self.scene.render()
+            except Exception as e:  # a broken frame must not kill the GUI
+                print(f"gui: render failed: {e}", file=sys.stderr)
+            time.sleep(max(0.0, period - (time.monotonic() - t0)))
+
+    def close(self) -> None:
+        self._running = False
+        self.jobs.shutdown()
+        self.server.stop()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """ROS entry point (``scripts/gui``)."""
+    import rospy
+
+    from .ros_link import RosLink
+
+    argv = list(sys.argv if argv is None else argv)
+    ap = argparse.ArgumentParser(description="iropro-baxter GUI")
+    ap.add_argument("--host", default=None)
+    ap.add_argument("--port", type=int, default=None)
+    args, _ = ap.parse_known_args(rospy.myargv(argv)[1:])
+    rospy.init_node("iropro_gui")
+    cfg = GuiConfig(host=args.host or rospy.get_param("~host", "127.0.0.1"),
+                    port=args.port if args.port is not None else int(rospy.get_param("~port", 8080)),
+                    left_gripper=rospy.get_param("~left_gripper", "electric"),
+                    right_gripper=rospy.get_param("~right_gripper", "suction"))
+    app = GuiApp(cfg)
+    link = RosLink(app)
+    rospy.loginfo(f"iropro_gui: open http://{cfg.host}:{app.port}")
+    print(f"GUI: http://{cfg.host}:{app.port}", flush=True)
+    rospy.on_shutdown(app.close)
+    link.spin()

@@ -1,0 +1,129 @@
+"""Long work off the GUI's callback threads: one worker runs jobs in order, with progress.
+
+GUI callbacks must return at once (viser runs them on a thread pool; a blocked callback freezes
+nothing else but two clicks would race). They call :meth:`JobRunner.submit` and return; the job
+runs on the worker thread, reports progress through the ``Job`` it receives, and may be
+cancelled (the stop button). Listeners (the status panel) are told about every change.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+
+class Cancelled(Exception):
+    """Raised inside a job by :meth:`Job.check` after the user pressed stop."""
+
+
+@dataclass
+class Job:
+    """A unit of long work and its observable status."""
+
+    title: str
+    fn: Callable[["Job"], object]
+    progress: float = 0.0  # 0..1
+    message: str = ""
+    state: str = "queued"  # queued | running | done | failed | cancelled
+    result: object = None
+    error: str = ""
+    started: float = 0.0
+    finished: float = 0.0
+    _cancel: threading.Event = field(default_factory=threading.Event, repr=False)
+    _notify: Callable[["Job"], None] = field(default=lambda j: None, repr=False)
+    done_event: threading.Event = field(default_factory=threading.Event, repr=False)
+
+    def report(self, progress: float, message: str = "") -> None:
+        """Update progress (0..1) and the line shown under the progress bar."""
+        self.progress = min(max(progress, 0.0), 1.0)
+        if message:
+            self.message = message
+        self._notify(self)
+
+    def check(self) -> None:
+        """Raise :class:`Cancelled` if the user asked to stop (call between motions/steps)."""
+        if self._cancel.is_set():
+            raise Cancelled(f"{self.title}: stopped by the user")
+
+    @property
+    def cancelled(self) -> bool:
+        return self._cancel.is_set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        return self.done_event.wait(timeout)
+
+
+class JobRunner:
+    """Runs submitted jobs one at a time on a daemon worker thread."""
+
+    def __init__(self) -> None:
+        self._queue: "queue.Queue[Optional[Job]]" = queue.Queue()
+        self._listeners: list[Callable[[Job], None]] = []
+        self.current: Job | None = None
+        self.history: list[Job] = []
+        self._thread = threading.Thread(target=self._run, name="gui-jobs", daemon=True)
+        self._thread.start()
+
+    def on_change(self, fn: Callable[[Job], None]) -> None:
+        self._listeners.append(fn)
+
+    def _emit(self, job: Job) -> None:
+        for fn in list(self._listeners):
+            try:
+                fn(job)
+            except Exception:
+                traceback.print_exc()
+
+    def submit(self, title: str, fn: Callable[[Job], object]) -> Job:
+        """Queue ``fn(job)``; returns at once."""
+        job = Job(title, fn, _notify=self._emit)
+        self._queue.put(job)
+        self._emit(job)
+        return job
+
+    def busy(self) -> bool:
+        return self.current is not None or not self._queue.empty()
+
+    def cancel_all(self) -> None:
+        """Stop the running job (at its next check) and drop queued ones."""
+        while True:
+            try:
+                job = self._queue.get_nowait()
+            except queue.Empty:
+                break
+            if job is not None:
+                job.state = "cancelled"
+                job.done_event.set()
+                self._emit(job)
+        if self.current is not None:
+            self.current._cancel.set()
+
+    def _run(self) -> None:
+        while True:
+            job = self._queue.get()
+            if job is None:
+                return
+            self.current = job
+            job.state, job.started = "running", time.monotonic()
+            self._emit(job)
+            try:
+                job.result = job.fn(job)
+                job.state = "done"
+                job.progress = 1.0
+            except Cancelled as e:
+                job.state, job.error = "cancelled", str(e)
+            except Exception as e:  # shown to the user; the GUI keeps running
+                job.state, job.error = "failed", str(e) or type(e).__name__
+            job.finished = time.monotonic()
+            self.current = None
+            self.history = (self.history + [job])[-50:]
+            job.done_event.set()
+            self._emit(job)
+
+    def shutdown(self) -> None:
+        self.cancel_all()
+        self._queue.put(None)

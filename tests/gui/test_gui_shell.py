@@ -1,0 +1,86 @@
+"""The GUI shell: scene (robot, table, positions), status, STOP, jobs — headless and in a browser."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from iropro_gui.app import GuiApp, GuiConfig
+from iropro_gui.jobs import Cancelled, JobRunner
+
+from browser import chrome_path, open_page, scene_nodes
+
+
+@pytest.fixture(scope="module")
+def app():  # type: ignore[no-untyped-def]
+    a = GuiApp(GuiConfig(port=0))
+    yield a
+    a.close()
+
+
+def test_jobs_run_in_order_report_and_cancel() -> None:
+    runner = JobRunner()
+    seen: list[tuple[str, str]] = []
+    runner.on_change(lambda j: seen.append((j.title, j.state)))
+    first = runner.submit("one", lambda job: (job.report(0.5, "halfway"), 1)[1])
+    slow_started = []
+
+    def slow(job):  # type: ignore[no-untyped-def]
+        slow_started.append(1)
+        for _ in range(200):
+            job.check()
+            time.sleep(0.01)
+
+    second = runner.submit("two", slow)
+    assert first.wait(2) and first.state == "done" and first.result == 1
+    while not slow_started:
+        time.sleep(0.01)
+    runner.cancel_all()
+    assert second.wait(2) and second.state == "cancelled" and "stopped by the user" in second.error
+    failing = runner.submit("three", lambda job: 1 / 0)
+    assert failing.wait(2) and failing.state == "failed" and "division" in failing.error
+    assert ("one", "running") in seen and ("two", "cancelled") in seen
+    runner.shutdown()
+
+
+def test_scene_follows_joint_states_at_most_30hz(app) -> None:  # type: ignore[no-untyped-def]
+    before = app.scene.renders
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:  # 100 Hz producer, like /robot/joint_states
+        app.scene.set_joints(["left_s0"], [0.2 * (time.monotonic() - t0)])
+        time.sleep(0.01)
+    pushed = app.scene.renders - before
+    assert 10 <= pushed <= 32, pushed
+    assert app.scene.shown_objects() == ["posA", "posB", "posC", "posM"]
+
+
+def test_stop_cancels_and_calls_handlers(app) -> None:  # type: ignore[no-untyped-def]
+    called = []
+    app.stop_handlers.append(lambda: called.append(1))
+    job = app.jobs.submit("long", lambda job: [job.check() or time.sleep(0.01) for _ in range(500)])
+    time.sleep(0.05)
+    app.stop()
+    assert job.wait(3) and job.state == "cancelled" and called == [1]
+    app.stop_handlers.pop()
+
+
+@pytest.mark.browser
+def test_page_shows_robot_table_positions_and_stop(app, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    pw = pytest.importorskip("playwright.sync_api")
+    if chrome_path() is None:
+        pytest.skip("chromium-headless-shell not installed (make setup)")
+    with pw.sync_playwright() as p:
+        browser, page = open_page(p, f"http://127.0.0.1:{app.port}")
+        try:
+            page.get_by_role("button", name="STOP").wait_for(timeout=20_000)
+            page.wait_for_function("() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
+                                   ".some(n => n.endsWith('/left_gripper'))", timeout=30_000)
+            nodes = scene_nodes(page)
+            assert "/world/table" in nodes
+            assert {f"/world/objects/{p}" for p in ("posA", "posB", "posC", "posM")} <= set(nodes)
+            assert page.get_by_text("Robot:").is_visible()
+        finally:
+            page.screenshot(path=str(tmp_path / "gui.png"))
+            browser.close()
