@@ -12,4 +12,9 @@
     <arg name="sim_time" value="$(arg sim_time)"/>
     <arg name="gui" value="$(arg gui)"/>
   </include>
+
+  <arg name="planner" default="auto"/>
+  <include file="$(find iropro_baxter)/launch/planner.launch">
+    <arg name="planner" value="$(arg planner)"/>
+  </include>
 </launch>

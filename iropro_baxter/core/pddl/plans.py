@@ -1,0 +1,79 @@
+"""Plans as planners print them → steps with our names, and back to FF's format.
+
+Why: Fast Downward writes ``(move c1 pa pb)`` lines and a trailing ``; cost = N`` line; FF prints
+``step 0: MOVE C1 PA PB``. Both lose the user's capitalisation, so names are mapped back
+case-insensitively; an unknown name is an error, never passed on to the robot.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Mapping
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    action: str
+    args: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return f"({' '.join((self.action,) + self.args)})"
+
+
+class PlanParseError(ValueError):
+    """The planner's plan text names something we do not know or is malformed."""
+
+
+_FF_LINE = re.compile(r"^\s*(?:step\s+)?\d+\s*:\s*(.+?)\s*$", re.IGNORECASE)
+
+
+def parse_plan(text: str, actions: Mapping[str, str] | None = None,
+               objects: Mapping[str, str] | None = None) -> list[PlanStep]:
+    """Steps from FD ``sas_plan`` text or FF ``step N:`` output.
+
+    ``actions`` / ``objects`` map lower-case names to ours; when given, unknown names raise."""
+    steps: list[PlanStep] = []
+    ff = re.search(r"^\s*step\s+\d+\s*:", text, re.IGNORECASE | re.MULTILINE) is not None
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line or line.startswith(";"):
+            continue
+        if ff:
+            m = _FF_LINE.match(raw)
+            if not m:
+                continue
+            tokens = m.group(1).replace("(", " ").replace(")", " ").split()
+        else:
+            if not (line.startswith("(") and line.endswith(")")):
+                raise PlanParseError(f"unexpected plan line {line!r}")
+            tokens = line[1:-1].split()
+        if not tokens:
+            raise PlanParseError(f"empty step in line {raw!r}")
+        steps.append(PlanStep(_map(tokens[0], actions, "action"),
+                              tuple(_map(t, objects, "object") for t in tokens[1:])))
+    return steps
+
+
+def _map(name: str, table: Mapping[str, str] | None, what: str) -> str:
+    if table is None:
+        return name
+    try:
+        return table[name.lower()]
+    except KeyError:
+        raise PlanParseError(f"the planner returned an unknown {what} {name!r}") from None
+
+
+def format_ff(steps: list[PlanStep]) -> str:
+    """FF's own output format (upper case), for consumers that expect ``rosrun ff ff``."""
+    if not steps:
+        return "ff: found legal plan as follows\n\nstep\n"
+    lines = [f"{'step' if i == 0 else '    '} {i:4d}: {' '.join((s.action,) + s.args).upper()}"
+             for i, s in enumerate(steps)]
+    return "ff: found legal plan as follows\n\n" + "\n".join(lines) + "\n\ntime spent: 0.00 seconds total\n"
+
+
+def format_sas(steps: list[PlanStep]) -> str:
+    """Fast Downward's plan-file format."""
+    return "".join(f"({' '.join((s.action,) + s.args).lower()})\n" for s in steps) + \
+        f"; cost = {len(steps)} (unit cost)\n"

@@ -1,0 +1,153 @@
+"""The planning entry point: checks, PDDL, backend, plan validation and diagnosis in one call.
+
+Why one facade: the ROS node, the GUI and the executor all need the same distinct outcomes
+(iRoPro reported a trivially true goal, a syntax error and an unsolvable task all as "no
+plan"), and no plan may leave here without STRIPS and physical validation.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+
+from ..domain import Domain, Problem
+from ..names import NameError_
+from ..pddl.plans import PlanParseError, PlanStep, parse_plan
+from ..pddl.reader import PddlReadError, read_domain, read_problem
+from ..pddl.writer import PddlTask, to_pddl
+from ..world import WorldError
+from . import backends
+from .diagnosis import Diagnosis, Finding, diagnose, diagnose_invalid_plan, goal_problems
+from .validate import PlanCheck, validate_plan
+
+
+class Outcome(str, Enum):
+    PLAN = "plan"
+    GOAL_TRUE = "goal_already_true"  # empty plan
+    UNSOLVABLE = "unsolvable"  # proven: no plan exists
+    TIMEOUT = "timeout"
+    PDDL_ERROR = "pddl_error"  # bad names/types/syntax; message says where
+    INVALID_PLAN = "invalid_plan"  # the planner's plan failed our validation (never executed)
+    CANCELLED = "cancelled"
+    ERROR = "error"
+
+
+@dataclass
+class PlanResult:
+    outcome: Outcome
+    steps: list[PlanStep] = field(default_factory=list)
+    message: str = ""
+    diagnosis: Diagnosis | None = None
+    mode: str = "auto"
+    search: str = ""  # the Fast Downward search that produced the answer
+    translate_s: float = 0.0
+    search_s: float = 0.0
+    total_s: float = 0.0
+    task: PddlTask | None = None
+    check: PlanCheck | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome in (Outcome.PLAN, Outcome.GOAL_TRUE)
+
+
+class Planner:
+    """Plans with a warm worker (started on first use). ``close()`` stops it."""
+
+    def __init__(self, mem_mb: int = backends.DEFAULT_MEM_MB) -> None:
+        self.worker = backends.WorkerClient(mem_mb)
+
+    def close(self) -> None:
+        self.worker.stop()
+
+    def cancel(self) -> None:
+        self.worker.cancel()
+
+    def plan(self, domain: Domain, problem: Problem, mode: str = "auto", timeout: float = 10.0) -> PlanResult:
+        t0 = time.monotonic()
+        res = self._plan(domain, problem, mode, timeout)
+        res.mode, res.total_s = mode, time.monotonic() - t0
+        return res
+
+    def plan_text(self, domain_text: str, problem_text: str, mode: str = "auto",
+                  timeout: float = 10.0) -> PlanResult:
+        """Plan from PDDL text (jsk clients): read into our structures so the plan can be
+        validated; if our reader refuses the text, the planner's own message is added."""
+        t0 = time.monotonic()
+        try:
+            dom = read_domain(domain_text)
+            prob = read_problem(problem_text, dom)
+        except PddlReadError as e:
+            raw = self._solve(domain_text, problem_text, mode, timeout)
+            planner_msg = raw.message if raw.status == "pddl_error" else f"(planner status: {raw.status})"
+            return PlanResult(Outcome.PDDL_ERROR, message=f"{e}\nplanner: {planner_msg}", mode=mode,
+                              total_s=time.monotonic() - t0)
+        return self.plan(dom, prob, mode, timeout)
+
+    def _solve(self, dom: str, prob: str, mode: str, timeout: float) -> backends.RawResult:
+        if mode == "ff-external":
+            return backends.solve_external_ff(dom, prob, timeout, self.worker.mem_mb)
+        return self.worker.solve(dom, prob, mode, timeout)
+
+    def _plan(self, domain: Domain, problem: Problem, mode: str, timeout: float) -> PlanResult:
+        if mode not in backends.MODES:
+            return PlanResult(Outcome.ERROR, message=f"unknown planner mode {mode!r}; use one of {backends.MODES}")
+        try:
+            task = to_pddl(domain, problem)
+        except (WorldError, NameError_) as e:
+            return PlanResult(Outcome.PDDL_ERROR, message=str(e))
+        odd = goal_problems(domain, problem)
+        if odd:
+            return PlanResult(Outcome.UNSOLVABLE, message="the goal cannot hold",
+                              diagnosis=Diagnosis("These goals can never hold together:", tuple(odd)), task=task)
+        if all(problem.init.holds(g) for g in problem.goals):
+            return PlanResult(Outcome.GOAL_TRUE, message="the goal is already satisfied: nothing to do", task=task,
+                              check=validate_plan(domain, problem, []))
+        raw = self._solve(task.domain_text, task.problem_text, mode, timeout)
+        res = PlanResult(Outcome.ERROR, message=raw.message, search=raw.search, translate_s=raw.translate_s,
+                         search_s=raw.search_s, task=task)
+        if raw.status == "plan":
+            return self._checked(domain, problem, raw, res)
+        if raw.status == "unsolvable":
+            res.outcome, res.diagnosis = Outcome.UNSOLVABLE, diagnose(domain, problem)
+            res.message = "proven unsolvable: no sequence of the taught actions reaches the goal"
+        elif raw.status in ("timeout", "memory"):
+            res.outcome = Outcome.TIMEOUT
+            res.message = (f"no plan found within {timeout:.1f} s" if raw.status == "timeout" else
+                           "the planner ran out of memory") + "; try mode 'ff' or a longer timeout"
+        elif raw.status == "pddl_error":
+            res.outcome = Outcome.PDDL_ERROR
+        elif raw.status == "cancelled":
+            res.outcome = Outcome.CANCELLED
+        return res
+
+    def _checked(self, domain: Domain, problem: Problem, raw: backends.RawResult, res: PlanResult) -> PlanResult:
+        assert res.task is not None
+        try:
+            steps = parse_plan(raw.plan_text, res.task.actions, res.task.objects)
+        except PlanParseError as e:
+            res.outcome, res.message = Outcome.ERROR, str(e)
+            return res
+        check = validate_plan(domain, problem, steps)
+        res.steps, res.check = steps, check
+        if check.ok:
+            res.outcome = Outcome.GOAL_TRUE if not steps else Outcome.PLAN
+            res.message = f"{len(steps)}-step plan" if steps else "the goal is already satisfied"
+        else:
+            bad = steps[check.failed_step].action if check.failed_step is not None else None
+            res.outcome, res.message = Outcome.INVALID_PLAN, "; ".join(check.problems)
+            res.diagnosis = diagnose_invalid_plan(domain, problem, check, bad)
+        return res
+
+
+def quick_plan(domain: Domain, problem: Problem, mode: str = "auto", timeout: float = 10.0) -> PlanResult:
+    """One-off planning (starts and stops a worker); prefer a long-lived :class:`Planner`."""
+    p = Planner()
+    try:
+        return p.plan(domain, problem, mode, timeout)
+    finally:
+        p.close()
+
+
+__all__ = ["Outcome", "PlanResult", "Planner", "quick_plan", "Finding"]

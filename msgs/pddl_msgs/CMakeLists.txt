@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(pddl_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs actionlib_msgs)
+add_message_files(FILES PDDLAction.msg PDDLActionArray.msg PDDLDomain.msg PDDLObject.msg PDDLProblem.msg PDDLStep.msg)
+add_action_files(FILES PDDLPlanner.action)
+generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs actionlib_msgs)

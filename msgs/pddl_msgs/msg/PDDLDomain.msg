@@ -1,0 +1,7 @@
+string name
+string requirements
+string[] types
+string[] constants
+string[] predicates
+PDDLAction[] actions
+string[] functions

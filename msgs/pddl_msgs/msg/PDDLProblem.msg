@@ -1,0 +1,6 @@
+string name
+string domain
+PDDLObject[] objects
+string[] initial
+string goal
+string metric

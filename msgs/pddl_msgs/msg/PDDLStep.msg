@@ -1,0 +1,4 @@
+string action
+string[] args
+string start_time
+string action_duration
