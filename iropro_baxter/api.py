@@ -1,0 +1,164 @@
+"""The teaching API used by the GUI, a CLI and the tests.
+
+One :class:`Teacher` ties the library, the robot and a world source together:
+
+>>> t = Teacher(Library("iropro.db"), RosRobotIO(), world)     # world.detect() -> Perceived
+>>> t.begin_demonstration("house", "move-base", arm="right")   # detects O1
+>>> t.gripper(close=False); ...move the arm...; t.save_pose(); t.gripper(close=True)
+>>> ...move...; t.save_pose(); t.gripper(close=False)
+>>> action = t.finish()                                        # detects O2, infers, stores
+>>> t.execute_action("house", "move-base", {"obj": "base1", "from": "posB", "to": "posM"})
+
+Why a world source protocol: perception (real detection on a robot) and a test-only ground truth
+source (:mod:`iropro_baxter.teaching.ground_truth_world`) are interchangeable, so the teaching
+code path is the same in tests, in the simulator and on the robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping, Optional, Protocol
+
+from .core.actions.inference import infer_action
+from .core.actions.program import PoseKeyframe, ProgramError, TaughtAction
+from .core.library.store import Library, LibraryError
+from .core.names import NameError_, check_name
+from .core.world import Perceived, WorldError
+from .execution.program_executor import ExecutionError, ProgramExecutor
+from .teaching.recorder import Recorder, RobotIO
+
+
+class WorldSource(Protocol):
+    """Anything that can perceive the scene now."""
+
+    def detect(self) -> Perceived: ...
+
+
+class TeachingError(RuntimeError):
+    """A teaching request is not possible now; the message says what to do instead."""
+
+
+@dataclass
+class Demonstration:
+    """A demonstration in progress: its target domain and name, O1, and the recorder."""
+
+    domain: str
+    name: str
+    before: Perceived
+    recorder: Recorder
+
+
+class Teacher:
+    """Demonstrate, infer, store and execute actions (one demonstration at a time)."""
+
+    def __init__(self, library: Library, robot_io: RobotIO, world_source: WorldSource,
+                 executor: Optional[ProgramExecutor] = None) -> None:
+        self.library, self.io, self.world = library, robot_io, world_source
+        self.executor = executor or ProgramExecutor(robot_io)
+        self.demo: Optional[Demonstration] = None
+
+    # ------------------------------------------------------------ demonstration
+    def begin_demonstration(self, domain: str, name: str, arm: str) -> Perceived:
+        """Check the name, detect the world before (O1), start recording. Returns O1."""
+        if self.demo is not None:
+            raise TeachingError(f"a demonstration of {self.demo.name!r} is in progress; finish or cancel it first")
+        try:
+            check_name(name, "action name")
+        except NameError_ as e:
+            raise TeachingError(str(e)) from None
+        if arm not in ("left", "right"):
+            raise TeachingError(f"arm: {arm!r}; use 'left' or 'right'")
+        existing = [a.name.lower() for a in self.library.actions(domain)]  # also checks the domain exists
+        if name.lower() in existing:
+            raise TeachingError(f"{name} already exists. Please choose a different name.")
+        before = self.world.detect()
+        if not before.landmarks:
+            raise TeachingError("No objects detected: put the objects on the table and detect again")
+        self.demo = Demonstration(domain, name, before, Recorder(self.io, arm, before.landmarks))
+        return before
+
+    def _recorder(self) -> Recorder:
+        if self.demo is None:
+            raise TeachingError("no demonstration in progress; call begin_demonstration first")
+        return self.demo.recorder
+
+    def save_pose(self, reference: Optional[str] = None) -> PoseKeyframe:
+        """Save the gripper pose: relative to the nearest landmark (None), the base, or a landmark."""
+        try:
+            return self._recorder().save_pose(reference)
+        except ProgramError as e:
+            raise TeachingError(str(e)) from None
+
+    def set_reference(self, index: int, reference: str) -> PoseKeyframe:
+        try:
+            return self._recorder().set_reference(index, reference)
+        except ProgramError as e:
+            raise TeachingError(str(e)) from None
+
+    def gripper(self, close: bool) -> bool:
+        """Open/close now and record it; returns whether something is held after a close."""
+        return self._recorder().gripper(close)
+
+    def save_joints(self, duration: float = 3.0) -> None:
+        self._recorder().save_joints(duration)
+
+    def delete_step(self, index: int) -> None:
+        try:
+            self._recorder().delete_step(index)
+        except ProgramError as e:
+            raise TeachingError(str(e)) from None
+
+    def cancel(self) -> None:
+        self.demo = None
+
+    def finish(self) -> TaughtAction:
+        """Detect the world after (O2), infer the schema, store the action; the demo ends only on success."""
+        demo = self.demo
+        if demo is None:
+            raise TeachingError("no demonstration in progress; call begin_demonstration first")
+        program = demo.recorder.program
+        if not any(isinstance(s, PoseKeyframe) for s in program.steps):
+            raise TeachingError("the demonstration has no saved pose; move the arm and press 'Save pose'")
+        after = self.world.detect()
+        d = self.library.domain(demo.domain)
+        try:
+            action = infer_action(demo.name, demo.before.state, after.state, d.types, program)
+            self.library.save_action(demo.domain, action)
+        except (WorldError, ValueError) as e:
+            raise TeachingError(f"the action was not saved: {e}") from None
+        self.demo = None
+        return action
+
+    # ----------------------------------------------------------------- execution
+    def execute_action(self, domain: str, action: str, binding: Mapping[str, str],
+                       world: Optional[Perceived] = None, check_preconditions: bool = True,
+                       on_step: Optional[Callable[[int, str], None]] = None) -> Perceived:
+        """Run an action's program with parameters bound to detected objects; returns the scene used.
+
+        With ``check_preconditions`` the grounded preconditions must hold in the detected state
+        (the error lists the unmet ones in plain words), so the robot never starts an action that
+        the planner would not have chosen.
+        """
+        try:
+            taught = self.library.action(domain, action)
+            ground = taught.schema.ground(dict(binding))
+        except (LibraryError, WorldError) as e:
+            raise ExecutionError(0, str(e)) from None
+        scene = world or self.world.detect()
+        missing = [o for o in ground.args if o not in scene.state.objects]
+        if missing:
+            raise ExecutionError(0, f"landmark missing: {missing} not detected; seen {sorted(scene.state.objects)}")
+        if check_preconditions:
+            unmet = ground.unmet(scene.state)
+            if unmet:
+                raise ExecutionError(0, f"{ground} cannot run now; these conditions do not hold: "
+                                     + "; ".join(l.english() for l in unmet) + ". Detect the scene again or bind other objects")
+        self.executor.run(taught.program, scene.landmarks, dict(binding), on_step)
+        return scene
+
+    def stop(self) -> None:
+        """Cancel a running execution at the next motion boundary (the arm holds)."""
+        self.executor.stop()
+
+
+__all__ = ["Teacher", "WorldSource", "TeachingError", "Demonstration", "ExecutionError"]

@@ -1,0 +1,203 @@
+"""The low-level half of an action: a keyframe program (how to move), recorded by demonstration.
+
+A program is a list of steps for one arm: pose keyframes (the gripper's pose *relative to a
+landmark* or to the robot base, plus the demonstrated joint angles as the IK seed), gripper
+open/close, and optional joint keyframes. Poses are stored relative to landmarks so that the same
+program works wherever the landmark is at execution time (iRoPro/Rapid PbD, reference §D.1):
+``T_landmark_ee = inv(T_base_landmark) · T_base_ee`` at recording, and
+``T_base_ee = T_base_landmark' · T_landmark_ee`` at execution.
+
+Everything here is pure (no ROS) and immutable; a :class:`TaughtAction` pairs a program with its
+PDDL schema, which is what the library stores and the planner uses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Mapping, Optional, Sequence, Union
+
+from ..geometry import Pose, compose, inverse
+from ..world import Landmark
+from .schema import ActionSchema
+
+#: The robot base frame; a pose relative to it does not move with any landmark.
+BASE = "base"
+#: iRoPro's ``distance_cutoff``: a landmark farther than this is not chosen automatically.
+NEAREST_CUTOFF = 0.4
+ARMS = ("left", "right")
+
+
+class ProgramError(ValueError):
+    """An invalid program or step; the message names the step and the fix."""
+
+
+@dataclass(frozen=True)
+class PoseKeyframe:
+    """Move the gripper to ``pose`` expressed in the frame of ``reference``.
+
+    ``reference`` is a landmark name (in a taught action: a parameter name) or :data:`BASE`.
+    ``seed`` holds the joint angles seen when the pose was saved; IK starts there so the arm
+    reaches the pose the way it was shown (elbow up/down), not in an arbitrary configuration.
+    """
+
+    reference: str
+    pose: Pose
+    seed: Mapping[str, float] = field(default_factory=dict)
+    kind: str = "pose"
+
+    def describe(self) -> str:
+        (x, y, z), _ = self.pose
+        return f"move to ({x:.3f}, {y:.3f}, {z:.3f}) relative to {self.reference}"
+
+
+@dataclass(frozen=True)
+class GripperStep:
+    """Open or close the gripper (suction: release / suck)."""
+
+    close: bool
+    kind: str = "gripper"
+
+    def describe(self) -> str:
+        return "close gripper" if self.close else "open gripper"
+
+
+@dataclass(frozen=True)
+class JointKeyframe:
+    """Move the arm to demonstrated joint angles (no landmark: e.g. a safe carry posture)."""
+
+    joints: Mapping[str, float]
+    duration: float = 3.0
+    kind: str = "joints"
+
+    def describe(self) -> str:
+        return f"move joints ({len(self.joints)} angles)"
+
+
+Step = Union[PoseKeyframe, GripperStep, JointKeyframe]
+
+
+def _finite(values: Sequence[float], what: str) -> None:
+    if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
+        raise ProgramError(f"{what}: every value must be a finite number, got {tuple(values)}")
+
+
+@dataclass(frozen=True)
+class Program:
+    """The keyframes of one arm, executed in order."""
+
+    arm: str
+    steps: tuple[Step, ...] = ()
+
+    def references(self) -> list[str]:
+        """Landmark names used by pose keyframes (without ``base``), in order of first use."""
+        out: list[str] = []
+        for s in self.steps:
+            if isinstance(s, PoseKeyframe) and s.reference != BASE and s.reference not in out:
+                out.append(s.reference)
+        return out
+
+    def append(self, step: Step) -> "Program":
+        return replace(self, steps=self.steps + (step,))
+
+    def rename_references(self, mapping: Mapping[str, str]) -> "Program":
+        """Replace landmark names (e.g. demo landmark ``base1`` → parameter ``obj``)."""
+        steps = tuple(replace(s, reference=mapping.get(s.reference, s.reference))
+                      if isinstance(s, PoseKeyframe) else s for s in self.steps)
+        return replace(self, steps=steps)
+
+    def validate(self) -> None:
+        if self.arm not in ARMS:
+            raise ProgramError(f"program arm: {self.arm!r} is not an arm; use 'left' or 'right'")
+        for i, s in enumerate(self.steps):
+            where = f"keyframe {i + 1}"
+            if isinstance(s, PoseKeyframe):
+                if not isinstance(s.reference, str) or not s.reference:
+                    raise ProgramError(f"{where}: the pose needs a reference (a landmark name or 'base')")
+                (p, q) = s.pose
+                if len(p) != 3 or len(q) != 4:
+                    raise ProgramError(f"{where}: a pose is (x, y, z) and a quaternion (x, y, z, w)")
+                _finite(list(p) + list(q), f"{where} pose")
+                if abs(math.sqrt(sum(c * c for c in q)) - 1.0) > 1e-3:
+                    raise ProgramError(f"{where}: the orientation {tuple(q)} is not a unit quaternion")
+                _finite(list(s.seed.values()), f"{where} seed")
+            elif isinstance(s, JointKeyframe):
+                if not s.joints:
+                    raise ProgramError(f"{where}: a joint keyframe needs joint angles")
+                _finite(list(s.joints.values()), f"{where} joints")
+                if not s.duration > 0:
+                    raise ProgramError(f"{where}: duration must be > 0 s, got {s.duration}")
+            elif not isinstance(s, GripperStep):
+                raise ProgramError(f"{where}: unknown step {s!r}")
+
+
+@dataclass(frozen=True)
+class TaughtAction:
+    """What one demonstration teaches: *when* (the schema) and *how* (the program)."""
+
+    schema: ActionSchema
+    program: Program
+
+    @property
+    def name(self) -> str:
+        return self.schema.name
+
+
+def landmark_pose(lm: Landmark) -> Pose:
+    """T_base_landmark."""
+    return (tuple(lm.position), tuple(lm.orientation))  # type: ignore[return-value]
+
+
+def frame_pose(reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
+    """T_base_reference for a landmark name or ``base``; raises naming the missing landmark."""
+    if reference == BASE:
+        return ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+    lm = landmarks.get(reference)
+    if lm is None:
+        raise ProgramError(f"landmark {reference!r} is not in the scene; "
+                           f"seen: {sorted(landmarks) or 'nothing'}")
+    return landmark_pose(lm)
+
+
+def relative_pose(T_base_ee: Pose, reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
+    """T_reference_ee = inv(T_base_reference) · T_base_ee."""
+    return compose(inverse(frame_pose(reference, landmarks)), T_base_ee)
+
+
+def absolute_pose(step: PoseKeyframe, landmarks: Mapping[str, Landmark]) -> Pose:
+    """T_base_ee = T_base_reference · T_reference_ee (what the executor moves to)."""
+    return compose(frame_pose(step.reference, landmarks), step.pose)
+
+
+def nearest_landmark(position: Sequence[float], landmarks: Mapping[str, Landmark],
+                     cutoff: float = NEAREST_CUTOFF) -> Optional[str]:
+    """The landmark whose origin is closest (3D) to ``position`` if within ``cutoff``, else None.
+
+    Ties go to the name that sorts first so recording is deterministic.
+    """
+    best: tuple[float, str] | None = None
+    for name in sorted(landmarks):
+        d = math.dist(position, landmarks[name].position)
+        if d <= cutoff and (best is None or d < best[0]):
+            best = (d, name)
+    return best[1] if best else None
+
+
+def make_pose_keyframe(T_base_ee: Pose, joints: Mapping[str, float], landmarks: Mapping[str, Landmark],
+                       reference: Optional[str] = None, cutoff: float = NEAREST_CUTOFF) -> PoseKeyframe:
+    """A keyframe for the current gripper pose.
+
+    ``reference`` None picks the nearest landmark within ``cutoff`` (else the base), as iRoPro
+    does; ``'base'`` or a landmark name forces that frame.
+    """
+    ref = reference if reference is not None else (nearest_landmark(T_base_ee[0], landmarks, cutoff) or BASE)
+    return PoseKeyframe(ref, relative_pose(T_base_ee, ref, landmarks), dict(joints))
+
+
+def rereference(step: PoseKeyframe, new_reference: str, landmarks: Mapping[str, Landmark]) -> PoseKeyframe:
+    """Same physical pose, expressed in another frame: T_new_ee = inv(T_base_new) · T_base_old · T_old_ee.
+
+    ``landmarks`` must be the scene the keyframe was recorded in (both frames' poses then).
+    """
+    return replace(step, reference=new_reference,
+                   pose=relative_pose(absolute_pose(step, landmarks), new_reference, landmarks))

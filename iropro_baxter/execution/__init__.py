@@ -1,0 +1,1 @@
+"""Executing taught programs on the robot."""

@@ -1,0 +1,190 @@
+"""Execute a keyframe program for a binding of its landmarks to perceived landmarks.
+
+For each pose keyframe: ``T_base_ee = T_base_landmark · T_landmark_ee`` with the landmark bound at
+run time, IK through the SDK service seeded with the demonstrated joints (so the arm takes the
+demonstrated configuration), then a joint move and wait for arrival. A *grasp point* (a pose
+followed by a gripper step) is approached from above and left upwards along straight lines:
+iRoPro moved point to point in joint space (§D.2), which sweeps the gripper through objects near
+the table.
+
+Every target is resolved and solved *before* the arm moves, so a missing landmark or an
+unreachable pose fails without a half-executed program. Errors name the keyframe and the cause.
+:meth:`ProgramExecutor.stop` sets a flag checked between motions (and between straight-line
+waypoints); the arm then holds where it is.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import Callable, Mapping, Optional
+
+from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, absolute_pose)
+from ..core.geometry import Pose
+from ..core.world import Landmark
+from ..teaching.recorder import RobotIO
+
+APPROACH_HEIGHT = 0.10
+
+
+class ExecutionError(RuntimeError):
+    """A keyframe could not be executed; ``keyframe`` is 1-based (0: before the first)."""
+
+    def __init__(self, keyframe: int, cause: str, step: str = "") -> None:
+        where = f"keyframe {keyframe}" + (f" ({step})" if step else "") if keyframe else "program"
+        super().__init__(f"{where}: {cause}")
+        self.keyframe, self.cause = keyframe, cause
+
+
+class Cancelled(ExecutionError):
+    """Stopped by :meth:`ProgramExecutor.stop`; the arm holds its position."""
+
+
+@dataclass(frozen=True)
+class _Target:
+    pose: Pose
+    joints: dict[str, float]
+    above: Optional[tuple[Pose, dict[str, float]]]  # approach point of a grasp point
+
+
+def _up(pose: Pose, dz: float) -> Pose:
+    (x, y, z), q = pose
+    return ((x, y, z + dz), q)
+
+
+class ProgramExecutor:
+    """Runs programs on one :class:`RobotIO`; one program at a time."""
+
+    def __init__(self, io: RobotIO, approach: float = APPROACH_HEIGHT, linear_steps: int = 5,
+                 timeout: float = 15.0) -> None:
+        self.io, self.approach, self.linear_steps, self.timeout = io, approach, linear_steps, timeout
+        self._stop = threading.Event()
+
+    def stop(self) -> None:
+        """Request cancellation; takes effect at the next motion boundary."""
+        self._stop.set()
+
+    # ---------------------------------------------------------------- planning
+    def resolve(self, program: Program, landmarks: Mapping[str, Landmark],
+                binding: Optional[Mapping[str, str]] = None) -> dict[str, Landmark]:
+        """Program reference → landmark; ``binding`` maps references (parameters) to landmark names."""
+        binding = binding or {}
+        out: dict[str, Landmark] = {}
+        for i, s in enumerate(program.steps):
+            if not isinstance(s, PoseKeyframe) or s.reference == BASE or s.reference in out:
+                continue
+            name = binding.get(s.reference, s.reference)
+            lm = landmarks.get(name)
+            if lm is None:
+                raise ExecutionError(i + 1, f"landmark missing: {s.reference!r} is bound to {name!r}, which is "
+                                     f"not in the scene (seen: {sorted(landmarks) or 'nothing'}); detect the "
+                                     "scene again or bind another landmark", s.describe())
+            out[s.reference] = lm
+        return out
+
+    def plan(self, program: Program, frames: Mapping[str, Landmark]) -> dict[int, _Target]:
+        """IK for every pose keyframe (and its approach point), seeded with the demonstrated joints."""
+        targets: dict[int, _Target] = {}
+        steps = program.steps
+        for i, s in enumerate(steps):
+            if not isinstance(s, PoseKeyframe):
+                continue
+            pose = absolute_pose(s, frames)
+            sol = self.io.solve_ik(program.arm, pose, s.seed or None)
+            if sol is None:
+                raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
+                                     f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
+                                     "robot or teach the pose again", s.describe())
+            above = None
+            grasp_point = i + 1 < len(steps) and isinstance(steps[i + 1], GripperStep)
+            if grasp_point and s.reference != BASE and self.approach > 0:
+                up = _up(pose, self.approach)
+                usol = self.io.solve_ik(program.arm, up, sol)
+                if usol is None:
+                    raise ExecutionError(i + 1, f"no IK solution for the approach point {self.approach:.2f} m above "
+                                         f"{tuple(round(c, 3) for c in pose[0])}", s.describe())
+                above = (up, usol)
+            targets[i] = _Target(pose, sol, above)
+        return targets
+
+    # --------------------------------------------------------------- execution
+    def run(self, program: Program, landmarks: Mapping[str, Landmark], binding: Optional[Mapping[str, str]] = None,
+            on_step: Optional[Callable[[int, str], None]] = None) -> None:
+        """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
+        self._stop.clear()
+        program.validate()
+        targets = self.plan(program, self.resolve(program, landmarks, binding))
+        arm = program.arm
+        retreat: Optional[tuple[int, Pose, dict[str, float]]] = None  # leave a grasp point upwards
+        for i, s in enumerate(program.steps):
+            k = i + 1
+            self._check(arm, k)
+            if on_step:
+                on_step(k, s.describe())
+            if not isinstance(s, GripperStep) and retreat is not None:
+                self._retreat(arm, retreat)
+                retreat = None
+            if isinstance(s, PoseKeyframe):
+                t = targets[i]
+                if t.above is not None:
+                    self._transit(arm, k, s.describe(), t.above)
+                    self._linear(arm, k, s.describe(), t.above[0], t.pose, t.above[1])
+                    retreat = (k, t.pose, self.io.joint_angles(arm))
+                else:
+                    self._move(arm, k, s.describe(), t.joints, threshold=0.005)
+            elif isinstance(s, JointKeyframe):
+                self._move(arm, k, s.describe(), dict(s.joints), threshold=0.005)
+            elif isinstance(s, GripperStep):
+                holding = self.io.gripper(arm, s.close)
+                if s.close and not holding:
+                    raise ExecutionError(k, "the gripper missed: nothing is held after closing (is the object "
+                                         "where perception saw it, and does this gripper suit it?)", s.describe())
+        if retreat is not None:
+            self._retreat(arm, retreat)
+
+    def _check(self, arm: str, k: int) -> None:
+        if self._stop.is_set():
+            self.io.hold(arm)
+            raise Cancelled(k, "stopped by the user; the arm holds its position")
+
+    def _move(self, arm: str, k: int, what: str, joints: Mapping[str, float], threshold: float = 0.01) -> None:
+        try:
+            self.io.move_joints(arm, joints, self.timeout, threshold)
+        except TimeoutError as e:
+            raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
+
+    def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float]) -> None:
+        n = max(1, self.linear_steps)
+        sol = dict(seed)
+        for j in range(1, n + 1):
+            self._check(arm, k)
+            t = j / n
+            p = tuple(a + (b - a) * t for a, b in zip(start[0], end[0]))
+            nxt = self.io.solve_ik(arm, (p, end[1]), sol)  # type: ignore[arg-type]
+            if nxt is None:
+                raise ExecutionError(k, f"no IK solution on the straight line at {tuple(round(c, 3) for c in p)}",
+                                     what)
+            sol = nxt
+            self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
+
+    def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
+        """Joint-space transit to an approach point that never goes lower than where it starts.
+
+        A joint move from high up (e.g. the neutral pose) straight to a low approach point can
+        sweep the forearm through objects; instead go across at the current height, then descend
+        along a straight line.
+        """
+        (ax, ay, az), q = above[0]
+        cz = self.io.endpoint_pose(arm)[0][2]
+        if cz > az + 0.02:
+            high = ((ax, ay, cz), q)
+            sol = self.io.solve_ik(arm, high, above[1])
+            if sol is not None:
+                self._move(arm, k, what, sol)
+                self._linear(arm, k, what, high, above[0], sol)
+                return
+        self._move(arm, k, what, above[1])
+
+    def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
+        k, pose, joints = retreat
+        self._linear(arm, k, "retreat", pose, _up(pose, self.approach), joints)

@@ -1,0 +1,1 @@
+"""Teaching by demonstration: recording keyframes from the robot state."""

@@ -1,0 +1,106 @@
+"""Teach "move BASE with suction" in the simulator through ROS, then replay it on another binding.
+
+The demonstration is scripted teleoperation (target pose → IK service → joint commands); the
+recorder reads the pose back from endpoint_state/joint_states as it would on a real Baxter moved
+by hand. World states come from the TESTS-ONLY ground-truth world source. Scene: tests/data/
+grasp_scene.yaml (cube1 on posA, roof1 on posC, base1 on posM; posB free), so the demo moves
+base1 posM → posB and the replay moves it back posB → posM.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from iropro_baxter.api import Teacher
+from iropro_baxter.core.actions.program import PoseKeyframe
+from iropro_baxter.core.geometry import top_down
+from iropro_baxter.core.library import Library
+from iropro_baxter.core.world import Atom, Literal
+from iropro_baxter.robot.sim_tools import ground_truth
+from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_baxter.teaching.recorder import RosRobotIO, teleop_to
+
+pytestmark = pytest.mark.ros
+Q = top_down(0.0)
+
+
+def _lit(*a: str) -> Literal:
+    return Literal(Atom(a[0], tuple("?" + x for x in a[1:])))
+
+
+def _demonstrate_move(t: Teacher, io: RosRobotIO, obj: str, dest: str, arm: str = "right", name: str = "move-base",
+                      grasp_dz: float | None = None, q: tuple = Q) -> None:
+    """The 'user': open, go above obj, down to the grasp, save, grip, lift, over dest, down, save, release.
+
+    ``grasp_dz`` is the grasp height above the object's centre (default: its top face, for suction).
+    """
+    t.begin_demonstration("house", name, arm)
+    t.gripper(close=False)
+    o = ground_truth()["objects"][obj]
+    x, y, z = o["position"]
+    top = z + (o["dims"][2] / 2 if grasp_dz is None else grasp_dz)
+    teleop_to(io, arm, (x, y, io.endpoint_pose(arm)[0][2]), q)  # across high up (no sweep through objects)
+    teleop_to(io, arm, (x, y, top + 0.10), q, linear_steps=2)
+    teleop_to(io, arm, (x, y, top), q, linear_steps=4)
+    t.save_pose()
+    assert t.gripper(close=True), f"the {arm} gripper did not grip {obj} during the demonstration"
+    teleop_to(io, arm, (x, y, top + 0.10), q, linear_steps=3)
+    dx, dy = DEFAULT_POSITIONS[dest]
+    place = -0.22 + o["dims"][2] / 2 + (top - z) + 0.005
+    teleop_to(io, arm, (dx, dy, place + 0.10), q)
+    teleop_to(io, arm, (dx, dy, place), q, linear_steps=4)
+    t.save_pose()
+    t.gripper(close=False)
+    teleop_to(io, arm, (dx, dy, place + 0.10), q, linear_steps=3)
+
+
+def test_teach_move_base_with_suction_and_replay_elsewhere(fresh_sim, tmp_path: Path) -> None:
+    lib = Library(tmp_path / "library.db")
+    lib.create_domain("house")
+    io = RosRobotIO()
+    t = Teacher(lib, io, GroundTruthWorld())
+    _demonstrate_move(t, io, "base1", "posB")
+    action = t.finish()
+
+    s = action.schema
+    assert [(p.name, p.type) for p in s.parameters] == [("obj", "base"), ("from", "position"), ("to", "position")]
+    assert s.preconditions == {_lit("on", "obj", "from"), _lit("clear", "obj"), _lit("clear", "to")}
+    assert s.add_effects == {Atom("on", ("?obj", "?to")), Atom("clear", ("?from",))}
+    assert s.del_effects == {Atom("on", ("?obj", "?from")), Atom("clear", ("?to",))}
+    kinds = [(k.kind, getattr(k, "reference", getattr(k, "close", None))) for k in action.program.steps]
+    assert kinds == [("gripper", False), ("pose", "obj"), ("gripper", True), ("pose", "to"), ("gripper", False)]
+    grasp = action.program.steps[1]
+    assert isinstance(grasp, PoseKeyframe) and abs(grasp.pose[0][2] - 0.02) < 0.01 and len(grasp.seed) == 7
+    pddl = lib.export_pddl("house")
+    assert "move-base" in pddl and "?obj" in pddl
+    print("\ninferred schema:\n" + pddl)
+
+    gt = ground_truth()["objects"]["base1"]["position"]
+    assert math.dist(gt[:2], DEFAULT_POSITIONS["posB"]) < 0.02  # the demo itself moved it
+
+    Library(tmp_path / "library.db").close()  # the action is on disk
+    t.execute_action("house", "move-base", {"obj": "base1", "from": "posB", "to": "posM"})
+    gt = ground_truth()
+    assert gt["grasped"]["right"] is None
+    assert math.dist(gt["objects"]["base1"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.02
+    assert Atom("on", ("base1", "posM")) in GroundTruthWorld().detect().state.atoms
+    lib.close()
+
+
+def test_teach_move_roof_with_the_claw_and_replay(fresh_sim, tmp_path: Path) -> None:
+    lib = Library(tmp_path / "library.db")
+    lib.create_domain("house")
+    io = RosRobotIO()
+    t = Teacher(lib, io, GroundTruthWorld())
+    _demonstrate_move(t, io, "roof1", "posB", arm="left", name="move-roof", grasp_dz=0.0, q=top_down(-math.pi / 2))
+    action = t.finish()
+    assert action.schema.signature() == "move-roof(ROOF, POSITION, POSITION)"
+    assert action.program.arm == "left" and action.program.references() == ["obj", "to"]
+    t.execute_action("house", "move-roof", {"obj": "roof1", "from": "posB", "to": "posC"})
+    gt = ground_truth()
+    assert gt["grasped"]["left"] is None
+    assert math.dist(gt["objects"]["roof1"]["position"][:2], DEFAULT_POSITIONS["posC"]) < 0.02
+    lib.close()
