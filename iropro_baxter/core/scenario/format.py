@@ -1,0 +1,273 @@
+"""The scenario file format: parse and validate a YAML scenario into frozen dataclasses.
+
+A scenario is what a user would do in the GUI, written down so that it can be replayed without
+one: the world to start from, the operations in order (demonstrate an action, edit its
+conditions, change a parameter type, copy an action, create a problem, solve, execute) and what
+must hold at the end. Every mistake is reported with the path of the field and how to fix it,
+e.g. ``operations[2].demonstrate.arm: 'middle' is not an arm; use left or right``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from ..names import NameError_, check_name
+
+MAX_FILE_BYTES = 256 * 1024
+PREDICATES = {"clear": 1, "on": 2, "stackable": 2, "flat": 1, "thin": 1}
+LITERAL_RE = re.compile(r"^\s*(not\s+)?([a-z]+)\s+([A-Za-z?][\w?-]*)(?:\s+([A-Za-z?][\w?-]*))?\s*$")
+
+
+class ScenarioError(ValueError):
+    """A scenario file is invalid; the message names the field and the fix."""
+
+
+@dataclass(frozen=True)
+class LiteralSpec:
+    predicate: str
+    args: tuple[str, ...]
+    positive: bool = True
+
+    def __str__(self) -> str:
+        core = " ".join((self.predicate,) + self.args)
+        return core if self.positive else f"not {core}"
+
+
+@dataclass(frozen=True)
+class PoseStep:
+    relative_to: str                      # a landmark name (object or position) or "base"
+    offset: tuple[float, float, float]    # gripper endpoint relative to the landmark's top centre (m)
+    yaw: float = 0.0                      # rotation of the top-down gripper about the vertical (rad)
+
+
+@dataclass(frozen=True)
+class GripperStep:
+    close: bool
+
+
+@dataclass(frozen=True)
+class Demonstrate:
+    name: str
+    arm: str
+    steps: tuple[PoseStep | GripperStep, ...]
+
+
+@dataclass(frozen=True)
+class EditConditions:
+    action: str
+    add_preconditions: tuple[LiteralSpec, ...] = ()
+    remove_preconditions: tuple[LiteralSpec, ...] = ()
+    add_effects: tuple[LiteralSpec, ...] = ()
+    remove_effects: tuple[LiteralSpec, ...] = ()
+
+
+@dataclass(frozen=True)
+class ChangeType:
+    action: str
+    parameter: str
+    type: str
+
+
+@dataclass(frozen=True)
+class CopyAction:
+    action: str
+    new_name: str
+
+
+@dataclass(frozen=True)
+class SolveProblem:
+    name: str
+    goals: tuple[LiteralSpec, ...]
+    planner: str = "auto"
+    execute: str = "autonomous"            # autonomous | none
+    expect_plan: bool = True
+    expect_length: int | None = None       # exact plan length, when given
+    max_length: int | None = None
+
+
+Operation = Demonstrate | EditConditions | ChangeType | CopyAction | SolveProblem
+
+
+@dataclass(frozen=True)
+class Expectations:
+    goal_perceived: bool = True      # the final perceived world contains every executed goal
+    goal_ground_truth: bool = True   # and the simulator's ground truth agrees
+    demonstrations: int | None = None
+    edits: int | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    scene: Mapping[str, Any]          # a baxter_sim scene (see baxter_sim/scene.py), validated there
+    operations: tuple[Operation, ...]
+    expect: Expectations = field(default_factory=Expectations)
+    noise: bool = False
+    seed: int = 0
+
+    @property
+    def demonstrations(self) -> int:
+        return sum(isinstance(o, Demonstrate) for o in self.operations)
+
+    @property
+    def edits(self) -> int:
+        return sum(isinstance(o, (EditConditions, ChangeType, CopyAction)) for o in self.operations)
+
+
+def _map(value: Any, path: str, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{path}: expected a mapping (key: value), got {type(value).__name__}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+    missing = sorted(required - set(value))
+    if missing:
+        raise ScenarioError(f"{path}: missing {missing}")
+    return value
+
+
+def _name(value: Any, path: str) -> str:
+    try:
+        return check_name(value, path)
+    except NameError_ as e:
+        raise ScenarioError(str(e)) from None
+
+
+def parse_literal(text: Any, path: str) -> LiteralSpec:
+    """``"on c2 c1"``, ``"not clear ?to"`` → :class:`LiteralSpec`."""
+    if not isinstance(text, str):
+        raise ScenarioError(f"{path}: write a condition as text, e.g. 'on obj1 posA' or 'not clear posB'")
+    m = LITERAL_RE.match(text)
+    if not m:
+        raise ScenarioError(f"{path}: {text!r} is not a condition; write 'PREDICATE ARG [ARG]', e.g. 'on obj1 posA'")
+    neg, pred, a1, a2 = m.groups()
+    if pred not in PREDICATES:
+        raise ScenarioError(f"{path}: unknown predicate {pred!r}; use one of {sorted(PREDICATES)}")
+    args = tuple(a for a in (a1, a2) if a)
+    if len(args) != PREDICATES[pred]:
+        raise ScenarioError(f"{path}: {pred} takes {PREDICATES[pred]} argument(s), got {len(args)} in {text!r}")
+    for i, a in enumerate(args):
+        _name(a.lstrip("?"), f"{path} argument {i + 1}")
+    return LiteralSpec(pred, args, positive=not neg)
+
+
+def _literals(value: Any, path: str) -> tuple[LiteralSpec, ...]:
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        raise ScenarioError(f"{path}: expected a list of conditions")
+    return tuple(parse_literal(v, f"{path}[{i}]") for i, v in enumerate(value))
+
+
+def _number(value: Any, path: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value or abs(value) == float("inf"):
+        raise ScenarioError(f"{path}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _demo(d: Any, path: str) -> Demonstrate:
+    d = _map(d, path, {"name", "arm", "steps"}, {"name", "arm", "steps"})
+    if d["arm"] not in ("left", "right"):
+        raise ScenarioError(f"{path}.arm: {d['arm']!r} is not an arm; use left (claw) or right (suction)")
+    if not isinstance(d["steps"], list) or not d["steps"]:
+        raise ScenarioError(f"{path}.steps: give the demonstration's steps (gripper: open/close, pose: ...)")
+    steps: list[PoseStep | GripperStep] = []
+    for i, st in enumerate(d["steps"]):
+        sp = f"{path}.steps[{i}]"
+        st = _map(st, sp, {"gripper", "pose"})
+        if len(st) != 1:
+            raise ScenarioError(f"{sp}: one of 'gripper' or 'pose' per step")
+        if "gripper" in st:
+            if st["gripper"] not in ("open", "close"):
+                raise ScenarioError(f"{sp}.gripper: {st['gripper']!r}; use open or close")
+            steps.append(GripperStep(st["gripper"] == "close"))
+        else:
+            p = _map(st["pose"], f"{sp}.pose", {"relative_to", "offset", "yaw"}, {"relative_to"})
+            off = p.get("offset", [0.0, 0.0, 0.0])
+            if not isinstance(off, list) or len(off) != 3:
+                raise ScenarioError(f"{sp}.pose.offset: expected [x, y, z] in metres")
+            ref = p["relative_to"] if p["relative_to"] == "base" else _name(p["relative_to"], f"{sp}.pose.relative_to")
+            steps.append(PoseStep(ref, tuple(_number(v, f"{sp}.pose.offset") for v in off),  # type: ignore[arg-type]
+                                  _number(p.get("yaw", 0.0), f"{sp}.pose.yaw")))
+    return Demonstrate(_name(d["name"], f"{path}.name"), d["arm"], tuple(steps))
+
+
+def _operation(op: Any, path: str) -> Operation:
+    kinds = {"demonstrate", "edit", "change_type", "copy", "solve"}
+    op = _map(op, path, kinds)
+    if len(op) != 1:
+        raise ScenarioError(f"{path}: one operation per list item, one of {sorted(kinds)}")
+    kind, body = next(iter(op.items()))
+    p = f"{path}.{kind}"
+    if kind == "demonstrate":
+        return _demo(body, p)
+    if kind == "edit":
+        b = _map(body, p, {"action", "add_preconditions", "remove_preconditions", "add_effects", "remove_effects"},
+                 {"action"})
+        return EditConditions(_name(b["action"], f"{p}.action"),
+                              *(_literals(b.get(k), f"{p}.{k}") for k in
+                                ("add_preconditions", "remove_preconditions", "add_effects", "remove_effects")))
+    if kind == "change_type":
+        b = _map(body, p, {"action", "parameter", "type"}, {"action", "parameter", "type"})
+        return ChangeType(_name(b["action"], f"{p}.action"), _name(b["parameter"], f"{p}.parameter"),
+                          str(b["type"]).lower())
+    if kind == "copy":
+        b = _map(body, p, {"action", "as"}, {"action", "as"})
+        return CopyAction(_name(b["action"], f"{p}.action"), _name(b["as"], f"{p}.as"))
+    b = _map(body, p, {"name", "goals", "planner", "execute", "expect_plan", "expect_length", "max_length"},
+             {"name", "goals"})
+    goals = _literals(b["goals"], f"{p}.goals")
+    if not goals:
+        raise ScenarioError(f"{p}.goals: give at least one goal, e.g. 'on obj1 posB'")
+    if b.get("planner", "auto") not in ("auto", "ff", "optimal"):
+        raise ScenarioError(f"{p}.planner: {b['planner']!r}; use auto, ff or optimal")
+    if b.get("execute", "autonomous") not in ("autonomous", "none"):
+        raise ScenarioError(f"{p}.execute: {b['execute']!r}; use autonomous or none")
+    for k in ("expect_length", "max_length"):
+        if k in b and (not isinstance(b[k], int) or isinstance(b[k], bool) or b[k] < 0):
+            raise ScenarioError(f"{p}.{k}: expected a non-negative whole number")
+    return SolveProblem(_name(b["name"], f"{p}.name"), goals, b.get("planner", "auto"), b.get("execute", "autonomous"),
+                        bool(b.get("expect_plan", True)), b.get("expect_length"), b.get("max_length"))
+
+
+def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
+    """Validate a loaded YAML document."""
+    d = _map(data, source, {"name", "description", "world", "operations", "expect"}, {"name", "world", "operations"})
+    w = _map(d["world"], "world", {"scene", "noise", "seed"}, {"scene"})
+    if not isinstance(w["scene"], dict):
+        raise ScenarioError("world.scene: expected a baxter_sim scene mapping (objects: [...], ...)")
+    ops = d["operations"]
+    if not isinstance(ops, list) or not ops:
+        raise ScenarioError("operations: expected a non-empty list of operations")
+    e = _map(d.get("expect", {}), "expect", {"goal_perceived", "goal_ground_truth", "demonstrations", "edits"})
+    seed = w.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError(f"world.seed: expected a non-negative whole number, got {seed!r}")
+    return Scenario(_name(d["name"], "name"), str(d.get("description", "")), dict(w["scene"]),
+                    tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
+                    Expectations(bool(e.get("goal_perceived", True)), bool(e.get("goal_ground_truth", True)),
+                                 e.get("demonstrations"), e.get("edits")),
+                    bool(w.get("noise", False)), seed)
+
+
+def load_scenario(path: Path) -> Scenario:
+    """Read and validate a scenario file (size-limited, safe YAML)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"{path}: no such scenario file")
+    if path.stat().st_size > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: {path.stat().st_size} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{path}: not valid YAML ({e})") from None
+    try:
+        return parse_scenario(data, str(path))
+    except ScenarioError as e:
+        raise ScenarioError(f"{path}: {e}") from None
