@@ -26,6 +26,20 @@ class SimConfig:
     left_gripper: str = "electric"
     right_gripper: str = "suction"
     io_rate: float = 10.0             # Hz of digital IO / navigator state topics
+    kinect: bool = True               # emulate the Kinect (topics, TF, /camera/render)
+    kinect_rate: float = 2.0          # Hz while someone subscribes (0 = only on /camera/render)
+    kinect_width: int = 640
+    kinect_height: int = 480
+    kinect_noise: bool = False        # Kinect-like depth quantisation and edge dropouts
+    kinect_seed: int = 0
+    kinect_mount: str = "0.189 0.04 0.775 -0.014 0.876 -0.014"  # base->camera_link: x y z yaw pitch roll
+
+    def mount(self) -> tuple[float, float, float, float, float, float]:
+        """``kinect_mount`` parsed (tf's x y z yaw pitch roll order, as iRoPro's launch file)."""
+        vals = tuple(float(v) for v in str(self.kinect_mount).replace(",", " ").split())
+        if len(vals) != 6:
+            raise ValueError(f"parameter ~kinect_mount={self.kinect_mount!r}: give 6 numbers x y z yaw pitch roll")
+        return vals  # type: ignore[return-value]
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> "SimConfig":
@@ -45,6 +59,9 @@ class SimConfig:
         for side, kind in (("left_gripper", cfg.left_gripper), ("right_gripper", cfg.right_gripper)):
             if kind not in ("electric", "suction", "none"):
                 raise ValueError(f"parameter ~{side}={kind!r}: use electric, suction or none")
+        cfg.mount()
+        if cfg.kinect_rate < 0 or cfg.kinect_width < 16 or cfg.kinect_height < 16:
+            raise ValueError("parameters ~kinect_rate must be >= 0 and ~kinect_width/height >= 16")
         if cfg.rate_factor < 0:
             raise ValueError("parameter ~rate_factor must be >= 0 (0 = as fast as possible)")
         return cfg

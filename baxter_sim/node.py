@@ -65,6 +65,12 @@ class SimNode:
                                       sync_publish=cfg.sim_time)
         self.ik = IKServer(self.urdf_path, lambda: self.latest_joints)
         self.services = MainThreadServices()
+        self.kinect = None
+        if cfg.kinect:
+            from .ros_kinect import KinectBridge
+
+            self.kinect = KinectBridge(lambda: self.world, cfg.kinect_rate, cfg.kinect_width, cfg.kinect_height,
+                                       cfg.mount(), cfg.kinect_noise, cfg.kinect_seed)
         rospy.loginfo(f"baxter_sim: scene {cfg.scene}, grippers left={cfg.left_gripper} right={cfg.right_gripper}, "
                       f"{'sim time' if cfg.sim_time else 'wall clock'}; robot starts disabled")
 
@@ -108,6 +114,8 @@ class SimNode:
             self.clock_pub.publish(Clock(clock=stamp))
         self.latest_joints = self.bridge.publish(stamp)
         self.grippers.publish(self.world.time, stamp)
+        if self.kinect is not None:
+            self.kinect.tick(self.world.time, stamp)
 
     def spin(self) -> None:
         dt = self.world.dt

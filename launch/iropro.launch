@@ -17,4 +17,7 @@
   <include file="$(find iropro_baxter)/launch/planner.launch">
     <arg name="planner" value="$(arg planner)"/>
   </include>
+
+  <arg name="perception" default="true"/>
+  <include if="$(arg perception)" file="$(find iropro_baxter)/launch/perception.launch"/>
 </launch>

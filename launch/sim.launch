@@ -8,7 +8,14 @@
   <arg name="seed" default="-1"/>
   <arg name="left_gripper" default="electric"/>
   <arg name="right_gripper" default="suction"/>
-  <arg name="tf" default="true"/>              <!-- robot_state_publisher on /robot/joint_states -->
+  <arg name="tf" default="true"/>
+  <arg name="kinect" default="true"/>          <!-- emulated Kinect: /camera/* topics, TF, /camera/render -->
+  <arg name="kinect_rate" default="2.0"/>      <!-- Hz while subscribed; 0 = only on /camera/render -->
+  <arg name="kinect_width" default="640"/>
+  <arg name="kinect_height" default="480"/>
+  <arg name="kinect_noise" default="false"/>
+  <arg name="kinect_seed" default="0"/>
+  <arg name="kinect_mount" default="0.189 0.04 0.775 -0.014 0.876 -0.014"/>  <!-- x y z yaw pitch roll -->              <!-- robot_state_publisher on /robot/joint_states -->
 
   <param name="/use_sim_time" value="$(arg sim_time)"/>
   <param name="/robot_description"
@@ -22,6 +29,13 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="left_gripper" value="$(arg left_gripper)"/>
     <param name="right_gripper" value="$(arg right_gripper)"/>
+    <param name="kinect" value="$(arg kinect)"/>
+    <param name="kinect_rate" value="$(arg kinect_rate)"/>
+    <param name="kinect_width" value="$(arg kinect_width)"/>
+    <param name="kinect_height" value="$(arg kinect_height)"/>
+    <param name="kinect_noise" value="$(arg kinect_noise)"/>
+    <param name="kinect_seed" value="$(arg kinect_seed)"/>
+    <param name="kinect_mount" type="str" value="$(arg kinect_mount)"/>
   </node>
 
   <node if="$(arg tf)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">

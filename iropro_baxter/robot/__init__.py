@@ -14,4 +14,13 @@ from .limb import Limb, MotionTimeout
 from .robot import Robot
 from .wait import RobotTimeout
 
-__all__ = ["Robot", "Limb", "Gripper", "IK", "RobotTimeout", "MotionTimeout", "GripperError"]
+__all__ = ["Robot", "Limb", "Gripper", "IK", "Kinect", "RobotTimeout", "MotionTimeout", "GripperError"]
+
+
+def __getattr__(name: str) -> object:
+    """``Kinect`` is imported on first use: it needs numpy, which a bare pip install may lack."""
+    if name == "Kinect":
+        from .kinect import Kinect
+
+        return Kinect
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,144 @@
+"""The perception pipeline: a PointCloud2 (any source) + camera pose → :class:`Perceived`.
+
+Why a stateful :class:`Perceiver`: names must stay stable across detections (action inference
+compares the state before and after a demonstration by object name), so the previous landmarks
+are kept. Everything else is a pure function of the cloud, the transform and the config; the
+RANSAC generator is re-seeded every call so the same cloud always gives the same answer.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..geometry import Pose, quat_from_euler, quat_to_matrix
+from ..world import Landmark, Perceived
+from . import segment as sg
+from .cloud import PerceptionError, frame_of, unpack_xyzrgb
+from .model import POSITION, PerceptionConfig, classify
+from .state import Placed, assign_names, build_state, infer_atoms, position_landmarks
+
+
+@dataclass
+class Timings:
+    """Seconds spent in each stage of the last detection (benchmarks)."""
+
+    unpack: float = 0.0
+    segmentation: float = 0.0
+    inference: float = 0.0
+
+
+@dataclass
+class Perceiver:
+    """Detects the tabletop world state; keeps the last landmarks to keep names stable."""
+
+    config: PerceptionConfig = field(default_factory=PerceptionConfig)
+    target_frame: str = "base"
+    previous: dict[str, Landmark] = field(default_factory=dict)
+    timings: Timings = field(default_factory=Timings)
+
+    def forget(self) -> None:
+        """Drop the name memory (next detection names objects afresh)."""
+        self.previous = {}
+
+    def detect(self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0) -> Perceived:
+        """``transforms[frame]`` is the pose of the cloud's frame in ``target_frame``.
+
+        Raises :class:`PerceptionError` for an empty or all-NaN cloud, a frame with no
+        transform, or a scene without a table.
+        """
+        t0 = time.perf_counter()
+        frame = frame_of(cloud)
+        if frame == self.target_frame:
+            pose: Pose = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+        elif frame in transforms:
+            pose = transforms[frame]
+        else:
+            raise PerceptionError(f"unknown frame {frame!r}: no transform to {self.target_frame!r} "
+                                  f"(have {sorted(transforms) or 'none'}); is the camera TF published?")
+        xyz, rgb = unpack_xyzrgb(cloud)
+        self.timings.unpack = time.perf_counter() - t0
+        return self.detect_points(xyz, rgb, pose, stamp)
+
+    def detect_points(self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0) -> Perceived:
+        """Same as :meth:`detect` for (N, 3) points already unpacked (camera frame ``pose``)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        xyz, rgb = xyz.reshape(-1, 3), rgb.reshape(-1, 3)
+        ok = np.isfinite(xyz).all(axis=1)
+        if not ok.any():
+            raise PerceptionError(f"point cloud has {len(xyz)} points but all are NaN/inf; is the sensor covered "
+                                  "or too close to the scene?")
+        pts = sg.transform(xyz[ok], quat_to_matrix(pose[1]), np.asarray(pose[0]))
+        col = rgb[ok]
+        box = np.all((pts >= np.asarray(cfg.crop_min)) & (pts <= np.asarray(cfg.crop_max)), axis=1)
+        pts, col = pts[box], col[box]
+        plane, _ = sg.fit_table(pts, np.random.default_rng(cfg.seed), cfg.table_max_tilt_deg, cfg.table_max_dist,
+                                cfg.table_min_points)
+        h = plane.height(pts)
+        above = (h > cfg.margin_above_table) & (h < cfg.max_object_height) & sg.inside_rect(pts[:, :2], plane.rect)
+        pts, col, h = pts[above], col[above], h[above]
+        hue, sat = sg.hue_sat(col)
+        placed: list[Placed] = []
+        clusters = sg.merge_fragments(pts[:, :2], sg.cluster(pts[:, :2], cfg.cluster_cell, cfg.min_cluster_points),
+                                      cfg.fragment_points, cfg.fragment_gap)
+        centres = [pts[idx, :2].mean(axis=0) for idx in clusters]
+        eye = np.asarray(pose[0][:2])
+        for s, idx in enumerate(clusters):
+            # another cluster close by and nearer to the camera may hide part of this one
+            occ = any(k != s and np.linalg.norm(c - centres[s]) < cfg.occluder_distance
+                      and np.linalg.norm(c - eye) < np.linalg.norm(centres[s] - eye) for k, c in enumerate(centres))
+            for lvl, (b, t) in enumerate(self._stack(pts[idx], h[idx], hue[idx], sat[idx], plane, occ)):
+                placed.append(Placed(t, b.center, quat_from_euler(0.0, 0.0, b.yaw), b.dims, s, lvl))
+        t1 = time.perf_counter()
+        self.timings.segmentation = t1 - t0
+        out = self._state(placed, plane, stamp)
+        self.timings.inference = time.perf_counter() - t1
+        return out
+
+    def _stack(self, pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray, plane: sg.Plane,
+               occluded: bool = False) -> list[tuple[sg.Box, str]]:
+        """Cut a cluster into layers (colour seams, then repeated identical objects) and type them."""
+        cfg = self.config
+        top = float(np.percentile(h, 99.8))
+        cuts = sg.colour_cuts(h, hue, sat, top, cfg.colour_window, cfg.colour_threshold, cfg.min_layer)
+        boxes = sg.layer_boxes(pts, h, hue, sat, plane, cuts, top, cfg.seam_trim)
+        extra: list[float] = []
+        for b in boxes:  # identical objects stacked show no seam: k × a type's height with its footprint
+            _, alone = classify(b.dims, cfg.type_table, cfg.unknown_threshold)
+            best_k, best_d = 1, alone
+            for spec in cfg.type_table.values():
+                k = int(round(b.dims[2] / spec.dims[2]))
+                if k < 2 or abs(b.dims[2] - k * spec.dims[2]) > cfg.stack_tolerance * k:
+                    continue
+                _, d = classify((b.dims[0], b.dims[1], b.dims[2] / k), {"t": spec}, cfg.unknown_threshold)
+                if d < best_d:
+                    best_k, best_d = k, d
+            extra += [b.bottom + j * b.dims[2] / best_k for j in range(1, best_k)]
+        if extra:
+            cuts = sorted(cuts + extra)
+            boxes = sg.layer_boxes(pts, h, hue, sat, plane, cuts, top, cfg.seam_trim)
+        return [(b, classify(b.dims, cfg.type_table, cfg.unknown_threshold, occluded and i == len(boxes) - 1)[0])
+                for i, b in enumerate(boxes)]
+
+    def _state(self, placed: list[Placed], plane: sg.Plane, stamp: float) -> Perceived:
+        cfg = self.config
+        (cx, cy), _, ang = plane.rect
+        table_z = plane.z_at(cx, cy)
+        landmarks = position_landmarks(cfg, table_z, quat_from_euler(0.0, 0.0, 0.0))
+        for name, *_ in cfg.positions:
+            x, y = landmarks[name].position[:2]
+            landmarks[name] = Landmark(name, POSITION, (x, y, plane.z_at(x, y)), landmarks[name].orientation,
+                                       landmarks[name].dims)
+        names = assign_names(placed, self.previous, cfg.same_object_distance)
+        stacks: dict[str, tuple[int, int]] = {}
+        for n, p in zip(names, placed):
+            landmarks[n] = Landmark(n, p.type, p.center, p.orientation, p.dims)
+            stacks[n] = (p.stack, p.level)
+        objects = {n: lm.type for n, lm in landmarks.items()}
+        atoms = infer_atoms(objects, landmarks, stacks, cfg)
+        self.previous = {n: lm for n, lm in landmarks.items() if lm.type != POSITION}
+        return Perceived(build_state(objects, atoms), landmarks, stamp)

@@ -1,0 +1,147 @@
+"""Perception node: any PointCloud2 + /tf → typed landmarks, world state, rviz markers.
+
+Why a fresh cloud per request: action conditions are the states just before and after a
+demonstration, so a cloud taken before the request would describe the wrong moment. ``detect``
+records the request time, asks the emulator to render now (``~trigger_service``, optional: a real
+Kinect streams at 30 Hz anyway), waits for a cloud stamped after the request, looks up the
+camera → base transform at the cloud's stamp and runs the pure core. Every failure is a
+``success: false`` answer whose message says what is wrong, never a crash.
+
+Params: ``~cloud_topic`` (/camera/depth_registered/points), ``~target_frame`` (base),
+``~trigger_service`` (/camera/render, '' = none), ``~timeout`` (5 s), ``~config`` (YAML file of
+:class:`PerceptionConfig` fields, '' = defaults). Topics: ``/iropro/landmarks`` (Landmarks,
+latched), ``/iropro/landmark_markers`` (MarkerArray). Service: ``/iropro/detect`` (DetectWorld).
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import rospy
+import tf2_ros
+import yaml
+from iropro_msgs.msg import Landmarks
+from iropro_msgs.srv import DetectWorld, DetectWorldResponse
+from sensor_msgs.msg import PointCloud2
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..core.perception import PerceptionConfig, PerceptionError, Perceiver
+from ..core.world import Perceived
+from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
+
+COLOURS = {"position": (1.0, 1.0, 1.0, 0.6), "unknown": (0.6, 0.6, 0.6, 0.6)}
+
+
+class PerceptionNode:
+    def __init__(self) -> None:
+        self.target = rospy.get_param("~target_frame", "base")
+        self.timeout = float(rospy.get_param("~timeout", 5.0))
+        self.trigger = rospy.get_param("~trigger_service", "/camera/render")
+        path = rospy.get_param("~config", "")
+        cfg = PerceptionConfig.from_dict(yaml.safe_load(Path(path).read_text()) if path else None)
+        self.perceiver = Perceiver(cfg, self.target)
+        self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
+        self._tfl = tf2_ros.TransformListener(self.tf)
+        self._cond = threading.Condition()
+        self._cloud: Any = None
+        self._busy = threading.Lock()
+        rospy.Subscriber(rospy.get_param("~cloud_topic", "/camera/depth_registered/points"), PointCloud2,
+                         self._on_cloud, queue_size=1, buff_size=2 ** 25)
+        self.pub_lm = rospy.Publisher("/iropro/landmarks", Landmarks, queue_size=1, latch=True)
+        self.pub_markers = rospy.Publisher("/iropro/landmark_markers", MarkerArray, queue_size=1, latch=True)
+        rospy.Service(DETECT_SERVICE, DetectWorld, self._on_detect)
+        rospy.loginfo(f"perception: serving {DETECT_SERVICE} (target frame {self.target})")
+
+    def _on_cloud(self, msg: Any) -> None:
+        with self._cond:
+            self._cloud = msg
+            self._cond.notify_all()
+
+    def _wait_cloud(self, after: rospy.Time | None, timeout: float) -> Any:
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                c = self._cloud
+                if c is not None and (after is None or c.header.stamp >= after):
+                    return c
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    have = "none yet" if c is None else f"last stamped {c.header.stamp.to_sec():.3f}"
+                    raise PerceptionError(f"no point cloud newer than the request within {timeout:.1f} s ({have}); "
+                                          "is the camera publishing on the cloud topic?")
+                self._cond.wait(min(left, 0.05))
+
+    def _request_render(self) -> None:
+        if not self.trigger:
+            return
+        try:
+            rospy.ServiceProxy(self.trigger, Trigger)()
+        except (rospy.ServiceException, rospy.ROSException):
+            pass  # a real Kinect has no such service: its stream is fresh anyway
+
+    def _transform(self, frame: str, stamp: rospy.Time) -> dict:
+        if frame == self.target:
+            return {}
+        try:
+            t = self.tf.lookup_transform(self.target, frame, stamp, rospy.Duration(0.5))
+        except tf2_ros.ExtrapolationException:
+            t = self.tf.lookup_transform(self.target, frame, rospy.Time(0), rospy.Duration(0.5))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.TransformException):
+            return {}  # the core names the unknown frame
+        p, q = t.transform.translation, t.transform.rotation
+        return {frame: ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))}
+
+    def detect(self, timeout: float, allow_cached: bool, forget: bool) -> Perceived:
+        after = None if allow_cached else rospy.Time.now()
+        if not allow_cached:
+            threading.Thread(target=self._request_render, daemon=True).start()
+        cloud = self._wait_cloud(after, timeout)
+        frame = cloud.header.frame_id.lstrip("/")
+        if forget:
+            self.perceiver.forget()
+        return self.perceiver.detect(cloud, self._transform(frame, cloud.header.stamp), cloud.header.stamp.to_sec())
+
+    def _on_detect(self, req: Any) -> DetectWorldResponse:
+        with self._busy:
+            try:
+                p = self.detect(req.timeout if req.timeout > 0 else self.timeout, req.allow_cached, req.forget_names)
+            except PerceptionError as e:
+                return DetectWorldResponse(success=False, message=str(e))
+            except Exception as e:  # never crash the service: report
+                rospy.logerr(f"perception: {type(e).__name__}: {e}")
+                return DetectWorldResponse(success=False, message=f"perception failed: {type(e).__name__}: {e}")
+        msg = to_msg(p, self.target)
+        self.publish(p, msg.header)
+        n = sum(1 for lm in p.landmarks.values() if lm.type != "position")
+        return DetectWorldResponse(success=True, message=f"{n} object(s)", state=msg)
+
+    def publish(self, p: Perceived, header: Any) -> None:
+        lms = [landmark_to_msg(p.landmarks[n]) for n in sorted(p.landmarks)]
+        self.pub_lm.publish(Landmarks(header=header, landmarks=lms))
+        arr = MarkerArray(markers=[Marker(header=header, ns="iropro_landmarks", action=Marker.DELETEALL)])
+        for i, lm in enumerate(lms):
+            r, g, b, a = COLOURS.get(lm.type, (0.1, 0.8, 0.2, 0.5))
+            m = Marker(header=header, ns="iropro_landmarks", id=2 * i + 1, type=Marker.CUBE, action=Marker.ADD,
+                       pose=lm.pose, scale=lm.dims)
+            m.color.r, m.color.g, m.color.b, m.color.a = r, g, b, a
+            t = Marker(header=header, ns="iropro_landmarks", id=2 * i + 2, type=Marker.TEXT_VIEW_FACING,
+                       action=Marker.ADD, pose=lm.pose, text=f"{lm.name} ({lm.type})")
+            t.pose.position.z += 0.05
+            t.scale.z, t.color.r, t.color.g, t.color.b, t.color.a = 0.02, 1.0, 1.0, 1.0, 1.0
+            arr.markers += [m, t]
+        self.pub_markers.publish(arr)
+
+
+def main(argv: list[str] | None = None) -> None:
+    rospy.init_node("perception", argv=argv if argv is not None else sys.argv)
+    try:
+        PerceptionNode()
+    except PerceptionError as e:
+        rospy.logfatal(f"perception: {e}")
+        sys.exit(2)
+    rospy.spin()

@@ -1,0 +1,67 @@
+"""Client side of perception: ``detect_world()`` and WorldState ↔ :class:`Perceived` conversion.
+
+Why conversions live here: the perception node and every client (teaching, planning, GUI) need
+the same mapping between the ROS messages and the core types, and the core has no rospy.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import rospy
+from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+from iropro_msgs.msg import Atom as AtomMsg
+from iropro_msgs.msg import Landmark as LandmarkMsg
+from iropro_msgs.msg import WorldState
+from iropro_msgs.srv import DetectWorld
+
+from ..core.world import Atom, Landmark, Perceived, State
+
+DETECT_SERVICE = "/iropro/detect"
+
+
+class PerceptionFailed(RuntimeError):
+    """The detect service answered with an error (its message says why)."""
+
+
+def landmark_to_msg(lm: Landmark) -> LandmarkMsg:
+    return LandmarkMsg(name=lm.name, type=lm.type,
+                       pose=Pose(position=Point(*lm.position), orientation=Quaternion(*lm.orientation)),
+                       dims=Vector3(*lm.dims))
+
+
+def landmark_from_msg(m: Any) -> Landmark:
+    p, q, d = m.pose.position, m.pose.orientation, m.dims
+    return Landmark(m.name, m.type, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (d.x, d.y, d.z))
+
+
+def to_msg(p: Perceived, frame_id: str = "base") -> WorldState:
+    """A :class:`Perceived` as a WorldState message (atoms sorted, so equal states give equal messages)."""
+    msg = WorldState()
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(p.stamp), frame_id
+    names = sorted(p.state.objects)
+    msg.object_names, msg.object_types = names, [p.state.objects[n] for n in names]
+    msg.atoms = [AtomMsg(predicate=a.predicate, args=list(a.args)) for a in sorted(p.state.atoms)]
+    msg.landmarks = [landmark_to_msg(p.landmarks[n]) for n in sorted(p.landmarks)]
+    return msg
+
+
+def from_msg(msg: Any) -> Perceived:
+    state = State(dict(zip(msg.object_names, msg.object_types)),
+                  frozenset(Atom(a.predicate, tuple(a.args)) for a in msg.atoms))
+    lms = {m.name: landmark_from_msg(m) for m in msg.landmarks}
+    return Perceived(state, lms, msg.header.stamp.to_sec())
+
+
+def detect_world(timeout: float = 10.0, allow_cached: bool = False, forget_names: bool = False,
+                 service: str = DETECT_SERVICE) -> Perceived:
+    """Ask the perception node for a fresh world state; raises :class:`PerceptionFailed` with its reason."""
+    try:
+        rospy.wait_for_service(service, timeout=timeout)
+    except rospy.ROSException as e:
+        raise PerceptionFailed(f"{service} is not available after {timeout:.1f} s: is perception.launch running?") from e
+    resp = rospy.ServiceProxy(service, DetectWorld)(timeout=timeout, allow_cached=allow_cached,
+                                                      forget_names=forget_names)
+    if not resp.success:
+        raise PerceptionFailed(f"{service}: {resp.message}")
+    return from_msg(resp.state)

@@ -1,0 +1,16 @@
+<launch>
+  <!-- Tabletop perception: any PointCloud2 + /tf -> /iropro/detect, /iropro/landmarks, markers.
+       roslaunch iropro_baxter perception.launch [cloud_topic:=...] [config:=FILE.yaml] -->
+  <arg name="cloud_topic" default="/camera/depth_registered/points"/>
+  <arg name="target_frame" default="base"/>
+  <arg name="trigger_service" default="/camera/render"/>  <!-- emulator's render-now; '' for a real Kinect -->
+  <arg name="timeout" default="5.0"/>
+  <arg name="config" default=""/>                          <!-- YAML of PerceptionConfig fields -->
+  <node pkg="iropro_baxter" type="perception" name="perception" output="screen">
+    <param name="cloud_topic" value="$(arg cloud_topic)"/>
+    <param name="target_frame" value="$(arg target_frame)"/>
+    <param name="trigger_service" value="$(arg trigger_service)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+    <param name="config" value="$(arg config)"/>
+  </node>
+</launch>
