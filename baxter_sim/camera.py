@@ -134,38 +134,18 @@ class KinectCamera:
 
         * Hide the infinite ground plane in DIRECT mode: the tiny renderer draws it as one huge
           quad costing ~100 ms per 640×480 frame; the floor is far outside every crop.
-        * Overlay every roof with a correctly wound copy of its mesh. Why: the tiny renderer
-          culls back faces, and the world's roof mesh is wound inside-out, so the camera would
-          see only its far inner walls. The copy has no collision shape and follows the roof's
-          pose at each render; if the world's winding is fixed the overlay coincides with it.
         """
         if getattr(self, "_attached", None) is world:
             return
-        from .world import _roof_mesh
-
         pb = world.pb  # type: ignore[attr-defined]
         if pb.getConnectionInfo()["connectionMethod"] == pybullet.DIRECT:
             pb.changeVisualShape(world.ground, -1, rgbaColor=[1.0, 1.0, 1.0, 0.0])  # type: ignore[attr-defined]
-        self._ghosts: list[tuple[int, int]] = []
-        for name, body in world.bodies.items():  # type: ignore[attr-defined]
-            typ = world.types[name]  # type: ignore[attr-defined]
-            if typ.shape != "roof":
-                continue
-            verts, idx = _roof_mesh(typ.dims)
-            idx = _outward(verts, idx)
-            colour = list(pb.getVisualShapeData(body)[0][7])
-            vis = pb.createVisualShape(pybullet.GEOM_MESH, vertices=verts, indices=idx, rgbaColor=colour)
-            pos, orn = pb.getBasePositionAndOrientation(body)
-            self._ghosts.append((body, pb.createMultiBody(0, -1, vis, pos, orn)))
         self._attached = world
 
     def render(self, world: object) -> Frame:
         """Render ``world`` (a SimWorld; call from the thread that owns its pybullet client)."""
         self.attach(world)
         client = world.pb  # type: ignore[attr-defined]
-        for body, ghost in self._ghosts:
-            pos, orn = client.getBasePositionAndOrientation(body)
-            client.resetBasePositionAndOrientation(ghost, pos, orn)
         k = self.intrinsics
         _, _, rgba, zbuf, _ = client.getCameraImage(  # type: ignore[attr-defined]
             k.width, k.height, viewMatrix=self._view, projectionMatrix=self._proj,
@@ -205,15 +185,3 @@ class KinectCamera:
     def cloud(self, depth: np.ndarray) -> np.ndarray:
         """Back-project metric depth to (H, W, 3) points in ``camera_rgb_optical_frame``."""
         return np.stack([self._rays_x * depth, self._rays_y * depth, depth], axis=-1).astype(np.float32)
-
-
-def _outward(verts: list[list[float]], idx: list[int]) -> list[int]:
-    """Triangle indices re-ordered so that every face's normal points away from the centroid."""
-    v = np.asarray(verts, dtype=float)
-    centre = v.mean(axis=0)
-    out: list[int] = []
-    for k in range(0, len(idx), 3):
-        a, b, c = idx[k:k + 3]
-        n = np.cross(v[b] - v[a], v[c] - v[a])
-        out += [a, b, c] if n @ ((v[a] + v[b] + v[c]) / 3 - centre) >= 0 else [a, c, b]
-    return out

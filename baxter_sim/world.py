@@ -84,7 +84,22 @@ def _roof_mesh(dims: Vec3) -> tuple[list[list[float]], list[int]]:
     for i in range(5):
         j = (i + 1) % 5
         idx += [i, j, j + 5, i, j + 5, i + 5]
-    return verts, idx
+    return verts, _outward(verts, idx)
+
+
+def _outward(verts: list[list[float]], idx: list[int]) -> list[int]:
+    """Triangle indices ordered so every face's normal points away from the (convex) centroid.
+
+    Why: pybullet's tiny renderer culls back faces; an inside-out mesh shows only its far walls.
+    """
+    v = np.asarray(verts, dtype=float)
+    centre = v.mean(axis=0)
+    out: list[int] = []
+    for k in range(0, len(idx), 3):
+        a, b, c = idx[k:k + 3]
+        n = np.cross(v[b] - v[a], v[c] - v[a])
+        out += [a, b, c] if n @ ((v[a] + v[b] + v[c]) / 3 - centre) >= 0 else [a, c, b]
+    return out
 
 
 class SimWorld:
