@@ -1,0 +1,76 @@
+"""``iropro``: command-line entry of iropro-baxter.
+
+    iropro run SCENARIO.yaml [...] [--repeat N] [--seed S] [--json] [--realtime]
+    iropro check SCENARIO.yaml [...]        validate scenario files only
+
+Exit status of ``run``: 0 iff every expectation of every run held.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _table(results: list[dict]) -> str:
+    rows = ["| scenario | seed | result | plan length | planning (s) | exec sim (s) | exec wall (s) | failed checks |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        failed = [f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"]]
+        if r.get("error"):
+            failed.insert(0, r["error"])
+        rows.append("| {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} |".format(
+            r["scenario"], r["seed"], "PASS" if r["ok"] else "FAIL",
+            ",".join(str(n) for n in r.get("plan_lengths", [])) or "-",
+            ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
+            r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0),
+            "; ".join(failed)[:300].replace("|", "/") or "-"))
+    return "\n".join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="iropro", description="iropro-baxter command line")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    run = sub.add_parser("run", help="run scenarios end to end in the simulator")
+    run.add_argument("scenarios", nargs="+", type=Path)
+    run.add_argument("--repeat", type=int, default=1, help="runs per scenario (seeds S, S+1, ...)")
+    run.add_argument("--seed", type=int, default=None, help="first seed (default: the scenario's)")
+    run.add_argument("--json", action="store_true", help="print results as JSON instead of a table")
+    run.add_argument("--realtime", action="store_true", help="wall-clock simulation (watch it in the GUI)")
+    chk = sub.add_parser("check", help="validate scenario files")
+    chk.add_argument("scenarios", nargs="+", type=Path)
+    args = ap.parse_args(argv)
+
+    from .core.scenario.format import ScenarioError, load_scenario
+
+    try:
+        loaded = [(p, load_scenario(p)) for p in args.scenarios]
+    except ScenarioError as e:
+        print(f"iropro: {e}", file=sys.stderr)
+        return 2
+    if args.cmd == "check":
+        for p, s in loaded:
+            print(f"{p}: ok ({len(s.operations)} operations, {s.demonstrations} demonstrations)")
+        return 0
+    if args.repeat < 1:
+        print("iropro: --repeat must be at least 1", file=sys.stderr)
+        return 2
+    from .scenario.runner import run_scenario
+
+    results = []
+    for p, s in loaded:
+        for k in range(args.repeat):
+            seed = (s.seed if args.seed is None else args.seed) + k
+            print(f"iropro: running {s.name} (seed {seed}) ...", file=sys.stderr, flush=True)
+            r = run_scenario(p, seed=seed, realtime=args.realtime)
+            print(f"iropro: {s.name} seed {seed}: {'PASS' if r['ok'] else 'FAIL'} in {r['wall_s']:.0f} s"
+                  f" (logs: {r['workdir']})", file=sys.stderr, flush=True)
+            results.append(r)
+    print(json.dumps(results, indent=1) if args.json else _table(results))
+    return 0 if all(r["ok"] for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Running scenarios (``iropro run``): the ROS side of :mod:`iropro_baxter.core.scenario`."""

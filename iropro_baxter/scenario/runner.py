@@ -1,0 +1,136 @@
+"""``iropro run SCENARIO...``: each run gets its own roscore, simulator and perception node.
+
+The parent process starts a private master on a free port, ``sim.launch`` (sim-time mode unless
+``--realtime``) with the scenario's scene and ``perception.launch``, then runs the scenario in a
+*child* process (rospy can initialise one node per process, and sim time must be set before
+it) that prints its result as JSON. Results become a table; the exit status is 0 iff every
+expectation of every run held.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..core.scenario.format import Scenario, ScenarioError, load_scenario
+from ..rosproc import PrivateMaster, Proc, first_message, wait_until
+
+CHILD_TIMEOUT = 1800.0
+
+
+def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
+    """The child: play the scenario on the running stack (ROS environment already set)."""
+    import rospy
+
+    from ..api import Teacher
+    from ..core.library import Library
+    from ..core.planning.planner import Planner
+    from ..robot import Robot
+    from ..robot.clear_view import ClearViewWorld
+    from ..robot.perception import detect_world
+    from ..robot.sim_tools import ground_truth
+    from ..teaching.ground_truth_world import perceived_from_truth
+    from ..teaching.recorder import RosRobotIO
+    from .session import Session
+
+    scenario = load_scenario(path)
+    rospy.init_node("iropro_scenario", disable_signals=True)
+    Robot().enable(timeout=30.0)
+    io = RosRobotIO()
+
+    world = ClearViewWorld(io, lambda: detect_world(timeout=30.0))
+    lib = Library(library_path)
+    planner = Planner()
+    try:
+        session = Session(scenario, teacher=Teacher(lib, io, world), library=lib, planner=planner,
+                          detect=world.detect, io=io,
+                          truth=lambda: perceived_from_truth(ground_truth()), truth_raw=ground_truth,
+                          now=rospy.get_time, seed=seed)
+        return session.run().to_dict()
+    finally:
+        planner.close()
+
+
+def _scene_file(scenario: Scenario, seed: int, out: Path) -> Path:
+    scene = dict(scenario.scene)
+    scene["seed"] = seed
+    out.write_text(yaml.safe_dump(scene))
+    return out
+
+
+def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, keep: bool = False,
+                 log: Any = None) -> dict[str, Any]:
+    """One run with its own master and stack; returns the child's result (or an error result)."""
+    scenario = load_scenario(path)
+    seed = scenario.seed if seed is None else seed
+    work = Path(tempfile.mkdtemp(prefix=f"iropro_{scenario.name}_"))
+    t0 = time.monotonic()
+    with PrivateMaster(work / "ros") as master:
+        scene = _scene_file(scenario, seed, work / "scene.yaml")
+        sim = Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={scene}", f"sim_time:={str(not realtime).lower()}",
+                    "tf:=false", "kinect_rate:=0", f"kinect_noise:={str(scenario.noise).lower()}",
+                    f"kinect_seed:={seed}"], master.env, work / "sim.log")
+        perc = Proc(["roslaunch", "iropro_baxter", "perception.launch"], master.env, work / "perception.log")
+        try:
+            _wait_stack(master, sim)
+            env = dict(master.env)
+            out = subprocess.run([sys.executable, "-m", "iropro_baxter.scenario.runner", "--child", str(path),
+                                  str(seed), str(work / "library.db")], env=env, capture_output=True, text=True,
+                                 timeout=CHILD_TIMEOUT)
+            lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
+            if lines:
+                result = json.loads(lines[-1])
+            else:
+                result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [],
+                          "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}"}
+        except subprocess.TimeoutExpired:
+            result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [],
+                      "error": f"timed out after {CHILD_TIMEOUT:.0f} s"}
+        finally:
+            perc.stop()
+            sim.stop()
+    result["wall_s"] = time.monotonic() - t0
+    result["workdir"] = str(work)
+    return result
+
+
+def _wait_stack(master: PrivateMaster, sim: Proc) -> None:
+    import rosgraph
+    import rosservice
+
+    os.environ.update(master.env)
+
+    def up() -> bool:
+        if not sim.alive():
+            raise RuntimeError(f"the simulator exited:\n{sim.output()[-2000:]}")
+        try:
+            return "/iropro/detect" in rosservice.get_service_list() and \
+                "/ExternalTools/left/PositionKinematicsNode/IKService" in rosservice.get_service_list()
+        except (rosservice.ROSServiceIOException, rosgraph.masterapi.Error):
+            return False
+
+    wait_until(up, 120.0, "the simulator and perception to start", period=0.5)
+
+
+def _child_main(argv: list[str]) -> int:
+    path, seed, lib = Path(argv[0]), int(argv[1]), Path(argv[2])
+    try:
+        res = run_one(path, seed, lib)
+    except Exception as e:  # reported as a failed run with the reason
+        res = {"scenario": path.stem, "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
+    print(json.dumps(res), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    if sys.argv[1:2] == ["--child"]:
+        sys.exit(_child_main(sys.argv[2:]))
+    raise SystemExit("use `iropro run SCENARIO...`")

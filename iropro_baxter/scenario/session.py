@@ -1,0 +1,224 @@
+"""One scenario played as a user would in the GUI, against a running simulator and perception.
+
+Everything goes through the product's own APIs — :class:`~iropro_baxter.api.Teacher` for
+demonstrations (the arm is teleoperated like the GUI's gizmo does), the library's validated
+edits, the planner, the closed-loop :class:`~iropro_baxter.execution.plan_executor.PlanExecutor` —
+and the world is only ever *perceived*. The simulator's ground truth is read once at the end of
+each executed problem, to check that what perception reports really happened.
+
+Names: a scenario is written with the scene's object names (``c1``, ``roof``...). Perception names
+what it sees by itself (``obj1``...). Like a person pointing at the table, the session translates
+the author's names to the perceived ones each time it uses them, by matching the simulator's
+object positions to the perceived boxes (:meth:`Session.translate`). Only this bookkeeping reads
+the ground truth before the end; the product under test sees perception alone.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..core.actions import edits
+from ..core.domain import Problem
+from ..core.geometry import top_down
+from ..core.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
+                                    LiteralSpec, PoseStep, Scenario, SolveProblem)
+from ..core.world import Atom, Literal, Perceived, State
+
+DOMAIN = "scenario"
+SAFE_LIFT = 0.10  # m above a keyframe when travelling between keyframes
+
+
+@dataclass
+class Check:
+    what: str
+    ok: bool
+    detail: str = ""
+
+
+@dataclass
+class SessionResult:
+    scenario: str
+    seed: int
+    checks: list[Check] = field(default_factory=list)
+    plan_lengths: list[int] = field(default_factory=list)
+    planning_s: list[float] = field(default_factory=list)
+    execution_sim_s: float = 0.0
+    execution_wall_s: float = 0.0
+    error: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.error and all(c.ok for c in self.checks)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"scenario": self.scenario, "seed": self.seed, "ok": self.ok, "error": self.error,
+                "checks": [c.__dict__ for c in self.checks], "plan_lengths": self.plan_lengths,
+                "planning_s": self.planning_s, "execution_sim_s": self.execution_sim_s,
+                "execution_wall_s": self.execution_wall_s}
+
+
+def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
+    args = tuple(("?" + a.lstrip("?")) if variables else a for a in spec.args)
+    return Literal(Atom(spec.predicate, args), spec.positive)
+
+
+class Session:
+    """Plays the operations of one scenario; ``teacher``, ``library``, ``planner``, ``detect``,
+    ``io`` and ``truth`` are injected (see :func:`iropro_baxter.scenario.runner.run_one`)."""
+
+    def __init__(self, scenario: Scenario, *, teacher: Any, library: Any, planner: Any, detect: Any, io: Any,
+                 truth: Any, truth_raw: Any, now: Any, seed: int = 0) -> None:
+        self.s, self.teacher, self.lib, self.planner = scenario, teacher, library, planner
+        self.detect, self.io, self.truth, self.truth_raw, self.now = detect, io, truth, truth_raw, now
+        self.result = SessionResult(scenario.name, seed)
+
+    def translate(self, perceived: Perceived) -> dict[str, str]:
+        """Scene object name → perceived name (nearest perceived box within 4 cm of the object)."""
+        out: dict[str, str] = {}
+        objects = self.truth_raw()["objects"]
+        for name, o in objects.items():
+            best = min(((math.dist(o["position"], lm.position), n) for n, lm in perceived.landmarks.items()
+                        if lm.type != "position"), default=None)
+            if best is not None and best[0] < 0.04:
+                out[name] = best[1]
+        return out
+
+    def _tr(self, spec: LiteralSpec, names: dict[str, str]) -> LiteralSpec:
+        return LiteralSpec(spec.predicate, tuple(names.get(a, a) for a in spec.args), spec.positive)
+
+    def check(self, what: str, ok: bool, detail: str = "") -> None:
+        self.result.checks.append(Check(what, bool(ok), detail))
+
+    def run(self) -> SessionResult:
+        self.lib.create_domain(DOMAIN)
+        try:
+            for i, op in enumerate(self.s.operations):
+                getattr(self, "_" + type(op).__name__)(op)
+        except Exception as e:  # the scenario fails with the reason; the table shows it
+            self.result.error = f"{type(e).__name__}: {e}"
+        e = self.s.expect
+        if e.demonstrations is not None:
+            self.check("demonstrations", self.s.demonstrations == e.demonstrations,
+                       f"{self.s.demonstrations} (expected {e.demonstrations})")
+        if e.edits is not None:
+            self.check("edits", self.s.edits == e.edits, f"{self.s.edits} (expected {e.edits})")
+        return self.result
+
+    # ------------------------------------------------------------------ teaching
+    def _move(self, arm: str, target: tuple[float, float, float], q: tuple) -> None:
+        from ..teaching.recorder import teleop_to
+
+        here = self.io.endpoint_pose(arm)[0]
+        high = target[2] + SAFE_LIFT
+        if here[2] < high - 0.01:  # near the table: leave it vertically first
+            teleop_to(self.io, arm, (here[0], here[1], high), q, linear_steps=3)
+        teleop_to(self.io, arm, (target[0], target[1], high), q)                # across, above the target
+        teleop_to(self.io, arm, target, q, linear_steps=4)                      # straight down
+
+    def _Demonstrate(self, op: Demonstrate) -> None:
+        before: Perceived = self.teacher.begin_demonstration(DOMAIN, op.name, op.arm)
+        names = self.translate(before)
+        try:
+            for k, st in enumerate(op.steps):
+                if isinstance(st, GripperStep):
+                    held = self.teacher.gripper(close=st.close)
+                    if st.close and not held:
+                        raise RuntimeError(f"demonstration {op.name}: step {k + 1}: the gripper closed on nothing")
+                    continue
+                assert isinstance(st, PoseStep)
+                if st.relative_to == "base":
+                    target = st.offset
+                else:
+                    ref = names.get(st.relative_to, st.relative_to)
+                    lm = before.landmarks.get(ref)
+                    if lm is None:
+                        raise RuntimeError(f"demonstration {op.name}: step {k + 1}: {st.relative_to!r} was not "
+                                           f"detected (seen: {sorted(before.landmarks)})")
+                    x, y, z = lm.position
+                    top = z + lm.dims[2] / 2
+                    target = (x + st.offset[0], y + st.offset[1], top + st.offset[2])
+                self._move(op.arm, target, top_down(st.yaw))
+                self.teacher.save_pose(reference="base" if st.relative_to == "base" else ref)
+            here = self.io.endpoint_pose(op.arm)
+            from ..teaching.recorder import teleop_to
+
+            teleop_to(self.io, op.arm, (here[0][0], here[0][1], here[0][2] + SAFE_LIFT), here[1], linear_steps=3)
+            action = self.teacher.finish()
+        except Exception:
+            self.teacher.cancel()
+            raise
+        self.check(f"taught {op.name}", True, action.schema.signature())
+
+    def _EditConditions(self, op: EditConditions) -> None:
+        types = self.lib.domain(DOMAIN).types
+
+        def edit(a: Any) -> Any:
+            for where, specs, fn in (("precondition", op.add_preconditions, edits.add_literal),
+                                     ("effect", op.add_effects, edits.add_literal),
+                                     ("precondition", op.remove_preconditions, edits.remove_literal),
+                                     ("effect", op.remove_effects, edits.remove_literal)):
+                for sp in specs:
+                    a = fn(a, where, literal(sp, variables=True), types)
+            return a
+
+        self.lib.edit_action(DOMAIN, op.action, edit)
+
+    def _ChangeType(self, op: ChangeType) -> None:
+        types = self.lib.domain(DOMAIN).types
+        self.lib.edit_action(DOMAIN, op.action, lambda a: edits.change_type(a, op.parameter, op.type, types))
+
+    def _CopyAction(self, op: CopyAction) -> None:
+        existing = [a.name for a in self.lib.actions(DOMAIN)]
+        src = self.lib.action(DOMAIN, op.action)
+        self.lib.save_action(DOMAIN, edits.copy_action(src, existing, op.new_name))
+
+    # ------------------------------------------------------------------ problems
+    def _SolveProblem(self, op: SolveProblem) -> None:
+        from ..execution.plan_executor import PlanExecutor, action_programs
+        from ..execution.program_executor import ProgramExecutor
+
+        perceived = self.detect()
+        names = self.translate(perceived)
+        goals = frozenset(literal(self._tr(g, names)) for g in op.goals)
+        truth_goals = frozenset(literal(g) for g in op.goals)
+        problem = Problem(op.name, perceived.state, goals)
+        domain = self.lib.domain(DOMAIN)
+        t0 = time.monotonic()
+        result = self.planner.plan(domain, problem, mode=op.planner, timeout=30.0)
+        self.result.planning_s.append(time.monotonic() - t0)
+        outcome = getattr(result.outcome, "value", str(result.outcome))
+        has_plan = outcome in ("plan", "goal_already_true")
+        self.check(f"{op.name}: plan {'found' if op.expect_plan else 'not found'}", has_plan == op.expect_plan,
+                   f"{outcome}: {result.message}" + (f" | {result.diagnosis}" if not has_plan and result.diagnosis else ""))
+        if not has_plan:
+            return
+        n = len(result.steps)
+        self.result.plan_lengths.append(n)
+        if op.expect_length is not None:
+            self.check(f"{op.name}: plan length", n == op.expect_length, f"{n} (expected {op.expect_length})")
+        if op.max_length is not None:
+            self.check(f"{op.name}: plan length", n <= op.max_length, f"{n} (at most {op.max_length})")
+        if op.execute == "none":
+            return
+        programs = action_programs(self.lib.actions(DOMAIN))
+        runner = ProgramExecutor(self.io)
+        ex = PlanExecutor(domain, programs, self.detect, runner.run,
+                          plan=lambda d, p: self.planner.plan(d, p, mode=op.planner, timeout=30.0),
+                          stop_robot=runner.stop)
+        s0, w0 = self.now(), time.monotonic()
+        report = ex.execute(problem, result.steps)
+        self.result.execution_sim_s += self.now() - s0
+        self.result.execution_wall_s += time.monotonic() - w0
+        self.check(f"{op.name}: executed", report.success, report.english().replace("\n", " | "))
+        final = self.detect()
+        if self.s.expect.goal_perceived:
+            unmet = [str(g) for g in goals if not final.state.holds(g)]
+            self.check(f"{op.name}: goal perceived", not unmet, "unmet: " + ", ".join(unmet) if unmet else "")
+        if self.s.expect.goal_ground_truth:
+            truth_state: State = self.truth().state
+            unmet = [str(g) for g in truth_goals if not truth_state.holds(g)]
+            self.check(f"{op.name}: goal in ground truth", not unmet, "unmet: " + ", ".join(unmet) if unmet else "")
