@@ -45,6 +45,8 @@ class SessionResult:
     seed: int
     checks: list[Check] = field(default_factory=list)
     plan_lengths: list[int] = field(default_factory=list)
+    plans: list[list[str]] = field(default_factory=list)
+    actions: list[str] = field(default_factory=list)  # taught schemas as PDDL, for the report
     planning_s: list[float] = field(default_factory=list)
     execution_sim_s: float = 0.0
     execution_wall_s: float = 0.0
@@ -56,7 +58,8 @@ class SessionResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {"scenario": self.scenario, "seed": self.seed, "ok": self.ok, "error": self.error,
-                "checks": [c.__dict__ for c in self.checks], "plan_lengths": self.plan_lengths,
+                "checks": [c.__dict__ for c in self.checks], "plan_lengths": self.plan_lengths, "plans": self.plans,
+                "actions": self.actions,
                 "planning_s": self.planning_s, "execution_sim_s": self.execution_sim_s,
                 "execution_wall_s": self.execution_wall_s}
 
@@ -198,6 +201,8 @@ class Session:
             return
         n = len(result.steps)
         self.result.plan_lengths.append(n)
+        self.result.plans.append([str(st) for st in result.steps])
+        self.result.actions = [self.lib.export_pddl(DOMAIN)]
         if op.expect_length is not None:
             self.check(f"{op.name}: plan length", n == op.expect_length, f"{n} (expected {op.expect_length})")
         if op.max_length is not None:
