@@ -1,0 +1,50 @@
+"""End to end in the simulator: `iropro run` teaches an action by demonstration, plans and executes.
+
+Each run starts its own roscore, sim (sim time) and perception node, so this does not use the
+session's simulator. CI runs the scenarios listed in CI_SCENARIOS (the issue asks for at least one
+full teach-plan-execute task); `make bench` runs all of them 10 times.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CI_SCENARIOS = ["study1_move_base"]
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.mark.parametrize("name", CI_SCENARIOS)
+def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
+    out = subprocess.run([sys.executable, "-m", "iropro_baxter.cli", "run", str(ROOT / "scenarios" / f"{name}.yaml"),
+                          "--json"], capture_output=True, text=True, timeout=1200)
+    assert out.stdout.strip(), out.stderr[-3000:]
+    results = json.loads(out.stdout)
+    r = results[0]
+    assert r["ok"], json.dumps(r, indent=1)[-3000:]
+    assert out.returncode == 0
+    assert r["plan_lengths"] and r["execution_sim_s"] > 0
+
+
+def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) -> None:
+    """A scenario whose expectation is false must fail with exit status 1 (no plan for an
+    impossible goal: the BASE cannot be on itself)."""
+    import yaml
+
+    s = yaml.safe_load((ROOT / "scenarios" / "study1_move_base.yaml").read_text())
+    s["name"] = "impossible"
+    s["operations"] = [s["operations"][0], {"solve": {"name": "p", "goals": ["on base1 base1"], "execute": "none"}}]
+    f = tmp_path / "impossible.yaml"
+    f.write_text(yaml.safe_dump(s))
+    out = subprocess.run([sys.executable, "-m", "iropro_baxter.cli", "run", str(f), "--json"], capture_output=True,
+                         text=True, timeout=1200)
+    assert out.returncode == 1, out.stdout + out.stderr[-2000:]
+    r = json.loads(out.stdout)[0]
+    assert not r["ok"]
+    assert any(not c["ok"] and "plan found" in c["what"] for c in r["checks"]), r
