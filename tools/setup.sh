@@ -48,6 +48,11 @@ if [ "$(cat "$PTH" 2>/dev/null)" != "$WANT" ]; then
   printf '%s\n' "$WANT" > "$PTH"
   say "linked checkout into the venv ($PTH)"
 fi
+# `iropro` command in the venv (what `pip install .` would create as a console script)
+if [ ! -x "$VENV/bin/iropro" ]; then
+  printf '#!/bin/sh\nexec "%s" -m iropro_baxter.cli "$@"\n' "$VENV/bin/python" > "$VENV/bin/iropro"
+  chmod +x "$VENV/bin/iropro"
+fi
 "$VENV/bin/python" -c "import rospy, pybullet, viser, baxter_core_msgs.msg, baxter_sim" \
   || { echo "setup: import check failed" >&2; exit 1; }
 say "ok"
