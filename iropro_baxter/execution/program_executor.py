@@ -1,7 +1,8 @@
 """Execute a keyframe program for a binding of its landmarks to perceived landmarks.
 
 For each pose keyframe: ``T_base_ee = T_base_landmark · T_landmark_ee`` with the landmark bound at
-run time, IK through the SDK service seeded with the demonstrated joints (so the arm takes the
+run time, (frames are landmarks' top faces; place poses add the held object's height, see
+:func:`~iropro_baxter.core.actions.program.target_pose`), IK through the SDK service seeded with the demonstrated joints (so the arm takes the
 demonstrated configuration), then a joint move and wait for arrival. A *grasp point* (a pose
 followed by a gripper step) is approached from above and left upwards along straight lines:
 iRoPro moved point to point in joint space (§D.2), which sweeps the gripper through objects near
@@ -19,7 +20,8 @@ import threading
 from dataclasses import dataclass
 from typing import Callable, Mapping, Optional
 
-from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, absolute_pose)
+from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError,
+                                    target_pose)
 from ..core.geometry import Pose
 from ..core.world import Landmark
 from ..teaching.recorder import RobotIO
@@ -89,8 +91,13 @@ class ProgramExecutor:
         for i, s in enumerate(steps):
             if not isinstance(s, PoseKeyframe):
                 continue
-            pose = absolute_pose(s, frames)
+            try:
+                pose = target_pose(steps, i, frames)
+            except ProgramError as e:
+                raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
             sol = self.io.solve_ik(program.arm, pose, s.seed or None)
+            if sol is None and s.seed:  # far from the demonstration: the shown elbow pose may not fit
+                sol = self.io.solve_ik(program.arm, pose, None)
             if sol is None:
                 raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
                                      f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "

@@ -73,7 +73,10 @@ def test_teach_move_base_with_suction_and_replay_elsewhere(fresh_sim, tmp_path: 
     kinds = [(k.kind, getattr(k, "reference", getattr(k, "close", None))) for k in action.program.steps]
     assert kinds == [("gripper", False), ("pose", "obj"), ("gripper", True), ("pose", "to"), ("gripper", False)]
     grasp = action.program.steps[1]
-    assert isinstance(grasp, PoseKeyframe) and abs(grasp.pose[0][2] - 0.02) < 0.01 and len(grasp.seed) == 7
+    # grasp relative to the object's top face (suction: at the top), place with the held height taken off
+    assert isinstance(grasp, PoseKeyframe) and abs(grasp.pose[0][2]) < 0.01 and len(grasp.seed) == 7
+    place = action.program.steps[3]
+    assert isinstance(place, PoseKeyframe) and abs(place.pose[0][2] - 0.005) < 0.01
     pddl = lib.export_pddl("house")
     assert "move-base" in pddl and "?obj" in pddl
     print("\ninferred schema:\n" + pddl)
@@ -103,4 +106,62 @@ def test_teach_move_roof_with_the_claw_and_replay(fresh_sim, tmp_path: Path) -> 
     gt = ground_truth()
     assert gt["grasped"]["left"] is None
     assert math.dist(gt["objects"]["roof1"]["position"][:2], DEFAULT_POSITIONS["posC"]) < 0.02
+    lib.close()
+
+
+# ---------------------------------------------------------------- the issue's demo, its own scene
+MOVE_SCENE = Path(__file__).parent.parent / "data" / "move_scene.yaml"
+#: the table's marked positions plus posD and posE, where the move scene's CUBE and second BASE stand
+MOVE_POSITIONS = {**DEFAULT_POSITIONS, "posD": (0.55, -0.17), "posE": (0.55, -0.02)}
+
+
+@pytest.fixture(scope="module")
+def move_sim(sim, ros_master, tmp_path_factory):  # type: ignore[no-untyped-def]
+    """The simulator with move_scene.yaml for this module's last test (one simulator per master:
+    the session one is stopped, and restarted in place with its scene afterwards)."""
+    from conftest import GRASP_SCENE, launch_sim
+
+    sim.stop()
+    mine = launch_sim(ros_master, tmp_path_factory.mktemp("move_sim") / "sim.log", scene=str(MOVE_SCENE))
+    yield mine
+    mine.stop()
+    back = launch_sim(ros_master, tmp_path_factory.mktemp("sim_again") / "sim.log", scene=str(GRASP_SCENE))
+    sim.p, sim._log, sim.log_path = back.p, back._log, back.log_path
+
+
+def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_change(move_sim,
+                                                                                    tmp_path: Path) -> None:
+    """Keep this test last in the module (its fixture swaps the session simulator)."""
+    from iropro_baxter.core.actions import edits
+
+    lib = Library(tmp_path / "library.db")
+    lib.create_domain("house")
+    io = RosRobotIO()
+    world = GroundTruthWorld(MOVE_POSITIONS)
+    t = Teacher(lib, io, world)
+    assert Atom("on", ("base1", "posA")) in world.detect().state.atoms
+    _demonstrate_move(t, io, "base1", "posB")
+    action = t.finish()
+    s = action.schema
+    assert s.signature() == "move-base(BASE, POSITION, POSITION)"
+    assert s.preconditions == {_lit("on", "obj", "from"), _lit("clear", "obj"), _lit("clear", "to")}
+    assert s.add_effects == {Atom("on", ("?obj", "?to")), Atom("clear", ("?from",))}
+    assert s.del_effects == {Atom("on", ("?obj", "?from")), Atom("clear", ("?to",))}
+    print("\ninferred schema (posA -> posB):\n" + lib.export_pddl("house"))
+
+    t.execute_action("house", "move-base", {"obj": "base2", "from": "posE", "to": "posM"})
+    gt = ground_truth()["objects"]
+    assert math.dist(gt["base2"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.02
+    assert math.dist(gt["base1"]["position"][:2], DEFAULT_POSITIONS["posB"]) < 0.02
+
+    # BASE -> OBJECT: the same program moves the taller CUBE (grasped at its top, released above posA)
+    types = lib.domain("house").types
+    lib.edit_action("house", "move-base", lambda a: edits.change_type(a, "obj", "object", types))
+    t.execute_action("house", "move-base", {"obj": "cube1", "from": "posD", "to": "posA"})
+    gt = ground_truth()
+    assert gt["grasped"]["right"] is None
+    cube = gt["objects"]["cube1"]
+    assert math.dist(cube["position"][:2], DEFAULT_POSITIONS["posA"]) < 0.02
+    assert abs(cube["position"][2] - (-0.22 + 0.025)) < 0.01  # resting on the table, upright
+    assert Atom("on", ("cube1", "posA")) in world.detect().state.atoms
     lib.close()

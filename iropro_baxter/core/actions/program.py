@@ -7,6 +7,13 @@ program works wherever the landmark is at execution time (iRoPro/Rapid PbD, refe
 ``T_landmark_ee = inv(T_base_landmark) · T_base_ee`` at recording, and
 ``T_base_ee = T_base_landmark' · T_landmark_ee`` at execution.
 
+A landmark's frame is its *top face* (its origin raised by half its height), so a grasp shown on a
+short BASE grips a taller CUBE at its top instead of inside it, and a pose over a destination
+object is relative to the surface something will rest on (stacking). A pose saved while holding
+an object, relative to another landmark (a place pose), is stored with the held object's height
+taken off (:func:`carry_anchor`): at execution the *bound* held object's height is added back, so
+a taller object is released just above the destination, not pushed into it.
+
 Everything here is pure (no ROS) and immutable; a :class:`TaughtAction` pairs a program with its
 PDDL schema, which is what the library stores and the planner uses.
 """
@@ -45,6 +52,9 @@ class PoseKeyframe:
     pose: Pose
     seed: Mapping[str, float] = field(default_factory=dict)
     kind: str = "pose"
+    #: Height of the reference landmark when the pose was saved; recording-time only (not stored),
+    #: used by :meth:`Program.append` to anchor place poses on the held object's height.
+    ref_height: float = field(default=0.0, compare=False, repr=False)
 
     def describe(self) -> str:
         (x, y, z), _ = self.pose
@@ -98,6 +108,12 @@ class Program:
         return out
 
     def append(self, step: Step) -> "Program":
+        """Add a step; a place pose (see :func:`carry_anchor`) loses the held object's height."""
+        if isinstance(step, PoseKeyframe):
+            held = held_reference(self.steps)
+            if held is not None and step.reference not in (BASE, held[0]):
+                (x, y, z), q = step.pose
+                step = replace(step, pose=((x, y, z - held[1]), q))
         return replace(self, steps=self.steps + (step,))
 
     def rename_references(self, mapping: Mapping[str, str]) -> "Program":
@@ -144,8 +160,53 @@ class TaughtAction:
 
 
 def landmark_pose(lm: Landmark) -> Pose:
-    """T_base_landmark."""
-    return (tuple(lm.position), tuple(lm.orientation))  # type: ignore[return-value]
+    """T_base_landmark: the landmark's top face (positions have no height: their origin)."""
+    x, y, z = lm.position
+    return ((x, y, z + lm.dims[2] / 2), tuple(lm.orientation))  # type: ignore[return-value]
+
+
+def held_reference(steps: Sequence[Step]) -> Optional[tuple[str, float]]:
+    """(reference, recorded height) of the object held after ``steps``, or None.
+
+    Held = the last gripper step is a close; the object is the reference of the pose keyframe
+    just before that close (the grasp point), unless that pose is relative to the robot base.
+    """
+    grasp: Optional[PoseKeyframe] = None
+    held = None
+    for s in steps:
+        if isinstance(s, PoseKeyframe):
+            grasp = s
+        elif isinstance(s, GripperStep):
+            held = (grasp.reference, grasp.ref_height) if s.close and grasp and grasp.reference != BASE else None
+    return held
+
+
+def carry_anchor(steps: Sequence[Step], index: int) -> Optional[str]:
+    """The held object's reference when pose ``index`` is a place pose, else None.
+
+    A place pose is relative to a landmark other than the held object (or the base) and saved
+    while holding: its stored height excludes the held object's, which execution adds back.
+    """
+    s = steps[index]
+    if not isinstance(s, PoseKeyframe):
+        return None
+    held = held_reference(steps[:index])
+    return held[0] if held is not None and s.reference not in (BASE, held[0]) else None
+
+
+def target_pose(steps: Sequence[Step], index: int, landmarks: Mapping[str, Landmark]) -> Pose:
+    """T_base_ee for pose ``index`` with its landmarks bound: frame · pose, plus the held height."""
+    s = steps[index]
+    assert isinstance(s, PoseKeyframe)
+    (x, y, z), q = absolute_pose(s, landmarks)
+    held = carry_anchor(steps, index)
+    if held is not None:
+        lm = landmarks.get(held)
+        if lm is None:
+            raise ProgramError(f"landmark {held!r} (the held object) is not in the scene; "
+                               f"seen: {sorted(landmarks) or 'nothing'}")
+        z += lm.dims[2]
+    return ((x, y, z), q)
 
 
 def frame_pose(reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
@@ -191,7 +252,8 @@ def make_pose_keyframe(T_base_ee: Pose, joints: Mapping[str, float], landmarks: 
     does; ``'base'`` or a landmark name forces that frame.
     """
     ref = reference if reference is not None else (nearest_landmark(T_base_ee[0], landmarks, cutoff) or BASE)
-    return PoseKeyframe(ref, relative_pose(T_base_ee, ref, landmarks), dict(joints))
+    height = landmarks[ref].dims[2] if ref in landmarks else 0.0
+    return PoseKeyframe(ref, relative_pose(T_base_ee, ref, landmarks), dict(joints), ref_height=height)
 
 
 def rereference(step: PoseKeyframe, new_reference: str, landmarks: Mapping[str, Landmark]) -> PoseKeyframe:
@@ -199,5 +261,6 @@ def rereference(step: PoseKeyframe, new_reference: str, landmarks: Mapping[str, 
 
     ``landmarks`` must be the scene the keyframe was recorded in (both frames' poses then).
     """
-    return replace(step, reference=new_reference,
+    height = landmarks[new_reference].dims[2] if new_reference in landmarks else 0.0
+    return replace(step, reference=new_reference, ref_height=height,
                    pose=relative_pose(absolute_pose(step, landmarks), new_reference, landmarks))

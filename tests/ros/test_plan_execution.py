@@ -1,0 +1,103 @@
+"""Closed-loop plan execution in the simulator: plan a 2-step problem, execute it with re-detection
+and effect checks, and a missed grasp that pauses on the decision callback.
+
+World source: the TESTS-ONLY ground-truth world (tests/data/grasp_scene.yaml: cube1 on posA,
+roof1 on posC, base1 on posM, posB free), so a failure here is execution's, not perception's.
+The move action is constructed (the keyframes a suction demonstration records: grasp at the
+object's top face, release 5 mm above the destination with the held height anchored), which
+keeps the test to the executor; tests/ros/test_teach_in_sim.py covers teaching it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
+from iropro_baxter.core.domain import Domain, Problem
+from iropro_baxter.core.geometry import top_down
+from iropro_baxter.core.planning.planner import Planner
+from iropro_baxter.core.world import Atom, Literal, Perceived
+from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecutor
+from iropro_baxter.execution.program_executor import ProgramExecutor
+from iropro_baxter.robot.sim_tools import ground_truth
+from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_baxter.teaching.recorder import RosRobotIO
+
+pytestmark = pytest.mark.ros
+
+Q = top_down(0.0)
+PROGRAM = Program("right", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, 0.0), Q)), GripperStep(True),
+                            PoseKeyframe("to", ((0.0, 0.0, 0.005), Q)), GripperStep(False)))
+
+
+def _domain() -> Domain:
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent.parent / "execution"))
+    from exec_fakes import MOVE  # the move schema inferred from a demonstration (obj: OBJECT)
+
+    return Domain("house", actions=(MOVE,))
+
+
+def _executor(detect, decide, progress=None):  # type: ignore[no-untyped-def]
+    io = RosRobotIO()
+    programs = ProgramExecutor(io)
+    planner = Planner()
+    ex = PlanExecutor(_domain(), {"move": PROGRAM}, detect, programs.run,
+                      plan=lambda d, p: planner.plan(d, p, "auto", 10.0), decide=decide, progress=progress,
+                      stop_robot=programs.stop)
+    return ex, planner
+
+
+def test_two_step_plan_executed_closed_loop_reaches_the_goal(fresh_sim) -> None:
+    world = GroundTruthWorld()
+    start = world.detect()
+    goal = frozenset({Literal(Atom("on", ("base1", "posB"))), Literal(Atom("on", ("cube1", "posM")))})
+    problem = Problem("two", start.state, goal)
+    seen: list[tuple[int, int, str]] = []
+    decisions: list[Failure] = []
+    ex, planner = _executor(world.detect, lambda f: decisions.append(f) or Decision.ABORT,
+                            lambda i, n, m: seen.append((i, n, m)))
+    try:
+        res = planner.plan(ex.domain, problem, "auto", 10.0)
+        assert res.ok and len(res.steps) == 2, res.message
+        report = ex.execute(problem, res.steps)
+    finally:
+        planner.close()
+    assert report.success, report.english()
+    assert not decisions and report.done == [str(s) for s in res.steps]
+    assert any(n == 2 and "checking the effects" in m for _, n, m in seen)
+    gt = ground_truth()["objects"]
+    assert math.dist(gt["base1"]["position"][:2], DEFAULT_POSITIONS["posB"]) < 0.02
+    assert math.dist(gt["cube1"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.02
+    assert Atom("on", ("cube1", "posM")) in report.final.state.atoms
+
+
+def test_object_moved_since_detection_makes_the_grasp_miss_and_pauses_with_the_reason(fresh_sim) -> None:
+    world = GroundTruthWorld()
+
+    def stale_detect() -> Perceived:
+        """Perception that still sees cube1 where it was: it has been taken away 12 cm (+x)."""
+        p = world.detect()
+        lm = p.landmarks["cube1"]
+        x, y, z = lm.position
+        return dataclasses.replace(p, landmarks={**p.landmarks, "cube1": dataclasses.replace(lm, position=(x + 0.12, y, z))})
+
+    decisions: list[Failure] = []
+    ex, planner = _executor(stale_detect, lambda f: decisions.append(f) or Decision.ABORT)
+    problem = Problem("one", world.detect().state, frozenset({Literal(Atom("on", ("cube1", "posB")))}))
+    try:
+        from iropro_baxter.core.pddl.plans import PlanStep
+
+        report = ex.execute(problem, [PlanStep("move", ("cube1", "posA", "posB"))])
+    finally:
+        planner.close()
+    assert len(decisions) == 1, report.english()
+    f = decisions[0]
+    assert f.step == 1 and f.kind == "execution" and "gripper missed" in f.reason, f.reason
+    assert report.aborted and not report.success and report.unmet_goals == ["cube1 is on posB"]
+    assert ground_truth()["grasped"]["right"] is None
