@@ -42,17 +42,32 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     from .session import Session
 
     scenario = load_scenario(path)
+    positions = scene_positions(scenario)
+    truth_kw = {"positions": positions} if positions else {}
     rospy.init_node("iropro_scenario", disable_signals=True)
     Robot().enable(timeout=30.0)
     io = RosRobotIO()
 
-    world = ClearViewWorld(io, lambda: detect_world(timeout=30.0))
+    log = open(library_path.parent / "detections.jsonl", "a")
+
+    def detect_logged():  # type: ignore[no-untyped-def]
+        p = detect_world(timeout=30.0)
+        log.write(json.dumps({"t": rospy.get_time(), "atoms": sorted(map(str, p.state.atoms)),
+                              "landmarks": {n: [l.type, [round(c, 3) for c in l.position]]
+                                            for n, l in p.landmarks.items() if l.type != "position"},
+                              # the simulator's poses, logged for diagnosis only (never used)
+                              "truth": {n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
+                                        for n, o in ground_truth()["objects"].items()}}) + "\n")
+        log.flush()
+        return p
+
+    world = ClearViewWorld(io, detect_logged)
     lib = Library(library_path)
     planner = Planner()
     try:
         session = Session(scenario, teacher=Teacher(lib, io, world), library=lib, planner=planner,
                           detect=world.detect, io=io,
-                          truth=lambda: perceived_from_truth(ground_truth()), truth_raw=ground_truth,
+                          truth=lambda: perceived_from_truth(ground_truth(), **truth_kw), truth_raw=ground_truth,
                           now=rospy.get_time, seed=seed)
         return session.run().to_dict()
     finally:
@@ -64,6 +79,20 @@ def _scene_file(scenario: Scenario, seed: int, out: Path) -> Path:
     scene["seed"] = seed
     out.write_text(yaml.safe_dump(scene))
     return out
+
+
+def _perception_config(scenario: Scenario, out: Path) -> str:
+    """The scene's marked positions, given to perception as a user would configure them."""
+    positions = scenario.scene.get("positions")
+    if not positions:
+        return ""
+    out.write_text(yaml.safe_dump({"positions": [{"name": p["name"], "x": p["x"], "y": p["y"]} for p in positions]}))
+    return str(out)
+
+
+def scene_positions(scenario: Scenario) -> dict[str, tuple[float, float]] | None:
+    positions = scenario.scene.get("positions")
+    return {p["name"]: (float(p["x"]), float(p["y"])) for p in positions} if positions else None
 
 
 def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, keep: bool = False,
@@ -78,7 +107,9 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
         sim = Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={scene}", f"sim_time:={str(not realtime).lower()}",
                     "tf:=false", "kinect_rate:=0", f"kinect_noise:={str(scenario.noise).lower()}",
                     f"kinect_seed:={seed}"], master.env, work / "sim.log")
-        perc = Proc(["roslaunch", "iropro_baxter", "perception.launch"], master.env, work / "perception.log")
+        perc = Proc(["roslaunch", "iropro_baxter", "perception.launch",
+                     f"config:={_perception_config(scenario, work / 'perception.yaml')}"], master.env,
+                    work / "perception.log")
         try:
             _wait_stack(master, sim)
             env = dict(master.env)

@@ -18,7 +18,7 @@ from ..geometry import Pose, quat_from_euler, quat_to_matrix
 from ..world import Landmark, Perceived
 from . import segment as sg
 from .cloud import PerceptionError, frame_of, unpack_xyzrgb
-from .model import POSITION, PerceptionConfig, classify
+from .model import UNKNOWN, POSITION, PerceptionConfig, classify
 from .state import Placed, assign_names, build_state, infer_atoms, position_landmarks
 
 
@@ -121,8 +121,30 @@ class Perceiver:
         if extra:
             cuts = sorted(cuts + extra)
             boxes = sg.layer_boxes(pts, h, hue, sat, plane, cuts, top, cfg.seam_trim)
-        return [(b, classify(b.dims, cfg.type_table, cfg.unknown_threshold, occluded and i == len(boxes) - 1)[0])
-                for i, b in enumerate(boxes)]
+        out: list[tuple[sg.Box, str]] = []
+        for i, b in enumerate(boxes):
+            t = classify(b.dims, cfg.type_table, cfg.unknown_threshold, occluded and i == len(boxes) - 1)[0]
+            if t == UNKNOWN and b.visible is not None:
+                t, b = self._carrier_type(b)
+            out.append((b, t))
+        return out
+
+    def _carrier_type(self, b: sg.Box) -> tuple[str, sg.Box]:
+        """Type a lower stack layer whose footprint is hidden by an off-centre object on it.
+
+        Mirroring its visible walls through the centre of the object above inflates the footprint
+        when that object was placed a centimetre or two off-centre. What is still certain: the
+        layer carries something, so its type has a flat top, and its height is seen in full. If
+        exactly one flat-topped type has that height, that is the type (with the type's size).
+        """
+        cfg = self.config
+        fits = [(n, spec) for n, spec in cfg.type_table.items()
+                if spec.flat and abs(spec.dims[2] - b.dims[2]) <= cfg.stack_tolerance]
+        if len(fits) != 1:
+            return UNKNOWN, b
+        name, spec = fits[0]
+        short, long_ = sorted(spec.dims[:2])
+        return name, sg.Box(b.center, b.yaw, (short, long_, b.dims[2]), b.bottom, b.points, b.visible)
 
     def _state(self, placed: list[Placed], plane: sg.Plane, stamp: float) -> Perceived:
         cfg = self.config

@@ -47,6 +47,8 @@ class Box:
     dims: tuple[float, float, float]
     bottom: float  # height above the plane of the box's bottom face (m)
     points: int
+    #: For a lower stack layer: the box of its visible points alone (no mirroring), or None.
+    visible: "Box | None" = None
 
 
 def transform(xyz: np.ndarray, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
@@ -207,7 +209,8 @@ def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray
     A layer's footprint uses its own points: within its height range (``trim`` away from seams)
     and, when the layer is coloured, of its hue (so a lower object's exposed top face, at the
     seam height, does not widen the object on it). Lower layers are mirrored through the centre
-    of the layer above, which hides their far half.
+    of the layer above, which hides their far half; ``Box.visible`` keeps the unmirrored box,
+    for when the layer above sits off-centre and mirroring through it inflates the footprint.
     """
     edges = [0.0] + cuts + [top]
     boxes: list[Box] = []
@@ -223,13 +226,16 @@ def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray
             m = mean_hue(hue[coloured])
             sel = coloured & (hue_diff(hue, m) < max_hue_diff)
         xy = pts[sel][:, :2]
-        if above_centre is not None and len(xy):
-            xy = np.vstack([xy, 2.0 * np.asarray(above_centre) - xy])
         if len(xy) < 3:
             continue
         c, yaw, w, l = _rect_of(xy)
         z = plane.z_at(*c) + (lo + hi) / 2 / plane.normal[2]
-        boxes.append(Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum())))
+        visible = Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum()))
+        if above_centre is not None:
+            c, yaw, w, l = _rect_of(np.vstack([xy, 2.0 * np.asarray(above_centre) - xy]))
+        z = plane.z_at(*c) + (lo + hi) / 2 / plane.normal[2]
+        boxes.append(Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum()),
+                         visible if above_centre is not None and visible.center != (c[0], c[1], z) else None))
         above_centre = c
     return boxes[::-1]
 

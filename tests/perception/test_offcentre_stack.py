@@ -1,0 +1,33 @@
+"""A CUBE placed 1-2 cm off-centre on another (a realistic claw placement) is still two CUBEs."""
+
+from __future__ import annotations
+
+import pytest
+
+from baxter_sim.camera import KinectCamera, optical_pose
+from baxter_sim.kinect_scenes import make_world
+from iropro_baxter.core.geometry import quat_from_euler
+from iropro_baxter.core.perception import Perceiver, make_cloud
+
+OPTICAL = "camera_rgb_optical_frame"
+
+
+@pytest.mark.parametrize("dx,dy,yaw", [(-0.011, 0.014, -0.18), (0.015, -0.01, 0.1), (0.0, 0.018, 0.0),
+                                       (-0.018, 0.0, 0.25)])
+def test_offcentre_cube_on_cube(dx: float, dy: float, yaw: float) -> None:
+    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posC"},
+                                {"name": "c2", "type": "CUBE", "xy": [0.5, 0.0]}]})
+    try:
+        w.pb.resetBasePositionAndOrientation(w.bodies["c2"], [0.656 + dx, 0.25 + dy, -0.145],
+                                             quat_from_euler(0, 0, yaw))
+        for _ in range(30):
+            w.step()
+        frame = KinectCamera().render(w)
+        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
+    finally:
+        w.pb.disconnect()
+    objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
+    assert sorted(lm.type for lm in objs.values()) == ["cube", "cube"]
+    bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
+    on = {str(a) for a in p.state.atoms if a.predicate == "on"}
+    assert on == {f"(on {bottom} posC)", f"(on {top} {bottom})"}
