@@ -20,4 +20,12 @@
 
   <arg name="perception" default="true"/>
   <include if="$(arg perception)" file="$(find iropro_baxter)/launch/perception.launch"/>
+
+  <arg name="web_gui" default="true"/>
+  <arg name="host" default="127.0.0.1"/>
+  <arg name="port" default="8080"/>
+  <include if="$(arg web_gui)" file="$(find iropro_baxter)/launch/gui.launch">
+    <arg name="host" value="$(arg host)"/>
+    <arg name="port" value="$(arg port)"/>
+  </include>
 </launch>

@@ -124,6 +124,56 @@ class GuiApp:
         self.server.stop()
 
 
+def attach_panels(app: GuiApp, ctl: "object") -> dict[str, object]:
+    """Build every panel on ``app`` for controller ``ctl``; detections are drawn in the scene."""
+    from .panels.actions import ActionsPanel
+    from .panels.debug import DebugPanel
+    from .panels.home import HomePanel
+    from .panels.problems import ProblemsPanel
+
+    app.ctl = ctl  # type: ignore[attr-defined]
+    app.stop_handlers.append(ctl.stop)  # type: ignore[attr-defined]
+
+    def draw(topic: str) -> None:
+        det = ctl.detected  # type: ignore[attr-defined]
+        if topic == "detected" and det is not None:
+            app.scene.set_landmarks(list(det.landmarks.values()))
+
+    ctl.on_change(draw)  # type: ignore[attr-defined]
+    panels: dict[str, object] = {"home": HomePanel(app, ctl), "actions": ActionsPanel(app, ctl)}  # type: ignore[arg-type]
+    panels["problems"] = ProblemsPanel(app, ctl)  # type: ignore[arg-type]
+    panels["debug"] = DebugPanel(app, ctl, panels["problems"])  # type: ignore[arg-type]
+    return panels
+
+
+class PerceptionWorld:
+    """The Teacher's world source on a robot or in the sim: the perception node's detect service."""
+
+    def __init__(self, timeout: float = 10.0) -> None:
+        self.timeout = timeout
+
+    def detect(self) -> "object":
+        from iropro_baxter.robot.perception import detect_world
+
+        return detect_world(timeout=self.timeout)
+
+
+def build_controller(library_path: str | Path) -> "object":
+    """The real wiring: library file, RosRobotIO, perception, Planner (needs ``rospy.init_node``)."""
+    from iropro_baxter.api import Teacher
+    from iropro_baxter.core.planning.planner import Planner
+    from iropro_baxter.teaching.recorder import RosRobotIO
+
+    from .controller import Controller
+    from .library_proxy import ThreadLocalLibrary
+
+    path = Path(library_path).expanduser()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    library = ThreadLocalLibrary(path)
+    teacher = Teacher(library, RosRobotIO(), PerceptionWorld())  # type: ignore[arg-type]
+    return Controller(library, teacher, Planner())
+
+
 def main(argv: list[str] | None = None) -> None:
     """ROS entry point (``scripts/gui``)."""
     import rospy
@@ -134,6 +184,7 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="iropro-baxter GUI")
     ap.add_argument("--host", default=None)
     ap.add_argument("--port", type=int, default=None)
+    ap.add_argument("--library", default=None, help="library file (default ~/.ros/iropro/library.db)")
     args, _ = ap.parse_known_args(rospy.myargv(argv)[1:])
     rospy.init_node("iropro_gui")
     cfg = GuiConfig(host=args.host or rospy.get_param("~host", "127.0.0.1"),
@@ -142,6 +193,8 @@ def main(argv: list[str] | None = None) -> None:
                     right_gripper=rospy.get_param("~right_gripper", "suction"))
     app = GuiApp(cfg)
     link = RosLink(app)
+    ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"))
+    attach_panels(app, ctl)
     rospy.loginfo(f"iropro_gui: open http://{cfg.host}:{app.port}")
     print(f"GUI: http://{cfg.host}:{app.port}", flush=True)
     rospy.on_shutdown(app.close)

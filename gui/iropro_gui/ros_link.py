@@ -24,10 +24,21 @@ class RosLink:
         self._lock = threading.Lock()
         rospy.Subscriber("/robot/joint_states", JointState, self._on_joints, queue_size=1)
         rospy.Subscriber("/robot/state", AssemblyState, self._on_state, queue_size=1)
+        try:  # detected objects (latched by the perception node) drawn as boxes
+            from iropro_msgs.msg import Landmarks
+
+            rospy.Subscriber("/iropro/landmarks", Landmarks, self._on_landmarks, queue_size=1)
+        except ImportError as e:
+            rospy.logwarn(f"iropro_gui: no iropro_msgs ({e}); detected objects are shown only after Detect")
         app.stop_handlers.append(self.hold_arms)
 
     def _on_joints(self, msg: JointState) -> None:
         self.app.scene.set_joints(msg.name, msg.position)
+
+    def _on_landmarks(self, msg: "object") -> None:
+        from iropro_baxter.robot.perception import landmark_from_msg
+
+        self.app.scene.set_landmarks([landmark_from_msg(m) for m in msg.landmarks])  # type: ignore[attr-defined]
 
     def _on_state(self, msg: AssemblyState) -> None:
         with self._lock:

@@ -1,0 +1,17 @@
+<launch>
+  <!-- The iRoPro web GUI (Viser). Open http://HOST:PORT in a browser.
+       roslaunch iropro_baxter gui.launch [host:=127.0.0.1] [port:=8080] [library:=~/.ros/iropro/library.db]
+       host other than 127.0.0.1 makes the robot controllable from other machines (a warning is printed). -->
+  <arg name="host" default="127.0.0.1"/>
+  <arg name="port" default="8080"/>
+  <arg name="library" default="$(env HOME)/.ros/iropro/library.db"/>
+  <arg name="left_gripper" default="electric"/>
+  <arg name="right_gripper" default="suction"/>
+  <node pkg="iropro_baxter" type="gui" name="iropro_gui" output="screen" required="false">
+    <param name="host" value="$(arg host)"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="library" value="$(arg library)"/>
+    <param name="left_gripper" value="$(arg left_gripper)"/>
+    <param name="right_gripper" value="$(arg right_gripper)"/>
+  </node>
+</launch>
