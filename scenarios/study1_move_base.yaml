@@ -12,9 +12,9 @@ operations:
       arm: right                       # right = suction gripper
       steps:
         - gripper: open
-        - pose: {relative_to: base1, offset: [0, 0, 0.0]}      # cup on the BASE's top face
+        - pose: {relative_to: base1, offset: [0, 0, 0.0]}      # cup on the top face
         - gripper: close
-        - pose: {relative_to: posM, offset: [0, 0, 0.0425]}    # BASE (4 cm) resting on posM
+        - pose: {relative_to: posM, offset: [0, 0, 0.05]}      # BASE (4 cm) released 1 cm above posM
         - gripper: open
   - solve:
       name: to-posB

@@ -17,7 +17,7 @@ operations:
         - gripper: open
         - pose: {relative_to: base1, offset: [0, 0, 0.0]}
         - gripper: close
-        - pose: {relative_to: posM, offset: [0, 0, 0.0425]}
+        - pose: {relative_to: posM, offset: [0, 0, 0.05]}
         - gripper: open
   - solve:
       name: swap
