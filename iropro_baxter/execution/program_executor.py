@@ -16,6 +16,8 @@ waypoints); the arm then holds where it is.
 
 from __future__ import annotations
 
+import math
+
 import threading
 from dataclasses import dataclass
 from typing import Callable, Mapping, Optional
@@ -27,6 +29,12 @@ from ..core.world import Landmark
 from ..teaching.recorder import RobotIO
 
 APPROACH_HEIGHT = 0.10
+#: Extra depths (m) a suction cup is pressed to when it does not seal at the demonstrated pose.
+SUCTION_PRESS = (0.004, 0.008)
+#: Approach points closer than this (m, in XY) are reached on a straight line at constant height.
+LINEAR_TRANSIT = 0.45
+#: ...only below this height (m in base); higher up (e.g. from neutral) a joint move is safe.
+TRANSIT_MAX_Z = 0.05
 
 
 class ExecutionError(RuntimeError):
@@ -143,11 +151,30 @@ class ProgramExecutor:
                 self._move(arm, k, s.describe(), dict(s.joints), threshold=0.005)
             elif isinstance(s, GripperStep):
                 holding = self.io.gripper(arm, s.close)
+                if s.close and not holding and retreat is not None:
+                    holding = self._press_for_suction(arm, k, retreat)
                 if s.close and not holding:
                     raise ExecutionError(k, "the gripper missed: nothing is held after closing (is the object "
                                          "where perception saw it, and does this gripper suit it?)", s.describe())
         if retreat is not None:
             self._retreat(arm, retreat)
+
+    def _press_for_suction(self, arm: str, k: int, retreat: tuple[int, Pose, dict[str, float]]) -> bool:
+        """A suction cup that did not seal is pressed down a few millimetres and tried again.
+
+        Perception's top-face height is off by a millimetre or two; a person demonstrating would
+        press the cup onto the object. A claw gains nothing from this, so only suction does it.
+        """
+        kind = getattr(self.io, "gripper_type", lambda a: None)(arm)
+        if kind != "suction":
+            return False
+        _, pose, joints = retreat
+        for dz in SUCTION_PRESS:
+            lower = _up(pose, -dz)
+            self._linear(arm, k, "press the suction cup", self.io.endpoint_pose(arm), lower, joints)
+            if self.io.gripper(arm, True):
+                return True
+        return False
 
     def _check(self, arm: str, k: int) -> None:
         if self._stop.is_set():
@@ -175,16 +202,28 @@ class ProgramExecutor:
             self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
 
     def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
-        """Joint-space transit to an approach point that never goes lower than where it starts.
+        """Transit to an approach point without sweeping through objects.
 
-        A joint move from high up (e.g. the neutral pose) straight to a low approach point can
-        sweep the forearm through objects; instead go across at the current height, then descend
-        along a straight line.
+        A joint move between two poses near the table does not keep the gripper high: with a held
+        object it can dip and shove what stands nearby. So: rise vertically to the higher of the two
+        heights, then go across on a straight line when the target is near (joint-space across
+        only for long moves, which start high up), and the caller descends on a straight line.
         """
         (ax, ay, az), q = above[0]
-        cz = self.io.endpoint_pose(arm)[0][2]
+        here, q_here = self.io.endpoint_pose(arm)
+        cx, cy, cz = here
+        top = max(cz, az)
+        seed = self.io.joint_angles(arm)
+        if cz < top - 0.005:
+            self._linear(arm, k, what, ((cx, cy, cz), q_here), ((cx, cy, top), q_here), seed)
+            seed = self.io.joint_angles(arm)
+        if math.hypot(ax - cx, ay - cy) < LINEAR_TRANSIT and top < TRANSIT_MAX_Z:
+            self._linear(arm, k, what, ((cx, cy, top), q), ((ax, ay, top), q), seed)
+            if top > az + 0.005:
+                self._linear(arm, k, what, ((ax, ay, top), q), above[0], self.io.joint_angles(arm))
+            return
         if cz > az + 0.02:
-            high = ((ax, ay, cz), q)
+            high = ((ax, ay, top), q)
             sol = self.io.solve_ik(arm, high, above[1])
             if sol is not None:
                 self._move(arm, k, what, sol)
