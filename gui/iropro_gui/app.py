@@ -169,8 +169,12 @@ def build_controller(library_path: str | Path) -> "object":
 
     path = Path(library_path).expanduser()
     path.parent.mkdir(parents=True, exist_ok=True)
+    from iropro_baxter.robot.clear_view import ClearViewWorld
+
     library = ThreadLocalLibrary(path)
-    teacher = Teacher(library, RosRobotIO(), PerceptionWorld())  # type: ignore[arg-type]
+    io = RosRobotIO()
+    # before each detection an arm left over the table is moved out of the camera's view
+    teacher = Teacher(library, io, ClearViewWorld(io, PerceptionWorld().detect))  # type: ignore[arg-type]
     return Controller(library, teacher, Planner())
 
 
