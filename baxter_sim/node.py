@@ -12,6 +12,7 @@ sim.launch``. Parameters: :class:`baxter_sim.config.SimConfig`.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import sys
 import time
@@ -25,6 +26,12 @@ from .config import SimConfig
 from .robot_model import SIDES, RobotConfig, build_urdf, write_urdf
 
 SOFTWARE_VERSION = "1.2.0"
+
+
+def pybullet_module():  # type: ignore[no-untyped-def]
+    import pybullet
+
+    return pybullet
 
 
 def _cache_dir() -> Path:
@@ -103,10 +110,25 @@ class SimNode:
         self.grippers.reset(self.world)
         rospy.loginfo("baxter_sim: scene reset")
 
+    def place_object(self, name: str, x: float, y: float) -> str:
+        """Put object ``name`` upright on the table at (x, y), as a person would by hand."""
+        body = self.world.bodies.get(name)
+        if body is None:
+            raise ValueError(f"no object {name!r}; objects: {sorted(self.world.bodies)}")
+        if any(self.world.grasped(s) == name for s in SIDES):
+            raise ValueError(f"{name} is held by a gripper; release it first")
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError("x and y must be finite numbers (metres, base frame)")
+        dims = self.world.objects()[name].dims
+        z = self.scene.table.top_z + dims[2] / 2 + 0.002
+        self.client.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
+        self.client.changeDynamics(body, -1, activationState=pybullet_module().ACTIVATION_STATE_WAKE_UP)
+        return f"{name} placed at ({x:.3f}, {y:.3f})"
+
     def tick(self) -> None:
         self.bridge.apply_commands()
         self.grippers.apply_commands(self.world.time)
-        self.services.serve(self.ground_truth, self.reset)
+        self.services.serve(self.ground_truth, self.reset, self.place_object)
         self.grippers.step(self.world.time)
         self.world.step()
         stamp = self._stamp()

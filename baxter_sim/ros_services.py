@@ -24,6 +24,7 @@ from .robot_model import SIDES, arm_joint_names
 IK_SERVICE = "/ExternalTools/{side}/PositionKinematicsNode/IKService"
 GROUND_TRUTH_SERVICE = "/baxter_sim/ground_truth"
 RESET_SERVICE = "/baxter_sim/reset"
+PLACE_SERVICE = "/baxter_sim/place_object"
 
 
 class IKServer:
@@ -106,6 +107,10 @@ class MainThreadServices:
         self._jobs: queue.Queue[tuple[str, Future]] = queue.Queue()
         rospy.Service(GROUND_TRUTH_SERVICE, Trigger, lambda req: self._call("truth"))
         rospy.Service(RESET_SERVICE, Trigger, lambda req: self._call("reset"))
+        from iropro_msgs.srv import PlaceObject, PlaceObjectResponse
+
+        self._place_resp = PlaceObjectResponse
+        rospy.Service(PLACE_SERVICE, PlaceObject, self._on_place)
 
     def _call(self, what: str) -> TriggerResponse:
         fut: Future = Future()
@@ -116,7 +121,18 @@ class MainThreadServices:
             return TriggerResponse(success=False, message=f"{what} failed: {e}")
         return TriggerResponse(success=ok, message=text)
 
-    def serve(self, truth: Callable[[], dict], reset: Callable[[], None]) -> None:
+    def _on_place(self, req: Any) -> Any:
+        """Move an object on the table as a person would by hand (tests and benchmarks only)."""
+        fut: Future = Future()
+        self._jobs.put((("place", req.name, float(req.x), float(req.y)), fut))  # type: ignore[arg-type]
+        try:
+            ok, text = fut.result(timeout=30.0)
+        except Exception as e:
+            return self._place_resp(success=False, message=str(e))
+        return self._place_resp(success=ok, message=text)
+
+    def serve(self, truth: Callable[[], dict], reset: Callable[[], None],
+              place: Callable[[str, float, float], str] | None = None) -> None:
         """Answer pending requests (main thread)."""
         while True:
             try:
@@ -124,7 +140,11 @@ class MainThreadServices:
             except queue.Empty:
                 return
             try:
-                if what == "truth":
+                if isinstance(what, tuple):
+                    if place is None:
+                        raise RuntimeError("placing objects is not available")
+                    fut.set_result((True, place(*what[1:])))
+                elif what == "truth":
                     fut.set_result((True, json.dumps(truth())))
                 else:
                     reset()

@@ -35,6 +35,9 @@ SUCTION_PRESS = (0.004, 0.008)
 LINEAR_TRANSIT = 0.45
 #: ...only below this height (m in base); higher up (e.g. from neutral) a joint move is safe.
 TRANSIT_MAX_Z = 0.05
+#: Straight transits near the table happen at least this high (m in base, ~22 cm above the table):
+#: high enough that the forearm, not only the gripper, clears objects standing nearby.
+TRAVEL_Z = 0.0
 
 
 class ExecutionError(RuntimeError):
@@ -212,7 +215,7 @@ class ProgramExecutor:
         (ax, ay, az), q = above[0]
         here, q_here = self.io.endpoint_pose(arm)
         cx, cy, cz = here
-        top = max(cz, az)
+        top = max(cz, az, TRAVEL_Z)
         seed = self.io.joint_angles(arm)
         if cz < top - 0.005:
             self._linear(arm, k, what, ((cx, cy, cz), q_here), ((cx, cy, top), q_here), seed)

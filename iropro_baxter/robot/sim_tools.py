@@ -32,3 +32,15 @@ def ground_truth(timeout: float = 10.0) -> dict[str, Any]:
 def reset_sim(timeout: float = 10.0) -> None:
     """Put the simulator back to its scene's start (robot disabled, arms at neutral)."""
     _trigger(RESET, timeout)
+
+
+def place_object(name: str, x: float, y: float, timeout: float = 10.0) -> str:
+    """Move a simulated object by hand onto the table at (x, y) (tests and benchmarks only)."""
+    from iropro_msgs.srv import PlaceObject
+
+    service = "/baxter_sim/place_object"
+    rospy.wait_for_service(service, timeout=timeout)
+    resp = rospy.ServiceProxy(service, PlaceObject)(name=name, x=x, y=y)
+    if not resp.success:
+        raise RuntimeError(f"{service}: {resp.message}")
+    return resp.message

@@ -9,27 +9,8 @@ from typing import Iterator
 import pytest
 
 from iropro_baxter.robot.sim_tools import reset_sim
-from iropro_baxter.rosproc import Proc, first_message, wait_until
-
-GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
-
-
-def launch_sim(env: dict[str, str], log: Path, **args: str) -> Proc:
-    """Start sim.launch with ``args`` on the master in ``env`` and wait for /robot/state."""
-    from baxter_core_msgs.msg import AssemblyState
-
-    cmd = ["roslaunch", "--wait", "iropro_baxter", "sim.launch"] + [f"{k}:={v}" for k, v in args.items()]
-    proc = Proc(cmd, env, log)
-    try:
-        wait_until(lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not proc.alive(),
-                   60.0, "baxter_sim /robot/state")
-    except TimeoutError:
-        proc.stop()
-        raise
-    if not proc.alive():
-        raise RuntimeError(f"sim.launch exited:\n{proc.output()[-3000:]}")
-    return proc
-
+from iropro_baxter.rosproc import Proc
+from simfixtures import GRASP_SCENE, launch_sim  # noqa: F401  (re-exported for tests)
 
 @pytest.fixture(scope="session")
 def sim(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.TempPathFactory) -> Iterator[Proc]:

@@ -43,11 +43,20 @@ def _domain() -> Domain:
     return Domain("house", actions=(MOVE,))
 
 
-def _executor(detect, decide, progress=None):  # type: ignore[no-untyped-def]
+def _positions_only(domain: Domain) -> Domain:
+    """The move action with ``to`` a POSITION (no stacking), for plans over table positions."""
+    from iropro_baxter.core.actions.schema import Parameter
+
+    mv = domain.actions[0]
+    params = tuple(Parameter(p.name, "position") if p.name == "to" else p for p in mv.parameters)
+    return dataclasses.replace(domain, actions=(dataclasses.replace(mv, parameters=params),))
+
+
+def _executor(detect, decide, progress=None, domain=None):  # type: ignore[no-untyped-def]
     io = RosRobotIO()
     programs = ProgramExecutor(io)
     planner = Planner()
-    ex = PlanExecutor(_domain(), {"move": PROGRAM}, detect, programs.run,
+    ex = PlanExecutor(domain or _domain(), {"move": PROGRAM}, detect, programs.run,
                       plan=lambda d, p: planner.plan(d, p, "auto", 10.0), decide=decide, progress=progress,
                       stop_robot=programs.stop)
     return ex, planner
@@ -101,3 +110,36 @@ def test_object_moved_since_detection_makes_the_grasp_miss_and_pauses_with_the_r
     assert f.step == 1 and f.kind == "execution" and "gripper missed" in f.reason, f.reason
     assert report.aborted and not report.success and report.unmet_goals == ["cube1 is on posB"]
     assert ground_truth()["grasped"]["right"] is None
+
+
+def test_object_moved_by_hand_mid_plan_is_detected_and_replanned_to_success(fresh_sim) -> None:
+    """A 3-step plan; after step 1 a person moves cube1 onto posM by hand. Step 2's precondition
+    (cube1 on posA) is then false: the executor pauses, the user chooses replan, and the new plan
+    from the perceived state reaches the goal."""
+    from iropro_baxter.robot.sim_tools import place_object
+
+    world = GroundTruthWorld()
+    start = world.detect()
+    goal = frozenset({Literal(Atom("on", ("cube1", "posM"))), Literal(Atom("on", ("base1", "posA")))})
+    problem = Problem("three", start.state, goal)
+    decisions: list[Failure] = []
+    moved: list[bool] = []
+
+    def progress(i: int, n: int, message: str) -> None:
+        if i == 2 and not moved:  # step 1 is done, step 2 not started: the person intervenes
+            moved.append(True)
+            place_object("cube1", *DEFAULT_POSITIONS["posM"])
+
+    ex, planner = _executor(world.detect, lambda f: decisions.append(f) or Decision.REPLAN, progress,
+                            _positions_only(_domain()))
+    try:
+        res = planner.plan(ex.domain, problem, "auto", 10.0)
+        assert res.ok and len(res.steps) == 3, [str(s) for s in res.steps]
+        report = ex.execute(problem, res.steps)
+    finally:
+        planner.close()
+    assert moved and decisions and decisions[0].step == 2, report.english()
+    assert report.replans >= 1 and report.success, report.english()
+    gt = ground_truth()["objects"]
+    assert math.dist(gt["cube1"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.02
+    assert math.dist(gt["base1"]["position"][:2], DEFAULT_POSITIONS["posA"]) < 0.02

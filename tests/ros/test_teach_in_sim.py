@@ -119,7 +119,7 @@ MOVE_POSITIONS = {**DEFAULT_POSITIONS, "posD": (0.55, -0.17), "posE": (0.55, -0.
 def move_sim(sim, ros_master, tmp_path_factory):  # type: ignore[no-untyped-def]
     """The simulator with move_scene.yaml for this module's last test (one simulator per master:
     the session one is stopped, and restarted in place with its scene afterwards)."""
-    from conftest import GRASP_SCENE, launch_sim
+    from simfixtures import GRASP_SCENE, launch_sim
 
     sim.stop()
     mine = launch_sim(ros_master, tmp_path_factory.mktemp("move_sim") / "sim.log", scene=str(MOVE_SCENE))
@@ -153,6 +153,7 @@ def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_
     gt = ground_truth()["objects"]
     assert math.dist(gt["base2"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.02
     assert math.dist(gt["base1"]["position"][:2], DEFAULT_POSITIONS["posB"]) < 0.02
+    assert math.dist(gt["cube1"]["position"][:2], MOVE_POSITIONS["posD"]) < 0.03, gt["cube1"]  # not knocked
 
     # BASE -> OBJECT: the same program moves the taller CUBE (grasped at its top, released above posA)
     types = lib.domain("house").types
