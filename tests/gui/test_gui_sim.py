@@ -5,7 +5,6 @@ is used by a solved plan whose execution moves the BASE in the simulator (ground
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import time
 from pathlib import Path
@@ -24,10 +23,13 @@ _ROS = Path(__file__).parent.parent / "ros" / "conftest.py"
 
 
 def _ros_conftest():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("ros_fixtures_for_gui", _ROS)
-    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
-    return mod
+    """tests/ros/simfixtures.py (launch_sim, GRASP_SCENE), imported by path."""
+    import sys
+
+    sys.path.insert(0, str(_ROS.parent))
+    import simfixtures
+
+    return simfixtures
 
 
 @pytest.fixture(scope="module")

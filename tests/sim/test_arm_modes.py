@@ -11,7 +11,7 @@ from baxter_sim import robot_model as rm
 from baxter_sim.arm_control import ArmController, Mode
 from baxter_sim.world import SimWorld
 
-from conftest import arm_q
+from simkit import arm_q
 
 TOL = 0.008726646  # move_to_joint_positions threshold
 

@@ -10,7 +10,7 @@ import pytest
 
 from baxter_sim.world import SimWorld
 
-from conftest import arm_q, linear_move, make_world, move_to
+from simkit import arm_q, linear_move, make_world, move_to
 
 SCENE = {"objects": [
     {"name": "cube_l", "type": "CUBE", "at": "posC"}, {"name": "roof_l", "type": "ROOF", "xy": [0.6, 0.45]},
