@@ -20,12 +20,16 @@ from browser import CHROME_ARGS, chrome_path  # noqa: E402
 
 COUNT_JS = """async (secs) => {
   const reg = window.__viserMutable.nodeRefFromName;
-  const name = Object.keys(reg).find(k => k.endsWith('/left_upper_shoulder'));
-  const obj = reg[name].current;
+  let obj = null;
+  for (let tries = 0; !obj && tries < 600; tries++) {   // the node mounts a few frames after it is registered
+    const name = Object.keys(reg).find(k => k.endsWith('/left_upper_shoulder') && reg[k] && reg[k].current);
+    if (name) obj = reg[name].current; else await new Promise(r => setTimeout(r, 50));
+  }
+  if (!obj) return -1;
   let last = null, n = 0;
   const t0 = performance.now();
   while (performance.now() - t0 < secs * 1000) {
-    await new Promise(r => requestAnimationFrame(r));
+    await new Promise(r => setTimeout(r, 10));   // not requestAnimationFrame: background tabs get none
     const q = obj.quaternion.toArray().join(',');
     if (q !== last) { n++; last = q; }
   }

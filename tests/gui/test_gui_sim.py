@@ -18,7 +18,7 @@ from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
 
 from browser import chrome_path, open_page
 
-pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(900)]
+pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(900)]
 _ROS = Path(__file__).parent.parent / "ros" / "conftest.py"
 
 
