@@ -1,7 +1,8 @@
 """``make demo``: a private ROS master plus the simulated Baxter stack, until Ctrl-C.
 
 Prints the master URI to use from another shell (``source env.sh; export ROS_MASTER_URI=...``).
-The GUI, perception and planner join this launch as they are built.
+Runs ``iropro.launch``: the simulator, perception, the planner and the web GUI, whose URL it
+prints (viser moves to the next free port when 8080 is taken, so the URL is read from its log).
 """
 
 from __future__ import annotations
@@ -21,10 +22,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scene", default=None, help="scene YAML (default: baxter_sim/scenes/default.yaml)")
     ap.add_argument("--port", type=int, default=0, help="ROS master port (default: a free one)")
     ap.add_argument("--seconds", type=float, default=0.0, help="stop after this long (0: until Ctrl-C)")
+    ap.add_argument("--gui-port", type=int, default=8080, help="web GUI port (default 8080)")
     args = ap.parse_args(argv)
     home = Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "iropro_demo"
     with PrivateMaster(home, args.port or None) as master:
-        cmd = ["roslaunch", "iropro_baxter", "iropro.launch"] + ([f"scene:={args.scene}"] if args.scene else [])
+        cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}"] + \
+            ([f"scene:={args.scene}"] if args.scene else [])
         stack = Proc(cmd, master.env, home / "demo.log")
         master.export()
         import rospy
@@ -39,6 +42,21 @@ def main(argv: list[str] | None = None) -> int:
                 print(stack.output()[-3000:], file=sys.stderr)
                 return 1
             uri = master.env["ROS_MASTER_URI"]
+            import re
+
+            url: list[str] = []
+
+            def gui_up() -> bool:
+                m = re.search(r"GUI: (http://\S+)", stack.output())
+                if m:
+                    url.append(m.group(1))
+                return bool(m) or not stack.alive()
+
+            try:
+                wait_until(gui_up, 90.0, "the web GUI")
+                print(f"demo: open {url[0]} in a browser", flush=True)
+            except TimeoutError:
+                print(f"demo: the GUI did not report its URL; see {home / 'demo.log'}", file=sys.stderr)
             print(f"demo: running. In another shell:\n  source env.sh && export ROS_MASTER_URI={uri}\n"
                   "  rostopic echo -n1 /robot/state\n(Ctrl-C to stop)", flush=True)
             deadline = time.monotonic() + args.seconds if args.seconds > 0 else None
