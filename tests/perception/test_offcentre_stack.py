@@ -31,3 +31,16 @@ def test_offcentre_cube_on_cube(dx: float, dy: float, yaw: float) -> None:
     bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
     on = {str(a) for a in p.state.atoms if a.predicate == "on"}
     assert on == {f"(on {bottom} posC)", f"(on {top} {bottom})"}
+
+
+def test_roof_on_cube_is_a_cube_carrying_a_roof() -> None:
+    """The ROOF hides most of the CUBE's top; the carrier must still be a CUBE (a roof carries nothing)."""
+    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posB"}, {"name": "r1", "type": "ROOF", "on": "c1"}]})
+    try:
+        frame = KinectCamera().render(w)
+        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
+    finally:
+        w.pb.disconnect()
+    objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
+    bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
+    assert (objs[bottom].type, objs[top].type) == ("cube", "roof")

@@ -124,13 +124,17 @@ class Perceiver:
         out: list[tuple[sg.Box, str]] = []
         for i, b in enumerate(boxes):
             t = classify(b.dims, cfg.type_table, cfg.unknown_threshold, occluded and i == len(boxes) - 1)[0]
-            if t == UNKNOWN and b.visible is not None:
-                t, b = self._carrier_type(b)
+            carries = i < len(boxes) - 1  # something stands on this layer
+            if carries and (t == UNKNOWN or not cfg.type_table[t].flat):
+                # a carrier has a flat top; its footprint is partly hidden by what it carries
+                ct, cb = self._carrier_type(b)
+                if ct != UNKNOWN:
+                    t, b = ct, cb
             out.append((b, t))
         return out
 
     def _carrier_type(self, b: sg.Box) -> tuple[str, sg.Box]:
-        """Type a lower stack layer whose footprint is hidden by an off-centre object on it.
+        """Type a lower stack layer whose footprint is hidden by the object on it.
 
         Mirroring its visible walls through the centre of the object above inflates the footprint
         when that object was placed a centimetre or two off-centre. What is still certain: the
