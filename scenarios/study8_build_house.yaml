@@ -32,10 +32,11 @@ operations:
         - pose: {relative_to: base1, offset: [0, 0, 0.03], yaw: -1.5708}   # ROOF onto the BASE
         - gripper: open
   - change_type: {action: move-claw, parameter: obj, type: object}
+  - change_type: {action: move-claw, parameter: from, type: element}   # the ROOF now stands on the BASE
   - change_type: {action: move-claw, parameter: to, type: element}
   - edit: {action: move-claw, add_preconditions: ["thin ?obj", "stackable ?obj ?to"]}
   - solve:
       name: house
       goals: [on cube1 base1, on roof1 cube1]
       expect_length: 3
-expect: {demonstrations: 2, edits: 6}
+expect: {demonstrations: 2, edits: 7}
