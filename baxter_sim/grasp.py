@@ -10,12 +10,12 @@ whose type has a flat top, with the cup roughly perpendicular to it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from . import robot_model as rm
+from .gripper_protocol import FingerFeedback, SuctionFeedback  # the protocol reads exactly what physics reports
 from .scene import ObjectType
 
 FINGER_MAX_FORCE: float = 20.0  # N, URDF effort limit of the finger joints
@@ -27,24 +27,6 @@ VACUUM_SEALED: int = 230  # sensor reading with a good seal (SDK default thresho
 VACUUM_LEAK: int = 4  # sucking in free air
 VACUUM_RISE: int = 60  # sensor counts gained per tick while sealing
 
-
-@dataclass(frozen=True)
-class FingerFeedback:
-    """Claw state: 0 = closed, 100 = open; ``gripping`` = stalled on an object touched by both fingers."""
-
-    position_pct: float
-    moving: bool
-    contact_object: str | None
-    gripping: bool
-    force_pct: float
-
-
-@dataclass(frozen=True)
-class SuctionFeedback:
-    """Suction state: ``vacuum_sensor`` 0..255 as in the SDK's JSON state; attached object name."""
-
-    vacuum_sensor: int
-    attached_object: str | None
 
 
 def _weld(pb: Any, robot: int, link: int, body: int, max_force: float) -> int:

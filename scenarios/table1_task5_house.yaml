@@ -1,0 +1,44 @@
+# Paper Table I, task 5: build a house with BASE, CUBE, ROOF - claw and suction from top.
+# Suction keeps to flat objects (`flat ?obj`), the claw to thin ones (`thin ?obj`), and
+# `stackable ?obj ?to` is the Tower-of-Hanoi rule (nothing on a ROOF, a BASE only on a BASE or
+# the table). The house is built on posB, in reach of both arms.
+name: table1-task5-house
+description: Two demonstrated actions, generalised, build BASE-CUBE-ROOF on posB.
+world:
+  scene:
+    objects:
+      - {name: base1, type: BASE, at: posA}
+      - {name: cube1, type: CUBE, at: posM}
+      - {name: roof1, type: ROOF, at: posC}
+operations:
+  - demonstrate:
+      name: move-suction
+      arm: right
+      steps:
+        - gripper: open
+        - pose: {relative_to: base1, offset: [0, 0, 0.0]}
+        - gripper: close
+        - pose: {relative_to: posB, offset: [0, 0, 0.05]}
+        - gripper: open
+  - change_type: {action: move-suction, parameter: obj, type: object}
+  - change_type: {action: move-suction, parameter: from, type: element}
+  - change_type: {action: move-suction, parameter: to, type: element}
+  - edit: {action: move-suction, add_preconditions: ["flat ?obj", "stackable ?obj ?to"]}
+  - demonstrate:
+      name: move-claw
+      arm: left
+      steps:
+        - gripper: open
+        - pose: {relative_to: roof1, offset: [0, 0, -0.025], yaw: -1.5708}
+        - gripper: close
+        - pose: {relative_to: base1, offset: [0, 0, 0.03], yaw: -1.5708}   # ROOF onto the BASE (now on posB)
+        - gripper: open
+  - change_type: {action: move-claw, parameter: obj, type: object}
+  - change_type: {action: move-claw, parameter: from, type: element}
+  - change_type: {action: move-claw, parameter: to, type: element}
+  - edit: {action: move-claw, add_preconditions: ["thin ?obj", "stackable ?obj ?to"]}
+  - solve:
+      name: house
+      goals: [on base1 posB, on cube1 base1, on roof1 cube1]
+      max_length: 3
+expect: {demonstrations: 2, edits: 8}
