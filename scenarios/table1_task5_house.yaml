@@ -1,11 +1,17 @@
 # Paper Table I, task 5: build a house with BASE, CUBE, ROOF - claw and suction from top.
 # Suction keeps to flat objects (`flat ?obj`), the claw to thin ones (`thin ?obj`), and
 # `stackable ?obj ?to` is the Tower-of-Hanoi rule (nothing on a ROOF, a BASE only on a BASE or
-# the table). The house is built on posB, in reach of both arms.
+# the table). All four positions are within reach of both arms (iRoPro's posA and posC are not:
+# posA is out of the claw's reach, posC out of the suction's), so any free one can be used.
 name: table1-task5-house
 description: Two demonstrated actions, generalised, build BASE-CUBE-ROOF on posB.
 world:
   scene:
+    positions:
+      - {name: posA, x: 0.656, y: -0.16}
+      - {name: posB, x: 0.76, y: -0.01}
+      - {name: posC, x: 0.55, y: 0.12}
+      - {name: posM, x: 0.656, y: 0.05}
     objects:
       - {name: base1, type: BASE, at: posA}
       - {name: cube1, type: CUBE, at: posM}

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-CI_SCENARIOS = ["study1_move_base"]
+CI_SCENARIOS = ["study1_move_base", "table1_task1_tower3", "table1_task5_house"]
 
 pytestmark = pytest.mark.ros
 
