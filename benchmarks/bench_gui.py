@@ -21,9 +21,11 @@ from browser import CHROME_ARGS, chrome_path  # noqa: E402
 COUNT_JS = """async (secs) => {
   const reg = window.__viserMutable.nodeRefFromName;
   let obj = null;
-  for (let tries = 0; !obj && tries < 600; tries++) {   // the node mounts a few frames after it is registered
-    const name = Object.keys(reg).find(k => k.endsWith('/left_upper_shoulder') && reg[k] && reg[k].current);
-    if (name) obj = reg[name].current; else await new Promise(r => setTimeout(r, 50));
+  const give_up = performance.now() + 20000;
+  while (!obj && performance.now() < give_up) {   // the node mounts a few frames after it is registered
+    const name = Object.keys(reg).find(k => k.endsWith('/left_upper_shoulder') && reg[k]);
+    if (name) obj = reg[name].quaternion ? reg[name] : reg[name].current;   // the Object3D (or a ref to it)
+    if (!obj) await new Promise(r => setTimeout(r, 50));
   }
   if (!obj) return -1;
   let last = null, n = 0;
@@ -54,10 +56,11 @@ def main(seconds: float = 5.0) -> None:
     threading.Thread(target=publish, daemon=True).start()
     rows = []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chrome_path(), args=CHROME_ARGS)
-        pages = []
-        for i in range(2):
-            page = browser.new_page(viewport={"width": 1280, "height": 800})
+        browsers, pages = [], []
+        for i in range(2):  # one browser each: a background tab's timers are throttled
+            browser = p.chromium.launch(executable_path=chrome_path(), args=CHROME_ARGS)
+            browsers.append(browser)
+            page = browser.new_page(viewport={"width": 480, "height": 360})  # small: software GL on 2 cores
             t0 = time.monotonic()
             page.goto(f"http://127.0.0.1:{app.port}")
             page.get_by_role("button", name="STOP").wait_for(timeout=60_000)
@@ -65,14 +68,17 @@ def main(seconds: float = 5.0) -> None:
             page.wait_for_function("() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
                                    ".some(n => n.endsWith('/left_upper_shoulder'))", timeout=120_000)
             rows.append((f"client {i + 1}: page → panel shown", f"{t_panel:.2f} s"))
+            print(f"client {i + 1}: panel after {t_panel:.2f} s", file=sys.stderr, flush=True)
             rows.append((f"client {i + 1}: page → robot in scene", f"{time.monotonic() - t0:.2f} s"))
             pages.append(page)
         results: list[float] = [0.0, 0.0]
 
-        for i, page in enumerate(pages):  # sequential evaluate, but both clients stay connected
+        for i, page in enumerate(pages):  # one after the other, but both clients stay connected
+            print(f"client {i + 1}: counting joint updates for {seconds} s", file=sys.stderr, flush=True)
             results[i] = page.evaluate(COUNT_JS, seconds)
             rows.append((f"client {i + 1}: joint updates seen in browser", f"{results[i]:.1f} Hz"))
-        browser.close()
+        for b in browsers:
+            b.close()
     stop.set()
     rows.append(("server pushes (render thread)", f"{app.scene.renders} total"))
     app.close()
