@@ -107,11 +107,14 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
         sim = Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={scene}", f"sim_time:={str(not realtime).lower()}",
                     "tf:=false", "kinect_rate:=0", f"kinect_noise:={str(scenario.noise).lower()}",
                     f"kinect_seed:={seed}"], master.env, work / "sim.log")
-        perc = Proc(["roslaunch", "iropro_baxter", "perception.launch",
-                     f"config:={_perception_config(scenario, work / 'perception.yaml')}"], master.env,
-                    work / "perception.log")
+        perc: Proc | None = None
         try:
-            _wait_stack(master, sim)
+            # one roslaunch at a time: two starting together on a fresh master race on /run_id
+            _wait_for(master, sim, "/ExternalTools/left/PositionKinematicsNode/IKService", "the simulator")
+            perc = Proc(["roslaunch", "iropro_baxter", "perception.launch",
+                         f"config:={_perception_config(scenario, work / 'perception.yaml')}"], master.env,
+                        work / "perception.log")
+            _wait_for(master, perc, "/iropro/detect", "perception")
             env = dict(master.env)
             out = subprocess.run([sys.executable, "-m", "iropro_baxter.scenario.runner", "--child", str(path),
                                   str(seed), str(work / "library.db")], env=env, capture_output=True, text=True,
@@ -125,30 +128,32 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
         except subprocess.TimeoutExpired:
             result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [],
                       "error": f"timed out after {CHILD_TIMEOUT:.0f} s"}
+        except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
+            result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
         finally:
-            perc.stop()
+            if perc is not None:
+                perc.stop()
             sim.stop()
     result["wall_s"] = time.monotonic() - t0
     result["workdir"] = str(work)
     return result
 
 
-def _wait_stack(master: PrivateMaster, sim: Proc) -> None:
+def _wait_for(master: PrivateMaster, proc: Proc, service: str, what: str) -> None:
     import rosgraph
     import rosservice
 
     os.environ.update(master.env)
 
     def up() -> bool:
-        if not sim.alive():
-            raise RuntimeError(f"the simulator exited:\n{sim.output()[-2000:]}")
+        if not proc.alive():
+            raise RuntimeError(f"{what} exited:\n{proc.output()[-2000:]}")
         try:
-            return "/iropro/detect" in rosservice.get_service_list() and \
-                "/ExternalTools/left/PositionKinematicsNode/IKService" in rosservice.get_service_list()
+            return service in rosservice.get_service_list()
         except (rosservice.ROSServiceIOException, rosgraph.masterapi.Error):
             return False
 
-    wait_until(up, 120.0, "the simulator and perception to start", period=0.5)
+    wait_until(up, 120.0, f"{what} to start ({service})", period=0.5)
 
 
 def _child_main(argv: list[str]) -> int:
