@@ -130,6 +130,7 @@ class ProgramExecutor:
             on_step: Optional[Callable[[int, str], None]] = None) -> None:
         """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
         self._stop.clear()
+        self._holding = False  # a held object is carried on straight lines, high (see _transit)
         program.validate()
         targets = self.plan(program, self.resolve(program, landmarks, binding))
         arm = program.arm
@@ -154,8 +155,10 @@ class ProgramExecutor:
                 self._move(arm, k, s.describe(), dict(s.joints), threshold=0.005)
             elif isinstance(s, GripperStep):
                 holding = self.io.gripper(arm, s.close)
+                self._holding = bool(s.close and holding)
                 if s.close and not holding and retreat is not None:
                     holding = self._press_for_suction(arm, k, retreat)
+                    self._holding = holding
                 if s.close and not holding:
                     raise ExecutionError(k, "the gripper missed: nothing is held after closing (is the object "
                                          "where perception saw it, and does this gripper suit it?)", s.describe())
@@ -207,14 +210,25 @@ class ProgramExecutor:
     def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
         """Transit to an approach point without sweeping through objects.
 
-        A joint move between two poses near the table does not keep the gripper high: with a held
-        object it can dip and shove what stands nearby. So: rise vertically to the higher of the two
-        heights, then go across on a straight line when the target is near (joint-space across
-        only for long moves, which start high up), and the caller descends on a straight line.
+        Empty gripper: across at the current height when that is higher, then straight down (a
+        joint move from high up straight to a low point can sweep the forearm through objects).
+        Holding an object: a joint move between two poses near the table can dip and shove what
+        stands nearby with the held object, so rise to >= TRAVEL_Z, go across on a straight line
+        when the target is near, and descend on a straight line.
         """
         (ax, ay, az), q = above[0]
         here, q_here = self.io.endpoint_pose(arm)
         cx, cy, cz = here
+        if not self._holding:  # empty gripper: across at the current height if higher, then down
+            if cz > az + 0.02:
+                high = ((ax, ay, cz), q)
+                sol = self.io.solve_ik(arm, high, above[1])
+                if sol is not None:
+                    self._move(arm, k, what, sol)
+                    self._linear(arm, k, what, high, above[0], sol)
+                    return
+            self._move(arm, k, what, above[1])
+            return
         top = max(cz, az, TRAVEL_Z)
         seed = self.io.joint_angles(arm)
         if cz < top - 0.005:

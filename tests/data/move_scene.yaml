@@ -5,5 +5,5 @@ table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
 objects:
   - {name: base1, type: BASE, at: posA}
   - {name: base2, type: BASE, xy: [0.55, -0.02]}
-  - {name: cube1, type: CUBE, xy: [0.55, -0.17]}
+  - {name: cube1, type: CUBE, xy: [0.5, -0.24]}   # "posD": clear of the arm reaching posE
 seed: 0

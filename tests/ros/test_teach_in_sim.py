@@ -112,7 +112,7 @@ def test_teach_move_roof_with_the_claw_and_replay(fresh_sim, tmp_path: Path) -> 
 # ---------------------------------------------------------------- the demo, its own scene
 MOVE_SCENE = Path(__file__).parent.parent / "data" / "move_scene.yaml"
 #: the table's marked positions plus posD and posE, where the move scene's CUBE and second BASE stand
-MOVE_POSITIONS = {**DEFAULT_POSITIONS, "posD": (0.55, -0.17), "posE": (0.55, -0.02)}
+MOVE_POSITIONS = {**DEFAULT_POSITIONS, "posD": (0.5, -0.24), "posE": (0.55, -0.02)}
 
 
 @pytest.fixture(scope="module")
