@@ -1,9 +1,11 @@
 """End to end in headless Chromium, over the fake robot world (no ROS): create a user, teach an
 action by demonstration (gizmo releases are the panel's teleop job), see the inferred conditions,
 make a problem, solve, see the plan, execute; then an unsolvable goal shows the diagnosis.
-Screenshots: tmp_path on every run, docs/gui.png refreshed on success."""
+Screenshots: tmp_path on every run; docs/gui.png is refreshed only with IROPRO_UPDATE_DOCS=1."""
 
 from __future__ import annotations
+
+import os
 
 import shutil
 import time
@@ -139,8 +141,9 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             fix.click()
             page.get_by_text("Step 1 of 1").wait_for(timeout=20_000)  # solved after the fix: simulation
             assert ed.plan_lines() == ["Action 1: action1(cube1, posC, posA)"]
-            DOCS.parent.mkdir(exist_ok=True)
-            shutil.copy(tmp_path / "plan.png", DOCS)
+            if os.environ.get("IROPRO_UPDATE_DOCS") == "1":  # never touch the checkout in CI
+                DOCS.parent.mkdir(exist_ok=True)
+                shutil.copy(tmp_path / "plan.png", DOCS)
         except Exception:
             page.screenshot(path=str(tmp_path / "failure.png"))
             (tmp_path / "failure.html").write_text(page.content())
