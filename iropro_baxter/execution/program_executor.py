@@ -220,14 +220,7 @@ class ProgramExecutor:
         here, q_here = self.io.endpoint_pose(arm)
         cx, cy, cz = here
         if not self._holding:  # empty gripper: across at the current height if higher, then down
-            if cz > az + 0.02:
-                high = ((ax, ay, cz), q)
-                sol = self.io.solve_ik(arm, high, above[1])
-                if sol is not None:
-                    self._move(arm, k, what, sol)
-                    self._linear(arm, k, what, high, above[0], sol)
-                    return
-            self._move(arm, k, what, above[1])
+            self._across_then_down(arm, k, what, above, cz)
             return
         top = max(cz, az, TRAVEL_Z)
         seed = self.io.joint_angles(arm)
@@ -239,8 +232,15 @@ class ProgramExecutor:
             if top > az + 0.005:
                 self._linear(arm, k, what, ((ax, ay, top), q), above[0], self.io.joint_angles(arm))
             return
-        if cz > az + 0.02:
-            high = ((ax, ay, top), q)
+        self._across_then_down(arm, k, what, above, top)
+
+    def _across_then_down(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]],
+                          height: float) -> None:
+        """Joint move to above the approach point at ``height``, then straight down to it; a plain
+        joint move to the approach point when it is not lower than ``height`` or IK fails there."""
+        (ax, ay, az), q = above[0]
+        if height > az + 0.02:
+            high = ((ax, ay, height), q)
             sol = self.io.solve_ik(arm, high, above[1])
             if sol is not None:
                 self._move(arm, k, what, sol)

@@ -79,8 +79,9 @@ def test_iropro_validation_messages(move: TaughtAction) -> None:
 
 def test_signature_types_are_checked(move: TaughtAction) -> None:
     # on(object, element): generalising the moved object to ELEMENT would allow a position to be on something
-    refused(lambda: E.change_type(move, "obj", "element", T),
-            "obj can't be a element: .* on needs argument 1 to be a object, but '\\?obj' is a element")
+    with pytest.raises(E.EditError, match="on needs argument 1 to be a object, but '\\?obj' is a element"):
+        E.change_type(move, "obj", "element", T)
+    assert move.schema.parameters[0].type == "base"  # the action itself is left as it was
 
 
 def test_rename_parameter_updates_schema_and_program(move: TaughtAction) -> None:
@@ -104,4 +105,6 @@ def test_rename_and_copy_action(move: TaughtAction) -> None:
 
 def test_program_reference_must_stay_a_parameter(move: TaughtAction) -> None:
     bad = TaughtAction(move.schema, move.program.rename_references({"obj": "ghost"}))
-    refused(lambda: E.validate_action(bad, T), "moves relative to 'ghost', which is not a parameter")
+    assert bad.program.references() == ["ghost", "to"]
+    with pytest.raises(E.EditError, match="moves relative to 'ghost', which is not a parameter"):
+        E.validate_action(bad, T)
