@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pybullet
 import rospy
 from rosgraph_msgs.msg import Clock
 
@@ -26,12 +27,6 @@ from .config import SimConfig
 from .robot_model import SIDES, RobotConfig, build_urdf, write_urdf
 
 SOFTWARE_VERSION = "1.2.0"
-
-
-def pybullet_module():  # type: ignore[no-untyped-def]
-    import pybullet
-
-    return pybullet
 
 
 def _cache_dir() -> Path:
@@ -43,7 +38,6 @@ class SimNode:
     """Owns the world and the ROS bridges; :meth:`spin` is the main loop."""
 
     def __init__(self, cfg: SimConfig) -> None:
-        import pybullet
         from pybullet_utils.bullet_client import BulletClient
 
         from .ros_bridge import SdkBridge
@@ -122,7 +116,7 @@ class SimNode:
         dims = self.world.objects()[name].dims
         z = self.scene.table.top_z + dims[2] / 2 + 0.002
         self.client.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
-        self.client.changeDynamics(body, -1, activationState=pybullet_module().ACTIVATION_STATE_WAKE_UP)
+        self.client.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_WAKE_UP)
         return f"{name} placed at ({x:.3f}, {y:.3f})"
 
     def tick(self) -> None:
