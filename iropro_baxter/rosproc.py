@@ -114,6 +114,9 @@ class PrivateMaster:
         self.proc = Proc(["roscore", "-p", str(self.port)], self.env, self.home / "roscore.log")
         master = rosgraph.Master("/probe", master_uri=self.env["ROS_MASTER_URI"])
         wait_until(master.is_online, 20.0, f"roscore on port {self.port}")
+        # roscore sets /run_id just after the master is up; a roslaunch started in between sets its
+        # own and then dies with "run_id on parameter server does not match declared run_id".
+        wait_until(lambda: _has_param(master, "/run_id"), 20.0, f"roscore on port {self.port} to set /run_id")
         return self
 
     def export(self) -> None:
@@ -122,6 +125,13 @@ class PrivateMaster:
     def __exit__(self, *exc: object) -> None:
         if self.proc:
             self.proc.stop()
+
+
+def _has_param(master: object, name: str) -> bool:
+    try:
+        return bool(master.hasParam(name))  # type: ignore[attr-defined]
+    except Exception:  # the master is still starting
+        return False
 
 
 def first_message(topic: str, typ: type, timeout: float) -> object | None:

@@ -98,3 +98,33 @@ def angle_between(a: Sequence[float], b: Sequence[float]) -> float:
 def top_down(yaw: float = 0.0) -> Quat:
     """Gripper z axis pointing straight down at the table, turned by ``yaw`` about the vertical."""
     return quat_from_euler(math.pi, 0.0, yaw)
+
+
+def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quat:
+    """Spherical interpolation from ``a`` (t=0) to ``b`` (t=1) the short way round (xyzw).
+
+    Straight-line moves interpolate the orientation with this so a wrist turn is spread over the
+    waypoints instead of happening at the first one.
+    """
+    qa, qb = normalize(a), normalize(b)
+    dot = sum(x * y for x, y in zip(qa, qb))
+    if dot < 0.0:  # q and -q are the same rotation: take the shorter arc
+        qb, dot = tuple(-c for c in qb), -dot  # type: ignore[assignment]
+    if dot > 0.9995:  # nearly equal: linear interpolation is exact enough and avoids 0/0
+        return normalize([x + (y - x) * t for x, y in zip(qa, qb)])
+    theta = math.acos(dot)
+    s = math.sin(theta)
+    wa, wb = math.sin((1.0 - t) * theta) / s, math.sin(t * theta) / s
+    return normalize([wa * x + wb * y for x, y in zip(qa, qb)])
+
+
+def tool_axis_vertical(q: Sequence[float], tolerance: float = 0.2) -> bool:
+    """True when the gripper's z (approach) axis points down within ``tolerance`` rad."""
+    z = rotate(q, (0.0, 0.0, 1.0))
+    return math.acos(max(-1.0, min(1.0, -z[2]))) <= tolerance
+
+
+def turned_about_vertical(q: Sequence[float], angle: float) -> Quat:
+    """``q`` turned by ``angle`` about the base's vertical axis (e.g. π for a two-finger claw,
+    which grips the same way turned half a turn)."""
+    return quat_multiply(quat_from_euler(0.0, 0.0, angle), q)

@@ -24,7 +24,7 @@ from typing import Callable, Mapping, Optional
 
 from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError,
                                     target_pose)
-from ..core.geometry import Pose
+from ..core.geometry import Pose, slerp, tool_axis_vertical, turned_about_vertical
 from ..core.world import Landmark
 from ..teaching.recorder import RobotIO
 
@@ -38,6 +38,14 @@ TRANSIT_MAX_Z = 0.05
 #: Straight transits near the table happen at least this high (m in base, ~22 cm above the table):
 #: high enough that the forearm, not only the gripper, clears objects standing nearby.
 TRAVEL_Z = 0.0
+#: A straight-line waypoint whose IK solution is further than this (rad, in any joint) from the
+#: previous one has jumped to another arm configuration: the joint move between the two sweeps
+#: the arm through the workspace (seen knocking a CUBE off a stack), so the segment is split.
+MAX_JOINT_JUMP = 0.5
+#: How many times a jumping segment is halved before the arm changes configuration on purpose,
+#: in joint steps of at most JOINT_SUBSTEP (rad).
+MAX_SPLITS = 3
+JOINT_SUBSTEP = 0.1
 
 
 class ExecutionError(RuntimeError):
@@ -99,6 +107,7 @@ class ProgramExecutor:
         """IK for every pose keyframe (and its approach point), seeded with the demonstrated joints."""
         targets: dict[int, _Target] = {}
         steps = program.steps
+        reference = self.io.joint_angles(program.arm)  # the wrist turns as little as it can from here
         for i, s in enumerate(steps):
             if not isinstance(s, PoseKeyframe):
                 continue
@@ -106,13 +115,13 @@ class ProgramExecutor:
                 pose = target_pose(steps, i, frames)
             except ProgramError as e:
                 raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
-            sol = self.io.solve_ik(program.arm, pose, s.seed or None)
-            if sol is None and s.seed:  # far from the demonstration: the shown elbow pose may not fit
-                sol = self.io.solve_ik(program.arm, pose, None)
-            if sol is None:
+            best = self._solve_pose(program.arm, pose, s.seed or None, reference)
+            if best is None:
                 raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
                                      f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
                                      "robot or teach the pose again", s.describe())
+            pose, sol = best
+            reference = sol
             above = None
             grasp_point = i + 1 < len(steps) and isinstance(steps[i + 1], GripperStep)
             if grasp_point and s.reference != BASE and self.approach > 0:
@@ -124,6 +133,31 @@ class ProgramExecutor:
                 above = (up, usol)
             targets[i] = _Target(pose, sol, above)
         return targets
+
+    def _solve_pose(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]],
+                    reference: Mapping[str, float]) -> Optional[tuple[Pose, dict[str, float]]]:
+        """IK for ``pose`` or, for a top-down gripper, the same pose turned half a turn about the
+        vertical, whichever moves the joints least from ``reference``.
+
+        A two-finger claw and a suction cup grip the same way turned by π, and every object type
+        (boxes and the ROOF prism) looks the same turned by π; without this choice a perceived yaw
+        near ±90° from the demonstration makes the wrist turn most of a revolution (past its limit
+        it unwinds the long way round, sweeping the arm through the scene).
+        """
+        candidates = [pose]
+        if tool_axis_vertical(pose[1]):
+            candidates.append((pose[0], turned_about_vertical(pose[1], math.pi)))
+        best: Optional[tuple[float, Pose, dict[str, float]]] = None
+        for c in candidates:
+            sol = self.io.solve_ik(arm, c, seed)
+            if sol is None and seed:  # far from the demonstration: the shown elbow pose may not fit
+                sol = self.io.solve_ik(arm, c, None)
+            if sol is None:
+                continue
+            cost = max((abs(sol[n] - v) for n, v in reference.items() if n in sol), default=0.0)
+            if best is None or cost < best[0] - 1e-6:
+                best = (cost, c, sol)
+        return None if best is None else (best[1], best[2])
 
     # --------------------------------------------------------------- execution
     def run(self, program: Program, landmarks: Mapping[str, Landmark], binding: Optional[Mapping[str, str]] = None,
@@ -194,18 +228,41 @@ class ProgramExecutor:
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
 
     def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float]) -> None:
+        """Move the endpoint along the straight line ``start`` → ``end`` in ``linear_steps``
+        waypoints, each solved from the previous solution and checked for continuity."""
         n = max(1, self.linear_steps)
         sol = dict(seed)
+        prev = start[0]
         for j in range(1, n + 1):
             self._check(arm, k)
             t = j / n
             p = tuple(a + (b - a) * t for a, b in zip(start[0], end[0]))
-            nxt = self.io.solve_ik(arm, (p, end[1]), sol)  # type: ignore[arg-type]
-            if nxt is None:
-                raise ExecutionError(k, f"no IK solution on the straight line at {tuple(round(c, 3) for c in p)}",
-                                     what)
-            sol = nxt
-            self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
+            q = slerp(start[1], end[1], t)  # a wrist turn is spread over the line
+            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0):  # type: ignore[arg-type]
+                self._check(arm, k)
+                self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
+            prev = p
+
+    def _continuous(self, arm: str, k: int, what: str, a: tuple[float, ...], b: tuple[float, ...],
+                    q: tuple[float, float, float, float], sol: Mapping[str, float], depth: int) -> list[dict[str, float]]:
+        """IK solutions from ``a`` to ``b`` with no joint jumping more than MAX_JOINT_JUMP between
+        consecutive ones (halving the segment up to MAX_SPLITS times), else ExecutionError."""
+        nxt = self.io.solve_ik(arm, (b, q), sol)  # type: ignore[arg-type]
+        if nxt is None:
+            raise ExecutionError(k, f"no IK solution on the straight line at {tuple(round(c, 3) for c in b)}", what)
+        joint, jump = max(((n, abs(nxt[n] - v)) for n, v in sol.items() if n in nxt), key=lambda e: e[1],
+                          default=("", 0.0))
+        if jump <= MAX_JOINT_JUMP:
+            return [nxt]
+        if depth >= MAX_SPLITS:
+            # The line itself needs another arm configuration here (a joint limit or the elbow):
+            # change over in small synchronous joint steps, so the arm follows the straight path in
+            # joint space instead of each joint racing to its target on its own.
+            n = max(2, math.ceil(jump / JOINT_SUBSTEP))
+            return [{j: v + (nxt[j] - v) * i / n for j, v in sol.items() if j in nxt} for i in range(1, n + 1)]
+        mid = tuple((x + y) / 2 for x, y in zip(a, b))
+        first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1)
+        return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1)
 
     def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
         """Transit to an approach point without sweeping through objects.
@@ -228,7 +285,7 @@ class ProgramExecutor:
             self._linear(arm, k, what, ((cx, cy, cz), q_here), ((cx, cy, top), q_here), seed)
             seed = self.io.joint_angles(arm)
         if math.hypot(ax - cx, ay - cy) < LINEAR_TRANSIT and top < TRANSIT_MAX_Z:
-            self._linear(arm, k, what, ((cx, cy, top), q), ((ax, ay, top), q), seed)
+            self._linear(arm, k, what, ((cx, cy, top), q_here), ((ax, ay, top), q), seed)
             if top > az + 0.005:
                 self._linear(arm, k, what, ((ax, ay, top), q), above[0], self.io.joint_angles(arm))
             return

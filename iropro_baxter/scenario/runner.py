@@ -61,6 +61,8 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         log.flush()
         return p
 
+    if os.environ.get("IROPRO_TRACE"):  # diagnosis: object poses and endpoints at ~10 Hz (sim time)
+        _start_trace(library_path.parent / "trace.jsonl", io)
     world = ClearViewWorld(io, detect_logged)
     lib = Library(library_path)
     planner = Planner()
@@ -72,6 +74,29 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         return session.run().to_dict()
     finally:
         planner.close()
+
+
+def _start_trace(out: Path, io: Any) -> None:
+    """Log ground truth and both endpoints every 0.1 s of sim time to ``out`` (IROPRO_TRACE=1)."""
+    import threading
+
+    import rospy
+
+    from ..robot.sim_tools import ground_truth
+
+    def loop() -> None:
+        with open(out, "a") as f:
+            while not rospy.is_shutdown():
+                try:
+                    objs = {n: [round(c, 4) for c in o["position"]] for n, o in ground_truth()["objects"].items()}
+                    ends = {a: [round(c, 4) for c in io.endpoint_pose(a)[0]] for a in ("left", "right")}
+                    f.write(json.dumps({"t": round(rospy.get_time(), 2), "objects": objs, "endpoints": ends}) + "\n")
+                    f.flush()
+                    rospy.sleep(0.1)
+                except Exception:  # the stack is going down
+                    return
+
+    threading.Thread(target=loop, daemon=True, name="trace").start()
 
 
 def _scene_file(scenario: Scenario, seed: int, out: Path) -> Path:
@@ -119,6 +144,7 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
             out = subprocess.run([sys.executable, "-m", "iropro_baxter.scenario.runner", "--child", str(path),
                                   str(seed), str(work / "library.db")], env=env, capture_output=True, text=True,
                                  timeout=CHILD_TIMEOUT)
+            (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis
             lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
             if lines:
                 result = json.loads(lines[-1])

@@ -44,3 +44,25 @@ def test_roof_on_cube_is_a_cube_carrying_a_roof() -> None:
     objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
     bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
     assert (objs[bottom].type, objs[top].type) == ("cube", "roof")
+
+
+@pytest.mark.parametrize("dx", [-0.019, 0.017])
+def test_three_cube_tower_with_offcentre_top_keeps_three_cubes(dx: float) -> None:
+    """Seen in `iropro run table1_task1_tower3` (seed 13): the top CUBE of a 3-CUBE tower placed
+    ~2 cm off-centre inflated the bottom layer's footprint until it passed for a BASE."""
+    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posC"},
+                                {"name": "c2", "type": "CUBE", "on": "c1"},
+                                {"name": "c3", "type": "CUBE", "xy": [0.5, 0.0]}]})
+    try:
+        w.pb.resetBasePositionAndOrientation(w.bodies["c3"], [0.656 + dx, 0.25, -0.095], quat_from_euler(0, 0, 0))
+        for _ in range(30):
+            w.step()
+        frame = KinectCamera().render(w)
+        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
+    finally:
+        w.pb.disconnect()
+    objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
+    assert sorted(lm.type for lm in objs.values()) == ["cube", "cube", "cube"]
+    b, m, t = sorted(objs, key=lambda n: objs[n].position[2])
+    on = {str(a) for a in p.state.atoms if a.predicate == "on"}
+    assert on == {f"(on {b} posC)", f"(on {m} {b})", f"(on {t} {m})"}

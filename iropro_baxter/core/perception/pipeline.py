@@ -125,8 +125,10 @@ class Perceiver:
         for i, b in enumerate(boxes):
             t = classify(b.dims, cfg.type_table, cfg.unknown_threshold, occluded and i == len(boxes) - 1)[0]
             carries = i < len(boxes) - 1  # something stands on this layer
-            if carries and (t == UNKNOWN or not cfg.type_table[t].flat):
-                # a carrier has a flat top; its footprint is partly hidden by what it carries
+            if carries:
+                # A carrier has a flat top and its footprint is partly hidden by what it carries
+                # (and inflated when that was placed off-centre: a CUBE then passes for a BASE),
+                # so its height decides the type whenever it singles one out.
                 ct, cb = self._carrier_type(b)
                 if ct != UNKNOWN:
                     t, b = ct, cb
