@@ -107,6 +107,8 @@ _SHAPES = ("box", "roof")
 def _num(v: Any, path: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise SceneError(f"{path}: expected a number, got {v!r}")
+    if v != v or abs(v) == float("inf"):
+        raise SceneError(f"{path}: must be a finite number, got {v!r}")
     return float(v)
 
 

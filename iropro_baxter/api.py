@@ -72,7 +72,7 @@ class Teacher:
         if name.lower() in existing:
             raise TeachingError(f"{name} already exists. Please choose a different name.")
         before = self.world.detect()
-        if not before.landmarks:
+        if not any(lm.type != "position" for lm in before.landmarks.values()):  # positions are always there
             raise TeachingError("No objects detected: put the objects on the table and detect again")
         self.demo = Demonstration(domain, name, before, Recorder(self.io, arm, before.landmarks))
         return before
@@ -147,7 +147,8 @@ class Teacher:
         scene = world or self.world.detect()
         missing = [o for o in ground.args if o not in scene.state.objects]
         if missing:
-            raise ExecutionError(0, f"landmark missing: {missing} not detected; seen {sorted(scene.state.objects)}")
+            raise ExecutionError(0, f"landmark missing: {missing} not detected; seen {sorted(scene.state.objects)}. "
+                                 "Put the object back on the table and detect again, or bind a detected object")
         if check_preconditions:
             unmet = ground.unmet(scene.state)
             if unmet:

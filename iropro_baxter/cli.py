@@ -57,6 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.repeat < 1:
         print("iropro: --repeat must be at least 1", file=sys.stderr)
         return 2
+    if args.seed is not None and args.seed < 0:
+        print(f"iropro: --seed must be 0 or more, got {args.seed}", file=sys.stderr)
+        return 2
     from .scenario.runner import run_scenario
 
     results = []

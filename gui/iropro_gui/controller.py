@@ -145,7 +145,7 @@ class Controller:
     def select_domain(self, name: str) -> bool:
         with self.guard("domains"):
             if name not in self.library.domains():
-                raise LibraryError(f"no user named {name!r}")
+                raise LibraryError(f"no user named {name!r}; pick one of {self.library.domains()} or create it")
             if name != self.domain:
                 self.domain = name
                 self.actions_ed.close()

@@ -9,6 +9,7 @@ ROS implementation over :mod:`iropro_baxter.robot`; tests use a fake with the sa
 
 from __future__ import annotations
 
+import math
 from typing import Mapping, Optional, Protocol, Sequence
 
 from ..core.actions.program import (BASE, NEAREST_CUTOFF, GripperStep, JointKeyframe, PoseKeyframe, Program,
@@ -105,6 +106,11 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
     This is how a scripted "user" moves the simulated arm; the recorder then reads the pose back
     from the state topics exactly as it would on a robot moved by hand.
     """
+    target = tuple(position) + tuple(orientation)
+    if len(tuple(position)) != 3 or len(tuple(orientation)) != 4 or not all(
+            isinstance(c, (int, float)) and math.isfinite(c) for c in target):
+        raise ProgramError(f"teleoperation: the target pose must be 3 + 4 finite numbers, got {target}; "
+                           "drag the gizmo back over the table")
     start = io.endpoint_pose(arm)[0]
     n = max(1, linear_steps)
     seed = io.joint_angles(arm)
@@ -114,7 +120,8 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
         sol = io.solve_ik(arm, (p, tuple(orientation)), seed)  # type: ignore[arg-type]
         if sol is None:
             raise ProgramError(f"teleoperation: no IK solution for the {arm} arm at "
-                               f"{tuple(round(c, 3) for c in p)}")
+                               f"{tuple(round(c, 3) for c in p)}; the pose is out of reach: move the target "
+                               "closer to the robot or use the other arm")
         io.move_joints(arm, sol, timeout, 0.004 if k == n else 0.01)
         seed = sol
 

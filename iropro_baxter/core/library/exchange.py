@@ -44,16 +44,20 @@ def parse_domain_document(doc: Any) -> dict[str, Any]:
 
 def import_domain(lib: "Library", doc: Any, name: Optional[str] = None) -> str:
     """Create a domain from an exported document (optionally under another name); returns its name."""
+    from ..names import NameError_
     from ..world import WorldError
     from .store import LibraryError
 
     try:
         parts = parse_domain_document(doc)
-    except (S.FormatError, WorldError) as e:
+    except (S.FormatError, WorldError, NameError_) as e:
         raise LibraryError(f"import refused, nothing was changed: {e}") from None
     target = name or parts["name"]
     with lib.transaction():
-        lib.create_domain(target, parts["types"], parts["predicates"])
+        try:
+            lib.create_domain(target, parts["types"], parts["predicates"])
+        except (WorldError, ValueError, LibraryError) as e:
+            raise LibraryError(f"import refused, nothing was changed: {e}") from None
         for i, a in enumerate(parts["actions"]):
             try:
                 lib.save_action(target, a)

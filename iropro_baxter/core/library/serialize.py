@@ -194,3 +194,6 @@ def loads_limited(text: str | bytes, what: str = "document") -> Any:
         return json.loads(text)
     except (ValueError, UnicodeDecodeError) as e:
         raise FormatError(f"{what}: not valid JSON ({e})") from None
+    except RecursionError:
+        raise FormatError(f"{what}: lists or objects are nested too deeply to be an exported iRoPro domain; "
+                          "export the domain again") from None

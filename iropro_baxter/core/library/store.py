@@ -57,7 +57,8 @@ class Library:
         try:
             self._db = sqlite3.connect(str(self.path), isolation_level=None, timeout=10.0)
         except sqlite3.Error as e:
-            raise LibraryError(f"{self.path}: cannot open the library ({e})") from None
+            raise LibraryError(f"{self.path}: cannot open the library ({e}); choose a file you can write, "
+                               "in an existing folder (not a folder itself)") from None
         try:
             self._open()
         except sqlite3.DatabaseError as e:
@@ -76,15 +77,15 @@ class Library:
             raise LibraryError(f"{self.path}: the database is damaged ({ok}); restore a backup or export "
                                "what can be read")
         tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        db.execute("PRAGMA journal_mode=WAL")
-        db.execute("PRAGMA synchronous=FULL")
-        db.execute("PRAGMA foreign_keys=ON")
         if not tables:
+            self._pragmas()
             with self.transaction():
                 for stmt in filter(str.strip, _TABLES.split(";")):
                     db.execute(stmt)
                 db.execute("INSERT INTO schema_version VALUES (?)", (SCHEMA_VERSION,))
             return
+        # Checked before any PRAGMA that writes (journal_mode=WAL rewrites the file header), so a
+        # foreign or newer file is refused without a single byte of it changed.
         if "schema_version" not in tables:
             raise LibraryError(f"{self.path} is an SQLite database but not an iRoPro library (no schema_version "
                                f"table; it has {sorted(tables)}). Choose another file")
@@ -93,8 +94,15 @@ class Library:
         if version > SCHEMA_VERSION:
             raise LibraryError(f"{self.path} was written by a newer iropro_baxter (library schema {version}, "
                                f"this program knows up to {SCHEMA_VERSION}); upgrade iropro_baxter")
+        self._pragmas()
         if version < SCHEMA_VERSION:
             self._migrate(version)
+
+    def _pragmas(self) -> None:
+        """WAL with synchronous=FULL (a commit is durable when it returns) and foreign keys."""
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=FULL")
+        self._db.execute("PRAGMA foreign_keys=ON")
 
     def _migrate(self, version: int) -> None:
         with self.transaction():
@@ -145,6 +153,7 @@ class Library:
                       predicates: Optional[dict] = None) -> None:
         _named(name, "domain name")
         types = types or TypeHierarchy()
+        _check_predicates(predicates or DEFAULT_PREDICATES, types)
         with self.transaction() as db:
             if db.execute("SELECT 1 FROM domains WHERE name = ?", (name,)).fetchone():
                 raise LibraryError(f"{name} already exists. Please choose a different name.")
@@ -303,6 +312,16 @@ def _named(name: str, field: str) -> str:
         return check_name(name, field)
     except NameError_ as e:
         raise EditError(str(e)) from None
+
+
+def _check_predicates(predicates: dict, types: TypeHierarchy) -> None:
+    """Predicate names reach PDDL text and argument types must exist: check both (imports)."""
+    for n, sig in predicates.items():
+        _named(n, f"predicates[{n!r}]")
+        for i, t in enumerate(sig.arg_types):
+            if t not in types.parents:
+                raise EditError(f"predicates[{n!r}] argument {i + 1}: {t!r} is not a type; "
+                                f"use one of {sorted(types.parents)}")
 
 
 def _json(text: str) -> Any:

@@ -25,6 +25,10 @@ class PlanParseError(ValueError):
     """The planner's plan text names something we do not know or is malformed."""
 
 
+#: What every refusal of planner output adds: nothing reaches the robot, and what to try.
+_NOT_RUN = "the plan is not executed; solve again or choose another planner mode (e.g. 'ff')"
+
+
 _FF_LINE = re.compile(r"^\s*(?:step\s+)?\d+\s*:\s*(.+?)\s*$", re.IGNORECASE)
 
 
@@ -46,10 +50,11 @@ def parse_plan(text: str, actions: Mapping[str, str] | None = None,
             tokens = m.group(1).replace("(", " ").replace(")", " ").split()
         else:
             if not (line.startswith("(") and line.endswith(")")):
-                raise PlanParseError(f"unexpected plan line {line!r}")
+                raise PlanParseError(f"planner output: unexpected line {line!r} (a step is '(action arg ...)'); "
+                                     + _NOT_RUN)
             tokens = line[1:-1].split()
         if not tokens:
-            raise PlanParseError(f"empty step in line {raw!r}")
+            raise PlanParseError(f"planner output: empty step in line {raw!r}; " + _NOT_RUN)
         steps.append(PlanStep(_map(tokens[0], actions, "action"),
                               tuple(_map(t, objects, "object") for t in tokens[1:])))
     return steps
@@ -61,7 +66,7 @@ def _map(name: str, table: Mapping[str, str] | None, what: str) -> str:
     try:
         return table[name.lower()]
     except KeyError:
-        raise PlanParseError(f"the planner returned an unknown {what} {name!r}") from None
+        raise PlanParseError(f"planner output: the planner returned an unknown {what} {name!r}; " + _NOT_RUN) from None
 
 
 def format_ff(steps: list[PlanStep]) -> str:

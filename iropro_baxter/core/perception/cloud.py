@@ -64,6 +64,9 @@ def unpack_xyzrgb(cloud: Any) -> tuple[np.ndarray, np.ndarray]:
     Clouds without a colour field get grey. Raises :class:`PerceptionError` for a cloud with no
     points or without x/y/z fields, or whose data is shorter than its header says.
     """
+    if int(cloud.width) < 0 or int(cloud.height) < 0:
+        raise PerceptionError(f"point cloud width {cloud.width} / height {cloud.height} must not be negative; "
+                              "the driver sent a broken header")
     n = int(cloud.width) * int(cloud.height)
     if n == 0 or len(cloud.data) == 0:
         raise PerceptionError("empty point cloud (0 points); is the camera publishing? check the cloud topic")
@@ -81,7 +84,12 @@ def unpack_xyzrgb(cloud: Any) -> tuple[np.ndarray, np.ndarray]:
         if key in fields:
             f = fields[key]
             if int(f.datatype) not in DATATYPES:
-                raise PerceptionError(f"point cloud field {key!r} has unknown datatype {f.datatype}")
+                raise PerceptionError(f"point cloud field {key!r} has unknown datatype {f.datatype}; "
+                                      "sensor_msgs/PointField datatypes are 1..8")
+            end = int(f.offset) + np.dtype(DATATYPES[int(f.datatype)]).itemsize
+            if int(f.offset) < 0 or end > step:
+                raise PerceptionError(f"point cloud field {key!r} ends at byte {end}, beyond point_step {step}; "
+                                      "the cloud's header is inconsistent (fix point_step or the field offsets)")
             names.append(key)
             formats.append(order + DATATYPES[int(f.datatype)])
             offsets.append(int(f.offset))

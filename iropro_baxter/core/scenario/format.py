@@ -17,6 +17,7 @@ from typing import Any, Mapping
 import yaml
 
 from ..names import NameError_, check_name
+from ..world import DEFAULT_TYPES
 
 MAX_FILE_BYTES = 256 * 1024
 PREDICATES = {"clear": 1, "on": 2, "stackable": 2, "flat": 1, "thin": 1}
@@ -215,8 +216,10 @@ def _operation(op: Any, path: str) -> Operation:
                                 ("add_preconditions", "remove_preconditions", "add_effects", "remove_effects")))
     if kind == "change_type":
         b = _map(body, p, {"action", "parameter", "type"}, {"action", "parameter", "type"})
-        return ChangeType(_name(b["action"], f"{p}.action"), _name(b["parameter"], f"{p}.parameter"),
-                          str(b["type"]).lower())
+        typ = str(b["type"]).lower()
+        if typ not in DEFAULT_TYPES:  # a scenario's domain has iRoPro's type hierarchy
+            raise ScenarioError(f"{p}.type: {b['type']!r} is not a type; use one of {sorted(DEFAULT_TYPES)}")
+        return ChangeType(_name(b["action"], f"{p}.action"), _name(b["parameter"], f"{p}.parameter"), typ)
     if kind == "copy":
         b = _map(body, p, {"action", "as"}, {"action", "as"})
         return CopyAction(_name(b["action"], f"{p}.action"), _name(b["as"], f"{p}.as"))
@@ -236,16 +239,35 @@ def _operation(op: Any, path: str) -> Operation:
                         bool(b.get("expect_plan", True)), b.get("expect_length"), b.get("max_length"))
 
 
+def _check_scene(scene: Mapping[str, Any]) -> None:
+    """Validate the scene now (``iropro check``), not only when the simulator loads it.
+
+    baxter_sim's scene parser is pure (YAML mappings in, frozen dataclasses out); it is imported
+    lazily so that this module keeps no import-time dependency on the emulator package.
+    """
+    from baxter_sim.scene import SceneError, parse_scene
+
+    try:
+        parse_scene(scene)
+    except SceneError as e:
+        raise ScenarioError(f"world.scene.{e}") from None
+
+
 def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
     """Validate a loaded YAML document."""
     d = _map(data, source, {"name", "description", "world", "operations", "expect"}, {"name", "world", "operations"})
     w = _map(d["world"], "world", {"scene", "noise", "seed"}, {"scene"})
     if not isinstance(w["scene"], dict):
         raise ScenarioError("world.scene: expected a baxter_sim scene mapping (objects: [...], ...)")
+    _check_scene(w["scene"])
     ops = d["operations"]
     if not isinstance(ops, list) or not ops:
         raise ScenarioError("operations: expected a non-empty list of operations")
     e = _map(d.get("expect", {}), "expect", {"goal_perceived", "goal_ground_truth", "demonstrations", "edits"})
+    for k in ("demonstrations", "edits"):
+        v = e.get(k)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
+            raise ScenarioError(f"expect.{k}: expected a non-negative whole number, got {v!r}")
     seed = w.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ScenarioError(f"world.seed: expected a non-negative whole number, got {seed!r}")
@@ -259,8 +281,10 @@ def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
 def load_scenario(path: Path) -> Scenario:
     """Read and validate a scenario file (size-limited, safe YAML)."""
     path = Path(path)
+    if path.is_dir():
+        raise ScenarioError(f"{path}: is a folder; give a scenario file (e.g. {path}/*.yaml)")
     if not path.is_file():
-        raise ScenarioError(f"{path}: no such scenario file")
+        raise ScenarioError(f"{path}: no such scenario file; check the path (shipped ones are in scenarios/)")
     if path.stat().st_size > MAX_FILE_BYTES:
         raise ScenarioError(f"{path}: {path.stat().st_size} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes")
     try:
