@@ -100,6 +100,19 @@ def top_down(yaw: float = 0.0) -> Quat:
     return quat_from_euler(math.pi, 0.0, yaw)
 
 
+def gripper_down_tilted(yaw: float = 0.0, pitch: float = 0.0) -> Quat:
+    """:func:`top_down` with the tool axis tilted by ``pitch`` from pointing down towards +x
+    (away from the robot; π/2 is a horizontal side grasp), then turned by ``yaw``. The fingers
+    keep closing along the horizontal, so a side grasp pinches an object's left and right faces."""
+    tilt = quat_from_euler(0.0, -pitch, 0.0)
+    return quat_multiply(quat_from_euler(0.0, 0.0, yaw), quat_multiply(tilt, top_down(0.0)))
+
+
+def tool_axis(q: Sequence[float]) -> Vec3:
+    """The gripper's approach (z) axis in the base frame."""
+    return rotate(q, (0.0, 0.0, 1.0))
+
+
 def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quat:
     """Spherical interpolation from ``a`` (t=0) to ``b`` (t=1) the short way round (xyzw).
 
@@ -116,12 +129,6 @@ def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quat:
     s = math.sin(theta)
     wa, wb = math.sin((1.0 - t) * theta) / s, math.sin(t * theta) / s
     return normalize([wa * x + wb * y for x, y in zip(qa, qb)])
-
-
-def tool_axis_vertical(q: Sequence[float], tolerance: float = 0.2) -> bool:
-    """True when the gripper's z (approach) axis points down within ``tolerance`` rad."""
-    z = rotate(q, (0.0, 0.0, 1.0))
-    return math.acos(max(-1.0, min(1.0, -z[2]))) <= tolerance
 
 
 def turned_about_vertical(q: Sequence[float], angle: float) -> Quat:

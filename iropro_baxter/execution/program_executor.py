@@ -20,11 +20,11 @@ import math
 
 import threading
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional
+from typing import Callable, Mapping, Optional, Sequence
 
-from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError,
-                                    target_pose)
-from ..core.geometry import Pose, slerp, tool_axis_vertical, turned_about_vertical
+from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError, Step,
+                                    carry_anchor, target_pose)
+from ..core.geometry import Pose, slerp, tool_axis, turned_about_vertical
 from ..core.world import Landmark
 from ..teaching.recorder import RobotIO
 
@@ -73,6 +73,52 @@ def _up(pose: Pose, dz: float) -> Pose:
     return ((x, y, z + dz), q)
 
 
+def _back(pose: Pose, d: float) -> Pose:
+    """``pose`` moved ``d`` back along the gripper's approach axis (up, for a top-down gripper)."""
+    (x, y, z), q = pose
+    a = tool_axis(q)
+    return ((x - d * a[0], y - d * a[1], z - d * a[2]), q)
+
+
+#: Turns about the vertical (rad) under which an object type looks the same from the gripper.
+_SYMMETRY: dict[str, tuple[float, ...]] = {"cube": (0.0, math.pi / 2, math.pi, -math.pi / 2)}
+_HALF_TURN = (0.0, math.pi)  # boxes, the ROOF prism, positions; also a claw's or a cup's own symmetry
+
+
+def _turns(steps: Sequence[Step], index: int, frames: Mapping[str, Landmark]) -> tuple[float, ...]:
+    """The turns allowed for pose ``index``: the held object's symmetry for a place, the gripped
+    object's for a pick (either way the object ends up as demonstrated up to its symmetry)."""
+    s = steps[index]
+    assert isinstance(s, PoseKeyframe)
+    held = carry_anchor(steps, index)
+    name = held if held is not None else (None if s.reference == BASE else s.reference)
+    if name is None or name not in frames:
+        return (0.0,)
+    return _SYMMETRY.get(frames[name].type, _HALF_TURN)
+
+
+def _heading_match(q: tuple[float, float, float, float], direction: tuple[float, float]) -> float:
+    """Cosine between the tool axis's horizontal heading and ``direction`` (x, y)."""
+    a = tool_axis(q)
+    n1, n2 = math.hypot(a[0], a[1]), math.hypot(*direction)
+    return (a[0] * direction[0] + a[1] * direction[1]) / (n1 * n2) if n1 > 1e-9 and n2 > 1e-9 else 0.0
+
+
+def _pivot(reference: str, frames: Mapping[str, Landmark]) -> tuple[float, float]:
+    lm = frames.get(reference)
+    return (lm.position[0], lm.position[1]) if lm is not None else (0.0, 0.0)
+
+
+def _turned(pose: Pose, angle: float, pivot: tuple[float, float]) -> Pose:
+    """``pose`` turned by ``angle`` about the vertical axis through ``pivot`` (x, y)."""
+    if angle == 0.0:
+        return pose
+    (x, y, z), q = pose
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = x - pivot[0], y - pivot[1]
+    return ((pivot[0] + c * dx - s * dy, pivot[1] + s * dx + c * dy, z), turned_about_vertical(q, angle))
+
+
 class ProgramExecutor:
     """Runs programs on one :class:`RobotIO`; one program at a time."""
 
@@ -115,7 +161,8 @@ class ProgramExecutor:
                 pose = target_pose(steps, i, frames)
             except ProgramError as e:
                 raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
-            best = self._solve_pose(program.arm, pose, s.seed or None, reference)
+            best = self._solve_pose(program.arm, pose, s.seed or None, reference,
+                                    _turns(steps, i, frames), _pivot(s.reference, frames))
             if best is None:
                 raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
                                      f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
@@ -125,7 +172,10 @@ class ProgramExecutor:
             above = None
             grasp_point = i + 1 < len(steps) and isinstance(steps[i + 1], GripperStep)
             if grasp_point and s.reference != BASE and self.approach > 0:
-                up = _up(pose, self.approach)
+                # a grasp is approached along the tool axis (from the side for a side grasp), a
+                # release from above (the held object comes down onto its support)
+                closes = steps[i + 1].close  # type: ignore[union-attr]
+                up = _back(pose, self.approach) if closes else _up(pose, self.approach)
                 usol = self.io.solve_ik(program.arm, up, sol)
                 if usol is None:
                     raise ExecutionError(i + 1, f"no IK solution for the approach point {self.approach:.2f} m above "
@@ -135,20 +185,24 @@ class ProgramExecutor:
         return targets
 
     def _solve_pose(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]],
-                    reference: Mapping[str, float]) -> Optional[tuple[Pose, dict[str, float]]]:
-        """IK for ``pose`` or, for a top-down gripper, the same pose turned half a turn about the
-        vertical, whichever moves the joints least from ``reference``.
+                    reference: Mapping[str, float], turns: tuple[float, ...],
+                    pivot: tuple[float, float]) -> Optional[tuple[Pose, dict[str, float]]]:
+        """IK for ``pose`` turned about the vertical through ``pivot`` by each of ``turns``, keeping
+        the solution that moves the joints least from ``reference``.
 
-        A two-finger claw and a suction cup grip the same way turned by π, and every object type
-        (boxes and the ROOF prism) looks the same turned by π; without this choice a perceived yaw
-        near ±90° from the demonstration makes the wrist turn most of a revolution (past its limit
-        it unwinds the long way round, sweeping the arm through the scene).
+        The turns are the symmetries of the object gripped (see :func:`_turns`): a CUBE gripped
+        from any of its four sides, a box or ROOF from either of two, is gripped the same way.
+        Without this choice a perceived yaw near ±90° from the demonstration makes the wrist turn
+        most of a revolution (past its limit it unwinds the long way round, sweeping the arm
+        through the scene), and a side grasp would have to come from wherever the CUBE's frame
+        happens to point.
         """
-        candidates = [pose]
-        if tool_axis_vertical(pose[1]):
-            candidates.append((pose[0], turned_about_vertical(pose[1], math.pi)))
         best: Optional[tuple[float, Pose, dict[str, float]]] = None
-        for c in candidates:
+        if tool_axis(pose[1])[2] > -0.9:  # tilted (a side grasp): come in from the robot's side, as shown
+            out = (pose[0][0], pose[0][1])
+            turns = tuple(sorted(turns, key=lambda a: -_heading_match(_turned(pose, a, pivot)[1], out)))[:1]
+        for a in turns:
+            c = _turned(pose, a, pivot)
             sol = self.io.solve_ik(arm, c, seed)
             if sol is None and seed:  # far from the demonstration: the shown elbow pose may not fit
                 sol = self.io.solve_ik(arm, c, None)
@@ -306,5 +360,7 @@ class ProgramExecutor:
         self._move(arm, k, what, above[1])
 
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
+        """Leave a grasp point: straight up with the object, back along the tool axis without."""
         k, pose, joints = retreat
-        self._linear(arm, k, "retreat", pose, _up(pose, self.approach), joints)
+        away = _up(pose, self.approach) if self._holding else _back(pose, self.approach)
+        self._linear(arm, k, "retreat", pose, away, joints)

@@ -23,7 +23,7 @@ from typing import Any
 
 from ..core.actions import edits
 from ..core.domain import Problem
-from ..core.geometry import top_down
+from ..core.geometry import gripper_down_tilted, tool_axis
 from ..core.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
                                     LiteralSpec, PoseStep, Scenario, SolveProblem)
 from ..core.world import Atom, Literal, Perceived, State
@@ -112,15 +112,25 @@ class Session:
         return self.result
 
     # ------------------------------------------------------------------ teaching
-    def _move(self, arm: str, target: tuple[float, float, float], q: tuple) -> None:
+    def _move(self, arm: str, target: tuple[float, float, float], q: tuple, along_tool: bool = False) -> None:
+        """Lift, go across above ``target``, descend; with ``along_tool`` (a tilted gripper about to
+        grasp from the side) descend to a point SAFE_LIFT back along the tool axis and then go in
+        along it, as a person slides the fingers around the bottom of a pile."""
         from ..teaching.recorder import teleop_to
 
-        here = self.io.endpoint_pose(arm)[0]
-        high = target[2] + SAFE_LIFT
+        here_pose = self.io.endpoint_pose(arm)
+        here = here_pose[0]
+        start = target
+        if along_tool:
+            ax = tool_axis(q)
+            start = tuple(c - SAFE_LIFT * a for c, a in zip(target, ax))  # type: ignore[assignment]
+        high = max(target[2], start[2]) + SAFE_LIFT
         if here[2] < high - 0.01:  # near the table: leave it vertically first
-            teleop_to(self.io, arm, (here[0], here[1], high), q, linear_steps=3)
-        teleop_to(self.io, arm, (target[0], target[1], high), q)                # across, above the target
-        teleop_to(self.io, arm, target, q, linear_steps=4)                      # straight down
+            teleop_to(self.io, arm, (here[0], here[1], high), here_pose[1], linear_steps=3)
+        teleop_to(self.io, arm, (start[0], start[1], high), q)                  # across, above the target
+        teleop_to(self.io, arm, start, q, linear_steps=4)                       # straight down
+        if along_tool:
+            teleop_to(self.io, arm, target, q, linear_steps=4)                  # in along the tool axis
 
     def _Demonstrate(self, op: Demonstrate) -> None:
         before: Perceived = self.teacher.begin_demonstration(DOMAIN, op.name, op.arm)
@@ -144,7 +154,10 @@ class Session:
                     x, y, z = lm.position
                     top = z + lm.dims[2] / 2
                     target = (x + st.offset[0], y + st.offset[1], top + st.offset[2])
-                self._move(op.arm, target, top_down(st.yaw))
+                closes_next = k + 1 < len(op.steps) and isinstance(op.steps[k + 1], GripperStep) and \
+                    op.steps[k + 1].close
+                self._move(op.arm, target, gripper_down_tilted(st.yaw, st.pitch),
+                           along_tool=st.pitch > 0.3 and closes_next)
                 self.teacher.save_pose(reference="base" if st.relative_to == "base" else ref)
             here = self.io.endpoint_pose(op.arm)
             from ..teaching.recorder import teleop_to

@@ -44,6 +44,7 @@ class PoseStep:
     relative_to: str                      # a landmark name (object or position) or "base"
     offset: tuple[float, float, float]    # gripper endpoint relative to the landmark's top centre (m)
     yaw: float = 0.0                      # rotation of the top-down gripper about the vertical (rad)
+    pitch: float = 0.0                    # tool axis tilted from pointing down towards +x (π/2: side grasp)
 
 
 @dataclass(frozen=True)
@@ -189,14 +190,23 @@ def _demo(d: Any, path: str) -> Demonstrate:
                 raise ScenarioError(f"{sp}.gripper: {st['gripper']!r}; use open or close")
             steps.append(GripperStep(st["gripper"] == "close"))
         else:
-            p = _map(st["pose"], f"{sp}.pose", {"relative_to", "offset", "yaw"}, {"relative_to"})
+            p = _map(st["pose"], f"{sp}.pose", {"relative_to", "offset", "yaw", "pitch"}, {"relative_to"})
             off = p.get("offset", [0.0, 0.0, 0.0])
             if not isinstance(off, list) or len(off) != 3:
                 raise ScenarioError(f"{sp}.pose.offset: expected [x, y, z] in metres")
             ref = p["relative_to"] if p["relative_to"] == "base" else _name(p["relative_to"], f"{sp}.pose.relative_to")
             steps.append(PoseStep(ref, tuple(_number(v, f"{sp}.pose.offset") for v in off),  # type: ignore[arg-type]
-                                  _number(p.get("yaw", 0.0), f"{sp}.pose.yaw")))
+                                  _number(p.get("yaw", 0.0), f"{sp}.pose.yaw"),
+                                  _pitch(p.get("pitch", 0.0), f"{sp}.pose.pitch")))
     return Demonstrate(_name(d["name"], f"{path}.name"), d["arm"], tuple(steps))
+
+
+def _pitch(v: Any, path: str) -> float:
+    x = _number(v, path)
+    if not 0.0 <= x <= 1.75:
+        raise ScenarioError(f"{path}: {x} rad is not a gripper tilt; use 0 (pointing down) to 1.5708 "
+                            "(horizontal, a side grasp)")
+    return x
 
 
 def _operation(op: Any, path: str) -> Operation:
