@@ -1,6 +1,6 @@
 # Paper Table I, task 4: build a tower, then move it without taking it apart - claw from the top
 # and from the side. Two demonstrations: the top stack (as in task 1) and a side grasp that takes
-# a CUBE by its lower half with the gripper tilted 63 deg from vertical (`pitch: 1.1`). As in the
+# a CUBE by its lower half with the gripper tilted 46 deg from vertical (`pitch: 0.8`; steeper tilts put Baxter's wrist at its joint limits). As in the
 # paper, `clear ?obj` is removed from the side action (it was inferred: the demonstrated CUBE had
 # nothing on it), so the planner may move a CUBE with a pile on it: the tower moves in one step.
 name: table1-task4-move-tower-side
@@ -33,9 +33,9 @@ operations:
       arm: left
       steps:
         - gripper: open
-        - pose: {relative_to: c2, offset: [0, 0, -0.010], pitch: 1.1}   # fingers around the upper half, tilted
+        - pose: {relative_to: c2, offset: [-0.015, 0, -0.028], pitch: 0.8}  # fingers low on its near half
         - gripper: close
-        - pose: {relative_to: posA, offset: [0, 0, 0.043], pitch: 1.1}  # resting on the table at posA
+        - pose: {relative_to: posA, offset: [-0.015, 0, 0.025], pitch: 0.8}   # resting on the table at posA
         - gripper: open
   - edit: {action: move-side, remove_preconditions: ["clear ?obj"]}
   - solve:

@@ -24,7 +24,7 @@ from typing import Callable, Mapping, Optional, Sequence
 
 from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError, Step,
                                     carry_anchor, target_pose)
-from ..core.geometry import Pose, slerp, tool_axis, turned_about_vertical
+from ..core.geometry import Pose, slerp, tool_axis, top_down, turned_about_vertical
 from ..core.world import Landmark
 from ..teaching.recorder import RobotIO
 
@@ -42,6 +42,8 @@ TRAVEL_Z = 0.0
 #: previous one has jumped to another arm configuration: the joint move between the two sweeps
 #: the arm through the workspace (seen knocking a CUBE off a stack), so the segment is split.
 MAX_JOINT_JUMP = 0.5
+#: A side grasp's gripper tilts this high (m) above its approach point, after travelling upright.
+TILT_ABOVE = 0.08
 #: How many times a jumping segment is halved before the arm changes configuration on purpose,
 #: in joint steps of at most JOINT_SUBSTEP (rad).
 MAX_SPLITS = 3
@@ -102,6 +104,16 @@ def _heading_match(q: tuple[float, float, float, float], direction: tuple[float,
     a = tool_axis(q)
     n1, n2 = math.hypot(a[0], a[1]), math.hypot(*direction)
     return (a[0] * direction[0] + a[1] * direction[1]) / (n1 * n2) if n1 > 1e-9 and n2 > 1e-9 else 0.0
+
+
+def _is_vertical(q: tuple[float, float, float, float]) -> bool:
+    return tool_axis(q)[2] <= -0.9
+
+
+def _upright(q: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """The top-down orientation with the same heading as the tilted tool ``q``."""
+    a = tool_axis(q)
+    return top_down(math.atan2(a[1], a[0]))
 
 
 def _pivot(reference: str, frames: Mapping[str, Landmark]) -> tuple[float, float]:
@@ -198,7 +210,7 @@ class ProgramExecutor:
         happens to point.
         """
         best: Optional[tuple[float, Pose, dict[str, float]]] = None
-        if tool_axis(pose[1])[2] > -0.9:  # tilted (a side grasp): come in from the robot's side, as shown
+        if not _is_vertical(pose[1]):  # tilted (a side grasp): come in from the robot's side, as shown
             out = (pose[0][0], pose[0][1])
             turns = tuple(sorted(turns, key=lambda a: -_heading_match(_turned(pose, a, pivot)[1], out)))[:1]
         for a in turns:
@@ -252,6 +264,7 @@ class ProgramExecutor:
                                          "where perception saw it, and does this gripper suit it?)", s.describe())
         if retreat is not None:
             self._retreat(arm, retreat)
+        self._upright_again(arm, len(program.steps))
 
     def _press_for_suction(self, arm: str, k: int, retreat: tuple[int, Pose, dict[str, float]]) -> bool:
         """A suction cup that did not seal is pressed down a few millimetres and tried again.
@@ -351,13 +364,31 @@ class ProgramExecutor:
         joint move to the approach point when it is not lower than ``height`` or IK fails there."""
         (ax, ay, az), q = above[0]
         if height > az + 0.02:
-            high = ((ax, ay, height), q)
+            # A tilted gripper (side grasp) travels pointing down and tilts above its target: a
+            # joint move straight into a tilted posture swings the elbow low through the scene.
+            travel = q if _is_vertical(q) else _upright(q)
+            high = ((ax, ay, height), travel)
             sol = self.io.solve_ik(arm, high, above[1])
             if sol is not None:
                 self._move(arm, k, what, sol)
+                if travel is not q:  # down upright, tilt a little above the approach point
+                    tilt_z = min(height, az + TILT_ABOVE)
+                    self._linear(arm, k, what, high, ((ax, ay, tilt_z), travel), sol)
+                    high = ((ax, ay, tilt_z), q)
+                    self._linear(arm, k, what, ((ax, ay, tilt_z), travel), high, self.io.joint_angles(arm))
+                    sol = self.io.joint_angles(arm)
                 self._linear(arm, k, what, high, above[0], sol)
                 return
         self._move(arm, k, what, above[1])
+
+    def _upright_again(self, arm: str, k: int) -> None:
+        """After a side grasp's last retreat: rise to travel height turning the gripper back to
+        pointing down, so the next joint move (e.g. out of the camera's view) starts upright."""
+        (x, y, z), q = self.io.endpoint_pose(arm)
+        if _is_vertical(q):
+            return
+        self._linear(arm, k, "rise and turn the gripper down", ((x, y, z), q),
+                     ((x, y, max(z, TRAVEL_Z) + 0.05), _upright(q)), self.io.joint_angles(arm))
 
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
         """Leave a grasp point: straight up with the object, back along the tool axis without."""

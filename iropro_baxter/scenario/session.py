@@ -30,6 +30,7 @@ from ..core.world import Atom, Literal, Perceived, State
 
 DOMAIN = "scenario"
 SAFE_LIFT = 0.10  # m above a keyframe when travelling between keyframes
+SUCTION_PRESS = 0.004  # m a scripted user presses a suction cup down when it did not seal
 
 
 @dataclass
@@ -135,10 +136,13 @@ class Session:
     def _Demonstrate(self, op: Demonstrate) -> None:
         before: Perceived = self.teacher.begin_demonstration(DOMAIN, op.name, op.arm)
         names = self.translate(before)
+        ref_used = "base"
         try:
             for k, st in enumerate(op.steps):
                 if isinstance(st, GripperStep):
                     held = self.teacher.gripper(close=st.close)
+                    if st.close and not held:
+                        held = self._press_and_retry(op.arm, ref_used)
                     if st.close and not held:
                         raise RuntimeError(f"demonstration {op.name}: step {k + 1}: the gripper closed on nothing")
                     continue
@@ -158,7 +162,8 @@ class Session:
                     op.steps[k + 1].close
                 self._move(op.arm, target, gripper_down_tilted(st.yaw, st.pitch),
                            along_tool=st.pitch > 0.3 and closes_next)
-                self.teacher.save_pose(reference="base" if st.relative_to == "base" else ref)
+                ref_used = "base" if st.relative_to == "base" else ref
+                self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
             from ..teaching.recorder import teleop_to
 
@@ -168,6 +173,26 @@ class Session:
             self.teacher.cancel()
             raise
         self.check(f"taught {op.name}", True, action.schema.signature())
+
+    def _press_and_retry(self, arm: str, reference: str) -> bool:
+        """A suction cup that did not seal: like a person, press it a few millimetres onto the
+        object, save that pose instead and close again (perceived tops are off by a millimetre
+        or two). The failed close and the pose above are taken out of the demonstration."""
+        from ..teaching.recorder import teleop_to
+
+        if getattr(self.io, "gripper_type", lambda a: None)(arm) != "suction":
+            return False
+        for _ in range(2):
+            steps = len(self.teacher.demo.recorder.program.steps)
+            self.teacher.delete_step(steps - 1)  # the close that did not hold
+            self.teacher.delete_step(steps - 2)  # the pose it was tried at
+            self.io.gripper(arm, False)
+            (x, y, z), q = self.io.endpoint_pose(arm)
+            teleop_to(self.io, arm, (x, y, z - SUCTION_PRESS), q, linear_steps=2)
+            self.teacher.save_pose(reference=reference)
+            if self.teacher.gripper(close=True):
+                return True
+        return False
 
     def _EditConditions(self, op: EditConditions) -> None:
         types = self.lib.domain(DOMAIN).types
