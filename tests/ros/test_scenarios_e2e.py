@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-# table1_task1_tower3 is left out: its third CUBE (a 3-high tower) fails about 1 run in 3 (see the README)
-CI_SCENARIOS = ["study1_move_base", "table1_task5_house"]
+# Table I tasks 1 and 5 (the minimum) and user-study task 1; the rest run in `make bench`.
+CI_SCENARIOS = ["study1_move_base", "table1_task1_tower3", "table1_task5_house"]
 
 pytestmark = pytest.mark.ros
 
