@@ -12,6 +12,11 @@ row, and an operator typed r/c/x on a terminal. Here every step is
 Any problem (precondition false, program error such as a missed grasp, effect not perceived,
 perception failure) becomes a :class:`Failure` with a plain-language reason, and execution pauses
 on the ``decide`` callback: retry the step, replan from the perceived state, skip it, or abort.
+Two cases do not pause: a *lost robot* (its state topics fell silent: crash, kill -9, cable; the
+error chain carries ``robot_lost = True``, see :class:`~iropro_baxter.robot.wait.RobotLost`) ends
+the execution at once with kind ``robot`` and no further detection, since nothing can be retried
+until it is back; and any error raised while :meth:`PlanExecutor.cancel` is pending counts as the
+cancel (a halted arm interrupts its move with an error).
 Everything the robot does goes through injected callables (``detect``, ``run_program``,
 ``plan``), so this module has no ROS dependency and is unit-tested with fakes.
 
@@ -55,7 +60,7 @@ class Decision(str, Enum):
 
 @dataclass(frozen=True)
 class Failure:
-    """Why a step did not work. ``kind``: perception | precondition | execution | effects | planning."""
+    """Why a step did not work. ``kind``: perception | precondition | execution | effects | planning | robot."""
 
     step: int  # 1-based index in the plan being executed
     action: str  # the ground step, e.g. "(move-base base1 posA posB)"
@@ -82,6 +87,7 @@ class ExecutionReport:
     unmet_goals: list[str] = field(default_factory=list)  # English
     cancelled: bool = False
     aborted: bool = False
+    robot_lost: bool = False  # the robot stopped answering; nothing was detected afterwards
     message: str = ""
 
     @property
@@ -111,6 +117,18 @@ def effect_literals(g: GroundAction) -> frozenset[Literal]:
     pos = {Literal(a) for a in g.add_effects}
     neg = {Literal(a, False) for a in g.del_effects - g.add_effects}
     return frozenset(pos | neg)
+
+
+def robot_lost(e: BaseException) -> bool:
+    """True when ``e`` or an exception it was raised from says the robot is lost (``robot_lost``)."""
+    seen: set[int] = set()
+    cur: Optional[BaseException] = e
+    while cur is not None and id(cur) not in seen:
+        if getattr(cur, "robot_lost", False):
+            return True
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return False
 
 
 def _never(_: Failure) -> Decision:
@@ -170,6 +188,8 @@ class PlanExecutor:
         try:
             before, state = self._perceive(init)
         except Exception as e:  # perception is a remote service: any error is a reason to pause
+            if self._cancel.is_set():  # e.g. clearing the camera's view was halted
+                raise Cancelled(0, "stopped by the user") from e
             return Failure(index, label, "perception", f"the scene could not be detected: {e}"), init
         try:
             g = ground_step(self.domain, Problem("now", state, frozenset()), step)
@@ -196,6 +216,10 @@ class PlanExecutor:
         except Cancelled:
             raise
         except Exception as e:  # ExecutionError names the keyframe and the cause
+            if self._cancel.is_set():  # a halted arm interrupts its move with an error
+                raise Cancelled(0, "stopped by the user") from e
+            if robot_lost(e):
+                return Failure(index, label, "robot", f"the robot was lost: {e}"), state
             after = self._safe_detect(init)
             return Failure(index, label, "execution", f"the robot could not do it: {e}",
                            perceived=after[0] if after else None), after[1] if after else state
@@ -203,6 +227,8 @@ class PlanExecutor:
         try:
             after_p, after = self._perceive(init)
         except Exception as e:
+            if self._cancel.is_set():
+                raise Cancelled(0, "stopped by the user") from e
             return Failure(index, label, "perception", f"the scene could not be detected after the step: {e}"), state
         chk = check_effects(g.apply(state), after, effect_literals(g))
         if not chk.ok:
@@ -237,6 +263,9 @@ class PlanExecutor:
                     i, attempts = i + 1, 0
                     continue
                 report.failures.append(failure)
+                if failure.kind == "robot":
+                    report.robot_lost = True
+                    raise _Abort(f"stopped: {failure.english()}; start a new execution when the robot is back")
                 self._say(k, n, f"paused: {failure.english()}")
                 decision = self.decide(failure)
                 report.decisions.append((k, decision))
@@ -265,8 +294,10 @@ class PlanExecutor:
 
     def _finish(self, problem: Problem, report: ExecutionReport, fallback: State) -> None:
         """Detect the final scene and say whether the goal holds there."""
-        final = ((self._last, with_statics(self._last.state, problem.init)) if self._last is not None
-                 else self._safe_detect(problem.init))
+        if self._last is not None:
+            final: Optional[tuple[Perceived, State]] = (self._last, with_statics(self._last.state, problem.init))
+        else:  # a lost robot cannot be perceived: do not wait for a detection timeout
+            final = None if report.robot_lost else self._safe_detect(problem.init)
         state = final[1] if final else fallback
         report.final = final[0] if final else None
         unmet = sorted(g for g in problem.goals if not state.holds(g))
@@ -283,4 +314,4 @@ def action_programs(actions: Sequence[object]) -> dict[str, Program]:
 
 
 __all__ = ["PlanExecutor", "ExecutionReport", "Failure", "Decision", "with_statics", "effect_literals",
-           "action_programs"]
+           "action_programs", "robot_lost"]

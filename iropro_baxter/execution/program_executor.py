@@ -292,6 +292,8 @@ class ProgramExecutor:
         try:
             self.io.move_joints(arm, joints, self.timeout, threshold)
         except TimeoutError as e:
+            if getattr(e, "robot_lost", False):  # the robot is gone, not slow: say just that
+                raise ExecutionError(k, str(e), what) from e
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
 
     def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float]) -> None:

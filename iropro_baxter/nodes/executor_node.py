@@ -4,14 +4,18 @@
 :class:`~iropro_baxter.execution.program_executor.ProgramExecutor`.
 
 Why a node: the GUI and scripts start, follow (feedback: step, message) and cancel executions
-without holding the robot connection themselves. Cancel (actionlib preempt) stops the arm at its
-next motion boundary, where it holds. A paused step is decided by the goal's ``on_failure``
+without holding the robot connection themselves. Cancel (actionlib preempt) halts both arms at
+once, also in the middle of a move (:meth:`Limb.halt`), and no further step starts. A robot that
+falls silent (crash, kill -9 of baxter_sim) ends the goal with "robot lost: no
+/robot/joint_states for N s"; the next goal waits for the robot to be back, re-enables it (a
+restarted robot boots disabled), recalibrates an uncalibrated claw and runs normally. A paused step is decided by the goal's ``on_failure``
 policy; ``confirm_each_step`` waits for a call of ``~confirm`` (std_srvs/SetBool: true = go,
 false = stop), which the GUI offers as a button.
 
 Parameters: ``~library`` (SQLite path, required), ``~world`` (``perception``: the
-``/iropro/detect`` service, default; ``ground_truth``: TESTS/BENCHMARKS ONLY), ``~planner``
-(default mode, auto), ``~planner_timeout`` (s, 10).
+``/iropro/detect`` service after moving the arms out of the camera's view, default;
+``ground_truth``: TESTS/BENCHMARKS ONLY), ``~planner`` (default mode, auto), ``~planner_timeout``
+(s, 10), ``~robot_wait`` (s a new goal waits for a lost robot to come back, 10).
 """
 
 from __future__ import annotations
@@ -57,11 +61,14 @@ class ExecutorNode:
         from iropro_baxter.core.library import Library
         from iropro_baxter.teaching.recorder import RosRobotIO
 
-        self.library = Library(rospy.get_param("~library"))
+        self._library_path = rospy.get_param("~library")
+        Library(self._library_path).close()  # fail now on a bad path, not at the first goal
+        self._local = threading.local()
         self.mode = rospy.get_param("~planner", "auto")
         self.planner_timeout = float(rospy.get_param("~planner_timeout", 10.0))
-        self.detect = self._world_source(rospy.get_param("~world", "perception"))
+        self.robot_wait = float(rospy.get_param("~robot_wait", 10.0))
         self.io = RosRobotIO()
+        self.detect = self._world_source(rospy.get_param("~world", "perception"), self.io)
         self.programs = ProgramExecutor(self.io)
         self._planner: Any = None
         self._confirm = threading.Event()
@@ -83,22 +90,60 @@ class ExecutorNode:
         self.action_server.start()
         rospy.loginfo("executor: ready (~execute_plan, ~execute_action, ~confirm)")
 
+    @property
+    def library(self) -> Any:
+        """This thread's connection (each action server runs goals on its own thread; SQLite
+        connections may only be used on the thread that opened them)."""
+        from iropro_baxter.core.library import Library
+
+        lib = getattr(self._local, "library", None)
+        if lib is None:
+            lib = self._local.library = Library(self._library_path)
+        return lib
+
     @staticmethod
-    def _world_source(kind: str) -> Callable[[], Perceived]:
+    def _world_source(kind: str, io: Any) -> Callable[[], Perceived]:
         if kind == "ground_truth":
             from iropro_baxter.teaching.ground_truth_world import GroundTruthWorld
 
             return GroundTruthWorld().detect
+        from iropro_baxter.robot.clear_view import ClearViewWorld
         from iropro_baxter.robot.perception import detect_world
 
-        return detect_world
+        return ClearViewWorld(io, detect_world).detect  # an arm over the table would hide objects
+
+    def _halt(self) -> None:
+        """Stop the program and hold both arms now (mid-move too)."""
+        self.programs.stop()
+        for arm in ("left", "right"):
+            try:
+                self.io.limb(arm).halt()
+            except Exception:  # robot lost: nothing to halt
+                pass
+
+    def _prepare(self, arms: tuple[str, ...] = ("left", "right")) -> None:
+        """Make the robot ready for a new goal: back (after a loss), enabled, arms free, claws calibrated.
+
+        Raises RobotTimeout saying what is missing, so the goal is aborted with that reason.
+        """
+        robot = self.io.robot
+        if not robot.alive():
+            robot.wait_alive(self.robot_wait)
+        if not robot.enabled:  # a restarted robot (or simulator) boots disabled
+            robot.enable()
+        for arm in ("left", "right"):
+            self.io.limb(arm).resume()
+        for arm in arms:
+            g = self.io.gripper_of(arm)
+            if g.type() == "electric" and not g.calibrated():  # lost after a restart
+                g.calibrate()
 
     def _cancel(self) -> None:
-        """actionlib preempt: stop the program (arm holds) and any further step."""
+        """actionlib preempt: halt the arms (they hold) and start no further step."""
         if self._current is not None:
             self._current.cancel()
         else:
-            self.programs.stop()
+            self._halt()
         self._confirm_answer = False
         self._confirm.set()
 
@@ -117,13 +162,14 @@ class ExecutorNode:
         try:
             domain = self.library.domain(goal.domain)
             actions = self.library.actions(goal.domain)
+            self._prepare(tuple(sorted({a.program.arm for a in actions})))
             base = self.library.problem(goal.domain, goal.problem) if goal.problem else None
             goals = set(base.goals) if base else set()
             goals |= {parse_literal(g) for g in goal.goals}
             now = self.detect()
             init = now.state.with_atoms(now.state.atoms | (base.init.atoms if base else frozenset())) if base \
                 else now.state
-            problem = Problem(goal.problem or "goal", init, frozenset(goals))
+            problem = Problem(goal.problem or "task", init, frozenset(goals))  # "goal" is reserved in PDDL
             mode = goal.planner or self.mode
             steps = [parse_step(s) for s in goal.steps]
             if not steps:
@@ -149,7 +195,11 @@ class ExecutorNode:
         ex = PlanExecutor(domain, action_programs(actions), self.detect, self.programs.run,
                           plan=lambda d, p: self.planner().plan(d, p, mode, self.planner_timeout),
                           decide=lambda f: policy, confirm=confirm if goal.confirm_each_step else None,
-                          progress=progress, stop_robot=self.programs.stop)
+                          progress=progress, stop_robot=self._halt)
+        if self.plan_server.is_preempt_requested():  # cancelled while planning: nothing moved
+            result.cancelled, result.message = True, "cancelled before the first step"
+            self.plan_server.set_preempted(result, result.message)
+            return
         self._current = ex
         try:
             r = ex.execute(problem, steps)
@@ -177,6 +227,7 @@ class ExecutorNode:
             if len(goal.parameters) != len(goal.objects):
                 raise ExecutionError(0, "give one object per parameter (parameters and objects differ in length)")
             taught = self.library.action(goal.domain, goal.action)
+            self._prepare((taught.program.arm,))
             binding = dict(zip(goal.parameters, goal.objects))
             scene = self.detect()
             g = taught.schema.ground(binding)
@@ -192,7 +243,10 @@ class ExecutorNode:
             return
         except Exception as e:  # ExecutionError, library or world errors: all reported, never raised
             result.message = str(e)
-            self.action_server.set_aborted(result, result.message)
+            if self.action_server.is_preempt_requested():  # a halted arm interrupts its move with an error
+                self.action_server.set_preempted(result, f"cancelled; the arms hold their position ({e})")
+            else:
+                self.action_server.set_aborted(result, result.message)
             return
         result.success, result.message = True, f"{goal.action} done"
         self.action_server.set_succeeded(result, result.message)

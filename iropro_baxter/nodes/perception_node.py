@@ -80,17 +80,29 @@ class PerceptionNode:
         if not self.trigger:
             return
         try:
+            rospy.wait_for_service(self.trigger, timeout=self.timeout)  # wall clock; a dead camera node ends it
             rospy.ServiceProxy(self.trigger, Trigger)()
         except (rospy.ServiceException, rospy.ROSException):
             pass  # a real Kinect has no such service: its stream is fresh anyway
+
+    def _lookup(self, frame: str, stamp: rospy.Time, wait: float) -> Any:
+        """``lookup_transform`` polled on the wall clock: tf2's own timeout sleeps in ROS time,
+        which never ends when the simulator's /clock stops (crash, kill -9)."""
+        deadline = time.monotonic() + wait
+        while not self.tf.can_transform(self.target, frame, stamp) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return self.tf.lookup_transform(self.target, frame, stamp)
 
     def _transform(self, frame: str, stamp: rospy.Time) -> dict:
         if frame == self.target:
             return {}
         try:
-            t = self.tf.lookup_transform(self.target, frame, stamp, rospy.Duration(0.5))
+            t = self._lookup(frame, stamp, 0.5)
         except tf2_ros.ExtrapolationException:
-            t = self.tf.lookup_transform(self.target, frame, rospy.Time(0), rospy.Duration(0.5))
+            try:
+                t = self._lookup(frame, rospy.Time(0), 0.5)
+            except tf2_ros.TransformException:
+                return {}
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.TransformException):
             return {}  # the core names the unknown frame
         p, q = t.transform.translation, t.transform.rotation

@@ -14,7 +14,7 @@ from typing import Any, Callable, Optional
 import rospy
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
 
-from .wait import RobotTimeout, wait_for
+from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
 UI_TYPES = {EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
             EndEffectorProperties.ELECTRIC_GRIPPER: "electric",
@@ -30,7 +30,7 @@ class GripperError(RuntimeError):
 class Gripper:
     """Gripper on arm ``side``; :meth:`type` is 'electric', 'suction' or 'custom'."""
 
-    def __init__(self, side: str, timeout: float = 5.0) -> None:
+    def __init__(self, side: str, timeout: float = 5.0, lost_after: float = LOST_AFTER) -> None:
         if side not in ("left", "right"):
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         self.side = side
@@ -39,6 +39,7 @@ class Gripper:
         self._state: Optional[EndEffectorState] = None
         self._props: Optional[EndEffectorProperties] = None
         self._seq = 0
+        self.heartbeat = Heartbeat(f"{ns}/state", lost_after)
         self._pub = rospy.Publisher(f"{ns}/command", EndEffectorCommand, queue_size=10, tcp_nodelay=True)
         self._subs = [rospy.Subscriber(f"{ns}/state", EndEffectorState, self._on_state, queue_size=1),
                       rospy.Subscriber(f"{ns}/properties", EndEffectorProperties, self._on_props, queue_size=1)]
@@ -49,6 +50,7 @@ class Gripper:
         self.configure()
 
     def _on_state(self, msg: EndEffectorState) -> None:
+        self.heartbeat.beat()
         with self._lock:
             self._state = msg
 
@@ -75,6 +77,7 @@ class Gripper:
         """Send one command; with ``block``, wait for the echo and then for ``test``.
 
         Returns True when the command was acknowledged and its test held, False on timeout.
+        Raises :class:`~iropro_baxter.robot.wait.RobotLost` when the gripper state falls silent.
         """
         self._seq += 1
         msg = EndEffectorCommand(id=self.state().id, command=cmd, args=json.dumps(args) if args else "",
@@ -89,10 +92,13 @@ class Gripper:
             return s.command_sender == msg.sender and s.command_sequence in (msg.sequence, 0)
 
         try:
-            wait_for(acked, timeout, f"{self.side} gripper to acknowledge '{cmd}'", body=lambda: self._pub.publish(msg))
+            wait_for(acked, timeout, f"{self.side} gripper to acknowledge '{cmd}'", body=lambda: self._pub.publish(msg),
+                     heartbeat=self.heartbeat)
             if test is not None:
-                remaining = max(0.5, timeout - (rospy.get_time() - start))
-                wait_for(test, remaining, f"{self.side} gripper to finish '{cmd}'")
+                remaining = min(timeout, max(0.5, timeout - (rospy.get_time() - start)))
+                wait_for(test, remaining, f"{self.side} gripper to finish '{cmd}'", heartbeat=self.heartbeat)
+        except RobotLost:
+            raise
         except RobotTimeout:
             return False
         return True

@@ -9,6 +9,8 @@ from baxter_core_msgs.srv import SolvePositionIK, SolvePositionIKRequest
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
+from .wait import ServiceLost
+
 SERVICE = "/ExternalTools/{side}/PositionKinematicsNode/IKService"
 SEED_AUTO, SEED_USER, SEED_CURRENT, SEED_NS_MAP = 0, 1, 2, 3
 
@@ -25,7 +27,11 @@ class IK:
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         if side not in self._proxies:
             name = SERVICE.format(side=side)
-            rospy.wait_for_service(name, timeout=self._timeout)
+            try:
+                rospy.wait_for_service(name, timeout=self._timeout)
+            except rospy.ROSException as e:
+                raise ServiceLost(f"robot lost: the IK service {name} is not available after {self._timeout:.1f} s "
+                                  f"({e}); is the robot or baxter_sim running?") from None
             self._proxies[side] = rospy.ServiceProxy(name, SolvePositionIK, persistent=True)
         return self._proxies[side]
 
@@ -45,9 +51,15 @@ class IK:
         req.seed_mode = seed_mode
         try:
             resp = self._proxy(side)(req)
-        except rospy.ServiceException:
-            self._proxies.pop(side, None)  # persistent connection broke: reconnect next time
-            raise
+        except rospy.ServiceException as e:
+            self._proxies.pop(side, None)  # the persistent connection broke
+            if "responded with an error" in str(e):
+                raise
+            try:  # the robot may have restarted since the last call: one fresh connection
+                resp = self._proxy(side)(req)
+            except rospy.ServiceException as e2:
+                self._proxies.pop(side, None)
+                raise ServiceLost(f"robot lost: the IK service of the {side} arm stopped answering ({e2})") from None
         if not resp.isValid or not resp.isValid[0]:
             return None
         js = resp.joints[0]

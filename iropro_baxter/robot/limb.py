@@ -1,7 +1,11 @@
 """One Baxter arm: joint state, endpoint pose, and the four JointCommand modes.
 
 Unlike the SDK's ``move_to_joint_positions``, which returns silently after its timeout,
-:meth:`Limb.move_to_joint_positions` says whether the arm arrived and raises by default.
+:meth:`Limb.move_to_joint_positions` says whether the arm arrived and raises by default; it
+raises :class:`~iropro_baxter.robot.wait.RobotLost` when ``/robot/joint_states`` falls silent
+(robot or simulator gone) instead of waiting for a clock that may have stopped. :meth:`Limb.halt`
+(the stop button) makes the arm hold *now*, also in the middle of a move, and refuses further
+moves until :meth:`Limb.resume`.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from baxter_core_msgs.msg import EndpointState, JointCommand
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from .wait import RobotTimeout, wait_for
+from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
 ARM_SUFFIXES = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 NEUTRAL = dict(zip(ARM_SUFFIXES, (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)))
@@ -31,10 +35,14 @@ class MotionTimeout(RobotTimeout):
         self.errors = errors
 
 
+class MotionHalted(RobotTimeout):
+    """The move was interrupted by :meth:`Limb.halt`; the arm holds where it was."""
+
+
 class Limb:
     """Arm ``side`` ('left' or 'right') over ``/robot/joint_states`` and ``/robot/limb/<side>/*``."""
 
-    def __init__(self, side: str, timeout: float = 1.0) -> None:
+    def __init__(self, side: str, timeout: float = 1.0, lost_after: float = LOST_AFTER) -> None:
         if side not in ("left", "right"):
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         self.side = side
@@ -44,6 +52,8 @@ class Limb:
         self._vel: dict[str, float] = {}
         self._eff: dict[str, float] = {}
         self._endpoint: Optional[EndpointState] = None
+        self.heartbeat = Heartbeat("/robot/joint_states", lost_after)
+        self._halted = False
         ns = f"/robot/limb/{side}"
         self._pub_cmd = rospy.Publisher(f"{ns}/joint_command", JointCommand, queue_size=1, tcp_nodelay=True)
         self._pub_speed = rospy.Publisher(f"{ns}/set_speed_ratio", Float64, queue_size=1, latch=True)
@@ -57,6 +67,7 @@ class Limb:
 
     # ----------------------------------------------------------------- state
     def _on_joints(self, msg: JointState) -> None:
+        self.heartbeat.beat()
         with self._lock:
             for i, name in enumerate(msg.name):
                 if name in self.joint_names:
@@ -142,20 +153,47 @@ class Limb:
         """
         self._check(positions)
         target = dict(positions)
+        if self._halted:
+            raise MotionHalted(f"the {self.side} arm is halted (stop requested): call resume() before moving it")
 
         def errors() -> dict[str, float]:
             now = self.joint_angles()
             return {n: abs(v - now[n]) for n, v in target.items()}
 
+        def command() -> None:
+            if self._halted:  # halt() already commanded the hold; do not resume the move
+                raise MotionHalted(f"the {self.side} arm was halted during its move; it holds its position")
+            self.set_joint_positions(target)
+
         try:
             wait_for(lambda: max(errors().values()) < threshold, timeout,
-                     f"the {self.side} arm to reach its target", body=lambda: self.set_joint_positions(target))
+                     f"the {self.side} arm to reach its target", body=command, heartbeat=self.heartbeat)
+        except (MotionHalted, RobotLost):
+            raise
         except RobotTimeout as e:
             if raise_on_timeout:
                 raise MotionTimeout(f"{e}; remaining error {max(errors().values()):.4f} rad "
                                     "(is the robot enabled and the target within joint limits?)", errors()) from None
             return False
         return True
+
+    def halt(self) -> None:
+        """Stop now: hold the current angles (also mid-move) and refuse moves until :meth:`resume`.
+
+        Called from another thread (a stop button, an action preempt); a move in progress raises
+        :class:`MotionHalted` at its next poll (<= 10 ms) without sending its target again.
+        """
+        self._halted = True
+        if self.joint_angles():
+            self.set_joint_positions(self.joint_angles(), raw=True)
+
+    def resume(self) -> None:
+        """Allow moves again after :meth:`halt`."""
+        self._halted = False
+
+    @property
+    def halted(self) -> bool:
+        return self._halted
 
     def move_to_neutral(self, timeout: float = 15.0) -> bool:
         return self.move_to_joint_positions({f"{self.side}_{k}": v for k, v in NEUTRAL.items()}, timeout)

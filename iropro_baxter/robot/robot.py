@@ -10,7 +10,7 @@ import rospy
 from baxter_core_msgs.msg import AssemblyState
 from std_msgs.msg import Bool, Empty
 
-from .wait import RobotTimeout, wait_for
+from .wait import LOST_AFTER, Heartbeat, RobotTimeout, wait_for
 
 SUPPORTED_VERSIONS = ("1.2.0",)
 
@@ -18,8 +18,9 @@ SUPPORTED_VERSIONS = ("1.2.0",)
 class Robot:
     """The robot's enable state machine, as the SDK's ``RobotEnable`` but with clear errors."""
 
-    def __init__(self, versioned: bool = True, timeout: float = 2.0) -> None:
+    def __init__(self, versioned: bool = True, timeout: float = 2.0, lost_after: float = LOST_AFTER) -> None:
         self._state: Optional[AssemblyState] = None
+        self.heartbeat = Heartbeat("/robot/state", lost_after)
         self._lock = threading.Lock()
         self._sub = rospy.Subscriber("/robot/state", AssemblyState, self._on_state)
         self._pub_enable = rospy.Publisher("/robot/set_super_enable", Bool, queue_size=10)
@@ -35,6 +36,7 @@ class Robot:
                                    f"(supported: {', '.join(SUPPORTED_VERSIONS)})")
 
     def _on_state(self, msg: AssemblyState) -> None:
+        self.heartbeat.beat()
         with self._lock:
             self._state = msg
 
@@ -43,6 +45,14 @@ class Robot:
         with self._lock:
             assert self._state is not None
             return self._state
+
+    def alive(self) -> bool:
+        """True while ``/robot/state`` arrives (a robot or baxter_sim is connected and running)."""
+        return self._state is not None and self.heartbeat.alive()
+
+    def wait_alive(self, timeout: float = 10.0) -> None:
+        """Wait until ``/robot/state`` arrives again (e.g. after a simulator restart); raises RobotTimeout."""
+        wait_for(self.heartbeat.alive, timeout, "/robot/state (is the robot or baxter_sim running?)", rate=20.0)
 
     @property
     def enabled(self) -> bool:
@@ -53,7 +63,7 @@ class Robot:
         if self.state().stopped:
             self.reset()
         wait_for(lambda: self.state().enabled, timeout, "the robot to enable",
-                 body=lambda: self._pub_enable.publish(True))
+                 body=lambda: self._pub_enable.publish(True), heartbeat=self.heartbeat)
 
     def disable(self, timeout: float = 5.0) -> None:
         wait_for(lambda: not self.state().enabled, timeout, "the robot to disable",

@@ -39,7 +39,7 @@ GRACE_S = 2.0  # extra time for translation/IPC before the worker is declared hu
 @dataclass
 class RawResult:
     """What a backend reports. ``status``: plan | unsolvable | timeout | pddl_error | error |
-    cancelled | memory."""
+    cancelled | memory | hung (the worker stopped answering and was killed)."""
 
     status: str
     plan_text: str = ""
@@ -136,10 +136,27 @@ class WorkerClient:
             except (BrokenPipeError, OSError, ValueError):
                 resp = None
             if resp is None:
-                self.stop()
-                return RawResult("cancelled" if self._cancelled else "timeout",
-                                 message=f"no answer within {timeout:.1f} s")
+                return self._no_answer(timeout, time.monotonic() - t0)
             return _raw(resp)
+
+    def _no_answer(self, timeout: float, waited: float) -> RawResult:
+        """The worker said nothing: cancelled, died, or hung (e.g. stopped, swapping, stuck in C code).
+
+        A search that merely runs long is killed by the worker itself at ``timeout`` and answers
+        "timeout"; silence beyond ``timeout + GRACE_S`` means the worker itself is stuck. Either
+        way it is killed (its whole process group) and the next request starts a fresh one.
+        """
+        died = self._proc is not None and self._proc.poll() is not None
+        code = self._proc.returncode if died and self._proc is not None else None
+        self.stop()
+        if self._cancelled:
+            return RawResult("cancelled", message="planning was cancelled")
+        if died:
+            return RawResult("error", message=f"the planner worker died (exit code {code}) while planning; "
+                             "it is restarted on the next request")
+        return RawResult("hung", message=f"the planner did not answer within {waited:.1f} s (timeout "
+                         f"{timeout:.1f} s + {GRACE_S:.1f} s grace): it was hung and has been killed; "
+                         "a fresh planner starts on the next request")
 
 
 def _raw(resp: dict[str, Any]) -> RawResult:

@@ -104,7 +104,10 @@ class Planner:
         if all(problem.init.holds(g) for g in problem.goals):
             return PlanResult(Outcome.GOAL_TRUE, message="the goal is already satisfied: nothing to do", task=task,
                               check=validate_plan(domain, problem, []))
-        raw = self._solve(task.domain_text, task.problem_text, mode, timeout)
+        try:
+            raw = self._solve(task.domain_text, task.problem_text, mode, timeout)
+        except RuntimeError as e:  # the worker could not be started: an outcome, not a crash
+            return PlanResult(Outcome.ERROR, message=str(e), task=task)
         res = PlanResult(Outcome.ERROR, message=raw.message, search=raw.search, translate_s=raw.translate_s,
                          search_s=raw.search_s, task=task)
         if raw.status == "plan":
@@ -112,6 +115,8 @@ class Planner:
         if raw.status == "unsolvable":
             res.outcome, res.diagnosis = Outcome.UNSOLVABLE, diagnose(domain, problem)
             res.message = "proven unsolvable: no sequence of the taught actions reaches the goal"
+        elif raw.status == "hung":
+            res.outcome = Outcome.TIMEOUT  # message: the worker was hung and has been replaced
         elif raw.status in ("timeout", "memory"):
             res.outcome = Outcome.TIMEOUT
             res.message = (f"no plan found within {timeout:.1f} s" if raw.status == "timeout" else
