@@ -140,8 +140,13 @@ class ProgramExecutor:
         self._stop = threading.Event()
 
     def stop(self) -> None:
-        """Request cancellation; takes effect at the next motion boundary."""
+        """Request cancellation: an IO that can ``halt`` holds the arm at once, even mid-move (the
+        SDK client's halt); otherwise it takes effect at the next motion boundary."""
         self._stop.set()
+        halt = getattr(self.io, "halt", None)
+        arm = getattr(self, "_arm", None)
+        if halt is not None and arm is not None:
+            halt(arm)
 
     # ---------------------------------------------------------------- planning
     def resolve(self, program: Program, landmarks: Mapping[str, Landmark],
@@ -230,6 +235,10 @@ class ProgramExecutor:
             on_step: Optional[Callable[[int, str], None]] = None) -> None:
         """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
         self._stop.clear()
+        self._arm = program.arm
+        resume = getattr(self.io, "resume", None)
+        if resume is not None:  # a previous stop halted this arm
+            resume(program.arm)
         self._holding = False  # a held object is carried on straight lines, high (see _transit)
         program.validate()
         targets = self.plan(program, self.resolve(program, landmarks, binding))
@@ -292,6 +301,8 @@ class ProgramExecutor:
         try:
             self.io.move_joints(arm, joints, self.timeout, threshold)
         except TimeoutError as e:
+            if self._stop.is_set():  # halted mid-move by stop()
+                raise Cancelled(k, "stopped by the user; the arm holds its position") from None
             if getattr(e, "robot_lost", False):  # the robot is gone, not slow: say just that
                 raise ExecutionError(k, str(e), what) from e
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None

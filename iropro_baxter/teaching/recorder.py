@@ -98,6 +98,13 @@ class RosRobotIO:
         limb = self.limb(arm)
         limb.set_joint_positions(limb.joint_angles())
 
+    def halt(self, arm: str) -> None:
+        """Hold now, also mid-move (from another thread: a stop button); moves refused until resume."""
+        self.limb(arm).halt()
+
+    def resume(self, arm: str) -> None:
+        self.limb(arm).resume()
+
 
 def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Sequence[float],
               linear_steps: int = 0, timeout: float = 15.0) -> None:
