@@ -273,7 +273,8 @@ class ProgramExecutor:
                                          "where perception saw it, and does this gripper suit it?)", s.describe())
         if retreat is not None:
             self._retreat(arm, retreat)
-        self._upright_again(arm, len(program.steps))
+        if targets:  # poses were visited: a side grasp may have left the gripper tilted
+            self._upright_again(arm, len(program.steps))
 
     def _press_for_suction(self, arm: str, k: int, retreat: tuple[int, Pose, dict[str, float]]) -> bool:
         """A suction cup that did not seal is pressed down a few millimetres and tried again.
