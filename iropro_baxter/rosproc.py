@@ -74,20 +74,25 @@ class Proc:
             except (subprocess.TimeoutExpired, ProcessLookupError):
                 pass
         if self.alive():
-            try:
-                os.killpg(self.p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+            self._kill_all()
             self.p.wait(5)
         self._log.close()
 
     def kill9(self) -> None:
-        """Crash the process group at once (fault-injection tests)."""
+        """Crash the process and everything it started at once (fault-injection tests)."""
+        self._kill_all()
+        self.p.wait(5)
+
+    def _kill_all(self) -> None:
+        """SIGKILL the whole tree: roslaunch starts every node in a session of its own, so killing
+        its process group alone would leave the nodes running as orphans."""
+        from .proctree import kill_tree
+
+        kill_tree(self.p.pid)
         try:
             os.killpg(self.p.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-        self.p.wait(5)
 
     def output(self) -> str:
         self._log.flush()

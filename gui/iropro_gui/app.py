@@ -79,6 +79,8 @@ class GuiApp:
             line += f"<br><b>{job.title}</b>: {job.message or job.state}"
         elif job is not None and job.state == "failed":
             line += f"<br><span style='color:#b00'><b>{job.title} failed:</b> {job.error}</span>"
+        elif job is not None and job.state == "done":
+            line += f"<br><b>{job.title}</b>: done"
         elif job is not None and job.state == "cancelled":
             line += f"<br><b>{job.title}</b>: stopped"
         return f"<div style='font-size:0.9em'>{line}</div>"
@@ -117,6 +119,11 @@ class GuiApp:
             except Exception as e:  # a broken frame must not kill the GUI
                 print(f"gui: render failed: {e}", file=sys.stderr)
             time.sleep(max(0.0, period - (time.monotonic() - t0)))
+
+    @property
+    def running(self) -> bool:
+        """False once :meth:`close` was called (loops feeding the app stop)."""
+        return self._running
 
     def close(self) -> None:
         self._running = False

@@ -92,7 +92,7 @@ def run_plan(ed: "ProblemEditor", job: Any, confirm: bool, mode: str = "ff") -> 
     finally:
         ed.executor = None
     ed.report = report
-    text = ("Done: the goal holds. " if report.success else "") + report.english()
+    text = ("Done: " if report.success else "") + report.english()  # english() starts "the goal holds"
     ctl.say("execution", text.strip())
     ed.set_exec("done" if report.success else "failed", ed.exec_step)
     return report.success

@@ -1,4 +1,11 @@
-"""ROS side of the GUI: joint states into the scene, robot status, the stop button's arm hold."""
+"""ROS side of the GUI: joint states into the scene, robot status, Enable and the stop button's arm hold.
+
+Why the status is derived from the age of /robot/state: a crashed simulator (or an unplugged
+robot) sends nothing, so only silence tells; when it comes back, the subscriptions reconnect by
+themselves (the master re-announces the publisher) and the status turns "connected" again. A
+restarted robot starts disabled, so the "Enable robot" button appears whenever the robot is
+connected but not enabled: the user recovers from the page, without a terminal.
+"""
 
 from __future__ import annotations
 
@@ -31,6 +38,11 @@ class RosLink:
         except ImportError as e:
             rospy.logwarn(f"iropro_gui: no iropro_msgs ({e}); detected objects are shown only after Detect")
         app.stop_handlers.append(self.hold_arms)
+        self._robot: object = None
+        self.enable_button = app.server.gui.add_button(
+            "Enable robot", order=2.5, color="green", visible=False,
+            hint="Reset and enable Baxter's motors (after a restart or a stop)")
+        self.enable_button.on_click(lambda _: app.jobs.submit("Enabling the robot", lambda job: self.enable()))
 
     def _on_joints(self, msg: JointState) -> None:
         self.app.scene.set_joints(msg.name, msg.position)
@@ -50,10 +62,25 @@ class RosLink:
         if s is None:
             return "waiting for the robot (no /robot/state yet)"
         if age > STATE_TIMEOUT:
-            return f"<span style='color:#b00'>disconnected</span> (no state for {age:.0f} s)"
+            return (f"<span style='color:#b00'>disconnected</span> (no state for {age:.0f} s: is the simulator "
+                    "or the robot running? The GUI reconnects by itself)")
         if s.stopped:
-            return "<span style='color:#b00'>stopped</span> (press Enable to reset and enable)"
-        return "enabled" if s.enabled else "disabled"
+            return "connected, <span style='color:#b00'>stopped</span> (press Enable robot to reset and enable)"
+        return "connected, enabled" if s.enabled else "connected, disabled (press Enable robot)"
+
+    def needs_enable(self) -> bool:
+        """Connected but the motors are off (fresh start, restart, stop): offer the Enable button."""
+        with self._lock:
+            s, age = self._state, time.monotonic() - self._last_state
+        return s is not None and age <= STATE_TIMEOUT and not s.enabled
+
+    def enable(self) -> None:
+        """The Enable button (a job): reset if stopped, then enable."""
+        from iropro_baxter.robot import Robot
+
+        if self._robot is None:
+            self._robot = Robot()
+        self._robot.enable(timeout=5.0)  # type: ignore[attr-defined]
 
     def hold_arms(self) -> None:
         """Hold both arms where they are (POSITION mode at the current angles)."""
@@ -66,10 +93,11 @@ class RosLink:
                 rospy.logwarn(f"iropro_gui: could not hold the {side} arm: {e}")
 
     def spin(self) -> None:
-        rate = rospy.Rate(5)
-        while not rospy.is_shutdown():
+        """Refresh the status at 5 Hz of *wall* time: with sim time a dead simulator stops /clock,
+        and a rospy.Rate would then sleep forever instead of reporting "disconnected"."""
+        while not rospy.is_shutdown() and self.app.running:
             self.app.set_robot_status(self.status_text())
-            try:
-                rate.sleep()
-            except rospy.ROSInterruptException:
-                break
+            want = self.needs_enable()
+            if self.enable_button.visible != want:
+                self.enable_button.visible = want
+            time.sleep(0.2)

@@ -35,3 +35,98 @@ def open_page(playwright, url: str, viewport=(1280, 800)):  # type: ignore[no-un
 def scene_nodes(page) -> list[str]:  # type: ignore[no-untyped-def]
     """Names of the scene nodes the browser has (viser's client-side registry)."""
     return page.evaluate("() => Object.keys((window.__viserMutable || {}).nodeRefFromName || {})")
+
+
+# ---------------------------------------------------------------- real mouse drags on a gizmo
+#: JS: screen pixels of points given in a scene node's local frame (three.js projection with the
+#: browser's own camera, so the figure is exactly what the user sees).
+_PROJECT_JS = """([name, pts]) => {
+  const m = window.__viserMutable, cam = m.camera, ref = m.nodeRefFromName[name];
+  const obj = ref && (ref.isObject3D ? ref : ref.current);
+  if (!obj) return null;
+  cam.updateMatrixWorld(); obj.updateWorldMatrix(true, false);
+  const V = cam.position.constructor, r = m.canvas.getBoundingClientRect();
+  return pts.map(p => { const v = obj.localToWorld(new V(p[0], p[1], p[2])).project(cam);
+    return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; });
+}"""
+def project(page, node: str, points_local) -> list[tuple[float, float]]:  # type: ignore[no-untyped-def]
+    """Page pixels of ``points_local`` (in ``node``'s frame) as the browser's camera sees them."""
+    out = page.evaluate(_PROJECT_JS, [node, [list(map(float, p)) for p in points_local]])
+    if out is None:
+        raise AssertionError(f"scene node {node} is not in the browser yet")
+    return [tuple(p) for p in out]
+
+
+def aim_camera(client, target, offset=(0.3, -0.4, 0.25)) -> None:  # type: ignore[no-untyped-def]
+    """Put one client's camera at a known oblique pose looking at ``target`` (all 3 gizmo arrows visible)."""
+    client.camera.up_direction = (0.0, 0.0, 1.0)
+    client.camera.position = tuple(t + o for t, o in zip(target, offset))
+    client.camera.look_at = tuple(target)
+
+
+def drag_gizmo_axis(page, node: str, axis: int, distance: float, scale: float, grab: float = 0.9,  # type: ignore[no-untyped-def]
+                    steps: int = 5) -> None:
+    """A real mouse drag of the gizmo's ``axis`` arrow (0=x, 1=y, 2=z of its own frame) by ``distance`` m.
+
+    The mouse presses on the arrow at ``grab`` × its length and is released over where that point
+    of the arrow must end up: the translate handle keeps the grabbed point under the cursor.
+    """
+    import time
+
+    a0 = [0.0, 0.0, 0.0]
+    a0[axis] = grab * scale
+    a1 = list(a0)
+    a1[axis] += distance
+    (x0, y0), (x1, y1) = project(page, node, [a0, a1])
+    page.mouse.move(x0, y0)
+    time.sleep(0.2)  # let the hover highlight the handle (pointer-over picks it)
+    page.mouse.down()
+    for k in range(1, steps + 1):
+        page.mouse.move(x0 + (x1 - x0) * k / steps, y0 + (y1 - y0) * k / steps)  # input waits for a frame
+    time.sleep(0.2)
+    page.mouse.up()
+
+
+def drag_gizmo_world(page, node: str, wxyz, delta, scale: float) -> int:  # type: ignore[no-untyped-def]
+    """Move the gizmo (orientation ``wxyz`` in the world) by ``delta`` world metres: one real drag per
+    local axis that has a component of ``delta`` (the translate arrows follow the gizmo's own axes).
+    Returns the number of drags (each one ends with a release the server sees)."""
+    import numpy as np
+
+    w, x, y, z = (float(c) for c in wxyz)
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    local = rot.T @ np.asarray(delta, float)
+    drags = 0
+    for i, d in enumerate(local):
+        if abs(d) > 1e-4:
+            drag_gizmo_axis(page, node, i, float(d), scale)
+            drags += 1
+    return drags
+
+
+# ---------------------------------------------------------------- panel widgets, as a user uses them
+def click(page, name: str, timeout: float = 30_000) -> None:  # type: ignore[no-untyped-def]
+    """Click the visible button called ``name``."""
+    page.get_by_role("button", name=name, exact=True).locator("visible=true").first.click(timeout=timeout)
+
+
+def tab(page, name: str) -> None:  # type: ignore[no-untyped-def]
+    page.get_by_role("tab", name=name).locator("visible=true").first.click(timeout=30_000)
+
+
+def field(page, label: str):  # type: ignore[no-untyped-def]
+    """viser's input next to the visible ``label`` (its <label for> does not match the input's id)."""
+    lab = page.locator("label", has_text=label).locator("visible=true").first
+    return lab.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]").locator("input").first
+
+
+def choose(page, label: str, option: str) -> None:  # type: ignore[no-untyped-def]
+    """Pick ``option`` in the visible dropdown labelled ``label`` (open it, click the option)."""
+    box = field(page, label)
+    if box.input_value() == option:
+        return
+    box.click()
+    page.get_by_role("option", name=option, exact=True).locator("visible=true").first.click(timeout=10_000)
+    page.wait_for_function("([el, v]) => el.value === v", arg=[box.element_handle(), option], timeout=10_000)

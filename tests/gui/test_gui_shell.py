@@ -84,3 +84,17 @@ def test_page_shows_robot_table_positions_and_stop(app, tmp_path: Path) -> None:
         finally:
             page.screenshot(path=str(tmp_path / "gui.png"))
             browser.close()
+
+
+def test_a_non_loopback_host_prints_a_warning(capsys) -> None:  # type: ignore[no-untyped-def]
+    """``--host 0.0.0.0`` makes the robot movable from the network: say so at start-up."""
+    quiet = GuiApp(GuiConfig(host="127.0.0.1", port=0), with_robot_model=False)
+    quiet.close()
+    assert "WARNING" not in capsys.readouterr().err
+    loud = GuiApp(GuiConfig(host="0.0.0.0", port=0), with_robot_model=False)
+    try:
+        err = capsys.readouterr().err
+        assert "WARNING: the GUI is reachable from other machines on 0.0.0.0" in err, err
+        assert "--host 127.0.0.1" in err
+    finally:
+        loud.close()

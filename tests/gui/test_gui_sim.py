@@ -1,35 +1,50 @@
-"""The real wiring in the simulator: sim.launch + perception.launch on the private master, the GUI
-in this process (RosRobotIO, perception's detect, Planner). The page shows the robot and the
-detected objects; an action taught by demonstration (gizmo releases = the panel's teleop job)
-is used by a solved plan whose execution moves the BASE in the simulator (ground truth)."""
+"""The user study's tasks 1-3 (the paper's Table II) done in the browser against the real stack.
+
+sim.launch + perception.launch on the private master; the GUI as ``rosrun iropro_baxter gui`` wires
+it (RosRobotIO, perception's detect, Planner, RosLink) in this process. Everything the "user" does
+goes through the page: typing, clicks, dropdowns, and real mouse drags of the gizmo in the 3-D
+view (browser.py projects its arrows with the browser's camera). Only the checks read server state
+and the simulator's ground truth. Between tasks the "experimenter" puts base2 on posB by hand
+(``place_object``), as in the study.
+
+1. teach "move a BASE with suction" (right arm) by showing base1 posA → posM; solve and execute
+   base1 → posB;
+2. a new problem, base1 → posM, with the same action;
+3. swap base1 (posM) and base2 (posB): a 3-step plan through posA, roof1 blocks posC.
+
+Task 1 runs in the default suite (the issue's browser test that execution moves the object in
+the simulator); tasks 2 and 3 are ``slow``: every gizmo drag waits for software-GL frames, so
+task 1 alone takes minutes here.
+
+The page is opened without Baxter's meshes (``with_robot_model=False``): software WebGL draws
+them at well under 1 fps on this 2-core machine, which makes every click crawl;
+tests/gui/test_gui_shell.py and benchmarks/bench_gui.py cover the robot model in the browser.
+"""
 
 from __future__ import annotations
 
 import math
+import re
+import sys
+import threading
 import time
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
+import numpy as np
 import pytest
 
-from iropro_baxter.core.geometry import top_down
 from iropro_baxter.rosproc import Proc, wait_until
 from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
 
-from browser import chrome_path, open_page
+from browser import aim_camera, chrome_path, choose, click, drag_gizmo_world, field, open_page, tab
 
-pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(900)]
-_ROS = Path(__file__).parent.parent / "ros" / "conftest.py"
-
-
-def _ros_conftest():  # type: ignore[no-untyped-def]
-    """tests/ros/simfixtures.py (launch_sim, GRASP_SCENE), imported by path."""
-    import sys
-
-    sys.path.insert(0, str(_ROS.parent))
-    import simfixtures
-
-    return simfixtures
+pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(2400)]
+HERE = Path(__file__).resolve().parent
+SCENE = HERE / "study_scene.yaml"
+GIZMO = "/world/teleop"
+TABLE_Z = -0.22
+MAX_DRAG = 0.12  # m per drag: the released arrow stays inside the 3-D view
 
 
 @pytest.fixture(scope="module")
@@ -37,9 +52,11 @@ def stack(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.Te
     """Module-scoped sim + perception, stopped before tests/ros start their own session sim."""
     import rosservice
 
-    ros = _ros_conftest()
+    sys.path.insert(0, str(HERE.parent / "ros"))
+    import simfixtures
+
     logs = tmp_path_factory.mktemp("gui_sim")
-    sim = ros.launch_sim(ros_master, logs / "sim.log", scene=str(ros.GRASP_SCENE))
+    sim = simfixtures.launch_sim(ros_master, logs / "sim.log", scene=str(SCENE))
     per = Proc(["roslaunch", "--wait", "iropro_baxter", "perception.launch"], ros_master, logs / "perception.log")
     try:
         wait_until(lambda: "/iropro/detect" in set(rosservice.get_service_list() or []) or not per.alive(), 60.0,
@@ -50,80 +67,215 @@ def stack(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.Te
         sim.stop()
 
 
-def test_teach_plan_execute_in_sim_through_the_gui(stack, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+class Walk:
+    """The GUI, one browser page on it, and the few moves a user makes, as helpers."""
+
+    def __init__(self, app: Any, ctl: Any, panels: dict, page: Any, shots: Path) -> None:
+        self.app, self.ctl, self.panels, self.page, self.shots = app, ctl, panels, page, shots
+        self.demo = panels["actions"].demo
+        self.taught: str | None = None
+        self.releases = 0  # gizmo drags ended, as the server saw them (after the panel's own handler)
+        self.demo.gizmo.on_update(lambda e: self._released() if e.phase == "end" else None)
+
+    def _released(self) -> None:
+        self.releases += 1
+
+    def idle(self, timeout: float = 180.0) -> None:
+        """Wait for the job queue to drain (the status line's progress bar disappears)."""
+        wait_until(lambda: not self.app.jobs.busy(), timeout, "the GUI's jobs")
+
+    def text(self, text: "str | re.Pattern[str]", timeout: float = 60_000) -> None:
+        self.page.get_by_text(text).first.wait_for(timeout=timeout)
+
+    def move_gizmo_to(self, target: tuple[float, float, float], tol: float = 0.002) -> None:
+        print(f"gizmo -> {tuple(round(c, 3) for c in target)}", flush=True)
+        """Drag the gizmo to ``target`` with the mouse, correcting like a user until within ``tol``."""
+        client = next(iter(self.app.server.get_clients().values()))
+        for _ in range(12):
+            pos = np.array(self.demo.gizmo.position, float)
+            delta = np.asarray(target, float) - pos
+            if np.linalg.norm(delta) < tol:
+                break
+            if np.linalg.norm(delta) > MAX_DRAG:  # a long way: several drags, the arrows stay on screen
+                delta *= MAX_DRAG / np.linalg.norm(delta)
+            aim_camera(client, pos)
+            self.page.wait_for_timeout(800)  # the camera message and a frame
+            ends, jobs = self.releases, len(self.app.jobs.history)
+            n = drag_gizmo_world(self.page, GIZMO, self.demo.gizmo.wxyz, delta, scale=0.18)
+            wait_until(lambda: self.releases >= ends + n, 30.0, "the server to see the drags end")
+            self.idle()  # each release queued a "Moving the arm" job (IK, then the arm follows)
+            failed = [j for j in self.app.jobs.history[jobs:] if j.state != "done"]
+            assert not failed, [(j.title, j.error) for j in failed]
+        err = np.linalg.norm(np.asarray(target) - np.array(self.demo.gizmo.position, float))
+        assert err < 2 * tol, f"gizmo {err * 1000:.1f} mm from {target} after 12 drags"
+
+    def perceived(self, sim_name: str) -> str:
+        """The perception's name for a simulated object (nearest detected landmark)."""
+        from iropro_baxter.robot.sim_tools import ground_truth
+
+        at = ground_truth()["objects"][sim_name]["position"]
+        lms = [lm for lm in self.ctl.detected.landmarks.values() if lm.type != "position"]
+        best = min(lms, key=lambda lm: math.dist(lm.position, at))
+        assert math.dist(best.position, at) < 0.05, (sim_name, at, best)
+        return best.name
+
+    def solve_and_execute(self, goals: list[tuple[str, str]], length: int, planner: str = "FF (fast)") -> list[str]:
+        """Problems tab: + new problem, detect, the goals with the row editor, solve, execute (all clicks)."""
+        page, pe = self.page, self.ctl.problems_ed
+        tab(page, "Problems")
+        click(page, "+ new problem")
+        tab(page, "1. Initial State")
+        click(page, "Detect world objects")
+        self.text(re.compile(r"Detected \d+ elements"))
+        self.idle()
+        tab(page, "2. Goal State")
+        for obj, where in goals:
+            name = self.perceived(obj)
+            choose(page, "Goal: element 1", name)
+            choose(page, "element 2", where)
+            click(page, "Add goal")
+            page.get_by_role("button", name=f"✕  {name} is on {where}").wait_for(timeout=20_000)
+        choose(page, "Planner", planner)
+        click(page, "Solve problem")
+        tab(page, "3. Generated Plan")
+        self.text("Baxter has found the following plan to reach your goal:")
+        lines = pe.plan_lines()
+        assert len(lines) == length, lines
+        for line in lines:
+            self.text(line.split(": ", 1)[1])
+        choose(page, "Execution", "Autonomous")
+        click(page, "Execute")
+        wait_until(lambda: self.app.jobs.busy(), 20.0, "the execution to start")
+        self.idle(timeout=600)
+        self.text("the goal holds", timeout=30_000)
+        return lines
+
+
+@pytest.fixture(scope="module")
+def walk(stack, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Walk]:  # type: ignore[no-untyped-def]
     pw = pytest.importorskip("playwright.sync_api")
     if chrome_path() is None:
         pytest.skip("chromium-headless-shell not installed (make setup)")
-    from iropro_baxter.robot.sim_tools import ground_truth
-
     from iropro_gui.app import GuiApp, GuiConfig, attach_panels, build_controller
     from iropro_gui.ros_link import RosLink
 
-    ctl = build_controller(tmp_path / "library.db")
-    app = GuiApp(GuiConfig(port=0))
-    RosLink(app)
+    shots = tmp_path_factory.mktemp("gui_walk")
+    ctl = build_controller(shots / "library.db")
+    app = GuiApp(GuiConfig(port=0), with_robot_model=False)
+    link = RosLink(app)
+    threading.Thread(target=link.spin, daemon=True).start()
     panels = attach_panels(app, ctl)
-    demo = panels["actions"].demo
+    p = pw.sync_playwright().start()
+    browser, page = open_page(p, f"http://127.0.0.1:{app.port}", viewport=(1100, 760))  # software GL: fewer pixels
+    wait_until(lambda: len(app.server.get_clients()) == 1, 30.0, "the browser to register")
     try:
-        with pw.sync_playwright() as p:
-            browser, page = open_page(p, f"http://127.0.0.1:{app.port}")
-            try:
-                assert ctl.create_domain("house")
-                det = ctl.detect()
-                base = next(n for n, t in det.state.objects.items() if t == "base")
-                page.wait_for_function(
-                    "n => Object.keys((window.__viserMutable||{}).nodeRefFromName||{}).some(k => k.endsWith('/left_gripper'))"
-                    " && Object.keys(window.__viserMutable.nodeRefFromName).includes('/world/objects/' + n)",
-                    arg=base, timeout=60_000)
-                ed = ctl.actions_ed
-                assert app.jobs.submit("start", lambda job: demo._start()).wait(60) and ed.demonstrating, ctl.message("demo")
-                io, q = ctl.teacher.io, top_down(0.0)
-                demo.gizmo.wxyz = (q[3], q[0], q[1], q[2])
-
-                def drag(xyz) -> None:  # type: ignore[no-untyped-def]
-                    demo.gizmo.position = xyz
-                    assert app.jobs.submit("move", lambda job: demo._teleop()).wait(60), ctl.message("demo")
-
-                o = ground_truth()["objects"]["base1"]
-                x, y, z = o["position"]
-                top = z + o["dims"][2] / 2
-                ed.gripper(False)
-                drag((x, y, io.endpoint_pose("right")[0][2]))
-                drag((x, y, top + 0.10))
-                drag((x, y, top))
-                assert ed.save_pose() and ed.gripper(True), ctl.message("demo")
-                drag((x, y, top + 0.10))
-                dx, dy = DEFAULT_POSITIONS["posB"]
-                place = -0.22 + o["dims"][2] + 0.005
-                drag((dx, dy, place + 0.10))
-                drag((dx, dy, place))
-                assert ed.save_pose()
-                ed.gripper(False)
-                drag((dx, dy, place + 0.10))
-                drag((dx, dy - 0.2, 0.25))  # out of the camera's view of the table before detecting again
-                assert app.jobs.submit("finish", lambda job: ed.finish_demo()).wait(60) and ed.name, ctl.message("demo")
-                page.get_by_role("tab", name="Actions").first.click(force=True, timeout=60_000)
-                page.get_by_role("tab", name="3. Conditions").first.click(force=True, timeout=60_000)
-                page.get_by_role("button", name="✕  obj is on from").first.wait_for(timeout=20_000)
-                pe = ctl.problems_ed
-                pe.new()
-                assert pe.detect() and pe.add_goal(base, False, "on", "posM") and pe.solve("ff"), ctl.message("plan")
-                page.get_by_role("tab", name="Problems").first.click(force=True, timeout=60_000)
-                page.get_by_role("tab", name="3. Generated Plan").first.click(force=True, timeout=60_000)
-                page.get_by_text(f"{ed.name}({base}, posB, posM)").wait_for(timeout=20_000)
-                job = app.jobs.submit("execute", lambda job: pe.execute(job, confirm=False))
-                assert job.wait(180) and job.result is True, ctl.message("execution")
-                gt = ground_truth()["objects"]["base1"]["position"]
-                assert math.dist(gt[:2], DEFAULT_POSITIONS["posM"]) < 0.03, gt
-                page.get_by_text("the goal holds").first.wait_for(timeout=20_000)
-            except Exception:
-                try:
-                    page.screenshot(path=str(tmp_path / "failure.png"), timeout=10_000)
-                except Exception as e:  # keep the original failure visible
-                    print(f"no screenshot: {e}")
-                raise
-            finally:
-                browser.close()
+        yield Walk(app, ctl, panels, page, shots)
     finally:
+        try:
+            page.screenshot(path=str(shots / "last.png"), timeout=10_000)
+            print(f"\nlast screenshot: {shots / 'last.png'}")
+        except Exception as e:  # keep the test's own failure visible
+            print(f"no screenshot: {e}")
+        browser.close()
+        p.stop()
         app.close()
         ctl.planner.close()  # type: ignore[attr-defined]
+
+
+@pytest.fixture(scope="module")
+def task1(walk: Walk) -> Walk:
+    """Task 1 once per module: the taught action and base1 executed to posB (later tasks build on it)."""
+    from iropro_baxter.robot.sim_tools import ground_truth
+
+    page, w = walk.page, walk
+    ed = w.ctl.actions_ed
+    # ------------------------------------------------ a new user
+    w.text("Welcome to Baxter's Programming Interface!")
+    field(page, "New user name").fill("study")
+    field(page, "New user name").press("Enter")
+    wait_until(lambda: w.panels["home"].new_name.value == "study", 10.0, "the name to reach the server")
+    click(page, "+ Create")
+    w.text("Current user: study")
+    w.text("connected, enabled", timeout=60_000)  # RosRobotIO enabled the robot at start-up
+    # ------------------------------------------------ teach by demonstration (right arm = suction)
+    tab(page, "Actions")
+    click(page, "+ new action")
+    tab(page, "2. Demonstration")
+    choose(page, "Arm", "right")
+    click(page, "Start demonstration")
+    w.text("Recording", timeout=120_000)
+    w.idle()
+    assert ed.demonstrating and w.demo.gizmo.visible
+    click(page, "Point the gripper straight down")
+    w.idle()
+    click(page, "Open gripper")
+    w.text("Gripper opened")
+    o = ground_truth()["objects"]["base1"]
+    (x, y, z), dz = o["position"], o["dims"][2]
+    top = z + dz / 2
+    w.move_gizmo_to((x, y, top + 0.10), tol=0.006)
+    w.move_gizmo_to((x, y, top))
+    click(page, "Save gripper pose")
+    w.text("Saved:")
+    click(page, "Close gripper")
+    w.text("Gripper closed: holding something")
+    w.move_gizmo_to((x, y, top + 0.10), tol=0.01)
+    mx, my = DEFAULT_POSITIONS["posM"]
+    place = TABLE_Z + dz + 0.005
+    w.move_gizmo_to((mx, my, place + 0.10), tol=0.006)
+    w.move_gizmo_to((mx, my, place))
+    click(page, "Save gripper pose")
+    w.text("Saved:")
+    click(page, "Open gripper")
+    w.text("Gripper opened")
+    w.move_gizmo_to((mx, my, place + 0.10), tol=0.01)
+    w.move_gizmo_to((mx, my - 0.2, 0.25), tol=0.03)  # up and aside: out of the camera's view of the table
+    assert sum("relative to" in s for s in ed.demo_steps()) == 2, ed.demo_steps()  # the two saved poses
+    click(page, "Finish demonstration")
+    w.text("Robot learned the action", timeout=180_000)
+    w.idle()
+    w.taught = ed.name
+    gt = ground_truth()["objects"]["base1"]["position"]
+    assert math.dist(gt[:2], DEFAULT_POSITIONS["posM"]) < 0.03, gt  # the demonstration itself moved it
+    tab(page, "3. Conditions")
+    page.get_by_role("button", name="✕  obj is on from").first.wait_for(timeout=20_000)
+    # ------------------------------------------------ use it: base1 onto posB
+    lines = w.solve_and_execute([("base1", "posB")], 1)
+    assert lines[0].startswith(f"Action 1: {w.taught}(")
+    gt = ground_truth()["objects"]["base1"]["position"]
+    assert math.dist(gt[:2], DEFAULT_POSITIONS["posB"]) < 0.03, gt
+    page.screenshot(path=str(w.shots / "task1.png"))
+    return w
+
+
+def test_study_task1_teach_move_base_then_move_it_to_posB(task1: Walk) -> None:
+    a = task1.ctl.library.action("study", task1.taught)
+    assert a.schema.signature().endswith("(BASE, POSITION, POSITION)"), a.schema.signature()
+    assert a.program.arm == "right"
+
+
+@pytest.mark.slow
+def test_study_task2_new_problem_with_the_same_action(task1: Walk) -> None:
+    from iropro_baxter.robot.sim_tools import ground_truth
+
+    lines = task1.solve_and_execute([("base1", "posM")], 1)
+    assert lines[0].startswith(f"Action 1: {task1.taught}(") and lines[0].endswith(", posB, posM)"), lines
+    gt = ground_truth()["objects"]["base1"]["position"]
+    assert math.dist(gt[:2], DEFAULT_POSITIONS["posM"]) < 0.03, gt
+    assert len(task1.ctl.actions()) == 1  # no new teaching: the same action
+
+
+@pytest.mark.slow
+def test_study_task3_swap_two_bases(task1: Walk) -> None:
+    from iropro_baxter.robot.sim_tools import ground_truth, place_object
+
+    if math.dist(ground_truth()["objects"]["base1"]["position"][:2], DEFAULT_POSITIONS["posM"]) > 0.03:
+        task1.solve_and_execute([("base1", "posM")], 1)  # task 2 did not run: put base1 on posM first
+    place_object("base2", *DEFAULT_POSITIONS["posB"])  # the experimenter sets up task 3
+    time.sleep(1.0)
+    lines = task1.solve_and_execute([("base1", "posB"), ("base2", "posM")], 3, planner="Optimal (shortest plan)")
+    assert all(l.split(": ", 1)[1].startswith(f"{task1.taught}(") for l in lines), lines
+    objs = ground_truth()["objects"]
+    assert math.dist(objs["base1"]["position"][:2], DEFAULT_POSITIONS["posB"]) < 0.03, objs["base1"]
+    assert math.dist(objs["base2"]["position"][:2], DEFAULT_POSITIONS["posM"]) < 0.03, objs["base2"]
+    task1.page.screenshot(path=str(task1.shots / "task3.png"))

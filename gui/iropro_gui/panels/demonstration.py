@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from iropro_baxter.core.geometry import wxyz_to_xyzw, xyzw_to_wxyz
+from iropro_baxter.core.geometry import top_down, wxyz_to_xyzw, xyzw_to_wxyz
 
 from ..action_editor import NEAREST
 from ..controller import Controller
@@ -30,6 +30,9 @@ class DemonstrationTab:
             self.start = gui.add_button("Start demonstration", order=3, color="green",
                                         hint="Detects the objects, then records what you show")
             with gui.add_folder("Record", order=4):
+                self.point_down = gui.add_button(
+                    "Point the gripper straight down",
+                    hint="Turns the gripper to point at the table (then only drag the gizmo's arrows)")
                 self.reference = gui.add_dropdown("Save pose relative to", (NEAREST,))
                 self.save = gui.add_button("Save gripper pose")
                 self.open_g = gui.add_button("Open gripper")
@@ -38,6 +41,7 @@ class DemonstrationTab:
                                          hint="Detects the objects again and learns the action's conditions")
             self.cancel = gui.add_button("Cancel demonstration", order=6.5)
         self.start.on_click(lambda _: jobs.submit("Starting the demonstration", lambda job: self._start()))
+        self.point_down.on_click(lambda _: jobs.submit("Moving the arm", lambda job: self._point_down()))
         self.save.on_click(lambda _: jobs.submit("Saving the pose", lambda job: self.ed.save_pose(self.reference.value)))
         self.open_g.on_click(lambda _: jobs.submit("Opening the gripper", lambda job: self.ed.gripper(False)))
         self.close_g.on_click(lambda _: jobs.submit("Closing the gripper", lambda job: self.ed.gripper(True)))
@@ -68,6 +72,12 @@ class DemonstrationTab:
         pos, q = tuple(self.gizmo.position), wxyz_to_xyzw(tuple(self.gizmo.wxyz))
         if not self.ed.teleop(pos, q):
             self.place_gizmo()
+
+    def _point_down(self) -> None:
+        """Rotating with the gizmo's rings to exactly "down" is fiddly for a new user, and a suction
+        cup or fingers must meet the table square: one click turns the gripper down, keeping where it is."""
+        self.gizmo.wxyz = xyzw_to_wxyz(top_down(0.0))
+        self._teleop()
 
     def place_gizmo(self) -> None:
         """Put the gizmo on the gripper (after start, arm change or a failed move)."""
@@ -107,7 +117,7 @@ class DemonstrationTab:
     def refresh(self) -> None:
         demo = self.ed.demonstrating
         self.start.disabled = demo
-        for b in (self.save, self.open_g, self.close_g, self.finish, self.cancel):
+        for b in (self.point_down, self.save, self.open_g, self.close_g, self.finish, self.cancel):
             b.disabled = not demo
         set_options(self.reference, self.ed.reference_choices())
         if not demo:
