@@ -130,3 +130,13 @@ def choose(page, label: str, option: str) -> None:  # type: ignore[no-untyped-de
     box.click()
     page.get_by_role("option", name=option, exact=True).locator("visible=true").first.click(timeout=10_000)
     page.wait_for_function("([el, v]) => el.value === v", arg=[box.element_handle(), option], timeout=10_000)
+
+
+def wait_for(pred, timeout: float = 20.0, what: str = "condition") -> None:  # type: ignore[no-untyped-def]
+    """Poll ``pred`` until true (the browser and the server work in their own threads)."""
+    import time
+
+    t0 = time.monotonic()
+    while not pred():
+        assert time.monotonic() - t0 < timeout, f"timed out waiting for {what}"
+        time.sleep(0.05)

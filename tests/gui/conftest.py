@@ -45,3 +45,14 @@ def ctl(tmp_path: Path, world: FakeRobotWorld, planner: object):  # type: ignore
     c = Controller(lib, Teacher(lib, world, world), planner)
     yield c
     lib.close()
+
+
+@pytest.fixture
+def gui(ctl):  # type: ignore[no-untyped-def]
+    """A GUI app (no Baxter meshes: software WebGL is slow) with every panel, on a free port."""
+    from iropro_gui.app import GuiApp, GuiConfig, attach_panels
+
+    app = GuiApp(GuiConfig(port=0), with_robot_model=False)
+    panels = attach_panels(app, ctl)
+    yield app, panels
+    app.close()

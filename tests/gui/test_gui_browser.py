@@ -8,7 +8,6 @@ from __future__ import annotations
 import os
 
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -17,27 +16,12 @@ from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.world import Atom
 from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
 
-from browser import chrome_path, open_page
+from browser import chrome_path, open_page, wait_for
 
 pytestmark = pytest.mark.browser
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "gui.png"
 
 
-@pytest.fixture
-def gui(ctl):  # type: ignore[no-untyped-def]
-    from iropro_gui.app import GuiApp, GuiConfig, attach_panels
-
-    app = GuiApp(GuiConfig(port=0), with_robot_model=False)
-    panels = attach_panels(app, ctl)
-    yield app, panels
-    app.close()
-
-
-def _wait(pred, timeout: float = 20.0) -> None:  # type: ignore[no-untyped-def]
-    t0 = time.monotonic()
-    while not pred():
-        assert time.monotonic() - t0 < timeout, "timed out"
-        time.sleep(0.05)
 
 
 def _click(page, name: str) -> None:  # type: ignore[no-untyped-def]
@@ -66,7 +50,7 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             page.get_by_text("Welcome to Baxter's Programming Interface!").wait_for(timeout=20_000)
             _input(page, "New user name").fill("alice")
             _input(page, "New user name").press("Enter")
-            _wait(lambda: panels["home"].new_name.value == "alice")
+            wait_for(lambda: panels["home"].new_name.value == "alice")
             _click(page, "+ Create")
             page.get_by_text("Current user: alice").first.wait_for(timeout=10_000)
             # ------------------------------------------------ teach by demonstration
@@ -75,7 +59,7 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             _click(page, "+ new action")
             _tab(page, "2. Demonstration")
             _click(page, "Start demonstration")
-            _wait(lambda: ctl.actions_ed.demonstrating and demo.gizmo.visible)
+            wait_for(lambda: ctl.actions_ed.demonstrating and demo.gizmo.visible)
             _click(page, "Open gripper")
             x, y = DEFAULT_POSITIONS["posA"]
             q = top_down()

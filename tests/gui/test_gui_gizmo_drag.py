@@ -11,32 +11,16 @@ dragged axes, and the release's IK job must have moved the fake arm to the gizmo
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
 
-from browser import aim_camera, chrome_path, drag_gizmo_axis, drag_gizmo_world, open_page
+from browser import aim_camera, chrome_path, drag_gizmo_axis, drag_gizmo_world, open_page, wait_for
 
 pytestmark = pytest.mark.browser
 GIZMO = "/world/teleop"
 
 
-@pytest.fixture
-def gui(ctl):  # type: ignore[no-untyped-def]
-    from iropro_gui.app import GuiApp, GuiConfig, attach_panels
-
-    app = GuiApp(GuiConfig(port=0), with_robot_model=False)
-    panels = attach_panels(app, ctl)
-    yield app, panels
-    app.close()
-
-
-def _wait(pred, timeout: float = 20.0, what: str = "condition") -> None:  # type: ignore[no-untyped-def]
-    t0 = time.monotonic()
-    while not pred():
-        assert time.monotonic() - t0 < timeout, f"timed out waiting for {what}"
-        time.sleep(0.05)
 
 
 def _idle(app) -> bool:  # type: ignore[no-untyped-def]
@@ -59,8 +43,8 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
             page.get_by_role("button", name="+ new action", exact=True).click()
             page.get_by_role("tab", name="2. Demonstration").first.click()
             page.get_by_role("button", name="Start demonstration", exact=True).click()
-            _wait(lambda: ctl.actions_ed.demonstrating and demo.gizmo.visible, what="the demonstration to start")
-            _wait(lambda: len(app.server.get_clients()) == 1, what="the browser to register")
+            wait_for(lambda: ctl.actions_ed.demonstrating and demo.gizmo.visible, what="the demonstration to start")
+            wait_for(lambda: len(app.server.get_clients()) == 1, what="the browser to register")
             client = next(iter(app.server.get_clients().values()))
             start = np.array(demo.gizmo.position, float)
             assert math.dist(start, world.endpoint_pose("right")[0]) < 1e-6  # the gizmo sits on the gripper
@@ -68,9 +52,9 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
             page.wait_for_timeout(1500)  # the camera message and a few frames
             # one drag along the gizmo's own x arrow (3 cm) ...
             drag_gizmo_axis(page, GIZMO, 0, 0.03, scale=0.18)
-            _wait(lambda: "end" in phases, what="the end of the drag on the server")
+            wait_for(lambda: "end" in phases, what="the end of the drag on the server")
             assert phases[0] == "start" and "update" in phases, phases
-            _wait(lambda: _idle(app), what="the IK job")
+            wait_for(lambda: _idle(app), what="the IK job")
             moved = np.array(demo.gizmo.position, float) - start
             x_axis = _axis(demo.gizmo.wxyz, 0)
             assert abs(float(moved @ x_axis) - 0.03) < 0.01, moved  # along the arrow, about as far as dragged
@@ -78,8 +62,8 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
             # ... then a move in world coordinates (down 4 cm, +y 5 cm) made of one drag per axis
             before = np.array(demo.gizmo.position, float)
             drag_gizmo_world(page, GIZMO, demo.gizmo.wxyz, (0.0, 0.05, -0.04), scale=0.18)
-            _wait(lambda: phases.count("end") >= 3, what="the drags to end")
-            _wait(lambda: _idle(app), what="the IK jobs")
+            wait_for(lambda: phases.count("end") >= 3, what="the drags to end")
+            wait_for(lambda: _idle(app), what="the IK jobs")
             after = np.array(demo.gizmo.position, float)
             assert np.allclose(after - before, (0.0, 0.05, -0.04), atol=0.012), after - before
             # the release ran the teleop job: the (fake) arm is where the gizmo is

@@ -213,22 +213,9 @@ def task1(walk: Walk) -> Walk:
     o = ground_truth()["objects"]["base1"]
     (x, y, z), dz = o["position"], o["dims"][2]
     top = z + dz / 2
-    w.move_gizmo_to((x, y, top + 0.10), tol=0.006)
-    w.move_gizmo_to((x, y, top))
-    click(page, "Save gripper pose")
-    w.text("Saved:")
-    click(page, "Close gripper")
-    w.text("Gripper closed: holding something")
-    w.move_gizmo_to((x, y, top + 0.10), tol=0.01)
+    _keyframe_then_grip(w, page, (x, y, top), close=True)
     mx, my = DEFAULT_POSITIONS["posM"]
-    place = TABLE_Z + dz + 0.005
-    w.move_gizmo_to((mx, my, place + 0.10), tol=0.006)
-    w.move_gizmo_to((mx, my, place))
-    click(page, "Save gripper pose")
-    w.text("Saved:")
-    click(page, "Open gripper")
-    w.text("Gripper opened")
-    w.move_gizmo_to((mx, my, place + 0.10), tol=0.01)
+    _keyframe_then_grip(w, page, (mx, my, TABLE_Z + dz + 0.005), close=False)
     w.move_gizmo_to((mx, my - 0.2, 0.25), tol=0.03)  # up and aside: out of the camera's view of the table
     assert sum("relative to" in s for s in ed.demo_steps()) == 2, ed.demo_steps()  # the two saved poses
     click(page, "Finish demonstration")
@@ -246,6 +233,19 @@ def task1(walk: Walk) -> Walk:
     assert math.dist(gt[:2], DEFAULT_POSITIONS["posB"]) < 0.03, gt
     page.screenshot(path=str(w.shots / "task1.png"))
     return w
+
+
+def _keyframe_then_grip(w: Walk, page, xyz: tuple[float, float, float], close: bool) -> None:  # type: ignore[no-untyped-def]
+    """As a user does it: drag the gizmo above the spot, down onto it, save the pose, close or
+    open the gripper, and drag back up."""
+    x, y, z = xyz
+    w.move_gizmo_to((x, y, z + 0.10), tol=0.006)
+    w.move_gizmo_to((x, y, z))
+    click(page, "Save gripper pose")
+    w.text("Saved:")
+    click(page, "Close gripper" if close else "Open gripper")
+    w.text("Gripper closed: holding something" if close else "Gripper opened")
+    w.move_gizmo_to((x, y, z + 0.10), tol=0.01)
 
 
 def test_study_task1_teach_move_base_then_move_it_to_posB(task1: Walk) -> None:

@@ -8,24 +8,30 @@ from baxter_sim.camera import KinectCamera, optical_pose
 from baxter_sim.kinect_scenes import make_world
 from iropro_baxter.core.geometry import quat_from_euler
 from iropro_baxter.core.perception import Perceiver, make_cloud
+from iropro_baxter.core.world import Perceived
 
 OPTICAL = "camera_rgb_optical_frame"
+
+
+def _perceive(objects: list[dict], placed: tuple[str, list[float], float]) -> Perceived:
+    """Render ``objects`` plus one CUBE put by hand at ``placed`` = (name, xyz, yaw), and detect."""
+    name, xyz, yaw = placed
+    w = make_world({"objects": objects + [{"name": name, "type": "CUBE", "xy": [0.5, 0.0]}]})
+    try:
+        w.pb.resetBasePositionAndOrientation(w.bodies[name], xyz, quat_from_euler(0, 0, yaw))
+        for _ in range(30):
+            w.step()
+        frame = KinectCamera().render(w)
+        return Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
+    finally:
+        w.pb.disconnect()
 
 
 @pytest.mark.parametrize("dx,dy,yaw", [(-0.011, 0.014, -0.18), (0.015, -0.01, 0.1), (0.0, 0.018, 0.0),
                                        (-0.018, 0.0, 0.25)])
 def test_offcentre_cube_on_cube(dx: float, dy: float, yaw: float) -> None:
-    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posC"},
-                                {"name": "c2", "type": "CUBE", "xy": [0.5, 0.0]}]})
-    try:
-        w.pb.resetBasePositionAndOrientation(w.bodies["c2"], [0.656 + dx, 0.25 + dy, -0.145],
-                                             quat_from_euler(0, 0, yaw))
-        for _ in range(30):
-            w.step()
-        frame = KinectCamera().render(w)
-        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
-    finally:
-        w.pb.disconnect()
+    p = _perceive([{"name": "c1", "type": "CUBE", "at": "posC"}],
+                  ("c2", [0.656 + dx, 0.25 + dy, -0.145], yaw))
     objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
     assert sorted(lm.type for lm in objs.values()) == ["cube", "cube"]
     bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
@@ -50,17 +56,8 @@ def test_roof_on_cube_is_a_cube_carrying_a_roof() -> None:
 def test_three_cube_tower_with_offcentre_top_keeps_three_cubes(dx: float) -> None:
     """Seen in `iropro run table1_task1_tower3` (seed 13): the top CUBE of a 3-CUBE tower placed
     ~2 cm off-centre inflated the bottom layer's footprint until it passed for a BASE."""
-    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posC"},
-                                {"name": "c2", "type": "CUBE", "on": "c1"},
-                                {"name": "c3", "type": "CUBE", "xy": [0.5, 0.0]}]})
-    try:
-        w.pb.resetBasePositionAndOrientation(w.bodies["c3"], [0.656 + dx, 0.25, -0.095], quat_from_euler(0, 0, 0))
-        for _ in range(30):
-            w.step()
-        frame = KinectCamera().render(w)
-        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
-    finally:
-        w.pb.disconnect()
+    p = _perceive([{"name": "c1", "type": "CUBE", "at": "posC"}, {"name": "c2", "type": "CUBE", "on": "c1"}],
+                  ("c3", [0.656 + dx, 0.25, -0.095], 0.0))
     objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
     assert sorted(lm.type for lm in objs.values()) == ["cube", "cube", "cube"]
     b, m, t = sorted(objs, key=lambda n: objs[n].position[2])
