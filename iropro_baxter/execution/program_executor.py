@@ -42,6 +42,9 @@ TRAVEL_Z = 0.0
 #: previous one has jumped to another arm configuration: the joint move between the two sweeps
 #: the arm through the workspace (seen knocking a CUBE off a stack), so the segment is split.
 MAX_JOINT_JUMP = 0.5
+#: Height (m in base, ~37 cm above the table) at which a carried object changes arm configuration
+#: when a straight transit cannot: above a 4-CUBE tower with room for a joint move's sag.
+SAFE_Z = 0.15
 #: A side grasp's gripper tilts this high (m) above its approach point, after travelling upright.
 TILT_ABOVE = 0.08
 #: How many times a jumping segment is halved before the arm changes configuration on purpose,
@@ -57,6 +60,13 @@ class ExecutionError(RuntimeError):
         where = f"keyframe {keyframe}" + (f" ({step})" if step else "") if keyframe else "program"
         super().__init__(f"{where}: {cause}")
         self.keyframe, self.cause = keyframe, cause
+
+
+class _Discontinuous(Exception):
+    """A straight line that needs another arm configuration part-way (raised before moving there)."""
+
+    def __init__(self, joint: str, jump: float) -> None:
+        super().__init__(f"{joint} jumps {jump:.2f} rad")
 
 
 class Cancelled(ExecutionError):
@@ -308,9 +318,12 @@ class ProgramExecutor:
                 raise ExecutionError(k, str(e), what) from e
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
 
-    def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float]) -> None:
+    def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float],
+                jumps: str = "substeps") -> None:
         """Move the endpoint along the straight line ``start`` → ``end`` in ``linear_steps``
-        waypoints, each solved from the previous solution and checked for continuity."""
+        waypoints, each solved from the previous solution and checked for continuity; a jump that
+        halving does not remove is crossed in small joint steps, or (``jumps="raise"``) raises
+        :class:`_Discontinuous` before any move towards it."""
         n = max(1, self.linear_steps)
         sol = dict(seed)
         prev = start[0]
@@ -319,13 +332,14 @@ class ProgramExecutor:
             t = j / n
             p = tuple(a + (b - a) * t for a, b in zip(start[0], end[0]))
             q = slerp(start[1], end[1], t)  # a wrist turn is spread over the line
-            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0):  # type: ignore[arg-type]
+            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0, jumps):  # type: ignore[arg-type]
                 self._check(arm, k)
                 self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
             prev = p
 
     def _continuous(self, arm: str, k: int, what: str, a: tuple[float, ...], b: tuple[float, ...],
-                    q: tuple[float, float, float, float], sol: Mapping[str, float], depth: int) -> list[dict[str, float]]:
+                    q: tuple[float, float, float, float], sol: Mapping[str, float], depth: int,
+                    jumps: str = "substeps") -> list[dict[str, float]]:
         """IK solutions from ``a`` to ``b`` with no joint jumping more than MAX_JOINT_JUMP between
         consecutive ones (halving the segment up to MAX_SPLITS times), else ExecutionError."""
         nxt = self.io.solve_ik(arm, (b, q), sol)  # type: ignore[arg-type]
@@ -335,6 +349,8 @@ class ProgramExecutor:
                           default=("", 0.0))
         if jump <= MAX_JOINT_JUMP:
             return [nxt]
+        if depth >= MAX_SPLITS and jumps == "raise":
+            raise _Discontinuous(joint, jump)
         if depth >= MAX_SPLITS:
             # The line itself needs another arm configuration here (a joint limit or the elbow):
             # change over in small synchronous joint steps, so the arm follows the straight path in
@@ -342,8 +358,8 @@ class ProgramExecutor:
             n = max(2, math.ceil(jump / JOINT_SUBSTEP))
             return [{j: v + (nxt[j] - v) * i / n for j, v in sol.items() if j in nxt} for i in range(1, n + 1)]
         mid = tuple((x + y) / 2 for x, y in zip(a, b))
-        first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1)
-        return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1)
+        first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1, jumps)
+        return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1, jumps)
 
     def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
         """Transit to an approach point without sweeping through objects.
@@ -366,7 +382,15 @@ class ProgramExecutor:
             self._linear(arm, k, what, ((cx, cy, cz), q_here), ((cx, cy, top), q_here), seed)
             seed = self.io.joint_angles(arm)
         if math.hypot(ax - cx, ay - cy) < LINEAR_TRANSIT and top < TRANSIT_MAX_Z:
-            self._linear(arm, k, what, ((cx, cy, top), q_here), ((ax, ay, top), q), seed)
+            try:
+                self._linear(arm, k, what, ((cx, cy, top), q_here), ((ax, ay, top), q), seed, jumps="raise")
+            except _Discontinuous:
+                # The straight line needs another arm configuration on the way (the elbow or a
+                # joint limit): change it high above everything instead of next to the objects.
+                (hx, hy, hz), hq = self.io.endpoint_pose(arm)
+                self._linear(arm, k, what, ((hx, hy, hz), hq), ((hx, hy, SAFE_Z), hq), self.io.joint_angles(arm))
+                self._across_then_down(arm, k, what, above, SAFE_Z)
+                return
             if top > az + 0.005:
                 self._linear(arm, k, what, ((ax, ay, top), q), above[0], self.io.joint_angles(arm))
             return

@@ -153,3 +153,19 @@ def test_a_side_grasp_comes_from_the_robot_whatever_the_cube_frame(perceived_yaw
     t = pe.ProgramExecutor(WristArm(), approach=0.1).plan(prog, {"obj": _cube(perceived_yaw)})[1]
     ax = tool_axis(t.pose[1])
     assert ax[0] > 0.9 * math.hypot(ax[0], ax[1])
+
+
+def test_a_carried_object_changes_arm_configuration_high_above_the_table() -> None:
+    """Crossing a configuration change next to a tower while carrying a CUBE dropped it beside
+    the tower (`table1_task1_tower3`, session 2): the transit rises to SAFE_Z for it instead."""
+    arm = WristArm(jump_at=0.0)
+    arm.pose = ((0.6, 0.25, 0.0), top_down(0.0))
+    ex = pe.ProgramExecutor(arm, linear_steps=4)
+    ex._holding = True
+    target = ((0.6, -0.16, -0.09), top_down(0.0))
+    ex._transit("left", 4, "carry", (target, arm.solve_ik("left", target, None)))
+    zs = [m["z"] for m in arm.moves]
+    assert max(zs) == pytest.approx(pe.SAFE_Z)
+    jumped = [i for i, m in enumerate(arm.moves) if m["y"] < 0.0]
+    assert all(arm.moves[i]["z"] >= pe.SAFE_Z - 1e-6 for i in jumped[:1])  # the first move past the jump is high
+    assert arm.pose[0] == pytest.approx(target[0])
