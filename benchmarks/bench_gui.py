@@ -102,6 +102,9 @@ def _drive(env: dict[str, str]) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+MESHES = "light"  # --robot-meshes
+
+
 def measure(seconds: float, source: str) -> list[tuple[str, str]]:
     from playwright.sync_api import sync_playwright
 
@@ -113,7 +116,7 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
     tmp = tempfile.TemporaryDirectory()
     try:
         t_start = time.monotonic()
-        app = GuiApp(GuiConfig(port=0))
+        app = GuiApp(GuiConfig(port=0, robot_meshes=MESHES))
         cleanup.insert(0, app.close)
         rows.append(("GUI process: server + Baxter model ready", f"{time.monotonic() - t_start:.2f} s"))
         if source == "sim":
@@ -197,16 +200,18 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--robot-meshes", choices=("light", "full"), default="light")
     ap.add_argument("--source", choices=("sim", "synthetic"), default="sim")
     ap.add_argument("--viewport", default="640x480", help="browser window WIDTHxHEIGHT (software WebGL cost)")
     a = ap.parse_args()
-    global VIEWPORT
+    global VIEWPORT, MESHES
     VIEWPORT = tuple(int(v) for v in a.viewport.split("x"))  # type: ignore[assignment]
+    MESHES = a.robot_meshes
     if chrome_path() is None:
         raise SystemExit("chromium-headless-shell is not installed (make setup)")
     sys.path.insert(0, str(ROOT / "tests" / "ros"))
     rows = measure(a.seconds, a.source)
-    print("| measure | value |\n|---|---|")
+    print(f"robot meshes: {MESHES}\n| measure | value |\n|---|---|")
     for k, v in rows:
         print(f"| {k} | {v} |")
 

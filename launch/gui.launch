@@ -7,11 +7,14 @@
   <arg name="library" default="$(env HOME)/.ros/iropro/library.db"/>
   <arg name="left_gripper" default="electric"/>
   <arg name="right_gripper" default="suction"/>
+  <!-- light: Baxter drawn with its collision meshes (fast without a GPU); full: its visual meshes -->
+  <arg name="robot_meshes" default="light"/>
   <node pkg="iropro_baxter" type="gui" name="iropro_gui" output="screen" required="false">
     <param name="host" value="$(arg host)"/>
     <param name="port" value="$(arg port)"/>
     <param name="library" value="$(arg library)"/>
     <param name="left_gripper" value="$(arg left_gripper)"/>
     <param name="right_gripper" value="$(arg right_gripper)"/>
+    <param name="robot_meshes" value="$(arg robot_meshes)"/>
   </node>
 </launch>

@@ -30,6 +30,7 @@ class GuiConfig:
     left_gripper: str = "electric"
     right_gripper: str = "suction"
     table_top_z: float = -0.22
+    robot_meshes: str = "light"  # light (collision meshes: fast without a GPU) | full (visual meshes)
 
 
 def robot_urdf(cfg: GuiConfig) -> Path:
@@ -57,7 +58,8 @@ class GuiApp:
         self.server.initial_camera.look_at = (0.6, 0.0, -0.15)
         self.server.scene.world_axes.visible = False
         self.jobs = JobRunner()
-        self.scene = SceneView(self.server, robot_urdf(cfg) if with_robot_model else None, table_top_z=cfg.table_top_z)
+        self.scene = SceneView(self.server, robot_urdf(cfg) if with_robot_model else None, table_top_z=cfg.table_top_z,
+                               robot_meshes=cfg.robot_meshes)
         self.scene.set_landmarks(landmarks_from_positions(DEFAULT_POSITIONS, cfg.table_top_z))
         self.stop_handlers: list[Callable[[], None]] = []
         self.robot_status = "no robot yet"
@@ -196,12 +198,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--host", default=None)
     ap.add_argument("--port", type=int, default=None)
     ap.add_argument("--library", default=None, help="library file (default ~/.ros/iropro/library.db)")
+    ap.add_argument("--robot-meshes", default=None, choices=("light", "full"),
+                    help="light: collision meshes, fast without a GPU (default); full: visual meshes")
     args, _ = ap.parse_known_args(rospy.myargv(argv)[1:])
     rospy.init_node("iropro_gui")
     cfg = GuiConfig(host=args.host or rospy.get_param("~host", "127.0.0.1"),
                     port=args.port if args.port is not None else int(rospy.get_param("~port", 8080)),
                     left_gripper=rospy.get_param("~left_gripper", "electric"),
-                    right_gripper=rospy.get_param("~right_gripper", "suction"))
+                    right_gripper=rospy.get_param("~right_gripper", "suction"),
+                    robot_meshes=args.robot_meshes or rospy.get_param("~robot_meshes", "light"))
     app = GuiApp(cfg)
     link = RosLink(app)
     ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"))

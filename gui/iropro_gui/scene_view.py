@@ -29,7 +29,13 @@ class SceneView:
     """Owns the viser scene nodes under ``/world``; thread-safe setters, one render thread."""
 
     def __init__(self, server: "object", urdf_path: Path | None, *, table_top_z: float = -0.22,
-                 table_size: tuple[float, float] = (0.7, 1.5), table_center_xy: tuple[float, float] = (0.75, 0.0)) -> None:
+                 table_size: tuple[float, float] = (0.7, 1.5), table_center_xy: tuple[float, float] = (0.75, 0.0),
+                 robot_meshes: str = "light") -> None:
+        """``robot_meshes``: "light" draws Baxter with its collision meshes (~19 k triangles,
+        grey), "full" with its visual meshes (~390 k): a browser without a GPU draws the full
+        model at well under 1 frame/s."""
+        if robot_meshes not in ("light", "full"):
+            raise ValueError(f"robot_meshes: {robot_meshes!r}; use light (fast without a GPU) or full")
         self.server = server
         self._lock = threading.Lock()
         self._joints: dict[str, float] = {}  # every joint seen so far (the real robot sends fingers apart)
@@ -50,7 +56,9 @@ class SceneView:
             from viser.extras import ViserUrdf
 
             scene.add_frame("/world/baxter", show_axes=False)
-            self.urdf = ViserUrdf(server, Path(urdf_path), root_node_name="/world/baxter")
+            light = robot_meshes == "light"
+            self.urdf = ViserUrdf(server, Path(urdf_path), root_node_name="/world/baxter", load_meshes=not light,
+                                  load_collision_meshes=light, collision_mesh_color_override=(0.62, 0.64, 0.68, 1.0))
             self._actuated = list(self.urdf.get_actuated_joint_names())
         self.cloud_handle = None
 

@@ -98,3 +98,24 @@ def test_a_non_loopback_host_prints_a_warning(capsys) -> None:  # type: ignore[n
         assert "--host 127.0.0.1" in err
     finally:
         loud.close()
+
+
+def test_robot_meshes_light_is_the_collision_model_and_a_bad_choice_names_the_options() -> None:
+    """The light model (default) is Baxter's collision meshes: ~20x fewer triangles than the visual
+    meshes, which a browser without a GPU draws at well under 1 frame/s (benchmarks/bench_gui.py)."""
+    import pytest as _pytest
+
+    from iropro_gui.app import robot_urdf
+
+    app = GuiApp(GuiConfig(port=0))
+    try:
+        assert app.cfg.robot_meshes == "light"
+        urdf = app.scene.urdf
+        assert urdf is not None
+        assert urdf._collision_root_frame is not None and urdf._visual_root_frame is None  # viser's ViserUrdf
+        with _pytest.raises(ValueError, match="light .*full"):
+            from iropro_gui.scene_view import SceneView
+
+            SceneView(app.server, robot_urdf(app.cfg), robot_meshes="fancy")
+    finally:
+        app.close()
