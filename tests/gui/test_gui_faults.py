@@ -81,22 +81,22 @@ def test_sim_sigkill_shows_disconnected_and_recovers(ros_node: str, ros_master: 
         with pw.sync_playwright() as p:
             browser, page = open_page(p, f"http://127.0.0.1:{app.port}")
             try:
-                page.get_by_text("connected, enabled").wait_for(timeout=30_000)
+                page.get_by_text("connected, enabled").first.wait_for(timeout=30_000)
                 move = app.jobs.submit("Moving the arm", lambda job: teleop_to(io, "right", far, q, linear_steps=6))
                 time.sleep(1.0)  # the arm is on its way
                 os.kill(_node_pid(sim.p.pid, "baxter_sim"), signal.SIGKILL)  # kill -9 of the simulator
-                page.get_by_text("disconnected").wait_for(timeout=30_000)
+                page.get_by_text("disconnected").first.wait_for(timeout=30_000)
                 assert move.wait(60), "the move job hangs after the simulator died"
                 assert move.state == "failed", (move.state, move.error)
                 assert "no IK solution" not in move.error, move.error  # it failed because the robot went away
-                page.get_by_text("Moving the arm failed").wait_for(timeout=20_000)  # said on the page
+                page.get_by_text("Moving the arm failed").first.wait_for(timeout=20_000)  # said on the page (notification and status)
                 page.get_by_role("button", name="STOP").click()  # the page still answers
                 # ------------------------------------------------ the simulator comes back
                 sim.stop()  # roslaunch ends by itself (the node was required); make sure
                 sim = sf.launch_sim(ros_master, tmp_path / "sim2.log", kinect="false", tf="false")
-                page.get_by_text("connected, disabled").wait_for(timeout=60_000)
+                page.get_by_text("connected, disabled").first.wait_for(timeout=60_000)
                 page.get_by_role("button", name="Enable robot").click(timeout=20_000)
-                page.get_by_text("connected, enabled").wait_for(timeout=30_000)
+                page.get_by_text("connected, enabled").first.wait_for(timeout=30_000)
                 wait_until(lambda: not link.enable_button.visible, 10.0, "the Enable button to hide")
                 target = (0.65, -0.25, 0.05)
                 again = app.jobs.submit("Moving the arm", lambda job: teleop_to(io, "right", target, q, linear_steps=2))
