@@ -98,7 +98,11 @@ class ActionEditor:
         from iropro_baxter.teaching.recorder import teleop_to
 
         with self.ctl.guard("demo", locked=False):
-            teleop_to(self.ctl.teacher.io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3)
+            io = self.ctl.teacher.io
+            resume = getattr(io, "resume", None)
+            if resume is not None:  # the user moves the arm again: an earlier STOP's halt ends here
+                resume(self.arm)
+            teleop_to(io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3)
             return True
         self.ctl.emit("demo")  # the panel puts the gizmo back where the arm is
         return False

@@ -296,8 +296,8 @@ class PlanExecutor:
         """Detect the final scene and say whether the goal holds there."""
         if self._last is not None:
             final: Optional[tuple[Perceived, State]] = (self._last, with_statics(self._last.state, problem.init))
-        else:  # a lost robot cannot be perceived: do not wait for a detection timeout
-            final = None if report.robot_lost else self._safe_detect(problem.init)
+        else:  # a lost robot cannot be perceived; after a STOP nothing moves (detecting clears the view)
+            final = None if report.robot_lost or report.cancelled else self._safe_detect(problem.init)
         state = final[1] if final else fallback
         report.final = final[0] if final else None
         unmet = sorted(g for g in problem.goals if not state.holds(g))

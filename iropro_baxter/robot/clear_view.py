@@ -32,6 +32,9 @@ def clear_view(io: Any, arms: tuple[str, ...] = ("left", "right")) -> list[str]:
         pos, quat = io.endpoint_pose(arm)
         if not arm_over_table(tuple(pos)):
             continue
+        resume = getattr(io, "resume", None)
+        if resume is not None:  # a detection the user asked for after a STOP may move the arm again
+            resume(arm)
         try:
             teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
         except Exception:
