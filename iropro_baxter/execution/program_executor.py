@@ -47,6 +47,8 @@ MAX_JOINT_JUMP = 0.5
 SAFE_Z = 0.15
 #: A side grasp's gripper tilts this high (m) above its approach point, after travelling upright.
 TILT_ABOVE = 0.08
+#: Largest distance (m) between the waypoints of a straight-line move.
+LINE_SPACING = 0.04
 #: How many times a jumping segment is halved before the arm changes configuration on purpose,
 #: in joint steps of at most JOINT_SUBSTEP (rad).
 MAX_SPLITS = 3
@@ -324,7 +326,10 @@ class ProgramExecutor:
         waypoints, each solved from the previous solution and checked for continuity; a jump that
         halving does not remove is crossed in small joint steps, or (``jumps="raise"``) raises
         :class:`_Discontinuous` before any move towards it."""
-        n = max(1, self.linear_steps)
+        # at least linear_steps waypoints, and no more than LINE_SPACING apart: between two
+        # waypoints the arm moves in joint space and strays from the line (a carried CUBE was
+        # seen dipping 4 cm and swinging 6 cm aside on an 8 cm step)
+        n = max(1, self.linear_steps, math.ceil(math.dist(start[0], end[0]) / LINE_SPACING))
         sol = dict(seed)
         prev = start[0]
         for j in range(1, n + 1):
