@@ -95,13 +95,11 @@ class ActionEditor:
 
     def teleop(self, position: Sequence[float], orientation_xyzw: Sequence[float]) -> bool:
         """The gizmo was released: IK, then move the arm there (slow: a job)."""
-        from iropro_baxter.teaching.recorder import teleop_to
+        from iropro_baxter.teaching.recorder import resume_arm, teleop_to
 
         with self.ctl.guard("demo", locked=False):
             io = self.ctl.teacher.io
-            resume = getattr(io, "resume", None)
-            if resume is not None:  # the user moves the arm again: an earlier STOP's halt ends here
-                resume(self.arm)
+            resume_arm(io, self.arm)  # the user moves the arm again: an earlier STOP's halt ends here
             teleop_to(io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3)
             return True
         self.ctl.emit("demo")  # the panel puts the gizmo back where the arm is

@@ -113,6 +113,14 @@ def tool_axis(q: Sequence[float]) -> Vec3:
     return rotate(q, (0.0, 0.0, 1.0))
 
 
+def back_along_tool(pose: Pose, d: float) -> Pose:
+    """``pose`` moved ``d`` back along the gripper's approach axis (up, for a top-down gripper):
+    where a grasp is approached from and a released object is left along."""
+    (x, y, z), q = pose
+    a = tool_axis(q)
+    return ((x - d * a[0], y - d * a[1], z - d * a[2]), q)
+
+
 def slerp(a: Sequence[float], b: Sequence[float], t: float) -> Quat:
     """Spherical interpolation from ``a`` (t=0) to ``b`` (t=1) the short way round (xyzw).
 

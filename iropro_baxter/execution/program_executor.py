@@ -24,9 +24,9 @@ from typing import Callable, Mapping, Optional, Sequence
 
 from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError, Step,
                                     carry_anchor, target_pose)
-from ..core.geometry import Pose, slerp, tool_axis, top_down, turned_about_vertical
+from ..core.geometry import Pose, back_along_tool, slerp, tool_axis, top_down, turned_about_vertical
 from ..core.world import Landmark
-from ..teaching.recorder import RobotIO
+from ..teaching.recorder import RobotIO, resume_arm
 
 APPROACH_HEIGHT = 0.10
 #: Extra depths (m) a suction cup is pressed to when it does not seal at the demonstrated pose.
@@ -85,13 +85,6 @@ class _Target:
 def _up(pose: Pose, dz: float) -> Pose:
     (x, y, z), q = pose
     return ((x, y, z + dz), q)
-
-
-def _back(pose: Pose, d: float) -> Pose:
-    """``pose`` moved ``d`` back along the gripper's approach axis (up, for a top-down gripper)."""
-    (x, y, z), q = pose
-    a = tool_axis(q)
-    return ((x - d * a[0], y - d * a[1], z - d * a[2]), q)
 
 
 #: Turns about the vertical (rad) under which an object type looks the same from the gripper.
@@ -204,7 +197,7 @@ class ProgramExecutor:
                 # a grasp is approached along the tool axis (from the side for a side grasp), a
                 # release from above (the held object comes down onto its support)
                 closes = steps[i + 1].close  # type: ignore[union-attr]
-                up = _back(pose, self.approach) if closes else _up(pose, self.approach)
+                up = back_along_tool(pose, self.approach) if closes else _up(pose, self.approach)
                 usol = self.io.solve_ik(program.arm, up, sol)
                 if usol is None:
                     raise ExecutionError(i + 1, f"no IK solution for the approach point {self.approach:.2f} m above "
@@ -229,7 +222,7 @@ class ProgramExecutor:
         best: Optional[tuple[float, Pose, dict[str, float]]] = None
         if not _is_vertical(pose[1]):  # tilted (a side grasp): come in from the robot's side, as shown
             out = (pose[0][0], pose[0][1])
-            turns = tuple(sorted(turns, key=lambda a: -_heading_match(_turned(pose, a, pivot)[1], out)))[:1]
+            turns = (max(turns, key=lambda a: _heading_match(_turned(pose, a, pivot)[1], out)),)
         for a in turns:
             c = _turned(pose, a, pivot)
             sol = self.io.solve_ik(arm, c, seed)
@@ -248,9 +241,7 @@ class ProgramExecutor:
         """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
         self._stop.clear()
         self._arm = program.arm
-        resume = getattr(self.io, "resume", None)
-        if resume is not None:  # a previous stop halted this arm
-            resume(program.arm)
+        resume_arm(self.io, program.arm)  # a previous stop halted this arm
         self._holding = False  # a held object is carried on straight lines, high (see _transit)
         program.validate()
         targets = self.plan(program, self.resolve(program, landmarks, binding))
@@ -321,10 +312,10 @@ class ProgramExecutor:
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
 
     def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float],
-                jumps: str = "substeps") -> None:
+                raise_on_jump: bool = False) -> None:
         """Move the endpoint along the straight line ``start`` → ``end`` in ``linear_steps``
         waypoints, each solved from the previous solution and checked for continuity; a jump that
-        halving does not remove is crossed in small joint steps, or (``jumps="raise"``) raises
+        halving does not remove is crossed in small joint steps, or (``raise_on_jump``) raises
         :class:`_Discontinuous` before any move towards it."""
         # at least linear_steps waypoints, and no more than LINE_SPACING apart: between two
         # waypoints the arm moves in joint space and strays from the line (a carried CUBE was
@@ -337,16 +328,18 @@ class ProgramExecutor:
             t = j / n
             p = tuple(a + (b - a) * t for a, b in zip(start[0], end[0]))
             q = slerp(start[1], end[1], t)  # a wrist turn is spread over the line
-            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0, jumps):  # type: ignore[arg-type]
+            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0, raise_on_jump):  # type: ignore[arg-type]
                 self._check(arm, k)
                 self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
             prev = p
 
     def _continuous(self, arm: str, k: int, what: str, a: tuple[float, ...], b: tuple[float, ...],
                     q: tuple[float, float, float, float], sol: Mapping[str, float], depth: int,
-                    jumps: str = "substeps") -> list[dict[str, float]]:
-        """IK solutions from ``a`` to ``b`` with no joint jumping more than MAX_JOINT_JUMP between
-        consecutive ones (halving the segment up to MAX_SPLITS times), else ExecutionError."""
+                    raise_on_jump: bool = False) -> list[dict[str, float]]:
+        """Joint targets from ``a`` to ``b`` with no joint jumping more than MAX_JOINT_JUMP between
+        consecutive ones: the segment is halved up to MAX_SPLITS times, then a remaining jump is
+        crossed in JOINT_SUBSTEP steps (or raises :class:`_Discontinuous`). No IK at ``b``:
+        ExecutionError."""
         nxt = self.io.solve_ik(arm, (b, q), sol)  # type: ignore[arg-type]
         if nxt is None:
             raise ExecutionError(k, f"no IK solution on the straight line at {tuple(round(c, 3) for c in b)}", what)
@@ -354,7 +347,7 @@ class ProgramExecutor:
                           default=("", 0.0))
         if jump <= MAX_JOINT_JUMP:
             return [nxt]
-        if depth >= MAX_SPLITS and jumps == "raise":
+        if depth >= MAX_SPLITS and raise_on_jump:
             raise _Discontinuous(joint, jump)
         if depth >= MAX_SPLITS:
             # The line itself needs another arm configuration here (a joint limit or the elbow):
@@ -363,8 +356,8 @@ class ProgramExecutor:
             n = max(2, math.ceil(jump / JOINT_SUBSTEP))
             return [{j: v + (nxt[j] - v) * i / n for j, v in sol.items() if j in nxt} for i in range(1, n + 1)]
         mid = tuple((x + y) / 2 for x, y in zip(a, b))
-        first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1, jumps)
-        return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1, jumps)
+        first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1, raise_on_jump)
+        return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1, raise_on_jump)
 
     def _transit(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]]) -> None:
         """Transit to an approach point without sweeping through objects.
@@ -388,7 +381,7 @@ class ProgramExecutor:
             seed = self.io.joint_angles(arm)
         if math.hypot(ax - cx, ay - cy) < LINEAR_TRANSIT and top < TRANSIT_MAX_Z:
             try:
-                self._linear(arm, k, what, ((cx, cy, top), q_here), ((ax, ay, top), q), seed, jumps="raise")
+                self._linear(arm, k, what, ((cx, cy, top), q_here), ((ax, ay, top), q), seed, raise_on_jump=True)
             except _Discontinuous:
                 # The straight line needs another arm configuration on the way (the elbow or a
                 # joint limit): change it high above everything instead of next to the objects.
@@ -436,5 +429,5 @@ class ProgramExecutor:
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
         """Leave a grasp point: straight up with the object, back along the tool axis without."""
         k, pose, joints = retreat
-        away = _up(pose, self.approach) if self._holding else _back(pose, self.approach)
+        away = _up(pose, self.approach) if self._holding else back_along_tool(pose, self.approach)
         self._linear(arm, k, "retreat", pose, away, joints)

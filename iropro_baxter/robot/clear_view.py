@@ -25,16 +25,14 @@ def arm_over_table(position: tuple[float, float, float]) -> bool:
 
 def clear_view(io: Any, arms: tuple[str, ...] = ("left", "right")) -> list[str]:
     """Move every arm that is over the table up and back to neutral; returns the arms moved."""
-    from ..teaching.recorder import teleop_to
+    from ..teaching.recorder import resume_arm, teleop_to
 
     moved = []
     for arm in arms:
         pos, quat = io.endpoint_pose(arm)
         if not arm_over_table(tuple(pos)):
             continue
-        resume = getattr(io, "resume", None)
-        if resume is not None:  # a detection the user asked for after a STOP may move the arm again
-            resume(arm)
+        resume_arm(io, arm)  # a detection the user asked for after a STOP may move the arm again
         try:
             teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
         except Exception:

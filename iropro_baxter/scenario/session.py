@@ -23,7 +23,7 @@ from typing import Any
 
 from ..core.actions import edits
 from ..core.domain import Problem
-from ..core.geometry import gripper_down_tilted, tool_axis
+from ..core.geometry import back_along_tool, gripper_down_tilted
 from ..core.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
                                     LiteralSpec, PoseStep, Scenario, SolveProblem)
 from ..core.world import Atom, Literal, Perceived, State
@@ -121,10 +121,7 @@ class Session:
 
         here_pose = self.io.endpoint_pose(arm)
         here = here_pose[0]
-        start = target
-        if along_tool:
-            ax = tool_axis(q)
-            start = tuple(c - SAFE_LIFT * a for c, a in zip(target, ax))  # type: ignore[assignment]
+        start = back_along_tool((target, q), SAFE_LIFT)[0] if along_tool else target
         high = max(target[2], start[2]) + SAFE_LIFT
         if here[2] < high - 0.01:  # near the table: leave it vertically first
             teleop_to(self.io, arm, (here[0], here[1], high), here_pose[1], linear_steps=3)

@@ -106,6 +106,14 @@ class RosRobotIO:
         self.limb(arm).resume()
 
 
+def resume_arm(io: RobotIO, arm: str) -> None:
+    """Lift a STOP's halt on ``arm`` (an IO without ``halt``/``resume`` never halts). Called where
+    a motion starts on purpose: a program run, the user's next gizmo move or detection."""
+    resume = getattr(io, "resume", None)
+    if resume is not None:
+        resume(arm)
+
+
 def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Sequence[float],
               linear_steps: int = 0, timeout: float = 15.0) -> None:
     """Simulator teleoperation: drive the endpoint to a pose (straight line with ``linear_steps`` > 0).
