@@ -4,7 +4,8 @@ Why constraints: pybullet friction grasps slip under fast arm moves at a 200 Hz 
 once a grasp is *physically* established we weld the object to the gripper with a fixed
 constraint at its current relative pose, and remove it on release. The weld is only created on
 real contact: for the claw both finger tips must touch the same object while the fingers are
-stalled short of their target; for suction the cup must touch the flat top face of an object
+stalled short of their target (every object both tips squeeze is welded: a side grasp of a
+pile pinches the one above as well); for suction the cup must touch the flat top face of an object
 whose type has a flat top, with the cup roughly perpendicular to it.
 """
 
@@ -55,6 +56,8 @@ class Claw:
         self.contact: str | None = None
         self.grasped: str | None = None
         self._cid: int | None = None
+        self._extra: list[int] = []  # welds of further objects pinched in the same squeeze
+        self._both: set[int] = set()
         self._stall = 0
         self._apply()
 
@@ -81,9 +84,9 @@ class Claw:
         return float(0.5 * (self.q[0] - self.q[1]))
 
     def release(self) -> None:
-        if self._cid is not None:
-            self.pb.removeConstraint(self._cid)
-        self._cid, self.grasped, self._stall = None, None, 0
+        for cid in ([self._cid] if self._cid is not None else []) + self._extra:
+            self.pb.removeConstraint(cid)
+        self._cid, self.grasped, self._stall, self._extra = None, None, 0, []
 
     def _touching(self) -> tuple[str | None, bool]:
         """(object touched by both finger tips, else any touched object (or None); whether both touch it).
@@ -102,6 +105,7 @@ class Claw:
                 if link in tips1:
                     touched[1].add(body)
         both = touched[0] & touched[1]
+        self._both = both
         if both:
             return names[min(both)], True
         anyone = touched[0] | touched[1]
@@ -123,6 +127,10 @@ class Claw:
         if self._stall >= STALL_TICKS and self.contact is not None:
             self._cid = _weld(self.pb, self.robot, self.palm, bodies[self.contact], 200.0)
             self.grasped = self.contact
+            # Long fingers closing on the side of a pile squeeze the object above too (same width):
+            # a real squeeze holds both, so every object both tips touch is held with it.
+            self._extra = [_weld(self.pb, self.robot, self.palm, b, 200.0)
+                           for b in sorted(self._both) if b != bodies[self.contact]]
 
     def feedback(self) -> FingerFeedback:
         pct = 100.0 * self.position / rm.FINGER_TRAVEL

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from baxter_sim.camera import KinectCamera, optical_pose
@@ -63,3 +65,39 @@ def test_three_cube_tower_with_offcentre_top_keeps_three_cubes(dx: float) -> Non
     b, m, t = sorted(objs, key=lambda n: objs[n].position[2])
     on = {str(a) for a in p.state.atoms if a.predicate == "on"}
     assert on == {f"(on {b} posC)", f"(on {m} {b})", f"(on {t} {m})"}
+
+
+def _tower(base: tuple[float, float], offsets: list[tuple[float, float, float]], noise_seed: int | None) -> tuple[Perceived, list]:
+    """A CUBE tower at ``base`` with each layer put by hand at (dx, dy, yaw) off it; perceived + true centres."""
+    from baxter_sim.camera import NoiseModel
+
+    objs = [{"name": "c0", "type": "CUBE", "xy": list(base)}] + [
+        {"name": f"c{i}", "type": "CUBE", "on": f"c{i - 1}"} for i in range(1, len(offsets))]
+    w = make_world({"objects": objs})
+    try:
+        z0 = w.pb.getBasePositionAndOrientation(w.bodies["c0"])[0][2]
+        for i, (dx, dy, yaw) in enumerate(offsets):
+            w.pb.resetBasePositionAndOrientation(w.bodies[f"c{i}"], [base[0] + dx, base[1] + dy, z0 + 0.05 * i],
+                                                 quat_from_euler(0, 0, yaw))
+        for _ in range(60):
+            w.step()
+        truth = [w.pb.getBasePositionAndOrientation(w.bodies[f"c{i}"])[0] for i in range(len(offsets))]
+        cam = KinectCamera(noise=NoiseModel(enabled=noise_seed is not None, seed=noise_seed or 0))
+        frame = cam.render(w)
+        return Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()}), truth
+    finally:
+        w.pb.disconnect()
+
+
+@pytest.mark.parametrize("base", [(0.656, 0.25), (0.656, -0.33)])
+@pytest.mark.parametrize("noise_seed", [None, 3])
+def test_lower_layers_keep_their_own_xy(base: tuple[float, float], noise_seed: int | None) -> None:
+    """Each layer of a tower whose CUBEs are 1-1.5 cm apart is placed within 5 mm of its own
+    centre, not at the centre of the one above (which sent side grasps 1-2 cm too deep)."""
+    offsets = [(0.0, 0.0, 0.0), (0.01, 0.0, 0.1), (-0.015, 0.01, -0.1)]
+    p, truth = _tower(base, offsets, noise_seed)
+    got = sorted((lm.position for lm in p.landmarks.values() if lm.type == "cube"), key=lambda c: c[2])
+    assert len(got) == 3
+    for level, (g, t) in enumerate(zip(got, truth)):
+        err = math.hypot(g[0] - t[0], g[1] - t[1])
+        assert err < 0.005, f"layer {level}: perceived {g[:2]}, true {t[:2]} ({err * 1000:.1f} mm off)"

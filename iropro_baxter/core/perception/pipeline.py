@@ -91,7 +91,8 @@ class Perceiver:
             # another cluster close by and nearer to the camera may hide part of this one
             occ = any(k != s and np.linalg.norm(c - centres[s]) < cfg.occluder_distance
                       and np.linalg.norm(c - eye) < np.linalg.norm(centres[s] - eye) for k, c in enumerate(centres))
-            for lvl, (b, t) in enumerate(self._stack(pts[idx], h[idx], hue[idx], sat[idx], plane, occ)):
+            for lvl, (b, t) in enumerate(self._stack(pts[idx], h[idx], hue[idx], sat[idx], plane, occ,
+                                                     (float(eye[0]), float(eye[1])))):
                 placed.append(Placed(t, b.center, quat_from_euler(0.0, 0.0, b.yaw), b.dims, s, lvl))
         t1 = time.perf_counter()
         self.timings.segmentation = t1 - t0
@@ -100,7 +101,7 @@ class Perceiver:
         return out
 
     def _stack(self, pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray, plane: sg.Plane,
-               occluded: bool = False) -> list[tuple[sg.Box, str]]:
+               occluded: bool = False, eye: tuple[float, float] = (0.0, 0.0)) -> list[tuple[sg.Box, str]]:
         """Cut a cluster into layers (colour seams, then repeated identical objects) and type them."""
         cfg = self.config
         top = float(np.percentile(h, 99.8))
@@ -129,19 +130,20 @@ class Perceiver:
                 # A carrier has a flat top and its footprint is partly hidden by what it carries
                 # (and inflated when that was placed off-centre: a CUBE then passes for a BASE),
                 # so its height decides the type whenever it singles one out.
-                ct, cb = self._carrier_type(b)
+                ct, cb = self._carrier_type(b, eye)
                 if ct != UNKNOWN:
                     t, b = ct, cb
             out.append((b, t))
         return out
 
-    def _carrier_type(self, b: sg.Box) -> tuple[str, sg.Box]:
+    def _carrier_type(self, b: sg.Box, eye: tuple[float, float]) -> tuple[str, sg.Box]:
         """Type a lower stack layer whose footprint is hidden by the object on it.
 
         Mirroring its visible walls through the centre of the object above inflates the footprint
         when that object was placed a centimetre or two off-centre. What is still certain: the
         layer carries something, so its type has a flat top, and its height is seen in full. If
-        exactly one flat-topped type has that height, that is the type (with the type's size).
+        exactly one flat-topped type has that height, that is the type (with the type's size),
+        and its centre comes from its visible walls (:func:`segment.complete_hidden`).
         """
         cfg = self.config
         fits = [(n, spec) for n, spec in cfg.type_table.items()
@@ -150,7 +152,7 @@ class Perceiver:
             return UNKNOWN, b
         name, spec = fits[0]
         short, long_ = sorted(spec.dims[:2])
-        return name, sg.Box(b.center, b.yaw, (short, long_, b.dims[2]), b.bottom, b.points, b.visible)
+        return name, sg.complete_hidden(b, short, long_, eye)
 
     def _state(self, placed: list[Placed], plane: sg.Plane, stamp: float) -> Perceived:
         cfg = self.config

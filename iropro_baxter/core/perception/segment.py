@@ -47,8 +47,10 @@ class Box:
     dims: tuple[float, float, float]
     bottom: float  # height above the plane of the box's bottom face (m)
     points: int
-    #: For a lower stack layer: the box of its visible points alone (no mirroring), or None.
+    #: For a lower stack layer: bounding box of its visible points alone, along ``yaw``'s axes, or None.
     visible: "Box | None" = None
+    #: For a ``visible`` box: whether a wall of points lies on each edge (short-axis low, high, long-axis low, high).
+    walls: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
 def transform(xyz: np.ndarray, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
@@ -201,6 +203,31 @@ def colour_cuts(h: np.ndarray, hue: np.ndarray, sat: np.ndarray, top: float, win
     return sorted(cuts)
 
 
+def _aligned_box(xy: np.ndarray, yaw: float, plane: Plane, lo: float, hi: float, points: int) -> Box:
+    """Bounding box of ``xy`` along the axes of ``yaw`` (not the min-area one: that of an L of
+    two walls is a diagonal rectangle, which says nothing about where the walls are)."""
+    u = np.array([math.cos(yaw), math.sin(yaw)])
+    v = np.array([-u[1], u[0]])
+    pu, pv = xy @ u, xy @ v
+    (u0, u1), (v0, v1) = np.percentile(pu, (2, 98)), np.percentile(pv, (2, 98))  # stray returns
+    cx, cy = (u0 + u1) / 2 * u + (v0 + v1) / 2 * v
+    z = plane.z_at(cx, cy) + (lo + hi) / 2 / plane.normal[2]
+
+    def wall(across: np.ndarray, edge: float, along: np.ndarray) -> bool:
+        near = np.abs(across - edge) < WALL_BAND
+        return bool(near.sum() >= 20 and np.ptp(np.percentile(along[near], (10, 90))) >= WALL_LENGTH)
+
+    walls = (wall(pu, u0, pv), wall(pu, u1, pv), wall(pv, v0, pu), wall(pv, v1, pu))
+    return Box((float(cx), float(cy), z), yaw, (float(u1 - u0), float(v1 - v0), hi - lo), lo, points, None, walls)
+
+
+#: m: points this close to a bounding-box edge belong to a wall on it, if they run ``WALL_LENGTH`` along it.
+WALL_BAND = 0.004
+WALL_LENGTH = 0.02
+#: m: a visible extent this close to the type's size is taken as seen in full (the 2/98 % bounds fall short).
+FULL_TOLERANCE = 0.006
+
+
 def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray, plane: Plane,
                 cuts: list[float], top: float, trim: float, min_sat: float = 0.25,
                 max_hue_diff: float = 25.0) -> list[Box]:
@@ -209,8 +236,9 @@ def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray
     A layer's footprint uses its own points: within its height range (``trim`` away from seams)
     and, when the layer is coloured, of its hue (so a lower object's exposed top face, at the
     seam height, does not widen the object on it). Lower layers are mirrored through the centre
-    of the layer above, which hides their far half; ``Box.visible`` keeps the unmirrored box,
-    for when the layer above sits off-centre and mirroring through it inflates the footprint.
+    of the layer above, which hides their far half; ``Box.visible`` keeps the bounding box of
+    the visible points alone along the same axes (see :func:`complete_hidden`: mirroring gives
+    every layer the XY of the one above).
     """
     edges = [0.0] + cuts + [top]
     boxes: list[Box] = []
@@ -229,15 +257,82 @@ def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray
         if len(xy) < 3:
             continue
         c, yaw, w, l = _rect_of(xy)
-        z = plane.z_at(*c) + (lo + hi) / 2 / plane.normal[2]
-        visible = Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum()))
+        visible = None
         if above_centre is not None:
             c, yaw, w, l = _rect_of(np.vstack([xy, 2.0 * np.asarray(above_centre) - xy]))
+            visible = _aligned_box(xy, wall_yaw(xy), plane, lo, hi, int(rng_all.sum()))
         z = plane.z_at(*c) + (lo + hi) / 2 / plane.normal[2]
-        boxes.append(Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum()),
-                         visible if above_centre is not None and visible.center != (c[0], c[1], z) else None))
+        boxes.append(Box((c[0], c[1], z), yaw, (w, l, hi - lo), lo, int(rng_all.sum()), visible))
         above_centre = c
     return boxes[::-1]
+
+
+def complete_hidden(b: Box, short: float, long_: float, eye: tuple[float, float]) -> Box:
+    """Box of a lower stack layer of known footprint ``short`` × ``long_``, from its visible walls.
+
+    Why not the mirrored box alone: mirroring through the layer above gives every layer that
+    layer's XY (and a skewed yaw when it sits off-centre or turned), so a CUBE under one placed
+    1-2 cm off-centre was reported 1-2 cm off, and a side grasp then went that much too deep.
+    What the camera sees of a carrier are some of its walls (its top is covered, its far walls
+    face away, the object above may shade parts of the near ones). ``b.visible`` is their
+    bounding box along the walls' own axes, with which edges carry a wall. Along each axis the
+    true box must contain the visible one, so the centre lies in ``[hi - size/2, lo + size/2]``;
+    a wall on the edge facing ``eye`` (the camera) is a true edge and fixes the centre; with
+    none, the mirrored centre clamped into that range is the best remaining guess.
+    """
+    vis = b.visible or b
+    u = np.array([math.cos(vis.yaw), math.sin(vis.yaw)])
+    v = np.array([-u[1], u[0]])
+    ext = np.array(vis.dims[:2])
+    # which axis is the long one: the visible extent when it says so, else the mirrored box's long axis
+    long_on_v = abs(float(np.array([-math.sin(b.yaw), math.cos(b.yaw)]) @ v)) >= math.sqrt(0.5)
+    if ext[0] > short + 0.01:
+        long_on_v = False
+    elif ext[1] > short + 0.01:
+        long_on_v = True
+    sizes = (short, long_) if long_on_v else (long_, short)
+    centre = np.zeros(2)
+    c0, guess = np.asarray(vis.center[:2]), np.asarray(b.center[:2])
+    for axis, seen, size, (wall_lo, wall_hi) in ((u, ext[0], sizes[0], vis.walls[:2]),
+                                                 (v, ext[1], sizes[1], vis.walls[2:])):
+        lo, hi = float(c0 @ axis) - seen / 2, float(c0 @ axis) + seen / 2
+        first, last = hi - size / 2, lo + size / 2
+        camera_low = float(np.asarray(eye) @ axis) < (lo + hi) / 2
+        if seen >= size - FULL_TOLERANCE:  # seen in full (or wider: noise): the middle
+            mid = (lo + hi) / 2
+        elif wall_lo and camera_low:  # a wall faces the camera; the box extends away from it
+            mid = last
+        elif wall_hi and not camera_low:
+            mid = first
+        else:
+            mid = float(np.clip(guess @ axis, first, last))
+        centre += mid * axis
+    yaw = vis.yaw if long_on_v else vis.yaw + math.pi / 2  # Box.yaw is the short side's axis
+    yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2
+    return Box((float(centre[0]), float(centre[1]), b.center[2]), yaw, (short, long_, b.dims[2]), b.bottom,
+               b.points, b.visible)
+
+
+def wall_yaw(xy: np.ndarray, steps: int = 90) -> float:
+    """Yaw of the box whose edges the points ``xy`` lie on, in [0, π/2).
+
+    Why not the min-area rectangle: the visible part of a covered box is one or two walls, and
+    the min-area rectangle of an L of two equal walls is a diagonal one. Here each candidate
+    yaw's bounding box is scored by how far the points lie from its nearest edge (walls lie on
+    edges), on a 1° grid refined once to 0.1°.
+    """
+    sample = xy[:: max(1, len(xy) // 1500)].astype(np.float64)
+
+    def score(t: float) -> float:
+        pu = sample @ np.array([math.cos(t), math.sin(t)])
+        pv = sample @ np.array([-math.sin(t), math.cos(t)])
+        (u0, u1), (v0, v1) = np.percentile(pu, (2, 98)), np.percentile(pv, (2, 98))
+        d = np.minimum.reduce([np.abs(pu - u0), np.abs(u1 - pu), np.abs(pv - v0), np.abs(v1 - pv)])
+        return float(d.mean())
+
+    best = min((i * (math.pi / 2) / steps for i in range(steps)), key=score)
+    fine = min((best + k * math.radians(0.1) for k in range(-10, 11)), key=score)
+    return fine % (math.pi / 2)
 
 
 def footprint(pts: np.ndarray) -> tuple[float, float]:
