@@ -23,6 +23,7 @@ FINGER_MAX_FORCE: float = 20.0  # N, URDF effort limit of the finger joints
 FINGER_SPEED: float = 0.05  # m/s per finger (the real claw closes in ~0.4 s)
 STALL_SPEED: float = 0.004  # m/s below which a blocked finger counts as stalled
 STALL_TICKS: int = 3
+RELEASE_TICKS: int = 8  # physics ticks the fingers open before an object held by them is let go
 SEAL_COS: float = float(np.cos(np.radians(20.0)))  # cup axis within 20 deg of the face normal
 VACUUM_SEALED: int = 230  # sensor reading with a good seal (SDK default threshold is 18)
 VACUUM_LEAK: int = 4  # sucking in free air
@@ -59,6 +60,7 @@ class Claw:
         self._extra: list[int] = []  # welds of further objects pinched in the same squeeze
         self._both: set[int] = set()
         self._stall = 0
+        self._letting_go = 0  # ticks left before the welds go, once the fingers open
         self._apply()
 
     def _apply(self) -> None:
@@ -73,8 +75,11 @@ class Claw:
         """Drive the fingers to ``position_pct`` (0 closed .. 100 open) with ``force_pct`` of max force."""
         target = float(np.clip(position_pct, 0.0, 100.0)) / 100.0 * rm.FINGER_TRAVEL
         self.force_pct = float(np.clip(force_pct, 0.0, 100.0))
-        if self._cid is not None and target > self.position + 0.0005:
-            self.release()  # opening lets go of the object
+        if self._cid is not None and target > self.position + 0.0005 and not self._letting_go:
+            # Opening lets go of the object, but not on this tick: while held, the fingers
+            # squeeze into it a little, and removing the weld then would pop it out of the
+            # grip (a few mm to cm, enough to topple a tower). The fingers back off first.
+            self._letting_go = RELEASE_TICKS
         self.target = target
         self._apply()
 
@@ -84,6 +89,7 @@ class Claw:
         return float(0.5 * (self.q[0] - self.q[1]))
 
     def release(self) -> None:
+        self._letting_go = 0
         for cid in ([self._cid] if self._cid is not None else []) + self._extra:
             self.pb.removeConstraint(cid)
         self._cid, self.grasped, self._stall, self._extra = None, None, 0, []
@@ -114,6 +120,11 @@ class Claw:
     def update(self, q: Sequence[float], v: Sequence[float], applied: float, bodies: Mapping[str, int]) -> None:
         """Post-physics bookkeeping for one tick: contact, stall detection and welding."""
         self.q, self.v, self.applied = q, v, applied
+        if self._letting_go:
+            self._letting_go -= 1
+            if not self._letting_go:
+                self.release()
+            return
         if self._cid is not None:
             return
         position = 0.5 * (q[0] - q[1])

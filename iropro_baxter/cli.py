@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
+from types import FrameType
 
 
 def _table(results: list[dict]) -> str:
@@ -28,6 +30,12 @@ def _table(results: list[dict]) -> str:
             r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0),
             "; ".join(failed)[:300].replace("|", "/") or "-"))
     return "\n".join(rows)
+
+
+def _terminated(signum: int, frame: FrameType | None) -> None:
+    """SIGTERM (a CI cancel, ``kill``) unwinds like Ctrl-C, so each run's roscore, simulator and
+    nodes are stopped by the runner's ``finally`` instead of being left behind."""
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -62,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from .scenario.runner import run_scenario
 
+    signal.signal(signal.SIGTERM, _terminated)
     results = []
     for p, s in loaded:
         for k in range(args.repeat):

@@ -51,3 +51,38 @@ def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) ->
     r = json.loads(out.stdout)[0]
     assert not r["ok"]
     assert any(not c["ok"] and "plan found" in c["what"] for c in r["checks"]), r
+
+
+def test_sigterm_stops_the_whole_run(ros_master) -> None:
+    """`kill` of `iropro run` (a CI cancel) stops its roscore, simulator and nodes too; before,
+    SIGTERM killed only the runner and left its whole ROS stack behind."""
+    import signal
+    import time
+
+    from iropro_baxter.proctree import cmdline, descendants, is_zombie
+
+    proc = subprocess.Popen([sys.executable, "-m", "iropro_baxter.cli", "run",
+                             str(ROOT / "scenarios" / "study1_move_base.yaml")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        tree: list[int] = []
+        while time.monotonic() < deadline:  # until the simulator is up under it
+            tree = descendants(proc.pid)
+            if any("baxter_sim" in cmdline(p) for p in tree):
+                break
+            time.sleep(0.5)
+        assert any("baxter_sim" in cmdline(p) for p in tree), "the simulator never started"
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=60)
+        deadline = time.monotonic() + 30
+        alive = tree
+        while time.monotonic() < deadline:
+            alive = [p for p in tree if Path(f"/proc/{p}").exists() and not is_zombie(p)]
+            if not alive:
+                break
+            time.sleep(0.5)
+        assert not alive, f"left running after SIGTERM: {[cmdline(p)[:120] for p in alive]}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
