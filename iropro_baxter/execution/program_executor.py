@@ -266,6 +266,9 @@ class ProgramExecutor:
             elif isinstance(s, JointKeyframe):
                 self._move(arm, k, s.describe(), dict(s.joints), threshold=0.005)
             elif isinstance(s, GripperStep):
+                settle = getattr(self.io, "settle", None)  # an IO without it (a test fake) is always still
+                if settle is not None and i > 0 and isinstance(program.steps[i - 1], PoseKeyframe):
+                    settle(arm)  # grasp or let go where the arm is, not a few mm into its swing
                 holding = self.io.gripper(arm, s.close)
                 self._holding = bool(s.close and holding)
                 if s.close and not holding and retreat is not None:

@@ -25,6 +25,7 @@ ARM_SUFFIXES = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 NEUTRAL = dict(zip(ARM_SUFFIXES, (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)))
 #: The SDK's arrival threshold (0.5 degree).
 ARRIVAL_THRESHOLD = 0.008726646
+SETTLE_SPEED = 0.02  # rad/s: slower than this on every joint, the arm counts as still (see Limb.settle)
 
 
 class MotionTimeout(RobotTimeout):
@@ -174,6 +175,17 @@ class Limb:
             if raise_on_timeout:
                 raise MotionTimeout(f"{e}; remaining error {max(errors().values()):.4f} rad "
                                     "(is the robot enabled and the target within joint limits?)", errors()) from None
+            return False
+        return True
+
+    def settle(self, speed: float = SETTLE_SPEED, timeout: float = 1.0) -> bool:
+        """Hold the last target until every joint moves slower than ``speed`` rad/s (at most
+        ``timeout`` s); True when settled. Why: arrival is a position threshold, passed while the
+        arm is still swinging by a few mm, and a gripper opened then places the object that far off."""
+        try:
+            wait_for(lambda: max(map(abs, self.joint_velocities().values()), default=0.0) < speed, timeout,
+                     f"the {self.side} arm to settle", heartbeat=self.heartbeat)
+        except RobotTimeout:
             return False
         return True
 

@@ -94,6 +94,10 @@ class RosRobotIO:
                     threshold: float = 0.008) -> None:
         self.limb(arm).move_to_joint_positions(dict(joints), timeout=timeout, threshold=threshold)
 
+    def settle(self, arm: str) -> bool:
+        """Wait (≤ 1 s) until ``arm`` is still; see :meth:`Limb.settle`."""
+        return self.limb(arm).settle()
+
     def hold(self, arm: str) -> None:
         limb = self.limb(arm)
         limb.set_joint_positions(limb.joint_angles())
