@@ -42,6 +42,49 @@ def _weld(pb: Any, robot: int, link: int, body: int, max_force: float) -> int:
     return cid
 
 
+def _stick(pb: Any, support: int, rider: int, max_force: float) -> int:
+    """Fixed constraint of ``rider`` to ``support`` at their current relative pose, at most ``max_force`` N."""
+    sp, so = pb.getBasePositionAndOrientation(support)
+    rp, ro = pb.getBasePositionAndOrientation(rider)
+    inv_p, inv_o = pb.invertTransform(sp, so)
+    rel_p, rel_o = pb.multiplyTransforms(inv_p, inv_o, rp, ro)
+    cid = pb.createConstraint(support, -1, rider, -1, pb.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o)
+    pb.changeConstraint(cid, maxForce=max_force)
+    return cid
+
+
+def hold_riders(pb: Any, held: Sequence[int], objects: Sequence[int]) -> list[int]:
+    """Static friction for objects resting on a held object (and on those, ...): returns constraints.
+
+    Why: Bullet's friction does not hold a CUBE on a support that buzzes by a few hundredths of
+    a millimetre, which a held object always does (the arm's position servo); a CUBE left on a
+    carried pile walked off it within seconds, even with the arm still. Each rider is tied to
+    what it rests on by a constraint no stronger than static friction can be (μ·g·the weight it
+    and its own riders put on the contact), so a push or a steep tilt still slides it off.
+    """
+    supports, order, on = list(held), [], {}
+    attached = set(held)
+    while supports:
+        s = supports.pop(0)
+        for o in objects:
+            if o in attached:
+                continue
+            if any(c[7][2] > 0.7 for c in pb.getContactPoints(bodyA=o, bodyB=s)):  # normal on s points up at o
+                attached.add(o)
+                on[o] = s
+                order.append(o)
+                supports.append(o)
+    load = {o: pb.getDynamicsInfo(o, -1)[0] for o in order}
+    for o in reversed(order):  # riders' weight adds to what they rest on
+        if on[o] in load:
+            load[on[o]] += load[o]
+    cids = []
+    for o in order:
+        mu = pb.getDynamicsInfo(o, -1)[1] * pb.getDynamicsInfo(on[o], -1)[1]
+        cids.append(_stick(pb, on[o], o, max(0.05, mu * 9.81 * load[o])))
+    return cids
+
+
 class Claw:
     """Electric gripper fingers: two prismatic joints driven together (r mimics l x -1)."""
 
@@ -57,7 +100,7 @@ class Claw:
         self.contact: str | None = None
         self.grasped: str | None = None
         self._cid: int | None = None
-        self._extra: list[int] = []  # welds of further objects pinched in the same squeeze
+        self._extra: list[int] = []  # welds of further objects pinched in the same squeeze, and riders
         self._both: set[int] = set()
         self._stall = 0
         self._letting_go = 0  # ticks left before the welds go, once the fingers open
@@ -140,8 +183,9 @@ class Claw:
             self.grasped = self.contact
             # Long fingers closing on the side of a pile squeeze the object above too (same width):
             # a real squeeze holds both, so every object both tips touch is held with it.
-            self._extra = [_weld(self.pb, self.robot, self.palm, b, 200.0)
-                           for b in sorted(self._both) if b != bodies[self.contact]]
+            pinched = [b for b in sorted(self._both) if b != bodies[self.contact]]
+            self._extra = [_weld(self.pb, self.robot, self.palm, b, 200.0) for b in pinched]
+            self._extra += hold_riders(self.pb, [bodies[self.contact]] + pinched, list(bodies.values()))
 
     def feedback(self) -> FingerFeedback:
         pct = 100.0 * self.position / rm.FINGER_TRAVEL

@@ -33,9 +33,9 @@ operations:
       arm: left
       steps:
         - gripper: open
-        - pose: {relative_to: c2, offset: [-0.015, 0, -0.028], pitch: 0.8}  # fingers low on its near half
+        - pose: {relative_to: c2, offset: [0, 0, -0.022], pitch: 1.3}  # fingers round its lower half, under its centre
         - gripper: close
-        - pose: {relative_to: posA, offset: [-0.015, 0, 0.025], pitch: 0.8}   # resting on the table at posA
+        - pose: {relative_to: posA, offset: [0, 0, 0.03], pitch: 1.3}   # resting on the table at posA
         - gripper: open
   - edit: {action: move-side, remove_preconditions: ["clear ?obj"]}
   - solve:

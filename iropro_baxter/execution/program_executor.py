@@ -259,7 +259,10 @@ class ProgramExecutor:
                 t = targets[i]
                 if t.above is not None:
                     self._transit(arm, k, s.describe(), t.above)
-                    self._linear(arm, k, s.describe(), t.above[0], t.pose, t.above[1])
+                    # from the joints the arm arrived with: the planned solution at the approach
+                    # point may be another configuration, and the first waypoint then swept the
+                    # arm (and a carried pile) 8 cm aside with no jump detected
+                    self._linear(arm, k, s.describe(), t.above[0], t.pose, self.io.joint_angles(arm))
                     retreat = (k, t.pose, self.io.joint_angles(arm))
                 else:
                     self._move(arm, k, s.describe(), t.joints, threshold=0.005)
@@ -421,13 +424,17 @@ class ProgramExecutor:
         self._move(arm, k, what, above[1])
 
     def _upright_again(self, arm: str, k: int) -> None:
-        """After a side grasp's last retreat: rise to travel height turning the gripper back to
+        """After a side grasp's last retreat: rise to travel height, then turn the gripper back to
         pointing down, so the next joint move (e.g. out of the camera's view) starts upright."""
         (x, y, z), q = self.io.endpoint_pose(arm)
         if _is_vertical(q):
             return
-        self._linear(arm, k, "rise and turn the gripper down", ((x, y, z), q),
-                     ((x, y, max(z, TRAVEL_Z) + 0.05), _upright(q)), self.io.joint_angles(arm))
+        # rise first, then turn: turning on the way up swung the fingers back into the pile just
+        # put down (the wrist turns between waypoints and the fingertips leave the line by cm)
+        high = max(z, TRAVEL_Z) + 0.05
+        self._linear(arm, k, "rise", ((x, y, z), q), ((x, y, high), q), self.io.joint_angles(arm))
+        self._linear(arm, k, "turn the gripper down", ((x, y, high), q), ((x, y, high), _upright(q)),
+                     self.io.joint_angles(arm))
 
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
         """Leave a grasp point: straight up with the object, back along the tool axis without."""

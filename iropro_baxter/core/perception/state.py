@@ -48,6 +48,7 @@ def assign_names(objs: list[Placed], previous: Mapping[str, Landmark], max_move:
         if d <= max_move and names[i] is None and n in free:
             names[i] = n
             del free[n]
+    _moved_together(objs, free, names, max_move)
     for t in {o.type for o in objs}:  # moved: unique candidate of its type on both sides
         left = [i for i, o in enumerate(objs) if names[i] is None and o.type == t]
         cands = [n for n, lm in free.items() if lm.type == t]
@@ -63,6 +64,41 @@ def assign_names(objs: list[Placed], previous: Mapping[str, Landmark], max_move:
             names[i] = f"obj{k}"
             used.add(f"obj{k}")
     return [n for n in names if n is not None]
+
+
+def _moved_together(objs: list[Placed], free: dict[str, Landmark], names: list[str | None], max_move: float) -> None:
+    """Name objects that moved as one rigid group (a pile carried whole): the displacement that
+    takes the most unmatched previous objects onto unmatched new ones of the same type, when it
+    takes at least two, names them all. Fills ``names`` and empties ``free`` in place.
+
+    Why: names follow objects by proximity, so a tower moved 20 cm got three new names, and the
+    step that moved it was judged not to have had its effect ('obj1 is on posM' — obj1 was gone).
+    """
+    while True:
+        left = [i for i, o in enumerate(objs) if names[i] is None and o.type != UNKNOWN]
+        best: list[tuple[int, str]] = []
+        for i in left:
+            for n, lm in free.items():
+                if lm.type != objs[i].type:
+                    continue
+                d = [a - b for a, b in zip(objs[i].center, lm.position)]
+                match: list[tuple[int, str]] = []
+                taken: set[int] = set()
+                for m, other in free.items():
+                    moved_to = [a + b for a, b in zip(other.position, d)]
+                    near = [(math.dist(objs[j].center, moved_to), j) for j in left
+                            if j not in taken and objs[j].type == other.type]
+                    if near and min(near)[0] <= max_move:
+                        j = min(near)[1]
+                        match.append((j, m))
+                        taken.add(j)
+                if len(match) > len(best):
+                    best = match
+        if len(best) < 2:
+            return
+        for j, m in best:
+            names[j] = m
+            del free[m]
 
 
 def position_landmarks(cfg: PerceptionConfig, table_z: float,
