@@ -125,7 +125,10 @@ class Teacher:
             action = infer_action(demo.name, demo.before.state, after.state, d.types, program)
             self.library.save_action(demo.domain, action)
         except (WorldError, ValueError) as e:
-            raise TeachingError(f"the action was not saved: {e}") from None
+            unknown = sorted(n for n, lm in after.landmarks.items() if lm.type == "unknown")
+            hint = (f"; perception saw {', '.join(unknown)} as 'unknown' (no object type fits its size): was an "
+                    "object knocked over or left in the gripper? Put it back and demonstrate again") if unknown else ""
+            raise TeachingError(f"the action was not saved: {e}{hint}") from None
         self.demo = None
         return action
 

@@ -29,6 +29,12 @@ def _table(results: list[dict]) -> str:
             ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
             r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0),
             "; ".join(failed)[:300].replace("|", "/") or "-"))
+    details = [f"- {r['scenario']} seed {r['seed']}: " + "\n  ".join(
+                   ([r["error"]] if r.get("error") else []) + [f"{c['what']}: {c['detail']}" for c in r.get("checks", [])
+                                                            if not c["ok"]])
+               + f"\n  logs: {r.get('workdir', '?')}" for r in results if not r["ok"]]
+    if details:  # the table cell is cut short; here is every failed check in full
+        rows += ["", "Failed checks in full:"] + details
     return "\n".join(rows)
 
 

@@ -1,6 +1,7 @@
 # Paper Table I, task 4: build a tower, then move it without taking it apart - claw from the top
 # and from the side. Two demonstrations: the top stack (as in task 1) and a side grasp that takes
-# a CUBE by its lower half with the gripper tilted 46 deg from vertical (`pitch: 0.8`; steeper tilts put Baxter's wrist at its joint limits). As in the
+# a CUBE by its lower half with the gripper tilted 75 deg from vertical (`pitch: 1.3`), fingertips
+# under its centre so a pile on it is held level (the claw pinches the CUBE above too). As in the
 # paper, `clear ?obj` is removed from the side action (it was inferred: the demonstrated CUBE had
 # nothing on it), so the planner may move a CUBE with a pile on it: the tower moves in one step.
 name: table1-task4-move-tower-side

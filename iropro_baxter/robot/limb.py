@@ -174,7 +174,8 @@ class Limb:
         except RobotTimeout as e:
             if raise_on_timeout:
                 raise MotionTimeout(f"{e}; remaining error {max(errors().values()):.4f} rad "
-                                    "(is the robot enabled and the target within joint limits?)", errors()) from None
+                                    "(is the robot enabled, the target within joint limits, and the arm free: not pressing on "
+                                    "an object or the table?)", errors()) from None
             return False
         return True
 

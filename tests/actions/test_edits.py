@@ -108,3 +108,19 @@ def test_program_reference_must_stay_a_parameter(move: TaughtAction) -> None:
     assert bad.program.references() == ["ghost", "to"]
     with pytest.raises(E.EditError, match="moves relative to 'ghost', which is not a parameter"):
         E.validate_action(bad, T)
+
+
+def test_parameters_named_by_type_say_why() -> None:
+    """Two objects' supports changed (a second one was pushed): no obj/from/to; the refusal of
+    'obj' says why the names are cube1... and what to do, not only which names exist."""
+    objs = {"base1": "base", "base2": "base", "posA": "position", "posB": "position", "posM": "position"}
+    before = State(objs, frozenset({Atom("on", ("base1", "posA")), Atom("on", ("base2", "posM"))}))
+    after = State(objs, frozenset({Atom("on", ("base1", "posB")), Atom("on", ("base2", "posA"))}))
+    pushed = infer_action("move", before, after, T, PROG)
+    assert "obj" not in {p.name for p in pushed.schema.parameters}
+    refused(lambda: E.change_type(pushed, "obj", "object", T), "inference could not tell which one object")
+    refused(lambda: E.change_type(move_of(), "nobody", "object", T), r"use one of \['obj', 'from', 'to'\]$")
+
+
+def move_of() -> TaughtAction:
+    return infer_action("move", O1, O2, T, PROG)

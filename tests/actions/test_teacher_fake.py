@@ -109,3 +109,26 @@ def test_stop_cancels_between_motions_and_holds(setup) -> None:  # type: ignore[
         t.executor.run(prog, w.detect().landmarks, {"obj": "base1", "to": "posM"})
     assert len(w.moves) == n + 1
     assert isinstance(prog.steps[0], GripperStep)
+
+
+def test_a_knocked_over_object_seen_as_unknown_is_named_in_the_refusal(setup) -> None:  # type: ignore[no-untyped-def]
+    """The demonstration knocks the CUBE over: perception sees a new 'unknown' box where it was,
+    the action is not saved, and the message names it and says what to do (not only 'use one
+    of [types]')."""
+    w, lib, t = setup
+    t.begin_demonstration("house", "move", "right")
+    t.gripper(close=False)
+    x, y = DEFAULT_POSITIONS["posA"]
+    w.teleop("right", (x, y, -0.18))
+    t.save_pose()
+    assert t.gripper(close=True)
+    x, y = DEFAULT_POSITIONS["posB"]
+    w.teleop("right", (x, y, -0.175))
+    t.save_pose()
+    t.gripper(close=False)
+    knocked = w.objects.pop("cube1")  # on its side a few cm away: a new, untyped box
+    knocked["type"], knocked["position"][0] = "UNKNOWN", knocked["position"][0] + 0.1
+    w.objects["obj9"] = knocked
+    with pytest.raises(TeachingError, match=r"not saved: .*saw obj9 as 'unknown'.*knocked over"):
+        t.finish()
+    assert lib.actions("house") == []

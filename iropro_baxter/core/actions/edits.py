@@ -110,7 +110,8 @@ def make_literal(predicate: str, args: Sequence[str], positive: bool, schema: Ac
     for a in args:
         n = a.lstrip("?")
         if n not in names:
-            raise EditError(f"{n!r} is not a parameter of {schema.name}; use one of {sorted(names)}")
+            raise EditError(f"{n!r} is not a parameter of {schema.name}; use one of {sorted(names)}"
+                            f"{_naming_hint(names)}")
         out.append("?" + n)
     return Literal(Atom(predicate, tuple(out)), positive)
 
@@ -158,7 +159,16 @@ def _param(schema: ActionSchema, name: str) -> Parameter:
         if p.name.lower() == name.lstrip("?").lower():
             return p
     raise EditError(f"{name!r} is not a parameter of {schema.name}; use one of "
-                    f"{[p.name for p in schema.parameters]}")
+                    f"{[p.name for p in schema.parameters]}{_naming_hint({p.name for p in schema.parameters})}")
+
+
+def _naming_hint(names: set[str]) -> str:
+    """Why the parameters may not be the expected obj/from/to: said where a user meets it."""
+    if "obj" in names:
+        return ""
+    return (" (no 'obj' parameter: inference could not tell which one object the demonstration moved, "
+            "so it named every parameter after its type; was another object pushed, or the result not "
+            "seen on its support? Demonstrate again, or use these names)")
 
 
 def change_type(action: TaughtAction, param: str, new_type: str, types: TypeHierarchy,
