@@ -15,10 +15,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-# User-study task 1 and Table I task 5; the rest run in `make bench`. Table I task 1 passes 16/16
-# run alone (seeds 0-10) but failed 2 of the last 3 `make test` runs (its third CUBE dropped
-# beside the tower), so it stays out of CI until that is understood (see the README).
-CI_SCENARIOS = ["study1_move_base", "table1_task5_house"]
+# User-study task 1 and Table I tasks 1 and 5 (the issue asks for 1 and 5); the rest run in
+# `make bench`. Task 1's old flake (a CUBE let go mid-swing, or popped out of the opening claw)
+# is fixed by letting the arm settle before a grasp or release and by the claw backing off first.
+CI_SCENARIOS = ["study1_move_base", "table1_task1_tower3", "table1_task5_house"]
 
 pytestmark = pytest.mark.ros
 
