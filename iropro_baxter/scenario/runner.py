@@ -99,9 +99,15 @@ def _start_trace(out: Path, io: Any) -> None:
     threading.Thread(target=loop, daemon=True, name="trace").start()
 
 
+#: m: default seeded xy jitter of the objects' start positions, so that each seed is a different
+#: world (a person setting out the objects by hand is off by a few mm); a scene's `jitter` wins.
+SCENARIO_JITTER = 0.004
+
+
 def _scene_file(scenario: Scenario, seed: int, out: Path) -> Path:
     scene = dict(scenario.scene)
     scene["seed"] = seed
+    scene.setdefault("jitter", SCENARIO_JITTER)
     out.write_text(yaml.safe_dump(scene))
     return out
 

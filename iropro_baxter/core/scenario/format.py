@@ -110,7 +110,7 @@ class Scenario:
     scene: Mapping[str, Any]          # a baxter_sim scene (see baxter_sim/scene.py), validated there
     operations: tuple[Operation, ...]
     expect: Expectations = field(default_factory=Expectations)
-    noise: bool = False
+    noise: bool = True  # Kinect-like depth noise, seeded by the run's seed
     seed: int = 0
 
     @property
@@ -285,7 +285,7 @@ def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
                     tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
                     Expectations(bool(e.get("goal_perceived", True)), bool(e.get("goal_ground_truth", True)),
                                  e.get("demonstrations"), e.get("edits")),
-                    bool(w.get("noise", False)), seed)
+                    bool(w.get("noise", True)), seed)
 
 
 def load_scenario(path: Path) -> Scenario:
