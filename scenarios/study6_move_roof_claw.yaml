@@ -11,9 +11,9 @@ operations:
       arm: left                         # left = electric claw
       steps:
         - gripper: open
-        - pose: {relative_to: roof1, offset: [0, 0, -0.025], yaw: -1.5708}   # fingers across its 4 cm
+        - pose: {relative_to: roof1, offset: [0, 0, -0.032], yaw: -1.5708}   # fingers across its 4 cm
         - gripper: close
-        - pose: {relative_to: posM, offset: [0, 0, 0.03], yaw: -1.5708}
+        - pose: {relative_to: posM, offset: [0, 0, 0.023], yaw: -1.5708}
         - gripper: open
   - solve:
       name: roof-to-posB

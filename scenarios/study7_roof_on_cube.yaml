@@ -12,9 +12,9 @@ operations:
       arm: left
       steps:
         - gripper: open
-        - pose: {relative_to: roof1, offset: [0, 0, -0.025], yaw: -1.5708}
+        - pose: {relative_to: roof1, offset: [0, 0, -0.032], yaw: -1.5708}
         - gripper: close
-        - pose: {relative_to: posM, offset: [0, 0, 0.03], yaw: -1.5708}
+        - pose: {relative_to: posM, offset: [0, 0, 0.023], yaw: -1.5708}
         - gripper: open
   - change_type: {action: move-claw, parameter: to, type: element}
   - solve:

@@ -27,9 +27,9 @@ operations:
       arm: left
       steps:
         - gripper: open
-        - pose: {relative_to: roof1, offset: [0, 0, -0.025], yaw: -1.5708}
+        - pose: {relative_to: roof1, offset: [0, 0, -0.032], yaw: -1.5708}
         - gripper: close
-        - pose: {relative_to: base1, offset: [0, 0, 0.03], yaw: -1.5708}   # ROOF onto the BASE
+        - pose: {relative_to: base1, offset: [0, 0, 0.023], yaw: -1.5708}   # ROOF onto the BASE
         - gripper: open
   - change_type: {action: move-claw, parameter: obj, type: object}
   - change_type: {action: move-claw, parameter: from, type: element}   # the ROOF now stands on the BASE
