@@ -10,7 +10,7 @@ import yaml
 from iropro_baxter.core.scenario.format import (Demonstrate, ScenarioError, SolveProblem, load_scenario,
                                                 parse_literal, parse_scenario)
 
-SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("**/*.yaml"))  # shipped and contrib
 GOOD = {"name": "t", "world": {"scene": {"objects": []}},
         "operations": [{"demonstrate": {"name": "m", "arm": "right", "steps": [
             {"gripper": "open"}, {"pose": {"relative_to": "b1", "offset": [0, 0, 0]}}]}},
