@@ -4,9 +4,11 @@ Why a separate, validated schema: scenes are written by hand (and by benchmark/t
 typo must fail loudly with the field path and the fix instead of silently spawning a wrong world.
 
 All coordinates are in the robot ``base`` frame (the simulator puts ``base`` at the world origin).
-The table top defaults to ``z = -0.22`` m: low enough that both arms reach iRoPro's four marked
-positions with the gripper pointing straight down, high enough that the CUBE top (-0.17 m) is
-reached without the elbows hitting the table edge.
+The table top defaults to ``z = -0.22`` m: low enough that each arm reaches the marked positions
+on its own side with the gripper pointing straight down (not all four: the claw arm does not
+reach posA, the suction arm reaches posC only 9 cm above the table; README "Positions and
+reach"), high enough that the CUBE top (-0.17 m) is reached without the elbows hitting the
+table edge.
 
 Object types are x*y*z boxes (BASE, CUBE) or a ``roof`` prism (ROOF): vertical side walls for the
 bottom half (so the claw can squeeze its 0.04 m width) and a gable ridge on top, so its top is
