@@ -31,26 +31,25 @@ VACUUM_RISE: int = 60  # sensor counts gained per tick while sealing
 
 
 
-def _weld(pb: Any, robot: int, link: int, body: int, max_force: float) -> int:
-    """Fixed constraint keeping ``body`` at its current pose relative to ``link`` (COM frames)."""
-    ls = pb.getLinkState(robot, link, computeForwardKinematics=1)
+def _fix(pb: Any, parent: int, link: int, parent_pose: Any, body: int, max_force: float) -> int:
+    """Fixed constraint keeping ``body`` at its current pose relative to ``parent``'s ``link``
+    (-1: its base), whose pose is ``parent_pose``; at most ``max_force`` N."""
     opos, oorn = pb.getBasePositionAndOrientation(body)
-    inv_p, inv_o = pb.invertTransform(ls[0], ls[1])
+    inv_p, inv_o = pb.invertTransform(parent_pose[0], parent_pose[1])
     rel_p, rel_o = pb.multiplyTransforms(inv_p, inv_o, opos, oorn)
-    cid = pb.createConstraint(robot, link, body, -1, pb.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o)
+    cid = pb.createConstraint(parent, link, body, -1, pb.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o)
     pb.changeConstraint(cid, maxForce=max_force)
     return cid
+
+
+def _weld(pb: Any, robot: int, link: int, body: int, max_force: float) -> int:
+    """``body`` held by the robot's ``link`` (COM frames)."""
+    return _fix(pb, robot, link, pb.getLinkState(robot, link, computeForwardKinematics=1)[:2], body, max_force)
 
 
 def _stick(pb: Any, support: int, rider: int, max_force: float) -> int:
-    """Fixed constraint of ``rider`` to ``support`` at their current relative pose, at most ``max_force`` N."""
-    sp, so = pb.getBasePositionAndOrientation(support)
-    rp, ro = pb.getBasePositionAndOrientation(rider)
-    inv_p, inv_o = pb.invertTransform(sp, so)
-    rel_p, rel_o = pb.multiplyTransforms(inv_p, inv_o, rp, ro)
-    cid = pb.createConstraint(support, -1, rider, -1, pb.JOINT_FIXED, [0, 0, 0], rel_p, [0, 0, 0], rel_o)
-    pb.changeConstraint(cid, maxForce=max_force)
-    return cid
+    """``rider`` held on ``support`` where it rests now, at most ``max_force`` N."""
+    return _fix(pb, support, -1, pb.getBasePositionAndOrientation(support), rider, max_force)
 
 
 def hold_riders(pb: Any, held: Sequence[int], objects: Sequence[int]) -> list[int]:
