@@ -144,13 +144,22 @@ class Perceiver:
         layer carries something, so its type has a flat top, and its height is seen in full. If
         exactly one flat-topped type has that height, that is the type (with the type's size),
         and its centre comes from its visible walls (:func:`segment.complete_hidden`).
+
+        Two flat types can both fit the height (BASE 4 cm and CUBE 5 cm are 1 cm apart, and a
+        layer under an off-centre object measures in between). Its visible walls then decide: a
+        type whose footprint is smaller than what is seen of the layer cannot be it (a BASE's
+        walls show 11 cm, no CUBE is that wide). If several types still fit, the nearest height.
         """
         cfg = self.config
         fits = [(n, spec) for n, spec in cfg.type_table.items()
                 if spec.flat and abs(spec.dims[2] - b.dims[2]) <= cfg.stack_tolerance]
-        if len(fits) != 1:
+        if len(fits) > 1:
+            seen = sorted((b.visible or b).dims[:2])
+            fits = [(n, spec) for n, spec in fits
+                    if all(s <= d + cfg.stack_tolerance for s, d in zip(seen, sorted(spec.dims[:2])))]
+        if not fits:
             return UNKNOWN, b
-        name, spec = fits[0]
+        name, spec = min(fits, key=lambda f: abs(f[1].dims[2] - b.dims[2]))
         short, long_ = sorted(spec.dims[:2])
         return name, sg.complete_hidden(b, short, long_, eye)
 
