@@ -170,7 +170,10 @@ class Claw:
         if self._cid is not None:
             return
         position = 0.5 * (q[0] - q[1])
-        closing = self.target < position - 0.001
+        # still closing while anything is left of the way to the target: an object only a few mm
+        # wider than the closed claw (a ROOF's 4 cm side; closed is 3.6 cm) stalls the fingers
+        # 2 mm from closed, they squeeze 1 mm into it, and a 1 mm margin here then never welded it
+        closing = self.target < position - 0.0001
         if closing or position < rm.FINGER_TRAVEL - 0.001:
             self.contact, both = self._touching()
         else:

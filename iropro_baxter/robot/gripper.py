@@ -151,6 +151,35 @@ class Gripper:
                                 test=self.vacuum)
         return self.command_position(0.0, block, timeout)
 
+    def settled_grip(self, timeout: float = 1.0, still_for: float = 0.1) -> bool:
+        """After a blocking close: whether the claw holds something, once it has stopped.
+
+        Why not :meth:`gripping` straight away: a blocking close also ends when the fingers come
+        within the dead zone (5 %, about 1 mm) of closed, and an object barely wider than the
+        closed claw (a ROOF's 4 cm side; closed is 3.6 cm) is squeezed to there a few ticks
+        before the gripper reports it held. Reading then said "missed" while the object was in
+        the claw. This waits for ``gripping``, or for the fingers to have reported not moving
+        for ``still_for`` seconds (ROS time), at most ``timeout``.
+        """
+        still_since: list[Optional[float]] = [None]
+
+        def done() -> bool:
+            s = self.state()
+            if s.gripping == 1:
+                return True
+            now = rospy.get_time()
+            if s.moving == 1:
+                still_since[0] = None
+            elif still_since[0] is None:
+                still_since[0] = now
+            return still_since[0] is not None and now - still_since[0] >= still_for
+
+        try:
+            wait_for(done, timeout, f"{self.side} gripper to stop", heartbeat=self.heartbeat)
+        except RobotTimeout:
+            pass  # still moving after `timeout`: report what it holds now
+        return self.gripping()
+
     # ---------------------------------------------------------------- status
     def position(self) -> float:
         return float(self.state().position)
