@@ -29,3 +29,22 @@ def test_carrier_under_an_offcentre_roof_keeps_its_type(carrier: str, seed: int)
     finally:
         w.pb.disconnect()
     assert sorted(lm.type for lm in p.landmarks.values() if lm.type != "position") == sorted([carrier.lower(), "roof"])
+
+
+@pytest.mark.parametrize("top", ["CUBE", "ROOF"])
+@pytest.mark.parametrize("dx,dy", [(0.01, 0.0), (-0.01, 0.0), (0.0, -0.01), (0.015, 0.0), (0.0, 0.015)])
+def test_base_under_an_object_placed_a_centimetre_off_centre_is_a_base(top: str, dx: float, dy: float) -> None:
+    """Before the visible-walls rule, 9 of these 10 BASEs measured between BASE's and CUBE's
+    height and were typed unknown (all but the ROOF at dy = -1 cm)."""
+    w = make_world({"objects": [{"name": "b1", "type": "BASE", "xy": [0.76, -0.01]},
+                                {"name": "t1", "type": top, "on": "b1"}]})
+    try:
+        z = w.pb.getBasePositionAndOrientation(w.bodies["t1"])[0][2]
+        w.pb.resetBasePositionAndOrientation(w.bodies["t1"], [0.76 + dx, -0.01 + dy, z], quat_from_euler(0, 0, 0))
+        for _ in range(60):
+            w.step()
+        frame = KinectCamera(noise=NoiseModel(enabled=True, seed=2)).render(w)
+        p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
+    finally:
+        w.pb.disconnect()
+    assert sorted(lm.type for lm in p.landmarks.values() if lm.type != "position") == sorted(["base", top.lower()])
