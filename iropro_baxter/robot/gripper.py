@@ -161,18 +161,16 @@ class Gripper:
         the claw. This waits for ``gripping``, or for the fingers to have reported not moving
         for ``still_for`` seconds (ROS time), at most ``timeout``.
         """
-        still_since: list[Optional[float]] = [None]
+        still_since: Optional[float] = None  # ROS time since which the fingers report not moving
 
         def done() -> bool:
+            nonlocal still_since
             s = self.state()
             if s.gripping == 1:
                 return True
             now = rospy.get_time()
-            if s.moving == 1:
-                still_since[0] = None
-            elif still_since[0] is None:
-                still_since[0] = now
-            return still_since[0] is not None and now - still_since[0] >= still_for
+            still_since = None if s.moving == 1 else (now if still_since is None else still_since)
+            return still_since is not None and now - still_since >= still_for
 
         try:
             wait_for(done, timeout, f"{self.side} gripper to stop", heartbeat=self.heartbeat)
