@@ -11,7 +11,7 @@ setup:
 	@bash tools/setup.sh
 
 demo: setup
-	@$(ENV) $(PY) -m iropro_baxter.demo
+	@$(ENV) $(PY) -m iropro_testbed.demo
 
 # Default suite (slow end-to-end runs are marked `slow` and run by test-all / bench).
 # pytest exit code 5 ("no tests collected") is treated as a failure with a message.

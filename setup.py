@@ -40,7 +40,7 @@ class BuildWithMessages(build_py):
 
 
 pkg_xml = ET.parse(HERE / "package.xml").getroot()
-packages = find_packages(include=["iropro_baxter", "iropro_baxter.*", "baxter_sim", "baxter_sim.*"])
+packages = find_packages(include=["iropro_baxter", "iropro_baxter.*", "iropro_testbed", "iropro_testbed.*", "baxter_sim", "baxter_sim.*"])
 packages += find_packages(where="gui", include=["iropro_gui", "iropro_gui.*"])
 kwargs = dict(
     name=pkg_xml.findtext("name"),
@@ -57,6 +57,6 @@ if not IN_CATKIN:
         cmdclass={"build_py": BuildWithMessages},
         install_requires=[l.split("#")[0].strip() for l in (HERE / "requirements.txt").read_text().splitlines()
                           if l.split("#")[0].strip() and not l.startswith(("pytest", "playwright"))],
-        entry_points={"console_scripts": ["baxter-sim=baxter_sim.node:main", "iropro=iropro_baxter.cli:main"]},
+        entry_points={"console_scripts": ["baxter-sim=baxter_sim.node:main", "iropro=iropro_testbed.cli:main"]},
     )
 setup(**kwargs)

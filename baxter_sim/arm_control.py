@@ -25,7 +25,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from . import robot_model as rm
+from iropro_baxter.core import baxter as rm
 
 
 class Mode(IntEnum):

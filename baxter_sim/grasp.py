@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import robot_model as rm
+from iropro_baxter.core import baxter as rm
 from .gripper_protocol import FingerFeedback, SuctionFeedback  # the protocol reads exactly what physics reports
 from .scene import ObjectType
 

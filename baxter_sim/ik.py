@@ -31,7 +31,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from baxter_sim.robot_model import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, SIDES, arm_joint_names
+from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, SIDES, arm_joint_names
 
 # SolvePositionIK constants.
 SEED_AUTO, SEED_USER, SEED_CURRENT, SEED_NS_MAP = 0, 1, 2, 3

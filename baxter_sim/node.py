@@ -24,7 +24,7 @@ import rospy
 from rosgraph_msgs.msg import Clock
 
 from .config import SimConfig
-from .robot_model import SIDES, RobotConfig, build_urdf, write_urdf
+from iropro_baxter.core.baxter import SIDES, RobotConfig, build_urdf, write_urdf
 
 SOFTWARE_VERSION = "1.2.0"
 

@@ -18,7 +18,7 @@ from baxter_core_msgs.msg import (AssemblyState, DigitalIOState, DigitalOutputCo
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64, UInt16
 
-from .robot_model import SIDES, arm_joint_names
+from iropro_baxter.core.baxter import SIDES, arm_joint_names
 from .robot_state import RobotStateMachine
 
 #: Digital IO the SDK constructors wait for: inputs (cuffs, buttons) and navigator lights (outputs).

@@ -14,7 +14,7 @@ import rospy
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
 
 from . import gripper_protocol as gp
-from .robot_model import SIDES
+from iropro_baxter.core.baxter import SIDES
 
 
 def make_protocol(kind: str) -> Any:

@@ -19,7 +19,7 @@ from baxter_core_msgs.srv import SolvePositionIK, SolvePositionIKResponse
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger, TriggerResponse
 
-from .robot_model import SIDES, arm_joint_names
+from iropro_baxter.core.baxter import SIDES, arm_joint_names
 
 IK_SERVICE = "/ExternalTools/{side}/PositionKinematicsNode/IKService"
 GROUND_TRUTH_SERVICE = "/baxter_sim/ground_truth"

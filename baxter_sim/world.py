@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pybullet
 
-from . import robot_model as rm
+from iropro_baxter.core import baxter as rm
 from .arm_control import ArmController, ArmOutput
 from .grasp import Claw, FingerFeedback, Suction, SuctionFeedback
 from .scene import ObjectType, Scene, parse_scene

@@ -123,7 +123,7 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
             import rospy
             from sensor_msgs.msg import JointState
 
-            from iropro_baxter.rosproc import PrivateMaster, first_message, wait_until
+            from iropro_testbed.rosproc import PrivateMaster, first_message, wait_until
             from iropro_gui.ros_link import RosLink
 
             master = PrivateMaster(Path(tmp.name))

@@ -93,8 +93,8 @@ class Client:
 def teach(app, ctl) -> str:  # type: ignore[no-untyped-def]
     """Teach base1 posA → posM with the right (suction) arm through the controller, as the tab does."""
     from iropro_baxter.core.geometry import top_down
-    from iropro_baxter.robot.sim_tools import ground_truth
-    from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+    from iropro_testbed.sim_tools import ground_truth
+    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
     ed, q = ctl.actions_ed, top_down(0.0)
 
@@ -129,9 +129,9 @@ def run(executions: int, n_clients: int, robot_model: bool, viewport: tuple[int,
     from playwright.sync_api import sync_playwright
 
     import simfixtures
-    from iropro_baxter.robot.sim_tools import ground_truth
-    from iropro_baxter.rosproc import PrivateMaster, Proc, wait_until
-    from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+    from iropro_testbed.sim_tools import ground_truth
+    from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
+    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
     from iropro_gui.app import GuiApp, GuiConfig, attach_panels, build_controller
     from iropro_gui.ros_link import RosLink
 

@@ -24,7 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from baxter_sim.ik import SEED_AUTO, SEED_CURRENT, SEED_NS_MAP, IKSolver  # noqa: E402
-from baxter_sim.robot_model import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, RobotConfig, arm_joint_names, write_urdf  # noqa: E402
+from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, RobotConfig, arm_joint_names, write_urdf  # noqa: E402
 
 LOWER = np.array([ARM_LIMITS[s][0] for s in ARM_SUFFIXES])
 UPPER = np.array([ARM_LIMITS[s][1] for s in ARM_SUFFIXES])

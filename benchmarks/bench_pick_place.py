@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from iropro_baxter.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
+from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
 
 SCENE = ROOT / "tests" / "data" / "grasp_scene.yaml"
 TABLE_Z = -0.22
@@ -72,8 +72,8 @@ def _trials(trials: int, seed: int) -> list[dict]:
     from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
     from iropro_baxter.core.geometry import top_down
     from iropro_baxter.execution.program_executor import ExecutionError, ProgramExecutor
-    from iropro_baxter.robot.sim_tools import ground_truth, reset_sim
-    from iropro_baxter.teaching.ground_truth_world import perceived_from_truth
+    from iropro_testbed.sim_tools import ground_truth, reset_sim
+    from iropro_testbed.ground_truth_world import perceived_from_truth
     from iropro_baxter.teaching.recorder import RosRobotIO
 
     q = top_down(0.0)

@@ -28,7 +28,7 @@ def main() -> int:
             "|---|---|---|---|---|---|"]
     all_ok = True
     for f in files:
-        out = subprocess.run([sys.executable, "-m", "iropro_baxter.cli", "run", str(f), "--repeat", str(a.repeat),
+        out = subprocess.run([sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--repeat", str(a.repeat),
                               "--seed", str(a.seed), "--json"], capture_output=True, text=True)
         try:
             res = json.loads(out.stdout)

@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from iropro_baxter.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
+from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
 
 SIX = ROOT / "baxter_sim" / "scenes" / "six_objects.yaml"
 

@@ -29,8 +29,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests" / "ros")]
 
-from iropro_baxter.proctree import cmdline, descendants, is_zombie, listening_ports, rss_kb  # noqa: E402
-from iropro_baxter.rosproc import PrivateMaster, Proc, wait_until  # noqa: E402
+from iropro_testbed.proctree import cmdline, descendants, is_zombie, listening_ports, rss_kb  # noqa: E402
+from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until  # noqa: E402
 from faultkit import move_action  # noqa: E402  (the suction 'move' the fault tests use)
 
 SCENE = "objects:\n  - {name: base1, type: BASE, at: posA}\nseed: 0\n"
@@ -181,7 +181,7 @@ def _has_service(name: str) -> bool:
 
 
 def runner_cycles(m: int, work: Path) -> list[dict[str, Any]]:
-    from iropro_baxter.scenario.runner import run_scenario
+    from iropro_testbed.scenario.runner import run_scenario
 
     path = work / "soak_cycle.yaml"
     path.write_text(SCENARIO)

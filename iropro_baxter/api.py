@@ -10,7 +10,7 @@ One :class:`Teacher` ties the library, the robot and a world source together:
 >>> t.execute_action("house", "move-base", {"obj": "base1", "from": "posB", "to": "posM"})
 
 Why a world source protocol: perception (real detection on a robot) and a test-only ground truth
-source (:mod:`iropro_baxter.teaching.ground_truth_world`) are interchangeable, so the teaching
+source (:mod:`iropro_testbed.ground_truth_world`) are interchangeable, so the teaching
 code path is the same in tests, in the simulator and on the robot.
 """
 

@@ -8,7 +8,7 @@ from typing import Iterator
 
 import pytest
 
-from iropro_baxter.rosproc import PrivateMaster
+from iropro_testbed.rosproc import PrivateMaster
 
 
 @pytest.fixture(scope="session")

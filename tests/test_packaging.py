@@ -26,7 +26,7 @@ def test_pip_install_into_fresh_venv(tmp_path: Path) -> None:
     pip = subprocess.run([str(venv / "bin/pip"), "install", "-q", "--no-deps", "--disable-pip-version-check",
                           str(ROOT)], capture_output=True, text=True, cwd=tmp_path, env=_clean_env(tmp_path))
     assert pip.returncode == 0, pip.stderr[-3000:]
-    code = ("import baxter_core_msgs.msg as m, baxter_sim.robot_model, iropro_gui, iropro_baxter.robot.limb, "
+    code = ("import baxter_core_msgs.msg as m, iropro_baxter.core.baxter, iropro_gui, iropro_baxter.robot.limb, "
             "importlib.util as u; print(m.JointCommand._md5sum); "
             "print([n for n in ('gui', 'launch', 'tests') if u.find_spec(n)])")
     out = subprocess.run([str(venv / "bin/python"), "-c", code], capture_output=True, text=True, cwd=tmp_path,

@@ -50,7 +50,7 @@ if [ "$(cat "$PTH" 2>/dev/null)" != "$WANT" ]; then
 fi
 # `iropro` command in the venv (what `pip install .` would create as a console script)
 if [ ! -x "$VENV/bin/iropro" ]; then
-  printf '#!/bin/sh\nexec "%s" -m iropro_baxter.cli "$@"\n' "$VENV/bin/python" > "$VENV/bin/iropro"
+  printf '#!/bin/sh\nexec "%s" -m iropro_testbed.cli "$@"\n' "$VENV/bin/python" > "$VENV/bin/iropro"
   chmod +x "$VENV/bin/iropro"
 fi
 "$VENV/bin/python" -c "import rospy, pybullet, viser, baxter_core_msgs.msg, baxter_sim" \

@@ -35,7 +35,7 @@ class GuiConfig:
 
 def robot_urdf(cfg: GuiConfig) -> Path:
     """The Baxter URDF with this robot's grippers, written where yourdfpy can load it."""
-    from baxter_sim.robot_model import RobotConfig, write_urdf
+    from iropro_baxter.core.baxter import RobotConfig, write_urdf
 
     out = Path(tempfile.gettempdir()) / "iropro_gui" / f"baxter_{cfg.left_gripper}_{cfg.right_gripper}.urdf"
     return write_urdf(out, RobotConfig(left=cfg.left_gripper, right=cfg.right_gripper))  # type: ignore[arg-type]

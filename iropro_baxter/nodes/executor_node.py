@@ -104,7 +104,7 @@ class ExecutorNode:
     @staticmethod
     def _world_source(kind: str, io: Any) -> Callable[[], Perceived]:
         if kind == "ground_truth":
-            from iropro_baxter.teaching.ground_truth_world import GroundTruthWorld
+            from iropro_testbed.ground_truth_world import GroundTruthWorld
 
             return GroundTruthWorld().detect
         from iropro_baxter.robot.clear_view import ClearViewWorld

@@ -7,7 +7,7 @@ import pytest
 from iropro_baxter.core.actions.inference import InferenceError, infer_action, infer_schema
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.world import Atom, Literal, State, TypeHierarchy
-from iropro_baxter.teaching.ground_truth_world import perceived_from_truth
+from iropro_testbed.ground_truth_world import perceived_from_truth
 from teachkit_fakes import FakeRobotWorld
 
 T = TypeHierarchy()

@@ -13,7 +13,7 @@ from iropro_baxter.core.actions.program import BASE, GripperStep, PoseKeyframe
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom
 from iropro_baxter.execution.program_executor import Cancelled, ExecutionError
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 from teachkit_fakes import FakeRobotWorld
 
 

@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).parent.parent / "actions"))
 
 from teachkit_fakes import FakeRobotWorld  # noqa: E402
 
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
 
 
 @pytest.fixture(scope="session")

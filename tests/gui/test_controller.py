@@ -8,7 +8,7 @@ import time
 
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.world import Atom
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 from iropro_gui.controller import parse_literal
 from iropro_gui.jobs import JobRunner

@@ -14,7 +14,7 @@ import pytest
 
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.world import Atom
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 from browser import chrome_path, open_page, wait_for
 

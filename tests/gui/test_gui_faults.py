@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from iropro_baxter.rosproc import wait_until
+from iropro_testbed.rosproc import wait_until
 
 from browser import chrome_path, open_page
 

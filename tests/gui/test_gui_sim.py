@@ -34,8 +34,8 @@ from typing import Any, Iterator
 import numpy as np
 import pytest
 
-from iropro_baxter.rosproc import Proc, wait_until
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS
+from iropro_testbed.rosproc import Proc, wait_until
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 from browser import aim_camera, chrome_path, choose, click, drag_gizmo_world, field, open_page, tab
 
@@ -111,7 +111,7 @@ class Walk:
 
     def perceived(self, sim_name: str) -> str:
         """The perception's name for a simulated object (nearest detected landmark)."""
-        from iropro_baxter.robot.sim_tools import ground_truth
+        from iropro_testbed.sim_tools import ground_truth
 
         at = ground_truth()["objects"][sim_name]["position"]
         lms = [lm for lm in self.ctl.detected.landmarks.values() if lm.type != "position"]
@@ -185,7 +185,7 @@ def walk(stack, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Walk]:  # 
 @pytest.fixture(scope="module")
 def task1(walk: Walk) -> Walk:
     """Task 1 once per module: the taught action and base1 executed to posB (later tasks build on it)."""
-    from iropro_baxter.robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     page, w = walk.page, walk
     ed = w.ctl.actions_ed
@@ -256,7 +256,7 @@ def test_study_task1_teach_move_base_then_move_it_to_posB(task1: Walk) -> None:
 
 @pytest.mark.slow
 def test_study_task2_new_problem_with_the_same_action(task1: Walk) -> None:
-    from iropro_baxter.robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     lines = task1.solve_and_execute([("base1", "posM")], 1)
     assert lines[0].startswith(f"Action 1: {task1.taught}(") and lines[0].endswith(", posB, posM)"), lines
@@ -267,7 +267,7 @@ def test_study_task2_new_problem_with_the_same_action(task1: Walk) -> None:
 
 @pytest.mark.slow
 def test_study_task3_swap_two_bases(task1: Walk) -> None:
-    from iropro_baxter.robot.sim_tools import ground_truth, place_object
+    from iropro_testbed.sim_tools import ground_truth, place_object
 
     if math.dist(ground_truth()["objects"]["base1"]["position"][:2], DEFAULT_POSITIONS["posM"]) > 0.03:
         task1.solve_and_execute([("base1", "posM")], 1)  # task 2 did not run: put base1 on posM first

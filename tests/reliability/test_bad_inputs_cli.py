@@ -17,7 +17,7 @@ import yaml
 
 import badkit as K
 from iropro_baxter import cli
-from iropro_baxter.core.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
+from iropro_testbed.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
 
 VALID: dict[str, Any] = {
     "name": "move-it",

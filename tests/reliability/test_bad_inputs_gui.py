@@ -23,7 +23,7 @@ from teachkit_fakes import FakeRobotWorld  # noqa: E402
 from iropro_baxter.api import ExecutionError, Teacher, TeachingError  # noqa: E402
 from iropro_baxter.core.geometry import top_down  # noqa: E402
 from iropro_baxter.core.library import Library, LibraryError  # noqa: E402
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
 
 Q = top_down()
 

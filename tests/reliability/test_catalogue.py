@@ -18,7 +18,7 @@ import pytest
 import badkit as K
 from iropro_baxter.core.library import Library, LibraryError
 from iropro_baxter.core.library import serialize as S
-from iropro_baxter.core.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
+from iropro_testbed.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "bad_inputs.md"

@@ -8,8 +8,8 @@ from typing import Iterator
 
 import pytest
 
-from iropro_baxter.robot.sim_tools import reset_sim
-from iropro_baxter.rosproc import Proc
+from iropro_testbed.sim_tools import reset_sim
+from iropro_testbed.rosproc import Proc
 from simfixtures import GRASP_SCENE, launch_sim  # noqa: F401  (re-exported for tests)
 
 @pytest.fixture(scope="session")

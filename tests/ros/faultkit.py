@@ -21,8 +21,8 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent / "execution")]
 
-from iropro_baxter.proctree import cmdline, descendants, kill_tree  # noqa: E402
-from iropro_baxter.rosproc import Proc, wait_until  # noqa: E402
+from iropro_testbed.proctree import cmdline, descendants, kill_tree  # noqa: E402
+from iropro_testbed.rosproc import Proc, wait_until  # noqa: E402
 
 
 def move_action() -> Any:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from iropro_baxter.rosproc import Proc, first_message, wait_until
+from iropro_testbed.rosproc import Proc, first_message, wait_until
 
 GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
 

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).parent.parent / "reliability"))
 
 import badkit as K  # noqa: E402
 from iropro_baxter.core.perception.cloud import make_cloud
-from iropro_baxter.rosproc import Proc, wait_until
+from iropro_testbed.rosproc import Proc, wait_until
 
 pytestmark = pytest.mark.ros
 LEFT_CLAW_ID = 65538

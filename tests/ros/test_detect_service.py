@@ -11,7 +11,7 @@ from typing import Iterator
 
 import pytest
 
-from iropro_baxter.rosproc import Proc, wait_until
+from iropro_testbed.rosproc import Proc, wait_until
 
 pytestmark = pytest.mark.ros
 

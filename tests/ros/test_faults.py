@@ -18,7 +18,7 @@ import pytest
 
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.planning.planner import Outcome, Planner
-from iropro_baxter.rosproc import PrivateMaster
+from iropro_testbed.rosproc import PrivateMaster
 
 HERE = Path(__file__).resolve().parent
 
@@ -93,8 +93,8 @@ def _miss_setup(decide):  # type: ignore[no-untyped-def]
 
     from iropro_baxter.execution.plan_executor import PlanExecutor
     from iropro_baxter.execution.program_executor import ProgramExecutor
-    from iropro_baxter.robot.sim_tools import place_object
-    from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+    from iropro_testbed.sim_tools import place_object
+    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
     from iropro_baxter.teaching.recorder import RosRobotIO
 
     from iropro_baxter.core.domain import Domain
@@ -124,7 +124,7 @@ def test_missed_grasp_pauses_and_replan_from_where_the_object_is_succeeds(fresh_
     from iropro_baxter.core.pddl.plans import PlanStep
     from iropro_baxter.core.world import Atom, Literal
     from iropro_baxter.execution.plan_executor import Decision, Failure
-    from iropro_baxter.robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     asked: list[Failure] = []
     ex, planner, world, positions, moved = _miss_setup(lambda f: asked.append(f) or Decision.REPLAN)
@@ -149,7 +149,7 @@ def test_missed_grasp_retry_after_the_object_is_put_back_succeeds(fresh_sim) -> 
     from iropro_baxter.core.pddl.plans import PlanStep
     from iropro_baxter.core.world import Atom, Literal
     from iropro_baxter.execution.plan_executor import Decision, Failure
-    from iropro_baxter.robot.sim_tools import place_object
+    from iropro_testbed.sim_tools import place_object
 
     asked: list[Failure] = []
 

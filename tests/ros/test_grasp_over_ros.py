@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from iropro_baxter.robot.sim_tools import ground_truth
+from iropro_testbed.sim_tools import ground_truth
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.robot import IK, Gripper, Limb, Robot
 from iropro_baxter.robot.motion import linear_move, move_to_pose

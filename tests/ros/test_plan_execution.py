@@ -22,8 +22,8 @@ from iropro_baxter.core.planning.planner import Planner
 from iropro_baxter.core.world import Atom, Literal, Perceived
 from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecutor
 from iropro_baxter.execution.program_executor import ProgramExecutor
-from iropro_baxter.robot.sim_tools import ground_truth
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_testbed.sim_tools import ground_truth
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
 from iropro_baxter.teaching.recorder import RosRobotIO
 
 pytestmark = pytest.mark.ros
@@ -116,7 +116,7 @@ def test_object_moved_by_hand_mid_plan_is_detected_and_replanned_to_success(fres
     """A 3-step plan; after step 1 a person moves cube1 onto posM by hand. Step 2's precondition
     (cube1 on posA) is then false: the executor pauses, the user chooses replan, and the new plan
     from the perceived state reaches the goal."""
-    from iropro_baxter.robot.sim_tools import place_object
+    from iropro_testbed.sim_tools import place_object
 
     world = GroundTruthWorld()
     start = world.detect()

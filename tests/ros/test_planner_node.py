@@ -8,7 +8,7 @@ from typing import Iterator
 
 import pytest
 
-from iropro_baxter.rosproc import Proc, wait_until
+from iropro_testbed.rosproc import Proc, wait_until
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "planning"))
 from paper_tasks import paper_tasks, unsolvable_house  # noqa: E402

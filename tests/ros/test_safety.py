@@ -17,7 +17,7 @@ import rospy
 from sensor_msgs.msg import JointState
 
 from iropro_baxter.robot import Limb, Robot
-from iropro_baxter.rosproc import Proc, wait_until
+from iropro_testbed.rosproc import Proc, wait_until
 
 pytestmark = pytest.mark.ros
 #: rad/s below which a joint counts as holding: 3 % of the 1.5 rad/s joint speed limit. A stopped
@@ -138,7 +138,7 @@ def test_cancel_of_a_running_plan_halts_the_arm_within_0_2_s(fresh_sim, executor
     from actionlib_msgs.msg import GoalStatus
     from iropro_msgs.msg import ExecutePlanGoal
 
-    from iropro_baxter.robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     client = executor.client
     Robot().enable()  # else the executor may still see the state from before the reset (enabled) and skip it

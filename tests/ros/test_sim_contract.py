@@ -18,7 +18,7 @@ from std_msgs.msg import Bool, Empty
 
 from iropro_baxter.robot import IK, Limb, Robot
 from iropro_baxter.robot.limb import NEUTRAL
-from iropro_baxter.rosproc import wait_until
+from iropro_testbed.rosproc import wait_until
 
 pytestmark = pytest.mark.ros
 ARM = [f"left_{j}" for j in NEUTRAL]
@@ -221,7 +221,7 @@ def test_ik_round_trip_through_the_robot(fresh_sim) -> None:
 
 
 def test_ground_truth_lists_scene_objects(fresh_sim) -> None:
-    from iropro_baxter.robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     gt = ground_truth()
     assert set(gt["objects"]) == {"cube1", "roof1", "base1"}

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from iropro_baxter.rosproc import PrivateMaster, ROOT
+from iropro_testbed.rosproc import PrivateMaster, ROOT
 
 pytestmark = pytest.mark.ros
 

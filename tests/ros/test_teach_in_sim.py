@@ -19,8 +19,8 @@ from iropro_baxter.core.actions.program import PoseKeyframe
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom, Literal
-from iropro_baxter.robot.sim_tools import ground_truth
-from iropro_baxter.teaching.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_testbed.sim_tools import ground_truth
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
 from iropro_baxter.teaching.recorder import RosRobotIO, teleop_to
 
 pytestmark = pytest.mark.ros

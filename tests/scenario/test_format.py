@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from iropro_baxter.core.scenario.format import (Demonstrate, ScenarioError, SolveProblem, load_scenario,
+from iropro_testbed.scenario.format import (Demonstrate, ScenarioError, SolveProblem, load_scenario,
                                                 parse_literal, parse_scenario)
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("**/*.yaml"))  # shipped and contrib

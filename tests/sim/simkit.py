@@ -11,7 +11,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from baxter_sim import robot_model as rm
+from iropro_baxter.core import baxter as rm
 from baxter_sim.scene import parse_scene
 from baxter_sim.world import SimWorld
 

@@ -7,7 +7,7 @@ from typing import Callable
 import numpy as np
 import pytest
 
-from baxter_sim import robot_model as rm
+from iropro_baxter.core import baxter as rm
 from baxter_sim.arm_control import ArmController, Mode
 from baxter_sim.world import SimWorld
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from baxter_sim.ik import RESULT_INVALID, SEED_AUTO, SEED_CURRENT, SEED_NS_MAP, SEED_USER, IKSolver
-from baxter_sim.robot_model import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, RobotConfig, arm_joint_names, write_urdf
+from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, RobotConfig, arm_joint_names, write_urdf
 
 LOWER = np.array([ARM_LIMITS[s][0] for s in ARM_SUFFIXES])
 UPPER = np.array([ARM_LIMITS[s][1] for s in ARM_SUFFIXES])

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baxter_sim import robot_model as rm
+from iropro_baxter.core import baxter as rm
 from baxter_sim.ik import IKSolver
 from iropro_baxter.core.geometry import gripper_down_tilted, tool_axis
 from simkit import arm_q, make_world

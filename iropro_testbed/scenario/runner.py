@@ -20,8 +20,8 @@ from typing import Any
 
 import yaml
 
-from ..core.scenario.format import Scenario, ScenarioError, load_scenario
-from ..rosproc import PrivateMaster, Proc, first_message, wait_until
+from iropro_testbed.scenario.format import Scenario, ScenarioError, load_scenario
+from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
 
 CHILD_TIMEOUT = 1800.0
 
@@ -30,15 +30,15 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     """The child: play the scenario on the running stack (ROS environment already set)."""
     import rospy
 
-    from ..api import Teacher
-    from ..core.library import Library
-    from ..core.planning.planner import Planner
-    from ..robot import Robot
-    from ..robot.clear_view import ClearViewWorld
-    from ..robot.perception import detect_world
-    from ..robot.sim_tools import ground_truth
-    from ..teaching.ground_truth_world import perceived_from_truth
-    from ..teaching.recorder import RosRobotIO
+    from iropro_baxter.api import Teacher
+    from iropro_baxter.core.library import Library
+    from iropro_baxter.core.planning.planner import Planner
+    from iropro_baxter.robot import Robot
+    from iropro_baxter.robot.clear_view import ClearViewWorld
+    from iropro_baxter.robot.perception import detect_world
+    from iropro_testbed.sim_tools import ground_truth
+    from iropro_testbed.ground_truth_world import perceived_from_truth
+    from iropro_baxter.teaching.recorder import RosRobotIO
     from .session import Session
 
     scenario = load_scenario(path)
@@ -82,7 +82,7 @@ def _start_trace(out: Path, io: Any) -> None:
 
     import rospy
 
-    from ..robot.sim_tools import ground_truth
+    from iropro_testbed.sim_tools import ground_truth
 
     def loop() -> None:
         with open(out, "a") as f:
@@ -147,7 +147,7 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
                         work / "perception.log")
             _wait_for(master, perc, "/iropro/detect", "perception")
             env = dict(master.env)
-            out = subprocess.run([sys.executable, "-m", "iropro_baxter.scenario.runner", "--child", str(path),
+            out = subprocess.run([sys.executable, "-m", "iropro_testbed.scenario.runner", "--child", str(path),
                                   str(seed), str(work / "library.db")], env=env, capture_output=True, text=True,
                                  timeout=CHILD_TIMEOUT)
             (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis

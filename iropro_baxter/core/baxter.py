@@ -1,4 +1,4 @@
-"""Baxter robot model: joint names, limits and the URDF the simulator and ``/robot_description`` use.
+"""Baxter robot model (the one place for it): arm and joint names, limits, named poses, gripper geometry, and the URDF that the simulator, `/robot_description`, the GUI and motion planning use.
 
 The URDF comes from the PyPI package ``example-robot-data`` (the real Baxter URDF and DAE meshes).
 That copy mounts an electric gripper on both arms and names a few links with a ``_link`` suffix

@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     chk.add_argument("scenarios", nargs="+", type=Path)
     args = ap.parse_args(argv)
 
-    from .core.scenario.format import ScenarioError, load_scenario
+    from iropro_testbed.scenario.format import ScenarioError, load_scenario
 
     try:
         loaded = [(p, load_scenario(p)) for p in args.scenarios]
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.seed is not None and args.seed < 0:
         print(f"iropro: --seed must be 0 or more, got {args.seed}", file=sys.stderr)
         return 2
-    from .scenario.runner import run_scenario
+    from iropro_testbed.scenario.runner import run_scenario
 
     signal.signal(signal.SIGTERM, _terminated)
     results = []

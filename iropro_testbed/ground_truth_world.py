@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping, Optional, Sequence
 
-from ..core.world import Atom, Landmark, Perceived, State
+from iropro_baxter.core.world import Atom, Landmark, Perceived, State
 
 #: iRoPro's marked table positions (reference §B.2) as placed by baxter_sim's default scene.
 DEFAULT_POSITIONS: dict[str, tuple[float, float]] = {
@@ -86,6 +86,6 @@ class GroundTruthWorld:
         self.positions, self.table_z = dict(positions), table_z
 
     def detect(self) -> Perceived:
-        from ..robot.sim_tools import ground_truth
+        from iropro_testbed.sim_tools import ground_truth
 
         return perceived_from_truth(ground_truth(), self.positions, self.table_z)

@@ -16,8 +16,8 @@ from typing import Any, Mapping
 
 import yaml
 
-from ..names import NameError_, check_name
-from ..world import DEFAULT_TYPES
+from iropro_baxter.core.names import NameError_, check_name
+from iropro_baxter.core.world import DEFAULT_TYPES
 
 MAX_FILE_BYTES = 256 * 1024
 PREDICATES = {"clear": 1, "on": 2, "stackable": 2, "flat": 1, "thin": 1}

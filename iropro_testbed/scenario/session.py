@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..core.actions import edits
-from ..core.domain import Problem
-from ..core.geometry import back_along_tool, gripper_down_tilted
-from ..core.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
+from iropro_baxter.core.actions import edits
+from iropro_baxter.core.domain import Problem
+from iropro_baxter.core.geometry import back_along_tool, gripper_down_tilted
+from iropro_testbed.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
                                     LiteralSpec, PoseStep, Scenario, SolveProblem)
-from ..core.world import Atom, Literal, Perceived, State
+from iropro_baxter.core.world import Atom, Literal, Perceived, State
 
 DOMAIN = "scenario"
 SAFE_LIFT = 0.10  # m above a keyframe when travelling between keyframes
@@ -72,7 +72,7 @@ def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
 
 class Session:
     """Plays the operations of one scenario; ``teacher``, ``library``, ``planner``, ``detect``,
-    ``io`` and ``truth`` are injected (see :func:`iropro_baxter.scenario.runner.run_one`)."""
+    ``io`` and ``truth`` are injected (see :func:`iropro_testbed.scenario.runner.run_one`)."""
 
     def __init__(self, scenario: Scenario, *, teacher: Any, library: Any, planner: Any, detect: Any, io: Any,
                  truth: Any, truth_raw: Any, now: Any, seed: int = 0) -> None:
@@ -117,7 +117,7 @@ class Session:
         """Lift, go across above ``target``, descend; with ``along_tool`` (a tilted gripper about to
         grasp from the side) descend to a point SAFE_LIFT back along the tool axis and then go in
         along it, as a person slides the fingers around the bottom of a pile."""
-        from ..teaching.recorder import teleop_to
+        from iropro_baxter.teaching.recorder import teleop_to
 
         here_pose = self.io.endpoint_pose(arm)
         here = here_pose[0]
@@ -162,7 +162,7 @@ class Session:
                 ref_used = "base" if st.relative_to == "base" else ref
                 self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
-            from ..teaching.recorder import teleop_to
+            from iropro_baxter.teaching.recorder import teleop_to
 
             teleop_to(self.io, op.arm, (here[0][0], here[0][1], here[0][2] + SAFE_LIFT), here[1], linear_steps=3)
             action = self.teacher.finish()
@@ -175,7 +175,7 @@ class Session:
         """A suction cup that did not seal: like a person, press it a few millimetres onto the
         object, save that pose instead and close again (perceived tops are off by a millimetre
         or two). The failed close and the pose above are taken out of the demonstration."""
-        from ..teaching.recorder import teleop_to
+        from iropro_baxter.teaching.recorder import teleop_to
 
         if getattr(self.io, "gripper_type", lambda a: None)(arm) != "suction":
             return False
@@ -216,8 +216,8 @@ class Session:
 
     # ------------------------------------------------------------------ problems
     def _SolveProblem(self, op: SolveProblem) -> None:
-        from ..execution.plan_executor import PlanExecutor, action_programs
-        from ..execution.program_executor import ProgramExecutor
+        from iropro_baxter.execution.plan_executor import PlanExecutor, action_programs
+        from iropro_baxter.execution.program_executor import ProgramExecutor
 
         perceived = self.detect()
         names = self.translate(perceived)

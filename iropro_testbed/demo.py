@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from .rosproc import PrivateMaster, Proc, first_message, wait_until
+from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -86,7 +86,7 @@ class Proc:
     def _kill_all(self) -> None:
         """SIGKILL the whole tree: roslaunch starts every node in a session of its own, so killing
         its process group alone would leave the nodes running as orphans."""
-        from .proctree import kill_tree
+        from iropro_testbed.proctree import kill_tree
 
         kill_tree(self.p.pid)
         try:

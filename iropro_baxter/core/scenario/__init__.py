@@ -1,1 +1,0 @@
-"""Scenarios: a user's whole session (world, teaching, problems, expectations) as a YAML file."""

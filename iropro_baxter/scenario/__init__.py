@@ -1,1 +1,0 @@
-"""Running scenarios (``iropro run``): the ROS side of :mod:`iropro_baxter.core.scenario`."""
