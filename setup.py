@@ -56,7 +56,7 @@ if not IN_CATKIN:
     kwargs.update(
         cmdclass={"build_py": BuildWithMessages},
         install_requires=[l.split("#")[0].strip() for l in (HERE / "requirements.txt").read_text().splitlines()
-                          if l.split("#")[0].strip() and not l.startswith(("pytest", "playwright"))],
+                          if l.split("#")[0].strip() and not l.startswith(("pytest", "playwright", "hypothesis", "ruff", "mypy"))],
         entry_points={"console_scripts": ["baxter-sim=baxter_sim.node:main", "iropro=iropro_testbed.cli:main"]},
     )
 setup(**kwargs)
