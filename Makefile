@@ -5,7 +5,7 @@ PY    := $(VENV)/bin/python
 ENV   := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup demo test test-all bench sim clean
+.PHONY: setup demo lint test test-all bench sim clean
 
 setup:
 	@bash tools/setup.sh
@@ -13,9 +13,14 @@ setup:
 demo: setup
 	@$(ENV) $(PY) -m iropro_testbed.demo
 
+# Lint and types (part of `make test`, so CI runs them): ruff on the tree, mypy on the pure core.
+lint: setup
+	@$(VENV)/bin/ruff check --quiet . && $(VENV)/bin/ruff format --check --quiet . \
+	 && $(VENV)/bin/mypy --no-error-summary && echo "lint: ok (ruff check, ruff format --check, mypy iropro_baxter/core)"
+
 # Default suite (slow end-to-end runs are marked `slow` and run by test-all / bench).
 # pytest exit code 5 ("no tests collected") is treated as a failure with a message.
-test: setup
+test: setup lint
 	@$(ENV) $(PY) -m pytest -q -m "not slow" $(PYTEST_ARGS); rc=$$?; \
 	 if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi; exit $$rc
 

@@ -7,7 +7,7 @@ if [ -f /opt/ros/noetic/setup.bash ]; then
   . /opt/ros/noetic/setup.bash
 fi
 export ROS_PACKAGE_PATH="${_IROPRO_ROOT}:${_IROPRO_ROOT}/msgs${ROS_PACKAGE_PATH:+:${ROS_PACKAGE_PATH}}"
-export PYTHONPATH="${_IROPRO_ROOT}/build/ros_py:${_IROPRO_ROOT}:${_IROPRO_ROOT}/gui${PYTHONPATH:+:${PYTHONPATH}}"
+# Python finds the checkout through the editable install in .venv (`make setup`: pip install -e .).
 # Node scripts start with `#!/usr/bin/env python3`: the venv's python must come first on PATH.
 export PATH="${_IROPRO_ROOT}/.venv/bin:${PATH}"
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://127.0.0.1:11311}"

@@ -52,3 +52,18 @@ def test_catkin_make_workspace(tmp_path: Path) -> None:
     md5 = subprocess.run(["bash", "-c", "source devel/setup.bash && rosmsg md5 baxter_core_msgs/JointCommand"],
                          cwd=tmp_path / "ws", capture_output=True, text=True, env=_clean_env(tmp_path / "ws"))
     assert md5.stdout.strip() == "19bfec8434dd568ab3c633d187c36f2e"
+
+
+def test_checkout_is_an_editable_install_with_console_scripts() -> None:
+    """`make setup` installs the checkout with `pip install -e .`: the `iropro` command is the
+    entry point pip wrote (not a hand-written shell script) and no hand-written .pth file remains."""
+    venv = ROOT / ".venv"
+    site = next((venv / "lib").glob("python3*/site-packages"))
+    assert not (site / "iropro_baxter_dev.pth").exists()
+    assert list(site.glob("__editable__*iropro_baxter*")), "the checkout is not pip-installed in editable mode"
+    script = (venv / "bin" / "iropro").read_text()
+    assert "iropro_testbed.cli" in script and script.startswith("#!")
+    out = subprocess.run([str(venv / "bin" / "iropro"), "check", str(ROOT / "scenarios" / "study1_move_base.yaml")],
+                         capture_output=True, text=True, cwd="/", env=_clean_env(Path("/")), timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "ok (" in out.stdout

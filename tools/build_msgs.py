@@ -3,8 +3,8 @@
 
 Why not catkin: Debian 12 users and CI run from a plain checkout, so ``make`` calls this script,
 which does what catkin's genpy step does (``.msg``/``.srv`` → ``<pkg>/msg/_X.py``) and nothing
-else. Output goes to ``build/ros_py/`` (put on ``PYTHONPATH`` by ``env.sh`` and a ``.pth`` file in
-the venv). A stamp file holding the hash of every input makes a second run a no-op.
+else. Output goes to ``build/ros_py/`` (the editable install of ``make setup`` maps the message
+packages there: see setup.py). A stamp file holding the hash of every input makes a second run a no-op.
 
 Usage: ``/usr/bin/python3 tools/build_msgs.py [--out build/ros_py] [--force]``
 """

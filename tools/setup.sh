@@ -40,19 +40,18 @@ fi
 # 4. message packages (genpy; no-op when inputs are unchanged)
 /usr/bin/python3 tools/build_msgs.py --out "$ROOT/build/ros_py" | sed 's/^/setup: /'
 
-# 5. make the checkout importable in the venv (like `pip install -e .`, without a build step)
-SITE="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
-PTH="$SITE/iropro_baxter_dev.pth"
-WANT="$(printf '%s\n%s\n%s\n' "$ROOT/build/ros_py" "$ROOT" "$ROOT/gui")"
-if [ "$(cat "$PTH" 2>/dev/null)" != "$WANT" ]; then
-  printf '%s\n' "$WANT" > "$PTH"
-  say "linked checkout into the venv ($PTH)"
+# 5. the checkout as an editable install (console scripts `iropro`, `baxter-sim`; generated messages included),
+#    redone only when what it depends on changes
+rm -f "$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/iropro_baxter_dev.pth"
+EDIT_HASH="$(cat setup.py pyproject.toml package.xml requirements.txt | sha256sum | cut -d' ' -f1)-$(ls build/ros_py | tr '\n' ,)"
+if [ "$(cat "$STAMPS/editable" 2>/dev/null)" != "$EDIT_HASH" ] || [ ! -x "$VENV/bin/iropro" ]; then
+  say "pip install -e . (editable: the checkout is what runs)"
+  if ! "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e . \
+      > "$STAMPS/editable.log" 2>&1; then
+    cat "$STAMPS/editable.log" >&2; echo "setup: pip install -e . failed" >&2; exit 1
+  fi
+  echo "$EDIT_HASH" > "$STAMPS/editable"
 fi
-# `iropro` command in the venv (what `pip install .` would create as a console script)
-if [ ! -x "$VENV/bin/iropro" ]; then
-  printf '#!/bin/sh\nexec "%s" -m iropro_testbed.cli "$@"\n' "$VENV/bin/python" > "$VENV/bin/iropro"
-  chmod +x "$VENV/bin/iropro"
-fi
-"$VENV/bin/python" -c "import rospy, pybullet, viser, baxter_core_msgs.msg, baxter_sim" \
+"$VENV/bin/python" -c "import rospy, pybullet, viser, ompl, baxter_core_msgs.msg, iropro_baxter, iropro_gui, iropro_testbed, baxter_sim" \
   || { echo "setup: import check failed" >&2; exit 1; }
 say "ok"
