@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 import badkit as K
-from iropro_baxter import cli
+from iropro_testbed import cli
 from iropro_testbed.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
 
 VALID: dict[str, Any] = {
