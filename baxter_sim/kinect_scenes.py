@@ -4,8 +4,8 @@ Why here: perception tests and the perception benchmark must build the same scen
 them by the same truth, computed from the simulator's object poses, never from perception.
 Scenes put stacks of 1-3 BASE/CUBE/ROOF objects on iRoPro's four positions, respecting
 reference B.5's stacking rules (nothing on a roof, a base only on a base), with seeded jitter
-and yaw. Ground truth: ``on(a, b)`` when a's bottom face meets b's top face above it,
-``on(a, pos)`` when a stands on the table within ``on_distance`` of the position.
+and yaw. Ground truth: the tabletop rules of :func:`iropro_baxter.core.tabletop.on_clear_atoms`
+(the test bed judges scenarios by the same ones), positions within ``cfg.on_distance``.
 """
 
 from __future__ import annotations
@@ -20,13 +20,16 @@ from pybullet_utils.bullet_client import BulletClient
 
 from iropro_baxter.core.perception.model import POSITION, PerceptionConfig
 from iropro_baxter.core.perception.state import property_atoms
+from iropro_baxter.core.tabletop import DEFAULT_POSITIONS, OBJECT_TYPES, Body, on_clear_atoms
 from iropro_baxter.core.world import Atom, State
 
 from .scene import parse_scene
 from .world import SimWorld
 
-#: What may be put on each type (B.5): cube and roof on base or cube, base on base.
-CAN_CARRY: dict[str, tuple[str, ...]] = {"BASE": ("BASE", "CUBE", "ROOF"), "CUBE": ("CUBE", "ROOF"), "ROOF": ()}
+#: What may be put on each type, the inverse of the types' ``stackable_on`` (B.5): BASE carries
+#: BASE, CUBE and ROOF; CUBE carries CUBE and ROOF; nothing goes on a ROOF.
+CAN_CARRY: dict[str, tuple[str, ...]] = {
+    below: tuple(t.name for t in OBJECT_TYPES.values() if below.lower() in t.stackable_on) for below in OBJECT_TYPES}
 
 
 def random_scene(seed: int, empty_p: float = 0.25, max_height: int = 3, yaw: float = 0.3,
@@ -34,11 +37,11 @@ def random_scene(seed: int, empty_p: float = 0.25, max_height: int = 3, yaw: flo
     """A scene mapping (see :mod:`baxter_sim.scene`) with random stacks on posA/posB/posC/posM."""
     rng = np.random.default_rng(seed)
     objects: list[dict[str, Any]] = []
-    for pos in ("posC", "posM", "posA", "posB"):
+    for pos in (p.name for p in DEFAULT_POSITIONS):
         if rng.random() < empty_p:
             continue
         n = int(rng.choice(np.arange(1, max_height + 1), p=_heights(max_height)))
-        typ = str(rng.choice(["BASE", "CUBE", "ROOF"]))
+        typ = str(rng.choice(list(OBJECT_TYPES)))
         below: str | None = None
         for _ in range(n):
             name = f"o{len(objects) + 1}"
@@ -77,24 +80,12 @@ def ground_truth(world: SimWorld, cfg: PerceptionConfig | None = None) -> Truth:
     """The state a perfect perception would report, from simulator poses."""
     cfg = cfg or PerceptionConfig()
     objs = world.objects()
-    top_z = world.scene.table.top_z
     objects = {n: (o.type.lower() if o.type.lower() in cfg.type_table else "unknown") for n, o in objs.items()}
     objects.update({p[0]: POSITION for p in cfg.positions})
-    atoms: set[Atom] = set()
-    for a, oa in objs.items():
-        bottom = oa.position[2] - oa.dims[2] / 2
-        if abs(bottom - top_z) < 0.01:
-            d, pos = min((math.hypot(oa.position[0] - x, oa.position[1] - y), n) for n, x, y in cfg.positions)
-            if d <= cfg.on_distance:
-                atoms.add(Atom("on", (a, pos)))
-            continue
-        for b, ob in objs.items():
-            if b != a and abs(bottom - (ob.position[2] + ob.dims[2] / 2)) < 0.01 and \
-                    math.hypot(oa.position[0] - ob.position[0], oa.position[1] - ob.position[1]) < 0.04:
-                atoms.add(Atom("on", (a, b)))
+    bodies = {n: Body(tuple(map(float, o.position)), float(o.dims[2])) for n, o in objs.items()}  # type: ignore[arg-type]
+    atoms = set(on_clear_atoms(bodies, {n: (x, y) for n, x, y in cfg.positions}, world.scene.table.top_z,
+                               on_radius=cfg.on_distance))
     atoms |= property_atoms(objects, cfg)
-    supported = {x.args[1] for x in atoms if x.predicate == "on"}
-    atoms |= {Atom("clear", (e,)) for e in objects if e not in supported}
     return Truth(State(objects, frozenset(atoms)), {n: tuple(map(float, o.position)) for n, o in objs.items()})  # type: ignore[misc]
 
 

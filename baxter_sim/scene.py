@@ -4,19 +4,13 @@ Why a separate, validated schema: scenes are written by hand (and by benchmark/t
 typo must fail loudly with the field path and the fix instead of silently spawning a wrong world.
 
 All coordinates are in the robot ``base`` frame (the simulator puts ``base`` at the world origin).
-The table top defaults to ``z = -0.22`` m: low enough that each arm reaches the marked positions
-on its own side with the gripper pointing straight down (not all four: the claw arm does not
-reach posA, the suction arm reaches posC only 9 cm above the table; README "Positions and
-reach"), high enough that the CUBE top (-0.17 m) is reached without the elbows hitting the
-table edge.
-
-Object types are x*y*z boxes (BASE, CUBE) or a ``roof`` prism (ROOF): vertical side walls for the
-bottom half (so the claw can squeeze its 0.04 m width) and a gable ridge on top, so its top is
-not flat and a suction cup cannot seal on it.
+Every default (table, marked positions, object types BASE/CUBE/ROOF) comes from
+:mod:`iropro_baxter.core.tabletop`, the one place for them; a scene file overrides only what it
+states (``table:``, ``positions:``, ``object_types:``).
 
 Example::
 
-    table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
+    table: {size: [0.6, 1.2]}          # the rest of the table as the default
     objects:
       - {name: obj1, type: BASE, at: posA}
       - {name: obj2, type: CUBE, xy: [0.70, 0.10], yaw: 0.3, color: [0.1, 0.4, 0.9, 1]}
@@ -27,46 +21,20 @@ Example::
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
+
+from iropro_baxter.core import tabletop
+from iropro_baxter.core.tabletop import ObjectType, Position, Table
 
 Vec = tuple[float, ...]
 
 
 class SceneError(ValueError):
     """A scene file is invalid; the message names the field path and how to fix it."""
-
-
-@dataclass(frozen=True)
-class Table:
-    size: tuple[float, float] = (0.7, 1.5)  # x, y extent (m)
-    center_xy: tuple[float, float] = (0.75, 0.0)
-    top_z: float = -0.22  # table top height in the robot base frame (m)
-    floor_z: float = -0.93  # floor height in base (Baxter's base is ~0.93 m above the floor)
-
-
-@dataclass(frozen=True)
-class Position:
-    name: str
-    x: float
-    y: float
-
-
-@dataclass(frozen=True)
-class ObjectType:
-    name: str
-    dims: tuple[float, float, float]  # x, y, z (m)
-    shape: str = "box"  # "box" or "roof"
-    mass: float = 0.08  # kg
-    color: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
-
-    @property
-    def flat_top(self) -> bool:
-        """Whether a suction cup can seal on the top face."""
-        return self.shape == "box"
 
 
 @dataclass(frozen=True)
@@ -94,15 +62,8 @@ class Scene:
         return next(p for p in self.positions if p.name == name)
 
 
-DEFAULT_POSITIONS: tuple[Position, ...] = (
-    Position("posC", 0.656, 0.25), Position("posM", 0.656, -0.02),
-    Position("posA", 0.656, -0.33), Position("posB", 0.76, -0.01),
-)
-DEFAULT_TYPES: dict[str, ObjectType] = {
-    "BASE": ObjectType("BASE", (0.04, 0.11, 0.04), "box", 0.06, (0.9, 0.2, 0.2, 1.0)),
-    "CUBE": ObjectType("CUBE", (0.066, 0.066, 0.05), "box", 0.08, (0.2, 0.4, 0.9, 1.0)),
-    "ROOF": ObjectType("ROOF", (0.04, 0.067, 0.05), "roof", 0.05, (0.2, 0.8, 0.3, 1.0)),
-}
+DEFAULT_POSITIONS: tuple[Position, ...] = tabletop.DEFAULT_POSITIONS
+DEFAULT_TYPES: dict[str, ObjectType] = dict(tabletop.OBJECT_TYPES)
 _SHAPES = ("box", "roof")
 
 
@@ -164,7 +125,7 @@ def _types(d: Any) -> dict[str, ObjectType]:
             raise SceneError(f"{path}.mass: must be > 0 kg, got {mass}")
         dims = _vec(spec.get("dims", base.dims), 3, f"{path}.dims", positive=True)
         col = _color(spec["color"], f"{path}.color") if "color" in spec else base.color
-        types[name] = ObjectType(name, dims, shape, mass, col)  # type: ignore[arg-type]
+        types[name] = replace(base, dims=dims, shape=shape, mass=mass, color=col)  # type: ignore[arg-type]
     return types
 
 

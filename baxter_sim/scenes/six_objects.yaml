@@ -1,5 +1,5 @@
-# Benchmark scene: six objects, incl. a two-object stack, on the iRoPro table.
-table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
+# Benchmark scene: six objects, incl. a two-object stack, on the default table
+# (iropro_baxter/core/tabletop.py).
 objects:
   - {name: obj1, type: BASE, at: posA}
   - {name: obj2, type: CUBE, at: posC}

@@ -16,11 +16,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from iropro_baxter.core.tabletop import TABLE, position_xy
+
 from .jobs import Job, JobRunner
 from .scene_view import SceneView, landmarks_from_positions
 
 RENDER_HZ = 30.0
-DEFAULT_POSITIONS = {"posC": (0.656, 0.25), "posM": (0.656, -0.02), "posA": (0.656, -0.33), "posB": (0.76, -0.01)}
+#: The marked positions drawn before the first detection: the tabletop model's defaults.
+DEFAULT_POSITIONS: dict[str, tuple[float, float]] = position_xy()
 
 
 @dataclass(frozen=True)
@@ -29,7 +32,7 @@ class GuiConfig:
     port: int = 8080
     left_gripper: str = "electric"
     right_gripper: str = "suction"
-    table_top_z: float = -0.22
+    table_top_z: float = TABLE.top_z
     robot_meshes: str = "light"  # light (collision meshes: fast without a GPU) | full (visual meshes)
 
 

@@ -16,6 +16,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from iropro_baxter.core.geometry import xyzw_to_wxyz
+from iropro_baxter.core.tabletop import MARK_DIMS, TABLE
 from iropro_baxter.core.world import Landmark
 
 #: Box colours per type (RGB 0-255); anything else is grey.
@@ -28,10 +29,12 @@ TYPE_COLORS: dict[str, tuple[int, int, int]] = {
 class SceneView:
     """Owns the viser scene nodes under ``/world``; thread-safe setters, one render thread."""
 
-    def __init__(self, server: "object", urdf_path: Path | None, *, table_top_z: float = -0.22,
-                 table_size: tuple[float, float] = (0.7, 1.5), table_center_xy: tuple[float, float] = (0.75, 0.0),
+    def __init__(self, server: "object", urdf_path: Path | None, *, table_top_z: float = TABLE.top_z,
+                 table_size: tuple[float, float] = TABLE.size, table_center_xy: tuple[float, float] = TABLE.center_xy,
                  robot_meshes: str = "light") -> None:
-        """``robot_meshes``: "light" draws Baxter with its collision meshes (~19 k triangles,
+        """The table defaults to the tabletop model's (:mod:`iropro_baxter.core.tabletop`).
+
+        ``robot_meshes``: "light" draws Baxter with its collision meshes (~19 k triangles,
         grey), "full" with its visual meshes (~390 k): a browser without a GPU draws the full
         model at well under 1 frame/s."""
         if robot_meshes not in ("light", "full"):
@@ -134,6 +137,7 @@ class SceneView:
 
 
 def landmarks_from_positions(positions: Mapping[str, tuple[float, float]], table_top_z: float) -> list[Landmark]:
-    """Marked table positions as flat landmarks (drawn before the first detection)."""
-    return [Landmark(n, "position", (x, y, table_top_z + 0.0025), dims=(0.05, 0.05, 0.005))
+    """Marked table positions as flat landmarks of the tabletop's mark size, lying on the table
+    (drawn before the first detection)."""
+    return [Landmark(n, "position", (x, y, table_top_z + MARK_DIMS[2] / 2), dims=MARK_DIMS)
             for n, (x, y) in positions.items()]

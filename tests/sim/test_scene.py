@@ -7,22 +7,29 @@ from pathlib import Path
 import pytest
 
 from baxter_sim.scene import DEFAULT_POSITIONS, SceneError, load_scene, parse_scene, scene_path
+from iropro_baxter.core import tabletop
 
 
-def test_defaults() -> None:
+def test_defaults_are_the_tabletop_model() -> None:
     s = parse_scene({})
-    assert [p.name for p in s.positions] == ["posC", "posM", "posA", "posB"]
-    assert s.object_types["CUBE"].dims == (0.066, 0.066, 0.05)
-    assert s.object_types["BASE"].dims == (0.04, 0.11, 0.04)
-    assert s.object_types["ROOF"].dims == (0.04, 0.067, 0.05) and not s.object_types["ROOF"].flat_top
-    assert -0.23 <= s.table.top_z <= -0.20 and s.gravity == -9.81 and s.seed == 0
+    assert s.positions == tabletop.DEFAULT_POSITIONS and s.table == tabletop.TABLE
+    assert dict(s.object_types) == tabletop.OBJECT_TYPES and not s.object_types["ROOF"].flat_top
+    assert s.gravity == -9.81 and s.seed == 0
 
 
 @pytest.mark.parametrize("name,count", [("default", 3), ("six_objects", 6)])
 def test_bundled(name: str, count: int) -> None:
+    """The bundled scenes state only their objects: table, positions and types are the defaults."""
     s = load_scene(scene_path(name))
     assert len(s.objects) == count
-    assert s.positions == DEFAULT_POSITIONS
+    assert s.positions == DEFAULT_POSITIONS and s.table == tabletop.TABLE and dict(s.object_types) == tabletop.OBJECT_TYPES
+
+
+def test_overrides_keep_the_type_properties() -> None:
+    s = parse_scene({"object_types": {"CUBE": {"dims": [0.06, 0.06, 0.05]}}, "table": {"top_z": -0.25}})
+    assert s.object_types["CUBE"].dims == (0.06, 0.06, 0.05)
+    assert s.object_types["CUBE"].stackable_on == tabletop.OBJECT_TYPES["CUBE"].stackable_on
+    assert s.table.top_z == -0.25 and s.table.size == tabletop.TABLE.size
 
 
 def test_yaml_on_key_and_placements(tmp_path: Path) -> None:

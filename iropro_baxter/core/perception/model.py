@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
+from .. import tabletop
 from ..world import DEFAULT_TYPES, TypeHierarchy
 from .cloud import PerceptionError
 
@@ -37,21 +38,18 @@ class TypeSpec:
         return (a, b, self.dims[2])
 
 
-#: Reference B.3 dims; B.5 properties (flat: base, cube, position; thin: roof; cube/roof stack on
-#: anything but a roof; base stacks on anything but roof and cube).
+#: The tabletop's object types (reference B.3 dims, B.5 properties; flat = a flat top).
 DEFAULT_TYPE_TABLE: dict[str, TypeSpec] = {
-    "base": TypeSpec((0.04, 0.11, 0.04), flat=True, stackable_on=("base", "position")),
-    "cube": TypeSpec((0.066, 0.066, 0.05), flat=True, stackable_on=("base", "cube", "position")),
-    "roof": TypeSpec((0.04, 0.067, 0.05), thin=True, stackable_on=("base", "cube", "position")),
-}
-#: iRoPro's world_positions (reference B.2).
-DEFAULT_POSITIONS: tuple[tuple[str, float, float], ...] = (
-    ("posC", 0.656, 0.25), ("posM", 0.656, -0.02), ("posA", 0.656, -0.33), ("posB", 0.76, -0.01))
+    t.perception_type: TypeSpec(t.dims, flat=t.flat_top, thin=t.thin, stackable_on=t.stackable_on)
+    for t in tabletop.OBJECT_TYPES.values()}
+#: iRoPro's world_positions (reference B.2) as (name, x, y).
+DEFAULT_POSITIONS: tuple[tuple[str, float, float], ...] = tuple((p.name, p.x, p.y) for p in tabletop.DEFAULT_POSITIONS)
 
 
 @dataclass(frozen=True)
 class PerceptionConfig:
-    """All numbers of the pipeline (base frame, metres)."""
+    """All numbers of the pipeline (base frame, metres). The world's facts (types, positions, mark
+    size, ``on`` radius) default to :mod:`iropro_baxter.core.tabletop`; a YAML config overrides them."""
 
     crop_min: tuple[float, float, float] = (0.0, -0.65, -0.5)  # iRoPro's crop box (reference B.1)
     crop_max: tuple[float, float, float] = (1.0, 0.60, 2.0)
@@ -71,8 +69,8 @@ class PerceptionConfig:
     stack_tolerance: float = 0.008  # a layer k× a type's height ± this is split into k objects
     occluder_distance: float = 0.14  # clusters closer than this (XY) and nearer the camera may occlude
     unknown_threshold: float = 0.02  # m, distance to the nearest template beyond which → unknown
-    on_distance: float = 0.07  # on(obj, pos) XY radius (reference B.4 variance)
-    position_dims: tuple[float, float, float] = (0.05, 0.05, 0.005)
+    on_distance: float = tabletop.ON_RADIUS  # on(obj, pos) XY radius (reference B.4 variance)
+    position_dims: tuple[float, float, float] = tabletop.MARK_DIMS
     position_flat: bool = True
     positions: tuple[tuple[str, float, float], ...] = DEFAULT_POSITIONS
     type_table: Mapping[str, TypeSpec] = field(default_factory=lambda: dict(DEFAULT_TYPE_TABLE))
