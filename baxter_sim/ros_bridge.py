@@ -23,7 +23,7 @@ from .robot_state import RobotStateMachine
 
 #: Digital IO the SDK constructors wait for: inputs (cuffs, buttons) and navigator lights (outputs).
 IO_INPUTS = [f"{s}_{n}" for s in SIDES for n in ("lower_cuff", "lower_button", "upper_button", "shoulder_button")]
-NAVIGATORS = ["left", "right", "torso_left", "torso_right"]
+NAVIGATORS = [*SIDES, *(f"torso_{s}" for s in SIDES)]  # left, right, torso_left, torso_right
 IO_OUTPUTS = [f"{loc}_{n}_light" for loc in NAVIGATORS for n in ("inner", "outer")]
 NOD_SECONDS = 1.0
 

@@ -16,6 +16,8 @@ import rospy
 from baxter_core_msgs.msg import AssemblyState
 from sensor_msgs.msg import JointState
 
+from iropro_baxter.core.baxter import SIDES
+
 from .app import GuiApp
 
 STATE_TIMEOUT = 1.0  # s without /robot/state → "disconnected"
@@ -86,7 +88,7 @@ class RosLink:
         """Hold both arms where they are (POSITION mode at the current angles)."""
         from iropro_baxter.robot import Limb
 
-        for side in ("left", "right"):
+        for side in SIDES:
             try:
                 Limb(side, timeout=0.5).exit_control_mode()
             except Exception as e:

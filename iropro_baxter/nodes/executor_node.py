@@ -23,6 +23,7 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable, Optional
 
+from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.pddl.plans import PlanStep
 from iropro_baxter.core.world import Atom, Literal, Perceived, WorldError
@@ -115,13 +116,13 @@ class ExecutorNode:
     def _halt(self) -> None:
         """Stop the program and hold both arms now (mid-move too)."""
         self.programs.stop()
-        for arm in ("left", "right"):
+        for arm in SIDES:
             try:
                 self.io.limb(arm).halt()
             except Exception:  # robot lost: nothing to halt
                 pass
 
-    def _prepare(self, arms: tuple[str, ...] = ("left", "right")) -> None:
+    def _prepare(self, arms: tuple[str, ...] = SIDES) -> None:
         """Make the robot ready for a new goal: back (after a loss), enabled, arms free, claws calibrated.
 
         Raises RobotTimeout saying what is missing, so the goal is aborted with that reason.
@@ -131,7 +132,7 @@ class ExecutorNode:
             robot.wait_alive(self.robot_wait)
         if not robot.enabled:  # a restarted robot (or simulator) boots disabled
             robot.enable()
-        for arm in ("left", "right"):
+        for arm in SIDES:
             self.io.limb(arm).resume()
         for arm in arms:
             g = self.io.gripper_of(arm)

@@ -11,19 +11,19 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES
 from ..core.world import Perceived
 
 #: Region above the table in which an arm endpoint hides objects from the camera (base frame, m).
 TABLE_REGION = ((0.25, 1.2), (-0.7, 0.7), (-0.4, 0.35))
 LIFT = 0.10
-NEUTRAL = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)
 
 
 def arm_over_table(position: tuple[float, float, float]) -> bool:
     return all(lo <= c <= hi for c, (lo, hi) in zip(position, TABLE_REGION))
 
 
-def clear_view(io: Any, arms: tuple[str, ...] = ("left", "right")) -> list[str]:
+def clear_view(io: Any, arms: tuple[str, ...] = SIDES) -> list[str]:
     """Move every arm that is over the table up and back to neutral; returns the arms moved."""
     from ..teaching.recorder import resume_arm, teleop_to
 
@@ -37,7 +37,7 @@ def clear_view(io: Any, arms: tuple[str, ...] = ("left", "right")) -> list[str]:
             teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
         except Exception:
             pass  # no straight way up (e.g. at the top of the workspace): go to neutral directly
-        io.move_joints(arm, {f"{arm}_{j}": v for j, v in zip(("s0", "s1", "e0", "e1", "w0", "w1", "w2"), NEUTRAL)},
+        io.move_joints(arm, {f"{arm}_{j}": v for j, v in zip(ARM_SUFFIXES, NEUTRAL)},
                        15.0, 0.02)
         moved.append(arm)
     return moved

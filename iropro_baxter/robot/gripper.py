@@ -14,6 +14,7 @@ from typing import Any, Callable, Optional
 import rospy
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
 
+from ..core.baxter import SIDES
 from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
 UI_TYPES = {EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
@@ -31,7 +32,7 @@ class Gripper:
     """Gripper on arm ``side``; :meth:`type` is 'electric', 'suction' or 'custom'."""
 
     def __init__(self, side: str, timeout: float = 5.0, lost_after: float = LOST_AFTER) -> None:
-        if side not in ("left", "right"):
+        if side not in SIDES:
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         self.side = side
         ns = f"/robot/end_effector/{side}_gripper"

@@ -9,6 +9,7 @@ from baxter_core_msgs.srv import SolvePositionIK, SolvePositionIKRequest
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
+from ..core.baxter import SIDES
 from .wait import ServiceLost
 
 SERVICE = "/ExternalTools/{side}/PositionKinematicsNode/IKService"
@@ -23,7 +24,7 @@ class IK:
         self._timeout = timeout
 
     def _proxy(self, side: str) -> rospy.ServiceProxy:
-        if side not in ("left", "right"):
+        if side not in SIDES:
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         if side not in self._proxies:
             name = SERVICE.format(side=side)

@@ -19,10 +19,11 @@ from baxter_core_msgs.msg import EndpointState, JointCommand
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from ..core import baxter
+from ..core.baxter import ARM_SUFFIXES, SIDES
 from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
-ARM_SUFFIXES = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
-NEUTRAL = dict(zip(ARM_SUFFIXES, (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)))
+NEUTRAL = dict(zip(ARM_SUFFIXES, baxter.NEUTRAL))  # joint suffix -> angle
 #: The SDK's arrival threshold (0.5 degree).
 ARRIVAL_THRESHOLD = 0.008726646
 SETTLE_SPEED = 0.02  # rad/s: slower than this on every joint, the arm counts as still (see Limb.settle)
@@ -44,7 +45,7 @@ class Limb:
     """Arm ``side`` ('left' or 'right') over ``/robot/joint_states`` and ``/robot/limb/<side>/*``."""
 
     def __init__(self, side: str, timeout: float = 1.0, lost_after: float = LOST_AFTER) -> None:
-        if side not in ("left", "right"):
+        if side not in SIDES:
             raise ValueError(f"side must be 'left' or 'right', got {side!r}")
         self.side = side
         self.joint_names = [f"{side}_{j}" for j in ARM_SUFFIXES]

@@ -16,6 +16,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.names import NameError_, check_name
 from iropro_baxter.core.world import DEFAULT_TYPES
 
@@ -175,7 +176,7 @@ def _number(value: Any, path: str) -> float:
 
 def _demo(d: Any, path: str) -> Demonstrate:
     d = _map(d, path, {"name", "arm", "steps"}, {"name", "arm", "steps"})
-    if d["arm"] not in ("left", "right"):
+    if d["arm"] not in SIDES:
         raise ScenarioError(f"{path}.arm: {d['arm']!r} is not an arm; use left (claw) or right (suction)")
     if not isinstance(d["steps"], list) or not d["steps"]:
         raise ScenarioError(f"{path}.steps: give the demonstration's steps (gripper: open/close, pose: ...)")

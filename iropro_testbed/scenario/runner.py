@@ -20,6 +20,7 @@ from typing import Any
 
 import yaml
 
+from iropro_baxter.core.baxter import SIDES
 from iropro_testbed.scenario.format import Scenario, ScenarioError, load_scenario
 from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
 
@@ -89,7 +90,7 @@ def _start_trace(out: Path, io: Any) -> None:
             while not rospy.is_shutdown():
                 try:
                     objs = {n: [round(c, 4) for c in o["position"]] for n, o in ground_truth()["objects"].items()}
-                    ends = {a: [round(c, 4) for c in io.endpoint_pose(a)[0]] for a in ("left", "right")}
+                    ends = {a: [round(c, 4) for c in io.endpoint_pose(a)[0]] for a in SIDES}
                     f.write(json.dumps({"t": round(rospy.get_time(), 2), "objects": objs, "endpoints": ends}) + "\n")
                     f.flush()
                     rospy.sleep(0.1)

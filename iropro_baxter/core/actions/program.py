@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Mapping, Optional, Sequence, Union
 
+from ..baxter import SIDES
 from ..geometry import Pose, compose, inverse
 from ..world import Landmark
 from .schema import ActionSchema
@@ -32,7 +33,7 @@ from .schema import ActionSchema
 BASE = "base"
 #: iRoPro's ``distance_cutoff``: a landmark farther than this is not chosen automatically.
 NEAREST_CUTOFF = 0.4
-ARMS = ("left", "right")
+ARMS = SIDES
 
 
 class ProgramError(ValueError):
