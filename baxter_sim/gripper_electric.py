@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from .gripper_args import finite_number, shown
 from .gripper_protocol import (  # shared constants and types
     ActuatorRequest, CALIBRATION_TIME_S, Feedback, FingerRequest, GripperProtocol, MOVE_TIMEOUT_S, REACH_TOLERANCE_PCT, STALL_TICKS, STATE_TRUE, _ELECTRIC_RANGES, _FIRMWARE)
 
@@ -82,9 +83,10 @@ class ElectricGripperProtocol(GripperProtocol):
         if self.error:
             return "refused: gripper is in error, send reset"
         value = args.get("position")
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            return f"refused: 'position' must be a number, got {value!r}"
-        self._start("moving", min(max(float(value), 0.0), 100.0), now, MOVE_TIMEOUT_S)
+        position = finite_number(value)
+        if position is None:
+            return f"refused: 'position' must be a number (0 closed .. 100 open; clipped), got {shown(value)}"
+        self._start("moving", min(max(position, 0.0), 100.0), now, MOVE_TIMEOUT_S)
         return None
 
     def _cmd_release(self, args: dict[str, Any], now: float) -> str | None:

@@ -17,6 +17,11 @@ Protocol rules shared by all grippers:
 * Only commands whose ``id`` equals the published ``state.id`` are handled (the SDK sends
   ``state.id``); others are dropped with a reason in :meth:`~GripperProtocol.drain_log`.
 * ``args`` is JSON (``""`` means ``{}``); bad JSON or a non-object is dropped with a reason.
+  So is ``args`` longer than :data:`MAX_ARGS_CHARS` or nested deeper than :data:`MAX_ARGS_DEPTH`
+  (checked before parsing: Python's JSON parser recurses, so deep text raised RecursionError).
+* Numeric fields must be finite numbers that fit a float (a 400-digit integer raised
+  OverflowError and killed the simulator); in-range clipping then applies as on the robot. A
+  command with a bad field is ignored and the reason logged, as a real robot does.
 * A handled command is echoed at once in ``command``, ``command_sender`` and
   ``command_sequence``. Dropped commands are not echoed.
 * Repeats of one command (same sender, sequence, command and args, each arriving within
@@ -33,11 +38,12 @@ sealed and an open cup while sucking.
 
 from __future__ import annotations
 
-import json
 import math
 import threading
 from dataclasses import dataclass
 from typing import Any, Union
+
+from .gripper_args import MAX_ARGS_CHARS, MAX_ARGS_DEPTH, finite_number, parse_args, shown  # noqa: F401
 
 DEDUPE_WINDOW_S = 1.0
 CALIBRATION_TIME_S = 0.5
@@ -143,19 +149,22 @@ class GripperProtocol:
                 return
             self._last_key, self._last_key_time = key, now
             self.last_reason = None
+            name = shown(cmd.command)
             if cmd.id != self.id:
-                return self._note(f"ignored {cmd.command!r} from {cmd.sender!r}: id {cmd.id} != gripper id {self.id}")
-            try:
-                args = json.loads(cmd.args) if cmd.args.strip() else {}
-            except ValueError as exc:
-                return self._note(f"ignored {cmd.command!r}: args are not JSON ({exc}): {cmd.args!r}")
-            if not isinstance(args, dict):
-                return self._note(f"ignored {cmd.command!r}: args must be a JSON object, got {cmd.args!r}")
-            handler = getattr(self, f"_cmd_{cmd.command}", None)
+                return self._note(f"ignored {name} from {shown(cmd.sender)}: id {cmd.id} != gripper id {self.id}")
+            args, why = parse_args(cmd.args)
+            if args is None:
+                return self._note(f"ignored {name}: {why}")
+            handler = getattr(self, f"_cmd_{cmd.command}", None) if cmd.command.isidentifier() else None
             if handler is None:
-                return self._note(f"ignored unknown command {cmd.command!r}")
-            self._echo = (cmd.command, cmd.sender, cmd.sequence)
-            reason = handler(args, now)
+                return self._note(f"ignored unknown command {name}")
+            previous, self._echo = self._echo, (cmd.command, cmd.sender, cmd.sequence)
+            try:
+                reason = handler(args, now)
+            except Exception as exc:  # a field no check foresaw must not kill the simulator
+                self._echo = previous
+                return self._note(f"ignored {name}: it could not be applied ({type(exc).__name__}: "
+                                  f"{shown(str(exc))}); check its args {shown(cmd.args)}")
             if reason:
                 self._note(f"{cmd.command}: {reason}")
 
@@ -210,12 +219,17 @@ class GripperProtocol:
         """Store known numeric parameters clipped to their range; report the rest."""
         bad = []
         for name, value in args.items():
-            if name not in ranges or isinstance(value, bool) or not isinstance(value, (int, float)):
+            x = finite_number(value)
+            if name not in ranges or x is None:
                 bad.append(name)
                 continue
             lo, hi = ranges[name]
-            self.params[name] = min(max(float(value), lo), hi)
-        return f"ignored parameters {sorted(bad)}" if bad else None
+            self.params[name] = min(max(x, lo), hi)
+        if not bad:
+            return None
+        listed = shown(sorted(bad)[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+        return (f"ignored parameters {listed}: each must be one of {sorted(ranges)} with a finite number "
+                f"(clipped to its range)")
 
     def _note(self, message: str) -> None:
         self.last_reason = message
@@ -270,20 +284,53 @@ class NoGripperProtocol(GripperProtocol):
         self._custom_state = ""
 
     def apply_custom_state(self, fields: dict[str, Any]) -> None:
-        """Apply an ``EndEffectorState`` sent by a client on ``rsdk/set_state``."""
+        """Apply an ``EndEffectorState`` sent by a client on ``rsdk/set_state``.
+
+        Each field must fit its message type (a flag 0..255, ``id`` 0..2**32-1, ``position`` and
+        ``force`` finite): the state is published every tick, and a value that cannot be
+        serialised would fail there, in the main loop. A bad field is ignored with a reason.
+        """
         with self._lock:
             for name in ("id", "enabled", "calibrated", "ready", "moving", "gripping", "missed", "error",
                          "reverse", "position", "force"):
-                if name in fields:
-                    setattr(self, name, fields[name])
-            self._custom_state = str(fields.get("state", self._custom_state))
+                if name not in fields:
+                    continue
+                value = fields[name]
+                if name in ("position", "force"):
+                    x = finite_number(value)
+                    if x is None:
+                        self._note(f"set_state: ignored {name} {shown(value)}: use a finite number")
+                        continue
+                    setattr(self, name, x)
+                elif isinstance(value, bool) or not isinstance(value, int) or \
+                        not 0 <= value <= (2 ** 32 - 1 if name == "id" else 255):
+                    self._note(f"set_state: ignored {name} {shown(value)}: use a whole number "
+                               f"{'0..4294967295' if name == 'id' else '0..255'}")
+                else:
+                    setattr(self, name, value)
+            if "state" in fields:
+                self._custom_state = str(fields["state"])[:MAX_ARGS_CHARS]
 
     def apply_custom_properties(self, fields: dict[str, Any]) -> None:
-        """Apply ``EndEffectorProperties`` from ``rsdk/set_properties`` (``ui_type`` stays 3)."""
+        """Apply ``EndEffectorProperties`` from ``rsdk/set_properties`` (``ui_type`` stays 3).
+
+        Only known fields of the right type are taken (text fields as text, flags as booleans).
+        """
         with self._lock:
             if "id" in fields:
-                self.id = int(fields["id"])
-            self.PROPERTIES.update({k: v for k, v in fields.items() if k not in ("id", "ui_type")})
+                value = fields["id"]
+                if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 2 ** 32 - 1:
+                    self.id = value
+                else:
+                    self._note(f"set_properties: ignored id {shown(value)}: use a whole number 0..4294967295")
+            defaults = GripperProtocol.properties_fields(self)
+            for k, v in fields.items():
+                if k in ("id", "ui_type"):
+                    continue
+                if k not in defaults or type(v) is not type(defaults[k]):
+                    self._note(f"set_properties: ignored {shown(k)} = {shown(v)}: not a known field of this type")
+                    continue
+                self.PROPERTIES[k] = v[:MAX_ARGS_CHARS] if isinstance(v, str) else v
 
     def _cmd_configure(self, args: dict[str, Any], now: float) -> str | None:
         self.params.update(args)

@@ -6,6 +6,7 @@ import json
 import math
 from typing import Any
 
+from .gripper_args import finite_number, shown
 from .gripper_protocol import (  # shared constants and types
     ActuatorRequest, Feedback, GripperProtocol, SuctionRequest, _FIRMWARE, _SUCTION_RANGES)
 
@@ -54,12 +55,13 @@ class SuctionGripperProtocol(GripperProtocol):
         return self._configure(args, _SUCTION_RANGES)
 
     def _cmd_go(self, args: dict[str, Any], now: float) -> str | None:
-        seconds = args.get("grip_attempt_seconds", 5.0)
-        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not seconds >= 0:
-            return f"refused: 'grip_attempt_seconds' must be a number >= 0, got {seconds!r}"
+        value = args.get("grip_attempt_seconds", 5.0)
+        seconds = finite_number(value)
+        if seconds is None or seconds < 0:
+            return f"refused: 'grip_attempt_seconds' must be a finite number >= 0, got {shown(value)}"
         self.missed = 0
         if self._phase != "holding":
-            self._set_phase("sucking", now + float(seconds))
+            self._set_phase("sucking", now + seconds)
         return None
 
     def _cmd_release(self, args: dict[str, Any], now: float) -> str | None:

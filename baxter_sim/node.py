@@ -27,6 +27,8 @@ from .config import SimConfig
 from iropro_baxter.core.baxter import SIDES, RobotConfig, build_urdf, write_urdf
 
 SOFTWARE_VERSION = "1.2.0"
+#: place_object puts objects at most this far from the base along x and y (metres).
+PLACE_LIMIT_M = 3.0
 
 
 def _cache_dir() -> Path:
@@ -111,8 +113,9 @@ class SimNode:
             raise ValueError(f"no object {name!r}; objects: {sorted(self.world.bodies)}")
         if any(self.world.grasped(s) == name for s in SIDES):
             raise ValueError(f"{name} is held by a gripper; release it first")
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise ValueError("x and y must be finite numbers (metres, base frame)")
+        if not (math.isfinite(x) and math.isfinite(y)) or max(abs(x), abs(y)) > PLACE_LIMIT_M:
+            raise ValueError(f"x and y must be finite numbers within {PLACE_LIMIT_M} m of the robot (metres, base "
+                             f"frame), got ({x}, {y})")
         dims = self.world.objects()[name].dims
         z = self.scene.table.top_z + dims[2] / 2 + 0.002
         self.client.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
@@ -164,4 +167,11 @@ def main(argv: list[str] | None = None) -> None:
     if cfg.sim_time and not rospy.get_param("/use_sim_time", False):
         rospy.logwarn("baxter_sim: ~sim_time is true but /use_sim_time is not set; set it before starting "
                       "other nodes (sim.launch sim_time:=true does)")
-    SimNode(cfg).spin()
+    from .scene import SceneError
+
+    try:
+        node = SimNode(cfg)
+    except SceneError as e:  # one line naming the field, not a traceback
+        rospy.logfatal(f"baxter_sim: {e}")
+        sys.exit(2)
+    node.spin()

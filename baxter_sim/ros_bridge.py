@@ -3,7 +3,9 @@
 Threading rule: rospy runs subscriber callbacks on its own threads, but pybullet belongs to the
 node's main thread. Callbacks therefore only append ``(handler, msg)`` to a deque; the main loop
 calls :meth:`SdkBridge.apply_commands` before each tick, which validates and applies them, and
-:meth:`SdkBridge.publish` after it. Bad commands are logged (throttled) and dropped, never raised.
+:meth:`SdkBridge.publish` after it. Bad commands are logged (each distinct reason; identical
+repeats once per second) and dropped, never raised. At most :data:`MAX_QUEUED` commands wait
+between two ticks; more are dropped and counted, so a flood cannot grow memory.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ IO_INPUTS = [f"{s}_{n}" for s in SIDES for n in ("lower_cuff", "lower_button", "
 NAVIGATORS = [*SIDES, *(f"torso_{s}" for s in SIDES)]  # left, right, torso_left, torso_right
 IO_OUTPUTS = [f"{loc}_{n}_light" for loc in NAVIGATORS for n in ("inner", "outer")]
 NOD_SECONDS = 1.0
+#: Commands (all topics) kept between two ticks.
+MAX_QUEUED = 500
 
 Handler = Callable[[Any], None]
 
@@ -40,6 +44,7 @@ class SdkBridge:
         self._q: int | None = None if sync_publish else 10
         self.robot = RobotStateMachine()
         self._inbox: collections.deque[tuple[Handler, Any]] = collections.deque()
+        self._dropped = 0
         self._io_period = 1.0 / max(io_rate, 0.1)
         self._next_io = 0.0
         self._nod_until = -1.0
@@ -64,7 +69,14 @@ class SdkBridge:
                                latch=True) for loc in NAVIGATORS}
 
     def _sub(self, topic: str, typ: type, handler: Handler, **kw: Any) -> None:
-        rospy.Subscriber(topic, typ, lambda m, h=handler: self._inbox.append((h, m)), **kw)
+        rospy.Subscriber(topic, typ, lambda m, h=handler: self._receive(h, m), **kw)
+
+    def _receive(self, handler: Handler, msg: Any) -> None:
+        """Subscriber callback (rospy's thread): queue for the main loop, bounded."""
+        if len(self._inbox) >= MAX_QUEUED:
+            self._dropped += 1
+            return
+        self._inbox.append((handler, msg))
 
     def _make_subs(self) -> None:
         self._sub("/robot/set_super_enable", Bool, lambda m: self.robot.enable(bool(m.data)))
@@ -85,12 +97,17 @@ class SdkBridge:
     # ---------------------------------------------------------------- commands
     def apply_commands(self) -> None:
         """Apply every queued command in arrival order (main thread only)."""
+        if self._dropped:
+            dropped, self._dropped = self._dropped, 0
+            rospy.logwarn_throttle(1.0, f"baxter_sim: dropped {dropped} command(s): more than {MAX_QUEUED} arrived "
+                                        "within one 10 ms tick")
         while self._inbox:
             handler, msg = self._inbox.popleft()
             try:
                 handler(msg)
             except Exception as e:  # a bad message must never stop the simulator
-                rospy.logerr(f"baxter_sim: dropped {type(msg).__name__}: {e}")
+                rospy.logerr_throttle_identical(1.0, f"baxter_sim: dropped {type(msg).__name__}: "
+                                                     f"{type(e).__name__}: {str(e)[:200]}")
         self.world.set_enabled(self.robot.enabled)
 
     def _on_rate(self, msg: UInt16) -> None:
@@ -118,19 +135,21 @@ class SdkBridge:
 
     def _on_speed_ratio(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data):
-            rospy.logwarn(f"baxter_sim: set_speed_ratio on {side} must be finite, got {msg.data}")
+            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: set_speed_ratio on {side} must be finite, "
+                                                  f"got {msg.data}")
             return
         self.world.arm(side).set_speed_ratio(min(max(msg.data, 0.0), 1.0))
 
     def _on_timeout(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data) or msg.data <= 0:
-            rospy.logwarn(f"baxter_sim: joint_command_timeout on {side} must be > 0 s, got {msg.data}")
+            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: joint_command_timeout on {side} must be a "
+                                                  f"finite number > 0 s, got {msg.data}")
             return
         self.world.arm(side).set_command_timeout(float(msg.data))
 
     def _on_head_pan(self, msg: HeadPanCommand) -> None:
         if not (math.isfinite(msg.target) and math.isfinite(msg.speed_ratio)):
-            rospy.logwarn("baxter_sim: command_head_pan needs finite target and speed_ratio")
+            rospy.logwarn_throttle_identical(1.0, "baxter_sim: command_head_pan needs finite target and speed_ratio")
             return
         if not self.robot.enabled:
             rospy.logwarn_throttle(2.0, "baxter_sim: head pan ignored: robot is disabled")
@@ -144,8 +163,9 @@ class SdkBridge:
 
     def _on_digital_output(self, msg: DigitalOutputCommand) -> None:
         if msg.name not in self._outputs:
-            rospy.logwarn(f"baxter_sim: digital_io/command: {msg.name!r} is not an output; "
-                          f"outputs are {sorted(self._outputs)}")
+            name = msg.name if len(msg.name) <= 80 else msg.name[:77] + "..."
+            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: digital_io/command: {name!r} is not an output; "
+                                                  f"outputs are {sorted(self._outputs)}")
             return
         self._outputs[msg.name] = bool(msg.value)
         self._next_io = 0.0  # publish the change at once
@@ -195,9 +215,10 @@ def validate_joint_command(msg: JointCommand, allowed: set[str]) -> str | None:
         return f"{len(msg.names)} names but {len(msg.command)} command values; give one value per name"
     if not msg.names:
         return "no joints named"
-    unknown = [n for n in msg.names if n not in allowed]
+    unknown = [n if len(n) <= 40 else n[:37] + "..." for n in msg.names if n not in allowed]
     if unknown:
-        return f"unknown joint name(s) {unknown}; this arm's joints are {sorted(allowed)}"
+        more = f" and {len(unknown) - 5} more" if len(unknown) > 5 else ""
+        return f"unknown joint name(s) {unknown[:5]}{more}; this arm's joints are {sorted(allowed)}"
     if len(set(msg.names)) != len(msg.names):
         return "a joint is named twice"
     bad = [n for n, v in zip(msg.names, msg.command) if not math.isfinite(v)]

@@ -3,6 +3,11 @@
 The protocol (ids, echo of sender/sequence, de-duplication, calibration, JSON suction state)
 lives in :mod:`baxter_sim.gripper_protocol`; the physics (fingers, vacuum, grasp constraints) in
 the world. This module only moves data between them and ROS, on the main thread.
+
+Commands are handled in the main loop, so one that cannot be handled must not end it: each is
+applied under a guard (as joint commands are), the reason is logged to ``/rosout`` and the
+command is dropped. At most :data:`MAX_QUEUED` commands wait between two ticks; more are
+dropped and counted (a flood must not grow memory while the loop is busy).
 """
 
 from __future__ import annotations
@@ -15,6 +20,9 @@ from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndE
 
 from . import gripper_protocol as gp
 from iropro_baxter.core.baxter import SIDES
+
+#: Commands (both grippers) kept between two ticks; the SDK sends at most 100 per second.
+MAX_QUEUED = 200
 
 
 def make_protocol(kind: str) -> Any:
@@ -40,10 +48,18 @@ class GripperBridge:
                           for s in SIDES}
         self.pub_props = {s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1,
                                              latch=True) for s in SIDES}
+        self._dropped = 0
         for s in SIDES:
             rospy.Subscriber(f"{ns[s]}/command", EndEffectorCommand,
-                             lambda m, side=s: self._inbox.append((side, m)), queue_size=20, tcp_nodelay=True)
+                             lambda m, side=s: self._receive(side, m), queue_size=20, tcp_nodelay=True)
         self._props_sent = False
+
+    def _receive(self, side: str, msg: EndEffectorCommand) -> None:
+        """Subscriber callback (rospy's thread): queue for the main loop, bounded."""
+        if len(self._inbox) >= MAX_QUEUED:
+            self._dropped += 1
+            return
+        self._inbox.append((side, msg))
 
     def reset(self, world: Any) -> None:
         """Fresh protocols for a fresh world (scene reset)."""
@@ -53,13 +69,24 @@ class GripperBridge:
         self._props_sent = False
 
     def apply_commands(self, now: float) -> None:
+        """Hand every queued command to its protocol; never raises (main thread only)."""
+        if self._dropped:
+            dropped, self._dropped = self._dropped, 0
+            rospy.logwarn_throttle(1.0, f"baxter_sim: dropped {dropped} gripper command(s): more than {MAX_QUEUED} "
+                                        "arrived within one tick; send at most 100 per second")
         while self._inbox:
             side, m = self._inbox.popleft()
-            cmd = gp.GripperCommand(id=int(m.id), command=m.command, args=m.args, sender=m.sender,
-                                    sequence=int(m.sequence))
-            self.protocols[side].handle(cmd, now)
+            try:
+                cmd = gp.GripperCommand(id=int(m.id), command=str(m.command), args=str(m.args), sender=str(m.sender),
+                                        sequence=int(m.sequence))
+                self.protocols[side].handle(cmd, now)
+            except Exception as e:  # a bad message must never stop the simulator
+                rospy.logerr_throttle_identical(1.0, f"baxter_sim: {side} gripper: dropped a command "
+                                                     f"({type(e).__name__}: {gp.shown(str(e))})")
+            # Each distinct reason is logged (a second bad command in the same second was silent
+            # with a plain throttle); identical repeats, as the SDK re-sends, once per second.
             for note in self.protocols[side].drain_log():
-                rospy.logwarn_throttle(1.0, f"baxter_sim: {side} gripper: {note}")
+                rospy.logwarn_throttle_identical(1.0, f"baxter_sim: {side} gripper: {note}")
 
     def step(self, now: float) -> None:
         """Run each protocol on physics feedback and send its request to the physics."""

@@ -34,8 +34,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "gui"), str(ROOT / "tests" / "gui"), str(R
 
 from browser import CHROME_ARGS, chrome_path  # noqa: E402
 
-SCENE = """table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
-objects:
+SCENE = """objects:
   - {name: base1, type: BASE, at: posA}
 seed: 0
 """
@@ -94,6 +93,7 @@ def teach(app, ctl) -> str:  # type: ignore[no-untyped-def]
     """Teach base1 posA → posM with the right (suction) arm through the controller, as the tab does."""
     from iropro_baxter.core.geometry import top_down
     from iropro_testbed.sim_tools import ground_truth
+    from iropro_baxter.core.tabletop import TABLE
     from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
     ed, q = ctl.actions_ed, top_down(0.0)
@@ -113,7 +113,7 @@ def teach(app, ctl) -> str:  # type: ignore[no-untyped-def]
     job("save", lambda: ed.save_pose())
     job("close", lambda: ed.gripper(True))
     mx, my = DEFAULT_POSITIONS["posM"]
-    place = -0.22 + dz + 0.005
+    place = TABLE.top_z + dz + 0.005
     for target in ((x, y, top + 0.10), (mx, my, place + 0.10), (mx, my, place)):
         job("move", lambda t=target: ed.teleop(t, q))
     job("save", lambda: ed.save_pose())

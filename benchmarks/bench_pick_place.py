@@ -26,12 +26,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from iropro_baxter.core.tabletop import TABLE, position_xy  # noqa: E402
 from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until  # noqa: E402
 
 SCENE = ROOT / "tests" / "data" / "grasp_scene.yaml"
-TABLE_Z = -0.22
+TABLE_Z = TABLE.top_z
 X_RANGE, Y_RANGE = (0.60, 0.76), (-0.36, -0.08)
-KEEP_OUT = {"base1": (0.656, -0.02)}  # other objects the targets avoid
+KEEP_OUT = {"base1": position_xy()["posM"]}  # other objects the targets avoid (base1 is on posM)
 
 
 def targets(n: int, seed: int, start: tuple[float, float]) -> list[tuple[float, float]]:

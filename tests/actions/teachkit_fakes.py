@@ -12,10 +12,11 @@ import math
 from typing import Mapping, Optional
 
 from iropro_baxter.core.geometry import Pose, top_down
+from iropro_baxter.core.tabletop import OBJECT_TYPES
 from iropro_testbed.ground_truth_world import TABLE_Z, perceived_from_truth
 from iropro_baxter.core.world import Perceived
 
-DIMS = {"base": (0.04, 0.11, 0.04), "cube": (0.066, 0.066, 0.05), "roof": (0.04, 0.067, 0.05)}
+DIMS = {t.perception_type: t.dims for t in OBJECT_TYPES.values()}
 KEYS = ("x", "y", "z", "qx", "qy", "qz", "qw")
 
 

@@ -1,7 +1,6 @@
 # Issue-4 demo scene: a BASE on posA (demonstration posA -> posB), a second BASE on an extra marked
 # spot "posE" (replay posE -> posM; posC, y = +0.25, is out of the suction arm's reach), and a CUBE
 # on "posD" for the change of type (replay posD -> posA). Nothing stands on the demo's path.
-table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
 objects:
   - {name: base1, type: BASE, at: posA}
   - {name: base2, type: BASE, xy: [0.55, -0.02]}

@@ -1,7 +1,6 @@
 # The GUI walk-through of the user study's tasks 1-3 (tests/gui/test_gui_sim.py): base1 on posA,
 # roof1 on posC (keeps posA the only free place for task 3's intermediate move), and base2 on the
 # floor beside the table, out of the camera's view, until the "experimenter" puts it on posB for task 3.
-table: {size: [0.7, 1.5], center_xy: [0.75, 0.0], top_z: -0.22}
 objects:
   - {name: base1, type: BASE, at: posA}
   - {name: roof1, type: ROOF, at: posC}

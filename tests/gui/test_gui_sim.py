@@ -35,6 +35,7 @@ import numpy as np
 import pytest
 
 from iropro_testbed.rosproc import Proc, wait_until
+from iropro_baxter.core.tabletop import TABLE
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 from browser import aim_camera, chrome_path, choose, click, drag_gizmo_world, field, open_page, tab
@@ -43,7 +44,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(2400)]
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "study_scene.yaml"
 GIZMO = "/world/teleop"
-TABLE_Z = -0.22
+TABLE_Z = TABLE.top_z
 MAX_DRAG = 0.12  # m per drag: the released arrow stays inside the 3-D view
 
 

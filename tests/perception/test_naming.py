@@ -4,10 +4,11 @@ one of its type that moved, and when it moved together with others as one pile."
 from __future__ import annotations
 
 from iropro_baxter.core.perception.state import Placed, assign_names
+from iropro_baxter.core.tabletop import OBJECT_TYPES
 from iropro_baxter.core.world import Landmark
 
 Q = (0.0, 0.0, 0.0, 1.0)
-CUBE = (0.066, 0.066, 0.05)
+CUBE = OBJECT_TYPES["CUBE"].dims
 
 
 def _lm(name: str, xyz: tuple[float, float, float], t: str = "cube") -> Landmark:

@@ -20,7 +20,7 @@ from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom, Literal
 from iropro_testbed.sim_tools import ground_truth
-from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, TABLE_Z, GroundTruthWorld
 from iropro_baxter.teaching.recorder import RosRobotIO, teleop_to
 
 pytestmark = pytest.mark.ros
@@ -49,7 +49,7 @@ def _demonstrate_move(t: Teacher, io: RosRobotIO, obj: str, dest: str, arm: str 
     assert t.gripper(close=True), f"the {arm} gripper did not grip {obj} during the demonstration"
     teleop_to(io, arm, (x, y, top + 0.10), q, linear_steps=3)
     dx, dy = DEFAULT_POSITIONS[dest]
-    place = -0.22 + o["dims"][2] / 2 + (top - z) + 0.005
+    place = TABLE_Z + o["dims"][2] / 2 + (top - z) + 0.005
     teleop_to(io, arm, (dx, dy, place + 0.10), q)
     teleop_to(io, arm, (dx, dy, place), q, linear_steps=4)
     t.save_pose()
@@ -163,6 +163,6 @@ def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_
     assert gt["grasped"]["right"] is None
     cube = gt["objects"]["cube1"]
     assert math.dist(cube["position"][:2], DEFAULT_POSITIONS["posA"]) < 0.02
-    assert abs(cube["position"][2] - (-0.22 + 0.025)) < 0.01  # resting on the table, upright
+    assert abs(cube["position"][2] - (TABLE_Z + 0.025)) < 0.01  # resting on the table, upright
     assert Atom("on", ("cube1", "posA")) in world.detect().state.atoms
     lib.close()
