@@ -75,7 +75,7 @@ def _trials(trials: int, seed: int) -> list[dict]:
     from iropro_baxter.execution.program_executor import ExecutionError, ProgramExecutor
     from iropro_testbed.sim_tools import ground_truth, reset_sim
     from iropro_testbed.ground_truth_world import perceived_from_truth
-    from iropro_baxter.teaching.recorder import RosRobotIO
+    from iropro_baxter.robot.io import RosRobotIO
 
     q = top_down(0.0)
     program = Program("right", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, 0.0), q)), GripperStep(True),

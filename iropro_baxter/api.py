@@ -1,37 +1,35 @@
 """The teaching API used by the GUI, a CLI and the tests.
 
-One :class:`Teacher` ties the library, the robot and a world source together:
+One :class:`Teacher` ties the library, the robot and a world source together. On a robot or in
+the simulator, :mod:`iropro_baxter.compose` builds it (and the planner, the executors and the
+perception client) with the ROS parts plugged in:
 
->>> t = Teacher(Library("iropro.db"), RosRobotIO(), world)     # world.detect() -> Perceived
+>>> stack = compose.ros_stack("iropro.db")                     # needs rospy.init_node first
+>>> t = stack.teacher                                          # or Teacher(library, robot_io, world)
 >>> t.begin_demonstration("house", "move-base", arm="right")   # detects O1
 >>> t.gripper(close=False); ...move the arm...; t.save_pose(); t.gripper(close=True)
 >>> ...move...; t.save_pose(); t.gripper(close=False)
 >>> action = t.finish()                                        # detects O2, infers, stores
 >>> t.execute_action("house", "move-base", {"obj": "base1", "from": "posB", "to": "posM"})
 
-Why a world source protocol: perception (real detection on a robot) and a test-only ground truth
-source (:mod:`iropro_testbed.ground_truth_world`) are interchangeable, so the teaching
-code path is the same in tests, in the simulator and on the robot.
+Why ports (:mod:`iropro_baxter.core.ports`): the robot (:class:`RobotIO`) and the world source
+(:class:`WorldSource`: perception on a robot, the test bed's ground truth or a fake in tests) are
+interchangeable, so the teaching code path is the same in tests, in the simulator and on the robot.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol
+from typing import Callable, Mapping, Optional
 
 from .core.actions.inference import infer_action
 from .core.actions.program import PoseKeyframe, ProgramError, TaughtAction
 from .core.library.store import Library, LibraryError
 from .core.names import NameError_, check_name
+from .core.ports import RobotIO, WorldSource
 from .core.world import Perceived, WorldError
 from .execution.program_executor import ExecutionError, ProgramExecutor
-from .teaching.recorder import Recorder, RobotIO
-
-
-class WorldSource(Protocol):
-    """Anything that can perceive the scene now."""
-
-    def detect(self) -> Perceived: ...
+from .teaching.recorder import Recorder
 
 
 class TeachingError(RuntimeError):
@@ -49,7 +47,12 @@ class Demonstration:
 
 
 class Teacher:
-    """Demonstrate, infer, store and execute actions (one demonstration at a time)."""
+    """Demonstrate, infer, store and execute actions (one demonstration at a time).
+
+    ``executor`` runs the taught programs; pass the one the plan executor uses too (as
+    :func:`iropro_baxter.compose.build_stack` does), so that one STOP halts whichever runs. Without
+    it the Teacher runs programs with a :class:`ProgramExecutor` of its own over ``robot_io``.
+    """
 
     def __init__(self, library: Library, robot_io: RobotIO, world_source: WorldSource,
                  executor: Optional[ProgramExecutor] = None) -> None:

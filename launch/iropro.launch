@@ -1,11 +1,20 @@
 <launch>
   <!-- Top-level iRoPro stack. sim:=true (default) runs baxter_sim in place of the robot;
        sim:=false expects a real Baxter on ROS_MASTER_URI (it publishes the same topics and /tf).
-       perception, the planner and the web GUI (web_gui:=false to leave it out) come with it. -->
+       Perception and the web GUI (web_gui:=false to leave it out) come with it.
+
+       Planning and execution: the GUI plans and executes IN ITS OWN PROCESS (it needs the
+       planner's full diagnosis objects and a STOP that halts the arm at once), with the parts
+       built by iropro_baxter/compose.py. So the planner and executor nodes are NOT started by
+       default: one Fast Downward worker per stack. Start them for jsk/actionlib clients
+       (iRoPro's pddl_planner clients, scripts using ExecutePlan/ExecuteAction):
+         roslaunch iropro_baxter iropro.launch planner_node:=true executor_node:=true
+       Each node then has its own planner worker (they build their parts through compose.py too). -->
   <arg name="sim" default="true"/>
   <arg name="scene" default="$(find iropro_baxter)/baxter_sim/scenes/default.yaml"/>
   <arg name="sim_time" default="false"/>
   <arg name="gui" default="false"/>
+  <arg name="library" default="$(env HOME)/.ros/iropro/library.db"/>
 
   <include if="$(arg sim)" file="$(find iropro_baxter)/launch/sim.launch">
     <arg name="scene" value="$(arg scene)"/>
@@ -13,8 +22,14 @@
     <arg name="gui" value="$(arg gui)"/>
   </include>
 
-  <arg name="planner" default="auto"/>
-  <include file="$(find iropro_baxter)/launch/planner.launch">
+  <arg name="planner" default="auto"/>          <!-- default planner mode of the optional nodes -->
+  <arg name="planner_node" default="false"/>    <!-- /planner/plan and the jsk /pddl_planner action -->
+  <include if="$(arg planner_node)" file="$(find iropro_baxter)/launch/planner.launch">
+    <arg name="planner" value="$(arg planner)"/>
+  </include>
+  <arg name="executor_node" default="false"/>   <!-- /executor/execute_plan, /executor/execute_action -->
+  <include if="$(arg executor_node)" file="$(find iropro_baxter)/launch/executor.launch">
+    <arg name="library" value="$(arg library)"/>
     <arg name="planner" value="$(arg planner)"/>
   </include>
 
@@ -28,6 +43,7 @@
   <include if="$(arg web_gui)" file="$(find iropro_baxter)/launch/gui.launch">
     <arg name="host" value="$(arg host)"/>
     <arg name="port" value="$(arg port)"/>
+    <arg name="library" value="$(arg library)"/>
     <arg name="robot_meshes" value="$(arg robot_meshes)"/>
   </include>
 </launch>

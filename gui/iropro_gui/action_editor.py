@@ -95,7 +95,7 @@ class ActionEditor:
 
     def teleop(self, position: Sequence[float], orientation_xyzw: Sequence[float]) -> bool:
         """The gizmo was released: IK, then move the arm there (slow: a job)."""
-        from iropro_baxter.teaching.recorder import resume_arm, teleop_to
+        from iropro_baxter.core.moves import resume_arm, teleop_to
 
         with self.ctl.guard("demo", locked=False):
             io = self.ctl.teacher.io

@@ -158,36 +158,21 @@ def attach_panels(app: GuiApp, ctl: "object") -> dict[str, object]:
     return panels
 
 
-class PerceptionWorld:
-    """The Teacher's world source on a robot or in the sim: the perception node's detect service."""
-
-    def __init__(self, timeout: float = 10.0) -> None:
-        self.timeout = timeout
-
-    def detect(self) -> "object":
-        from iropro_baxter.robot.perception import detect_world
-
-        return detect_world(timeout=self.timeout)
-
-
 def build_controller(library_path: str | Path) -> "object":
-    """The real wiring: library file, RosRobotIO, perception, Planner (needs ``rospy.init_node``)."""
-    from iropro_baxter.api import Teacher
-    from iropro_baxter.core.planning.planner import Planner
-    from iropro_baxter.teaching.recorder import RosRobotIO
+    """The real wiring (needs ``rospy.init_node``): the library file behind a per-thread proxy, and
+    the robot, perception (behind a clear-view move), planner and executors from the composition
+    root. The GUI plans and executes in its own process: it needs the planner's full diagnosis
+    objects and a STOP that halts the arm at once (see launch/iropro.launch)."""
+    from iropro_baxter import compose
 
     from .controller import Controller
     from .library_proxy import ThreadLocalLibrary
 
     path = Path(library_path).expanduser()
     path.parent.mkdir(parents=True, exist_ok=True)
-    from iropro_baxter.robot.clear_view import ClearViewWorld
-
     library = ThreadLocalLibrary(path)
-    io = RosRobotIO()
-    # before each detection an arm left over the table is moved out of the camera's view
-    teacher = Teacher(library, io, ClearViewWorld(io, PerceptionWorld().detect))  # type: ignore[arg-type]
-    return Controller(library, teacher, Planner())
+    stack = compose.ros_stack(library)  # type: ignore[arg-type]
+    return Controller(library, stack.teacher, stack.planner)  # type: ignore[arg-type]
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -11,7 +11,8 @@ from __future__ import annotations
 import threading
 from typing import TYPE_CHECKING, Any, Optional
 
-from iropro_baxter.execution.plan_executor import Decision, ExecutionReport, Failure, PlanExecutor, action_programs
+from iropro_baxter import compose
+from iropro_baxter.execution.plan_executor import Decision, ExecutionReport, Failure
 
 if TYPE_CHECKING:
     from .problem_editor import ProblemEditor
@@ -62,7 +63,7 @@ def run_plan(ed: "ProblemEditor", job: Any, confirm: bool, mode: str = "ff") -> 
         return False
     domain_name = ctl.need_domain()
     domain = ctl.library.domain(domain_name)
-    programs = action_programs(ctl.library.actions(domain_name))
+    programs = ctl.library.actions(domain_name)
     teacher = ctl.teacher
     changed = lambda: ctl.emit("execution")  # noqa: E731
 
@@ -80,11 +81,10 @@ def run_plan(ed: "ProblemEditor", job: Any, confirm: bool, mode: str = "ff") -> 
         ch = ed.pause.ask(f"Paused at {f.english()}. What now?", FAILURE_CHOICES, job, changed)
         return {"Retry": Decision.RETRY, "Replan": Decision.REPLAN, "Skip": Decision.SKIP}.get(ch, Decision.ABORT)
 
-    executor = PlanExecutor(domain, programs, ctl.detect,
-                            lambda prog, lms, binding: teacher.executor.run(prog, lms, binding),
-                            plan=lambda d, p: ctl.planner.plan(d, p, mode=mode, timeout=20.0),  # type: ignore[attr-defined]
-                            decide=decide, confirm=ask_confirm if confirm else None, progress=progress,
-                            stop_robot=teacher.stop)
+    executor = compose.plan_executor(domain, programs, detect=ctl.detect, runner=teacher.executor,
+                                     planner=ctl.planner, mode=mode, timeout=20.0,  # type: ignore[arg-type]
+                                     decide=decide, confirm=ask_confirm if confirm else None, progress=progress,
+                                     stop_robot=teacher.stop)
     ed.executor = executor
     ed.set_exec("running", 1)
     try:

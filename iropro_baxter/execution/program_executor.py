@@ -2,8 +2,9 @@
 
 For each pose keyframe: ``T_base_ee = T_base_landmark · T_landmark_ee`` with the landmark bound at
 run time, (frames are landmarks' top faces; place poses add the held object's height, see
-:func:`~iropro_baxter.core.actions.program.target_pose`), IK through the SDK service seeded with the demonstrated joints (so the arm takes the
-demonstrated configuration), then a joint move and wait for arrival. A *grasp point* (a pose
+:func:`~iropro_baxter.core.poses.target_pose`), IK through the robot port seeded with the
+demonstrated joints (so the arm takes the demonstrated configuration), then a joint move and wait
+for arrival. A *grasp point* (a pose
 followed by a gripper step) is approached from above and left upwards along straight lines:
 iRoPro moved point to point in joint space (§D.2), which sweeps the gripper through objects near
 the table.
@@ -12,21 +13,26 @@ Every target is resolved and solved *before* the arm moves, so a missing landmar
 unreachable pose fails without a half-executed program. Errors name the keyframe and the cause.
 :meth:`ProgramExecutor.stop` sets a flag checked between motions (and between straight-line
 waypoints); the arm then holds where it is.
+
+All pose maths (target, approach and retreat poses, the turns an object's symmetry allows, straight
+lines, joint-space substeps) is in :mod:`iropro_baxter.core.poses`; this module is the control
+flow over the :class:`~iropro_baxter.core.ports.RobotIO` port only.
 """
 
 from __future__ import annotations
 
 import math
-
 import threading
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Sequence
+from typing import Callable, Mapping, Optional
 
-from ..core.actions.program import (BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError, Step,
-                                    carry_anchor, target_pose)
-from ..core.geometry import Pose, back_along_tool, slerp, tool_axis, top_down, turned_about_vertical
+from ..core.actions.program import BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError
+from ..core.geometry import Pose
+from ..core.moves import gripper_kind, halt_arm, resume_arm, settle_arm
+from ..core.ports import RobotIO
+from ..core.poses import (approach_pose, grip_candidates, grip_turns, is_vertical, joint_substeps, largest_joint_step,
+                          line_waypoints, midpoint, pivot_of, raised, retreat_pose, target_pose, upright)
 from ..core.world import Landmark
-from ..teaching.recorder import RobotIO, resume_arm
 
 APPROACH_HEIGHT = 0.10
 #: Extra depths (m) a suction cup is pressed to when it does not seal at the demonstrated pose.
@@ -82,60 +88,6 @@ class _Target:
     above: Optional[tuple[Pose, dict[str, float]]]  # approach point of a grasp point
 
 
-def _up(pose: Pose, dz: float) -> Pose:
-    (x, y, z), q = pose
-    return ((x, y, z + dz), q)
-
-
-#: Turns about the vertical (rad) under which an object type looks the same from the gripper.
-_SYMMETRY: dict[str, tuple[float, ...]] = {"cube": (0.0, math.pi / 2, math.pi, -math.pi / 2)}
-_HALF_TURN = (0.0, math.pi)  # boxes, the ROOF prism, positions; also a claw's or a cup's own symmetry
-
-
-def _turns(steps: Sequence[Step], index: int, frames: Mapping[str, Landmark]) -> tuple[float, ...]:
-    """The turns allowed for pose ``index``: the held object's symmetry for a place, the gripped
-    object's for a pick (either way the object ends up as demonstrated up to its symmetry)."""
-    s = steps[index]
-    assert isinstance(s, PoseKeyframe)
-    held = carry_anchor(steps, index)
-    name = held if held is not None else (None if s.reference == BASE else s.reference)
-    if name is None or name not in frames:
-        return (0.0,)
-    return _SYMMETRY.get(frames[name].type, _HALF_TURN)
-
-
-def _heading_match(q: tuple[float, float, float, float], direction: tuple[float, float]) -> float:
-    """Cosine between the tool axis's horizontal heading and ``direction`` (x, y)."""
-    a = tool_axis(q)
-    n1, n2 = math.hypot(a[0], a[1]), math.hypot(*direction)
-    return (a[0] * direction[0] + a[1] * direction[1]) / (n1 * n2) if n1 > 1e-9 and n2 > 1e-9 else 0.0
-
-
-def _is_vertical(q: tuple[float, float, float, float]) -> bool:
-    return tool_axis(q)[2] <= -0.9
-
-
-def _upright(q: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-    """The top-down orientation with the same heading as the tilted tool ``q``."""
-    a = tool_axis(q)
-    return top_down(math.atan2(a[1], a[0]))
-
-
-def _pivot(reference: str, frames: Mapping[str, Landmark]) -> tuple[float, float]:
-    lm = frames.get(reference)
-    return (lm.position[0], lm.position[1]) if lm is not None else (0.0, 0.0)
-
-
-def _turned(pose: Pose, angle: float, pivot: tuple[float, float]) -> Pose:
-    """``pose`` turned by ``angle`` about the vertical axis through ``pivot`` (x, y)."""
-    if angle == 0.0:
-        return pose
-    (x, y, z), q = pose
-    c, s = math.cos(angle), math.sin(angle)
-    dx, dy = x - pivot[0], y - pivot[1]
-    return ((pivot[0] + c * dx - s * dy, pivot[1] + s * dx + c * dy, z), turned_about_vertical(q, angle))
-
-
 class ProgramExecutor:
     """Runs programs on one :class:`RobotIO`; one program at a time."""
 
@@ -148,10 +100,9 @@ class ProgramExecutor:
         """Request cancellation: an IO that can ``halt`` holds the arm at once, even mid-move (the
         SDK client's halt); otherwise it takes effect at the next motion boundary."""
         self._stop.set()
-        halt = getattr(self.io, "halt", None)
         arm = getattr(self, "_arm", None)
-        if halt is not None and arm is not None:
-            halt(arm)
+        if arm is not None:
+            halt_arm(self.io, arm)
 
     # ---------------------------------------------------------------- planning
     def resolve(self, program: Program, landmarks: Mapping[str, Landmark],
@@ -184,7 +135,7 @@ class ProgramExecutor:
             except ProgramError as e:
                 raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
             best = self._solve_pose(program.arm, pose, s.seed or None, reference,
-                                    _turns(steps, i, frames), _pivot(s.reference, frames))
+                                    grip_turns(steps, i, frames), pivot_of(s.reference, frames))
             if best is None:
                 raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
                                      f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
@@ -196,8 +147,7 @@ class ProgramExecutor:
             if grasp_point and s.reference != BASE and self.approach > 0:
                 # a grasp is approached along the tool axis (from the side for a side grasp), a
                 # release from above (the held object comes down onto its support)
-                closes = steps[i + 1].close  # type: ignore[union-attr]
-                up = back_along_tool(pose, self.approach) if closes else _up(pose, self.approach)
+                up = approach_pose(pose, self.approach, closes=steps[i + 1].close)  # type: ignore[union-attr]
                 usol = self.io.solve_ik(program.arm, up, sol)
                 if usol is None:
                     raise ExecutionError(i + 1, f"no IK solution for the approach point {self.approach:.2f} m above "
@@ -212,7 +162,7 @@ class ProgramExecutor:
         """IK for ``pose`` turned about the vertical through ``pivot`` by each of ``turns``, keeping
         the solution that moves the joints least from ``reference``.
 
-        The turns are the symmetries of the object gripped (see :func:`_turns`): a CUBE gripped
+        The turns are the symmetries of the object gripped (see :func:`~iropro_baxter.core.poses.grip_turns`): a CUBE gripped
         from any of its four sides, a box or ROOF from either of two, is gripped the same way.
         Without this choice a perceived yaw near ±90° from the demonstration makes the wrist turn
         most of a revolution (past its limit it unwinds the long way round, sweeping the arm
@@ -220,17 +170,13 @@ class ProgramExecutor:
         happens to point.
         """
         best: Optional[tuple[float, Pose, dict[str, float]]] = None
-        if not _is_vertical(pose[1]):  # tilted (a side grasp): come in from the robot's side, as shown
-            out = (pose[0][0], pose[0][1])
-            turns = (max(turns, key=lambda a: _heading_match(_turned(pose, a, pivot)[1], out)),)
-        for a in turns:
-            c = _turned(pose, a, pivot)
+        for c in grip_candidates(pose, turns, pivot):  # a side grasp: only from the robot's side, as shown
             sol = self.io.solve_ik(arm, c, seed)
             if sol is None and seed:  # far from the demonstration: the shown elbow pose may not fit
                 sol = self.io.solve_ik(arm, c, None)
             if sol is None:
                 continue
-            cost = max((abs(sol[n] - v) for n, v in reference.items() if n in sol), default=0.0)
+            cost = largest_joint_step(reference, sol)[1]
             if best is None or cost < best[0] - 1e-6:
                 best = (cost, c, sol)
         return None if best is None else (best[1], best[2])
@@ -269,9 +215,8 @@ class ProgramExecutor:
             elif isinstance(s, JointKeyframe):
                 self._move(arm, k, s.describe(), dict(s.joints), threshold=0.005)
             elif isinstance(s, GripperStep):
-                settle = getattr(self.io, "settle", None)  # an IO without it (a test fake) is always still
-                if settle is not None and i > 0 and isinstance(program.steps[i - 1], PoseKeyframe):
-                    settle(arm)  # grasp or let go where the arm is, not a few mm into its swing
+                if i > 0 and isinstance(program.steps[i - 1], PoseKeyframe):
+                    settle_arm(self.io, arm)  # grasp or let go where the arm is, not a few mm into its swing
                 holding = self.io.gripper(arm, s.close)
                 self._holding = bool(s.close and holding)
                 if s.close and not holding and retreat is not None:
@@ -291,12 +236,11 @@ class ProgramExecutor:
         Perception's top-face height is off by a millimetre or two; a person demonstrating would
         press the cup onto the object. A claw gains nothing from this, so only suction does it.
         """
-        kind = getattr(self.io, "gripper_type", lambda a: None)(arm)
-        if kind != "suction":
+        if gripper_kind(self.io, arm) != "suction":
             return False
         _, pose, joints = retreat
         for dz in SUCTION_PRESS:
-            lower = _up(pose, -dz)
+            lower = raised(pose, -dz)
             self._linear(arm, k, "press the suction cup", self.io.endpoint_pose(arm), lower, joints)
             if self.io.gripper(arm, True):
                 return True
@@ -326,17 +270,14 @@ class ProgramExecutor:
         # at least linear_steps waypoints, and no more than LINE_SPACING apart: between two
         # waypoints the arm moves in joint space and strays from the line (a carried CUBE was
         # seen dipping 4 cm and swinging 6 cm aside on an 8 cm step)
-        n = max(1, self.linear_steps, math.ceil(math.dist(start[0], end[0]) / LINE_SPACING))
+        waypoints = line_waypoints(start, end, self.linear_steps, LINE_SPACING)
         sol = dict(seed)
         prev = start[0]
-        for j in range(1, n + 1):
+        for j, (p, q) in enumerate(waypoints, 1):
             self._check(arm, k)
-            t = j / n
-            p = tuple(a + (b - a) * t for a, b in zip(start[0], end[0]))
-            q = slerp(start[1], end[1], t)  # a wrist turn is spread over the line
-            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0, raise_on_jump):  # type: ignore[arg-type]
+            for sol in self._continuous(arm, k, what, prev, p, q, sol, 0, raise_on_jump):
                 self._check(arm, k)
-                self._move(arm, k, what, sol, threshold=0.004 if j == n else 0.012)
+                self._move(arm, k, what, sol, threshold=0.004 if j == len(waypoints) else 0.012)
             prev = p
 
     def _continuous(self, arm: str, k: int, what: str, a: tuple[float, ...], b: tuple[float, ...],
@@ -349,8 +290,7 @@ class ProgramExecutor:
         nxt = self.io.solve_ik(arm, (b, q), sol)  # type: ignore[arg-type]
         if nxt is None:
             raise ExecutionError(k, f"no IK solution on the straight line at {tuple(round(c, 3) for c in b)}", what)
-        joint, jump = max(((n, abs(nxt[n] - v)) for n, v in sol.items() if n in nxt), key=lambda e: e[1],
-                          default=("", 0.0))
+        joint, jump = largest_joint_step(sol, nxt)
         if jump <= MAX_JOINT_JUMP:
             return [nxt]
         if depth >= MAX_SPLITS and raise_on_jump:
@@ -359,9 +299,8 @@ class ProgramExecutor:
             # The line itself needs another arm configuration here (a joint limit or the elbow):
             # change over in small synchronous joint steps, so the arm follows the straight path in
             # joint space instead of each joint racing to its target on its own.
-            n = max(2, math.ceil(jump / JOINT_SUBSTEP))
-            return [{j: v + (nxt[j] - v) * i / n for j, v in sol.items() if j in nxt} for i in range(1, n + 1)]
-        mid = tuple((x + y) / 2 for x, y in zip(a, b))
+            return joint_substeps(sol, nxt, JOINT_SUBSTEP)
+        mid = midpoint(a, b)
         first = self._continuous(arm, k, what, a, mid, q, sol, depth + 1, raise_on_jump)
         return first + self._continuous(arm, k, what, mid, b, q, first[-1], depth + 1, raise_on_jump)
 
@@ -408,12 +347,13 @@ class ProgramExecutor:
         if height > az + 0.02:
             # A tilted gripper (side grasp) travels pointing down and tilts above its target: a
             # joint move straight into a tilted posture swings the elbow low through the scene.
-            travel = q if _is_vertical(q) else _upright(q)
+            tilted = not is_vertical(q)
+            travel = upright(q) if tilted else q
             high = ((ax, ay, height), travel)
             sol = self.io.solve_ik(arm, high, above[1])
             if sol is not None:
                 self._move(arm, k, what, sol)
-                if travel is not q:  # down upright, tilt a little above the approach point
+                if tilted:  # down upright, tilt a little above the approach point
                     tilt_z = min(height, az + TILT_ABOVE)
                     self._linear(arm, k, what, high, ((ax, ay, tilt_z), travel), sol)
                     high = ((ax, ay, tilt_z), q)
@@ -427,17 +367,17 @@ class ProgramExecutor:
         """After a side grasp's last retreat: rise to travel height, then turn the gripper back to
         pointing down, so the next joint move (e.g. out of the camera's view) starts upright."""
         (x, y, z), q = self.io.endpoint_pose(arm)
-        if _is_vertical(q):
+        if is_vertical(q):
             return
         # rise first, then turn: turning on the way up swung the fingers back into the pile just
         # put down (the wrist turns between waypoints and the fingertips leave the line by cm)
         high = max(z, TRAVEL_Z) + 0.05
         self._linear(arm, k, "rise", ((x, y, z), q), ((x, y, high), q), self.io.joint_angles(arm))
-        self._linear(arm, k, "turn the gripper down", ((x, y, high), q), ((x, y, high), _upright(q)),
+        self._linear(arm, k, "turn the gripper down", ((x, y, high), q), ((x, y, high), upright(q)),
                      self.io.joint_angles(arm))
 
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
         """Leave a grasp point: straight up with the object, back along the tool axis without."""
         k, pose, joints = retreat
-        away = _up(pose, self.approach) if self._holding else back_along_tool(pose, self.approach)
+        away = retreat_pose(pose, self.approach, holding=self._holding)
         self._linear(arm, k, "retreat", pose, away, joints)

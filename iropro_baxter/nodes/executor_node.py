@@ -12,23 +12,29 @@ restarted robot boots disabled), recalibrates an uncalibrated claw and runs norm
 policy; ``confirm_each_step`` waits for a call of ``~confirm`` (std_srvs/SetBool: true = go,
 false = stop), which the GUI offers as a button.
 
-Parameters: ``~library`` (SQLite path, required), ``~world`` (``perception``: the
-``/iropro/detect`` service after moving the arms out of the camera's view, default;
-``ground_truth``: TESTS/BENCHMARKS ONLY), ``~planner`` (default mode, auto), ``~planner_timeout``
-(s, 10), ``~robot_wait`` (s a new goal waits for a lost robot to come back, 10).
+Parameters: ``~library`` (SQLite path, required), ``~planner`` (default mode, auto),
+``~planner_timeout`` (s, 10), ``~robot_wait`` (s a new goal waits for a lost robot to come back, 10).
+
+Its parts come from :mod:`iropro_baxter.compose`. The world source is injected: this node's
+``main`` uses perception (the ``/iropro/detect`` service after moving the arms out of the
+camera's view); the test bed builds the same node with the simulator's ground truth instead
+(``iropro_testbed/executor.py``, ``executor.launch world:=ground_truth``), so the product never
+imports the test bed.
 """
 
 from __future__ import annotations
 
 import threading
-from typing import Any, Callable, Optional
+from typing import Any, Optional
 
+from iropro_baxter import compose
 from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.pddl.plans import PlanStep
-from iropro_baxter.core.world import Atom, Literal, Perceived, WorldError
-from iropro_baxter.execution.plan_executor import Decision, PlanExecutor, action_programs
-from iropro_baxter.execution.program_executor import ExecutionError, ProgramExecutor
+from iropro_baxter.core.ports import WorldSource
+from iropro_baxter.core.world import Atom, Literal, WorldError
+from iropro_baxter.execution.plan_executor import Decision, PlanExecutor
+from iropro_baxter.execution.program_executor import ExecutionError
 
 
 def parse_literal(text: str) -> Literal:
@@ -50,9 +56,13 @@ def parse_step(text: str) -> PlanStep:
 
 
 class ExecutorNode:
-    """Owns the robot connection, the library and one planner; one execution at a time."""
+    """Owns the robot connection, the library and one planner; one execution at a time.
 
-    def __init__(self) -> None:
+    ``world`` is where each detection comes from (default: perception behind a clear-view move).
+    Needs ``rospy.init_node`` first.
+    """
+
+    def __init__(self, world: Optional[WorldSource] = None) -> None:
         import actionlib
         import rospy
         from std_srvs.srv import SetBool, SetBoolResponse
@@ -60,7 +70,6 @@ class ExecutorNode:
         from iropro_msgs.msg import ExecuteActionAction, ExecutePlanAction
 
         from iropro_baxter.core.library import Library
-        from iropro_baxter.teaching.recorder import RosRobotIO
 
         self._library_path = rospy.get_param("~library")
         Library(self._library_path).close()  # fail now on a bad path, not at the first goal
@@ -68,10 +77,11 @@ class ExecutorNode:
         self.mode = rospy.get_param("~planner", "auto")
         self.planner_timeout = float(rospy.get_param("~planner_timeout", 10.0))
         self.robot_wait = float(rospy.get_param("~robot_wait", 10.0))
-        self.io = RosRobotIO()
-        self.detect = self._world_source(rospy.get_param("~world", "perception"), self.io)
-        self.programs = ProgramExecutor(self.io)
-        self._planner: Any = None
+        self.io = compose.ros_robot_io()
+        self.world = world if world is not None else compose.perception_world(self.io)
+        self.detect = self.world.detect
+        self.programs = compose.program_executor(self.io)
+        self.planner = compose.task_planner()  # its worker starts with the first plan
         self._confirm = threading.Event()
         self._confirm_answer = False
         self._current: Optional[PlanExecutor] = None
@@ -101,17 +111,6 @@ class ExecutorNode:
         if lib is None:
             lib = self._local.library = Library(self._library_path)
         return lib
-
-    @staticmethod
-    def _world_source(kind: str, io: Any) -> Callable[[], Perceived]:
-        if kind == "ground_truth":
-            from iropro_testbed.ground_truth_world import GroundTruthWorld
-
-            return GroundTruthWorld().detect
-        from iropro_baxter.robot.clear_view import ClearViewWorld
-        from iropro_baxter.robot.perception import detect_world
-
-        return ClearViewWorld(io, detect_world).detect  # an arm over the table would hide objects
 
     def _halt(self) -> None:
         """Stop the program and hold both arms now (mid-move too)."""
@@ -148,13 +147,6 @@ class ExecutorNode:
         self._confirm_answer = False
         self._confirm.set()
 
-    def planner(self) -> Any:
-        if self._planner is None:
-            from iropro_baxter.core.planning.planner import Planner
-
-            self._planner = Planner()
-        return self._planner
-
     # ------------------------------------------------------------ ExecutePlan
     def on_plan(self, goal: Any) -> None:
         from iropro_msgs.msg import ExecutePlanFeedback, ExecutePlanResult
@@ -174,7 +166,7 @@ class ExecutorNode:
             mode = goal.planner or self.mode
             steps = [parse_step(s) for s in goal.steps]
             if not steps:
-                res = self.planner().plan(domain, problem, mode, self.planner_timeout)
+                res = self.planner.plan(domain, problem, mode, self.planner_timeout)
                 if not res.ok:
                     raise WorldError(f"no plan ({res.outcome.value}): {res.message}")
                 steps = list(res.steps)
@@ -193,10 +185,10 @@ class ExecutorNode:
             self._confirm.wait()
             return self._confirm_answer
 
-        ex = PlanExecutor(domain, action_programs(actions), self.detect, self.programs.run,
-                          plan=lambda d, p: self.planner().plan(d, p, mode, self.planner_timeout),
-                          decide=lambda f: policy, confirm=confirm if goal.confirm_each_step else None,
-                          progress=progress, stop_robot=self._halt)
+        ex = compose.plan_executor(domain, actions, detect=self.detect, runner=self.programs, planner=self.planner,
+                                   mode=mode, timeout=self.planner_timeout, decide=lambda f: policy,
+                                   confirm=confirm if goal.confirm_each_step else None, progress=progress,
+                                   stop_robot=self._halt)
         if self.plan_server.is_preempt_requested():  # cancelled while planning: nothing moved
             result.cancelled, result.message = True, "cancelled before the first step"
             self.plan_server.set_preempted(result, result.message)
@@ -253,13 +245,27 @@ class ExecutorNode:
         self.action_server.set_succeeded(result, result.message)
 
 
+def run(world: Optional[WorldSource] = None) -> None:
+    """Serve until shutdown with ``world`` as the world source (None: perception); the caller has
+    called ``rospy.init_node``. The test bed's executor calls this with its ground-truth world."""
+    import rospy
+
+    node = ExecutorNode(world)
+    rospy.on_shutdown(node.planner.close)
+    rospy.spin()
+
+
 def main() -> None:
+    """``rosrun iropro_baxter executor``: the executor node on perception."""
     import rospy
 
     rospy.init_node("executor")
-    node = ExecutorNode()
-    rospy.on_shutdown(lambda: node._planner.close() if node._planner is not None else None)
-    rospy.spin()
+    kind = rospy.get_param("~world", "perception")
+    if kind != "perception":
+        raise SystemExit(f"executor: ~world:={kind!r} is not a world this node has; it detects with perception. "
+                         "The simulator's ground truth is the test bed's: roslaunch iropro_baxter executor.launch "
+                         "world:=ground_truth (runs iropro_testbed/executor.py)")
+    run()
 
 
 if __name__ == "__main__":

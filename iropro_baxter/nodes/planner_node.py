@@ -16,8 +16,9 @@ import json
 import threading
 from typing import Any
 
+from iropro_baxter import compose
 from iropro_baxter.core.pddl.plans import format_ff
-from iropro_baxter.core.planning.planner import Outcome, Planner, PlanResult
+from iropro_baxter.core.planning.planner import PlanResult
 
 
 def jsk_domain_text(d: Any) -> str:
@@ -66,7 +67,7 @@ class PlannerNode:
         self.rospy = rospy
         self.mode = str(rospy.get_param("~planner", "auto"))
         self.default_timeout = float(rospy.get_param("~default_timeout", 10.0))
-        self.planner = Planner(int(rospy.get_param("~mem_mb", 2048)))
+        self.planner: Any = compose.task_planner(int(rospy.get_param("~mem_mb", 2048)))
         self.planner.worker.start()  # warm before advertising: the first call is fast too
         self._busy = threading.Lock()
         self.srv = rospy.Service("~plan", Plan, self.on_plan)

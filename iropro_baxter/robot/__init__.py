@@ -10,11 +10,12 @@ Like the Rethink SDK, these classes never call ``rospy.init_node``: the program 
 
 from .gripper import Gripper, GripperError
 from .ik import IK
+from .io import RosRobotIO
 from .limb import Limb, MotionTimeout
 from .robot import Robot
 from .wait import RobotTimeout
 
-__all__ = ["Robot", "Limb", "Gripper", "IK", "Kinect", "RobotTimeout", "MotionTimeout", "GripperError"]
+__all__ = ["Robot", "Limb", "Gripper", "IK", "RosRobotIO", "Kinect", "RobotTimeout", "MotionTimeout", "GripperError"]
 
 
 def __getattr__(name: str) -> object:

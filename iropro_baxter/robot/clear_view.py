@@ -9,9 +9,11 @@ neutral pose (which lies outside the table crop).
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Callable
 
 from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES
+from ..core.moves import resume_arm, teleop_to
+from ..core.ports import RobotIO
 from ..core.world import Perceived
 
 #: Region above the table in which an arm endpoint hides objects from the camera (base frame, m).
@@ -23,10 +25,8 @@ def arm_over_table(position: tuple[float, float, float]) -> bool:
     return all(lo <= c <= hi for c, (lo, hi) in zip(position, TABLE_REGION))
 
 
-def clear_view(io: Any, arms: tuple[str, ...] = SIDES) -> list[str]:
+def clear_view(io: RobotIO, arms: tuple[str, ...] = SIDES) -> list[str]:
     """Move every arm that is over the table up and back to neutral; returns the arms moved."""
-    from ..teaching.recorder import resume_arm, teleop_to
-
     moved = []
     for arm in arms:
         pos, quat = io.endpoint_pose(arm)
@@ -46,7 +46,7 @@ def clear_view(io: Any, arms: tuple[str, ...] = SIDES) -> list[str]:
 class ClearViewWorld:
     """A world source that clears the camera's view before each detection."""
 
-    def __init__(self, io: Any, detect: Callable[[], Perceived]) -> None:
+    def __init__(self, io: RobotIO, detect: Callable[[], Perceived]) -> None:
         self.io, self._detect = io, detect
 
     def detect(self) -> Perceived:

@@ -31,15 +31,12 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     """The child: play the scenario on the running stack (ROS environment already set)."""
     import rospy
 
-    from iropro_baxter.api import Teacher
-    from iropro_baxter.core.library import Library
-    from iropro_baxter.core.planning.planner import Planner
+    from iropro_baxter import compose
     from iropro_baxter.robot import Robot
-    from iropro_baxter.robot.clear_view import ClearViewWorld
     from iropro_baxter.robot.perception import detect_world
-    from iropro_testbed.sim_tools import ground_truth
     from iropro_testbed.ground_truth_world import perceived_from_truth
-    from iropro_baxter.teaching.recorder import RosRobotIO
+    from iropro_testbed.sim_tools import ground_truth
+
     from .session import Session
 
     scenario = load_scenario(path)
@@ -47,7 +44,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     truth_kw = {"positions": positions} if positions else {}
     rospy.init_node("iropro_scenario", disable_signals=True)
     Robot().enable(timeout=30.0)
-    io = RosRobotIO()
+    io = compose.ros_robot_io()
 
     log = open(library_path.parent / "detections.jsonl", "a")
 
@@ -64,17 +61,15 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
 
     if os.environ.get("IROPRO_TRACE"):  # diagnosis: object poses and endpoints at ~10 Hz (sim time)
         _start_trace(library_path.parent / "trace.jsonl", io)
-    world = ClearViewWorld(io, detect_logged)
-    lib = Library(library_path)
-    planner = Planner()
+    # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
+    stack = compose.ros_stack(library_path, io=io, detect=detect_logged)
     try:
-        session = Session(scenario, teacher=Teacher(lib, io, world), library=lib, planner=planner,
-                          detect=world.detect, io=io,
+        session = Session(scenario, stack=stack,
                           truth=lambda: perceived_from_truth(ground_truth(), **truth_kw), truth_raw=ground_truth,
                           now=rospy.get_time, seed=seed)
         return session.run().to_dict()
     finally:
-        planner.close()
+        stack.close()
 
 
 def _start_trace(out: Path, io: Any) -> None:

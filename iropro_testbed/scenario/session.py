@@ -24,6 +24,7 @@ from typing import Any
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.geometry import back_along_tool, gripper_down_tilted
+from iropro_baxter.core.moves import gripper_kind, teleop_to
 from iropro_testbed.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
                                     LiteralSpec, PoseStep, Scenario, SolveProblem)
 from iropro_baxter.core.world import Atom, Literal, Perceived, State
@@ -71,13 +72,17 @@ def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
 
 
 class Session:
-    """Plays the operations of one scenario; ``teacher``, ``library``, ``planner``, ``detect``,
-    ``io`` and ``truth`` are injected (see :func:`iropro_testbed.scenario.runner.run_one`)."""
+    """Plays the operations of one scenario on the product's ``stack`` (an
+    :class:`iropro_baxter.compose.Stack`: teacher, library, planner, world, robot IO, executors);
+    ``truth`` (the ground truth as perceived), ``truth_raw`` and ``now`` are the test bed's (see
+    :func:`iropro_testbed.scenario.runner.run_one`)."""
 
-    def __init__(self, scenario: Scenario, *, teacher: Any, library: Any, planner: Any, detect: Any, io: Any,
-                 truth: Any, truth_raw: Any, now: Any, seed: int = 0) -> None:
-        self.s, self.teacher, self.lib, self.planner = scenario, teacher, library, planner
-        self.detect, self.io, self.truth, self.truth_raw, self.now = detect, io, truth, truth_raw, now
+    def __init__(self, scenario: Scenario, *, stack: Any, truth: Any, truth_raw: Any, now: Any,
+                 seed: int = 0) -> None:
+        self.s, self.stack = scenario, stack
+        self.teacher, self.lib, self.planner = stack.teacher, stack.library, stack.planner
+        self.detect, self.io = stack.detect, stack.io
+        self.truth, self.truth_raw, self.now = truth, truth_raw, now
         self.result = SessionResult(scenario.name, seed)
 
     def translate(self, perceived: Perceived) -> dict[str, str]:
@@ -117,8 +122,6 @@ class Session:
         """Lift, go across above ``target``, descend; with ``along_tool`` (a tilted gripper about to
         grasp from the side) descend to a point SAFE_LIFT back along the tool axis and then go in
         along it, as a person slides the fingers around the bottom of a pile."""
-        from iropro_baxter.teaching.recorder import teleop_to
-
         here_pose = self.io.endpoint_pose(arm)
         here = here_pose[0]
         start = back_along_tool((target, q), SAFE_LIFT)[0] if along_tool else target
@@ -162,8 +165,6 @@ class Session:
                 ref_used = "base" if st.relative_to == "base" else ref
                 self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
-            from iropro_baxter.teaching.recorder import teleop_to
-
             teleop_to(self.io, op.arm, (here[0][0], here[0][1], here[0][2] + SAFE_LIFT), here[1], linear_steps=3)
             action = self.teacher.finish()
         except Exception:
@@ -175,9 +176,7 @@ class Session:
         """A suction cup that did not seal: like a person, press it a few millimetres onto the
         object, save that pose instead and close again (perceived tops are off by a millimetre
         or two). The failed close and the pose above are taken out of the demonstration."""
-        from iropro_baxter.teaching.recorder import teleop_to
-
-        if getattr(self.io, "gripper_type", lambda a: None)(arm) != "suction":
+        if gripper_kind(self.io, arm) != "suction":
             return False
         for _ in range(2):
             steps = len(self.teacher.demo.recorder.program.steps)
@@ -216,9 +215,6 @@ class Session:
 
     # ------------------------------------------------------------------ problems
     def _SolveProblem(self, op: SolveProblem) -> None:
-        from iropro_baxter.execution.plan_executor import PlanExecutor, action_programs
-        from iropro_baxter.execution.program_executor import ProgramExecutor
-
         perceived = self.detect()
         names = self.translate(perceived)
         goals = frozenset(literal(self._tr(g, names)) for g in op.goals)
@@ -244,11 +240,7 @@ class Session:
             self.check(f"{op.name}: plan length", n <= op.max_length, f"{n} (at most {op.max_length})")
         if op.execute == "none":
             return
-        programs = action_programs(self.lib.actions(DOMAIN))
-        runner = ProgramExecutor(self.io)
-        ex = PlanExecutor(domain, programs, self.detect, runner.run,
-                          plan=lambda d, p: self.planner.plan(d, p, mode=op.planner, timeout=30.0),
-                          stop_robot=runner.stop)
+        ex = self.stack.plan_executor(domain, self.lib.actions(DOMAIN), mode=op.planner, timeout=30.0)
         s0, w0 = self.now(), time.monotonic()
         report = ex.execute(problem, result.steps)
         self.result.execution_sim_s += self.now() - s0

@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from iropro_baxter.core.actions.program import (BASE, GripperStep, PoseKeyframe, Program, ProgramError,
-                                                absolute_pose, make_pose_keyframe, nearest_landmark, rereference)
+from iropro_baxter.core.actions.program import BASE, GripperStep, PoseKeyframe, Program, ProgramError
 from iropro_baxter.core.geometry import quat_from_euler, top_down
+from iropro_baxter.core.poses import absolute_pose, make_pose_keyframe, nearest_landmark, rereference
 from iropro_baxter.core.world import Landmark
 
 LMS = {"posA": Landmark("posA", "position", (0.656, -0.33, -0.22)),

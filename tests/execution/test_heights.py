@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from iropro_baxter.core.actions.program import (GripperStep, Program, carry_anchor, make_pose_keyframe,
-                                                target_pose)
+from iropro_baxter.core.actions.program import GripperStep, Program
 from iropro_baxter.core.geometry import top_down
+from iropro_baxter.core.poses import carry_anchor, make_pose_keyframe, target_pose
 from iropro_baxter.core.world import Landmark
 
 Q = top_down(0.0)

@@ -16,6 +16,7 @@ from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Progra
 from iropro_baxter.core.geometry import (Pose, angle_between, gripper_down_tilted, quat_from_euler, tool_axis,
                                          top_down)
 from iropro_baxter.core.world import Landmark
+from iropro_baxter.core.poses import turned_about
 from iropro_baxter.execution import program_executor as pe
 
 W2_LIMIT = 3.05
@@ -104,7 +105,7 @@ def test_a_box_only_turns_by_half_turns() -> None:
 
 def test_turning_about_a_pivot_keeps_the_offset_from_the_object() -> None:
     pose = ((0.70, 0.05, -0.1), top_down(0.0))
-    (x, y, z), q = pe._turned(pose, math.pi / 2, (0.65, 0.05))
+    (x, y, z), q = turned_about(pose, math.pi / 2, (0.65, 0.05))
     assert (x, y, z) == pytest.approx((0.65, 0.10, -0.1))
     assert angle_between(q, top_down(math.pi / 2)) < 1e-6
 

@@ -65,7 +65,8 @@ def test_sim_sigkill_shows_disconnected_and_recovers(ros_node: str, ros_master: 
     import rospy  # noqa: F401  (ros_node has initialised the node)
 
     from iropro_baxter.core.geometry import top_down
-    from iropro_baxter.teaching.recorder import RosRobotIO, teleop_to
+    from iropro_baxter.core.moves import teleop_to
+    from iropro_baxter.robot.io import RosRobotIO
     from iropro_gui.app import GuiApp, GuiConfig
     from iropro_gui.ros_link import RosLink
 

@@ -95,7 +95,7 @@ def _miss_setup(decide):  # type: ignore[no-untyped-def]
     from iropro_baxter.execution.program_executor import ProgramExecutor
     from iropro_testbed.sim_tools import place_object
     from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
-    from iropro_baxter.teaching.recorder import RosRobotIO
+    from iropro_baxter.robot.io import RosRobotIO
 
     from iropro_baxter.core.domain import Domain
 

@@ -24,7 +24,7 @@ from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecuto
 from iropro_baxter.execution.program_executor import ProgramExecutor
 from iropro_testbed.sim_tools import ground_truth
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
-from iropro_baxter.teaching.recorder import RosRobotIO
+from iropro_baxter.robot.io import RosRobotIO
 
 pytestmark = pytest.mark.ros
 

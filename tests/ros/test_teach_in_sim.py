@@ -21,7 +21,8 @@ from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom, Literal
 from iropro_testbed.sim_tools import ground_truth
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, TABLE_Z, GroundTruthWorld
-from iropro_baxter.teaching.recorder import RosRobotIO, teleop_to
+from iropro_baxter.core.moves import teleop_to
+from iropro_baxter.robot.io import RosRobotIO
 
 pytestmark = pytest.mark.ros
 Q = top_down(0.0)

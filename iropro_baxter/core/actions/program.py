@@ -11,8 +11,9 @@ A landmark's frame is its *top face* (its origin raised by half its height), so 
 short BASE grips a taller CUBE at its top instead of inside it, and a pose over a destination
 object is relative to the surface something will rest on (stacking). A pose saved while holding
 an object, relative to another landmark (a place pose), is stored with the held object's height
-taken off (:func:`carry_anchor`): at execution the *bound* held object's height is added back, so
-a taller object is released just above the destination, not pushed into it.
+taken off (:meth:`Program.append`): at execution the *bound* held object's height is added back, so
+a taller object is released just above the destination, not pushed into it. The maths of frames
+and poses (recording, binding, approach points) is in :mod:`iropro_baxter.core.poses`.
 
 Everything here is pure (no ROS) and immutable; a :class:`TaughtAction` pairs a program with its
 PDDL schema, which is what the library stores and the planner uses.
@@ -25,14 +26,11 @@ from dataclasses import dataclass, field, replace
 from typing import Mapping, Optional, Sequence, Union
 
 from ..baxter import SIDES
-from ..geometry import Pose, compose, inverse
-from ..world import Landmark
+from ..geometry import Pose
 from .schema import ActionSchema
 
 #: The robot base frame; a pose relative to it does not move with any landmark.
 BASE = "base"
-#: iRoPro's ``distance_cutoff``: a landmark farther than this is not chosen automatically.
-NEAREST_CUTOFF = 0.4
 ARMS = SIDES
 
 
@@ -109,7 +107,8 @@ class Program:
         return out
 
     def append(self, step: Step) -> "Program":
-        """Add a step; a place pose (see :func:`carry_anchor`) loses the held object's height."""
+        """Add a step; a place pose (see :func:`~iropro_baxter.core.poses.carry_anchor`) loses the held
+        object's height."""
         if isinstance(step, PoseKeyframe):
             held = held_reference(self.steps)
             if held is not None and step.reference not in (BASE, held[0]):
@@ -160,12 +159,6 @@ class TaughtAction:
         return self.schema.name
 
 
-def landmark_pose(lm: Landmark) -> Pose:
-    """T_base_landmark: the landmark's top face (positions have no height: their origin)."""
-    x, y, z = lm.position
-    return ((x, y, z + lm.dims[2] / 2), tuple(lm.orientation))  # type: ignore[return-value]
-
-
 def held_reference(steps: Sequence[Step]) -> Optional[tuple[str, float]]:
     """(reference, recorded height) of the object held after ``steps``, or None.
 
@@ -180,88 +173,3 @@ def held_reference(steps: Sequence[Step]) -> Optional[tuple[str, float]]:
         elif isinstance(s, GripperStep):
             held = (grasp.reference, grasp.ref_height) if s.close and grasp and grasp.reference != BASE else None
     return held
-
-
-def carry_anchor(steps: Sequence[Step], index: int) -> Optional[str]:
-    """The held object's reference when pose ``index`` is a place pose, else None.
-
-    A place pose is relative to a landmark other than the held object (or the base) and saved
-    while holding: its stored height excludes the held object's, which execution adds back.
-    """
-    s = steps[index]
-    if not isinstance(s, PoseKeyframe):
-        return None
-    held = held_reference(steps[:index])
-    return held[0] if held is not None and s.reference not in (BASE, held[0]) else None
-
-
-def target_pose(steps: Sequence[Step], index: int, landmarks: Mapping[str, Landmark]) -> Pose:
-    """T_base_ee for pose ``index`` with its landmarks bound: frame · pose, plus the held height."""
-    s = steps[index]
-    assert isinstance(s, PoseKeyframe)
-    (x, y, z), q = absolute_pose(s, landmarks)
-    held = carry_anchor(steps, index)
-    if held is not None:
-        lm = landmarks.get(held)
-        if lm is None:
-            raise ProgramError(f"landmark {held!r} (the held object) is not in the scene; "
-                               f"seen: {sorted(landmarks) or 'nothing'}")
-        z += lm.dims[2]
-    return ((x, y, z), q)
-
-
-def frame_pose(reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
-    """T_base_reference for a landmark name or ``base``; raises naming the missing landmark."""
-    if reference == BASE:
-        return ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
-    lm = landmarks.get(reference)
-    if lm is None:
-        raise ProgramError(f"landmark {reference!r} is not in the scene; "
-                           f"seen: {sorted(landmarks) or 'nothing'}")
-    return landmark_pose(lm)
-
-
-def relative_pose(T_base_ee: Pose, reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
-    """T_reference_ee = inv(T_base_reference) · T_base_ee."""
-    return compose(inverse(frame_pose(reference, landmarks)), T_base_ee)
-
-
-def absolute_pose(step: PoseKeyframe, landmarks: Mapping[str, Landmark]) -> Pose:
-    """T_base_ee = T_base_reference · T_reference_ee (what the executor moves to)."""
-    return compose(frame_pose(step.reference, landmarks), step.pose)
-
-
-def nearest_landmark(position: Sequence[float], landmarks: Mapping[str, Landmark],
-                     cutoff: float = NEAREST_CUTOFF) -> Optional[str]:
-    """The landmark whose origin is closest (3D) to ``position`` if within ``cutoff``, else None.
-
-    Ties go to the name that sorts first so recording is deterministic.
-    """
-    best: tuple[float, str] | None = None
-    for name in sorted(landmarks):
-        d = math.dist(position, landmarks[name].position)
-        if d <= cutoff and (best is None or d < best[0]):
-            best = (d, name)
-    return best[1] if best else None
-
-
-def make_pose_keyframe(T_base_ee: Pose, joints: Mapping[str, float], landmarks: Mapping[str, Landmark],
-                       reference: Optional[str] = None, cutoff: float = NEAREST_CUTOFF) -> PoseKeyframe:
-    """A keyframe for the current gripper pose.
-
-    ``reference`` None picks the nearest landmark within ``cutoff`` (else the base), as iRoPro
-    does; ``'base'`` or a landmark name forces that frame.
-    """
-    ref = reference if reference is not None else (nearest_landmark(T_base_ee[0], landmarks, cutoff) or BASE)
-    height = landmarks[ref].dims[2] if ref in landmarks else 0.0
-    return PoseKeyframe(ref, relative_pose(T_base_ee, ref, landmarks), dict(joints), ref_height=height)
-
-
-def rereference(step: PoseKeyframe, new_reference: str, landmarks: Mapping[str, Landmark]) -> PoseKeyframe:
-    """Same physical pose, expressed in another frame: T_new_ee = inv(T_base_new) · T_base_old · T_old_ee.
-
-    ``landmarks`` must be the scene the keyframe was recorded in (both frames' poses then).
-    """
-    height = landmarks[new_reference].dims[2] if new_reference in landmarks else 0.0
-    return replace(step, reference=new_reference, ref_height=height,
-                   pose=relative_pose(absolute_pose(step, landmarks), new_reference, landmarks))

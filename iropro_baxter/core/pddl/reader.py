@@ -18,23 +18,43 @@ from typing import Union
 
 from ..actions.schema import ActionSchema, Parameter
 from ..domain import Domain, Problem
+from ..errors import IroproInputError
 from ..names import NameError_, check_name, check_type_name
 from ..world import Atom, Literal, PredicateSig, State, TypeHierarchy, WorldError
 
 SExpr = Union[str, list["SExpr"]]
 UNSUPPORTED = {"or", "imply", "exists", "forall", "when", "either", "increase", "decrease"}
+#: Deepest parenthesis nesting read. iRoPro's PDDL is at most 6 deep ``(define (:action :effect
+#: (and (not (on ...))))``; the reader's formula walk recurses, so 5,000 nested ``(not`` raised
+#: RecursionError instead of an answer.
+MAX_DEPTH = 64
 
 
-class PddlReadError(ValueError):
+class PddlReadError(IroproInputError, ValueError):
     """The PDDL text is malformed or outside the supported subset; the message says where."""
 
 
+def _show(x: SExpr, limit: int = 80) -> str:
+    """A piece of the parsed text for a message: as PDDL, on one line, cut short."""
+    if isinstance(x, str):
+        text = x
+    else:
+        text = "(" + " ".join(_show(y, limit) for y in x[:12]) + (" ..." if len(x) > 12 else "") + ")"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def parse_sexpr(text: str) -> SExpr:
-    """One S-expression (comments stripped). Raises on unbalanced parentheses."""
+    """One S-expression (comments stripped). Raises on unbalanced parentheses and on nesting
+    deeper than :data:`MAX_DEPTH`, so that nothing after this recurses without bound."""
+    if not isinstance(text, str):
+        raise PddlReadError(f"expected PDDL text, got {type(text).__name__}")
     tokens = re.findall(r"\(|\)|[^\s()]+", re.sub(r";[^\n]*", "", text))
     stack: list[list[SExpr]] = [[]]
     for tok in tokens:
         if tok == "(":
+            if len(stack) > MAX_DEPTH:
+                raise PddlReadError(f"parentheses nested more than {MAX_DEPTH} deep; write formulas at most "
+                                    f"{MAX_DEPTH} levels deep (iRoPro's PDDL needs 6)")
             stack.append([])
         elif tok == ")":
             if len(stack) == 1:
@@ -58,7 +78,7 @@ def typed_list(items: list[SExpr], default: str = "object") -> list[tuple[str, s
     while i < len(items):
         x = items[i]
         if not isinstance(x, str):
-            raise PddlReadError(f"unexpected list {x!r} in a typed list (only single types are supported)")
+            raise PddlReadError(f"unexpected list {_show(x)} in a typed list (only single types are supported)")
         if x == "-":
             if i + 1 >= len(items) or not isinstance(items[i + 1], str):
                 raise PddlReadError("'-' must be followed by a type name")
@@ -79,7 +99,7 @@ def _sections(form: list[SExpr], kind: str) -> tuple[str, dict[str, list[SExpr]]
     actions: list[list[SExpr]] = []
     for s in form[2:]:
         if not isinstance(s, list) or not s or not isinstance(s[0], str) or not s[0].startswith(":"):
-            raise PddlReadError(f"unexpected {s!r} in the {kind}")
+            raise PddlReadError(f"unexpected {_show(s)} in the {kind}")
         key = s[0].lower()
         if key == ":action":
             actions.append(s)
@@ -131,7 +151,7 @@ def _literals(f: SExpr, where: str, allow_eq: bool) -> list[Literal]:
     if f == [] or f == ["and"]:
         return []
     if not isinstance(f, list) or not f:
-        raise PddlReadError(f"{where}: expected a literal or (and ...), got {f!r}")
+        raise PddlReadError(f"{where}: expected a literal or (and ...), got {_show(f)}")
     head = str(f[0]).lower()
     if head == "and":
         return [l for g in f[1:] for l in _literals(g, where, allow_eq)]
@@ -145,7 +165,7 @@ def _literals(f: SExpr, where: str, allow_eq: bool) -> list[Literal]:
             raise PddlReadError(f"{where}: (not ...) of a conjunction is not supported")
         return [inner[0].negate()]
     if not all(isinstance(x, str) for x in f):
-        raise PddlReadError(f"{where}: nested formula {f!r} is not supported")
+        raise PddlReadError(f"{where}: nested formula {_show(f)} is not supported")
     if head == "=" and not allow_eq:
         raise PddlReadError(f"{where}: equality is only supported in action preconditions")
     args = tuple(str(x).lower() if str(x).startswith("?") else str(x) for x in f[1:])
@@ -162,7 +182,7 @@ def read_domain(text: str) -> Domain:
     raw_preds: list[tuple[str, list[tuple[str, str]]]] = []
     for p in secs.get(":predicates", []):
         if not isinstance(p, list) or not p or not isinstance(p[0], str):
-            raise PddlReadError(f"predicates: bad declaration {p!r}")
+            raise PddlReadError(f"predicates: bad declaration {_show(p)}")
         args = typed_list(p[1:])
         used |= {t for _, t in args}
         raw_preds.append((p[0].lower(), args))

@@ -146,13 +146,4 @@ class Planner:
         return res
 
 
-def quick_plan(domain: Domain, problem: Problem, mode: str = "auto", timeout: float = 10.0) -> PlanResult:
-    """One-off planning (starts and stops a worker); prefer a long-lived :class:`Planner`."""
-    p = Planner()
-    try:
-        return p.plan(domain, problem, mode, timeout)
-    finally:
-        p.close()
-
-
-__all__ = ["Outcome", "PlanResult", "Planner", "quick_plan", "Finding"]
+__all__ = ["Outcome", "PlanResult", "Planner", "Finding"]

@@ -1,0 +1,160 @@
+"""The composition root: the one place that builds the product's parts and plugs them together.
+
+Why one place: the GUI, the ROS nodes, the Python API and the test bed's ``iropro run`` all need
+the same parts (library, robot IO, world source, planner, program executor, plan executor,
+Teacher) wired the same way: one :class:`ProgramExecutor` shared by the Teacher and the plan
+executor (so one STOP halts whichever runs), the perception client behind a clear-view move (an
+arm over the table hides objects from the camera), one planner worker per process. Before, each
+of them built its own, and the GUI and the planner node each started a Fast Downward worker.
+Nobody else calls ``Planner()`` or ``PlanExecutor(...)`` (tests of those classes may).
+
+Two levels: :func:`build_stack` composes parts it is given (pure: the unit tests pass fakes);
+:func:`ros_stack` builds the ROS adapters (:mod:`iropro_baxter.robot`) and then composes them. A
+world source is always injectable, which is how the test bed runs the product against the
+simulator's ground truth without the product importing the test bed.
+
+>>> import rospy; rospy.init_node("my_program")
+>>> stack = ros_stack("~/.ros/iropro/library.db")
+>>> stack.teacher.begin_demonstration("house", "move-base", arm="right")
+>>> ex = stack.plan_executor(domain, stack.library.actions("house"), mode="ff", timeout=20.0)
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
+
+from .api import Teacher
+from .core.actions.program import Program, TaughtAction
+from .core.domain import Domain
+from .core.library.store import Library
+from .core.ports import Detect, RobotIO, TaskPlanner, WorldSource
+from .core.world import Perceived
+from .execution.plan_executor import Decision, Failure, PlanExecutor, action_programs
+from .execution.program_executor import ProgramExecutor
+
+if TYPE_CHECKING:
+    from .robot.io import RosRobotIO
+
+#: s a detection may take before it fails (the perception node's own timeout is shorter).
+DETECT_TIMEOUT = 10.0
+
+Programs = Union[Mapping[str, Program], Sequence[TaughtAction]]
+
+
+# ------------------------------------------------------------------ single parts
+
+
+def open_library(path: Union[str, Path]) -> Library:
+    """The library file at ``path`` (``~`` expanded, its folder created): fails now on a bad path."""
+    p = Path(path).expanduser()
+    p.parent.mkdir(parents=True, exist_ok=True)
+    return Library(p)
+
+
+def task_planner(mem_mb: Optional[int] = None) -> TaskPlanner:
+    """A planner with one warm Fast Downward worker (started on first use); ``close()`` it."""
+    from .core.planning.planner import Planner
+
+    return Planner() if mem_mb is None else Planner(mem_mb)
+
+
+def program_executor(io: RobotIO) -> ProgramExecutor:
+    """Runs taught programs on ``io``."""
+    return ProgramExecutor(io)
+
+
+def plan_executor(domain: Domain, programs: Programs, *, detect: Detect, runner: ProgramExecutor,
+                  planner: Optional[TaskPlanner], mode: str = "auto", timeout: float = 10.0,
+                  decide: Optional[Callable[[Failure], Decision]] = None,
+                  confirm: Optional[Callable[[int, int, str], bool]] = None,
+                  progress: Optional[Callable[[int, int, str], None]] = None,
+                  stop_robot: Optional[Callable[[], None]] = None) -> PlanExecutor:
+    """A closed-loop executor of plans in ``domain``: programs run on ``runner``, replans go to
+    ``planner`` (with ``mode`` and ``timeout``; None: no replanning), a cancel halts ``runner``
+    (or calls ``stop_robot``). ``programs`` is action name → program, or the taught actions."""
+    progs = dict(programs) if isinstance(programs, Mapping) else action_programs(programs)
+    plan = None if planner is None else (lambda d, p: planner.plan(d, p, mode, timeout))
+    kw: dict[str, Any] = {} if decide is None else {"decide": decide}
+    return PlanExecutor(domain, progs, detect, runner.run, plan=plan, confirm=confirm, progress=progress,
+                        stop_robot=stop_robot or runner.stop, **kw)
+
+
+def ros_robot_io(enable: bool = True) -> RosRobotIO:
+    """The robot over the Baxter SDK topics (a real Baxter or baxter_sim); needs ``rospy.init_node``."""
+    from .robot.io import RosRobotIO
+
+    return RosRobotIO(enable=enable)
+
+
+def perception_world(io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT) -> WorldSource:
+    """The perception node's ``/iropro/detect`` (or ``detect``, e.g. a logging wrapper of it),
+    each time after moving an arm that is over the table out of the camera's view."""
+    from .robot.clear_view import ClearViewWorld
+
+    if detect is None:
+        from .robot.perception import detect_world
+
+        detect = functools.partial(detect_world, timeout=timeout)
+    return ClearViewWorld(io, detect)
+
+
+# ------------------------------------------------------------------ the whole stack
+
+
+@dataclass
+class Stack:
+    """Everything one process needs to teach, plan and execute, wired together."""
+
+    library: Library
+    io: RobotIO
+    world: WorldSource
+    planner: TaskPlanner
+    programs: ProgramExecutor
+    teacher: Teacher
+
+    def detect(self) -> Perceived:
+        return self.world.detect()
+
+    def plan_executor(self, domain: Domain, programs: Programs, *, mode: str = "auto", timeout: float = 10.0,
+                      detect: Optional[Detect] = None, **callbacks: Any) -> PlanExecutor:
+        """:func:`plan_executor` on this stack's world, program executor and planner; ``callbacks``:
+        ``decide``, ``confirm``, ``progress``, ``stop_robot``."""
+        return plan_executor(domain, programs, detect=detect or self.world.detect, runner=self.programs,
+                             planner=self.planner, mode=mode, timeout=timeout, **callbacks)
+
+    def stop(self) -> None:
+        """STOP: halt the running program (the arm holds) and cancel a running search."""
+        self.programs.stop()
+        self.planner.cancel()
+
+    def close(self) -> None:
+        """Stop the planner's worker (the library belongs to whoever opened it)."""
+        self.planner.close()
+
+
+def build_stack(library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None) -> Stack:
+    """Compose given parts: one program executor shared by the Teacher and plan execution; a new
+    planner unless one is given."""
+    programs = program_executor(io)
+    return Stack(library, io, world, planner if planner is not None else task_planner(), programs,
+                 Teacher(library, io, world, programs))
+
+
+def ros_stack(library: Union[Library, Any, str, Path], *, world: Optional[WorldSource] = None,
+              detect: Optional[Detect] = None, enable: bool = True, detect_timeout: float = DETECT_TIMEOUT,
+              io: Optional[RobotIO] = None, planner: Optional[TaskPlanner] = None) -> Stack:
+    """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), perception behind
+    a clear-view move (or the injected ``world``; ``detect`` replaces only the perception call),
+    a planner. ``library`` is a path or a library object (e.g. the GUI's per-thread proxy).
+    Needs ``rospy.init_node`` first."""
+    lib = open_library(library) if isinstance(library, (str, Path)) else library
+    io = io if io is not None else ros_robot_io(enable)
+    world = world if world is not None else perception_world(io, detect, detect_timeout)
+    return build_stack(lib, io, world, planner)
+
+
+__all__ = ["DETECT_TIMEOUT", "Stack", "build_stack", "ros_stack", "open_library", "task_planner", "program_executor",
+           "plan_executor", "ros_robot_io", "perception_world"]

@@ -1,0 +1,114 @@
+"""The composition root (iropro_baxter/compose.py): how the parts are wired, and that it is the only
+place in the product that builds a planner or a plan executor."""
+
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+sys.path[:0] = [str(Path(__file__).parent / "actions"), str(Path(__file__).parent / "execution")]
+
+from exec_fakes import DOMAIN, PROGRAM, FakeWorld  # noqa: E402
+from teachkit_fakes import FakeRobotWorld  # noqa: E402
+
+from iropro_baxter import compose  # noqa: E402
+from iropro_baxter.core.actions.program import TaughtAction  # noqa: E402
+from iropro_baxter.core.domain import Problem  # noqa: E402
+from iropro_baxter.core.library import Library  # noqa: E402
+from iropro_baxter.core.pddl.plans import PlanStep  # noqa: E402
+from iropro_baxter.core.planning.planner import Outcome, PlanResult  # noqa: E402
+from iropro_baxter.core.world import Atom, Literal  # noqa: E402
+from iropro_baxter.execution.plan_executor import Decision  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class RecordingPlanner:
+    """A TaskPlanner that answers a fixed one-step plan and records every call."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, float]] = []
+        self.cancelled = self.closed = 0
+
+    def plan(self, domain: Any, problem: Any, mode: str = "auto", timeout: float = 10.0) -> PlanResult:
+        self.calls.append((mode, timeout))
+        return PlanResult(Outcome.PLAN, [PlanStep("move", ("a", "posA", "posB"))])
+
+    def cancel(self) -> None:
+        self.cancelled += 1
+
+    def close(self) -> None:
+        self.closed += 1
+
+
+@pytest.fixture
+def stack(tmp_path: Path):  # type: ignore[no-untyped-def]
+    world = FakeRobotWorld({})
+    lib = compose.open_library(tmp_path / "sub" / "library.db")  # the folder is created
+    s = compose.build_stack(lib, world, world, RecordingPlanner())
+    yield s
+    lib.close()
+
+
+def test_one_program_executor_serves_the_teacher_and_plan_execution(stack) -> None:  # type: ignore[no-untyped-def]
+    assert stack.teacher.executor is stack.programs and stack.teacher.io is stack.io
+    assert stack.teacher.world is stack.world and isinstance(stack.library, Library)
+    ex = stack.plan_executor(DOMAIN, {"move": PROGRAM}, mode="ff", timeout=3.0)
+    assert ex.run_program == stack.programs.run and ex.stop_robot == stack.programs.stop
+    assert ex.detect == stack.world.detect
+    ex.plan(DOMAIN, None)  # type: ignore[arg-type]
+    assert stack.planner.calls == [("ff", 3.0)]  # replans use the stack's planner with the caller's mode
+    stack.stop()
+    stack.close()
+    assert stack.planner.cancelled == 1 and stack.planner.closed == 1
+    assert stack.programs._stop.is_set()
+
+
+def test_a_plan_executor_runs_taught_actions_closed_loop_with_the_callbacks_given() -> None:
+    world = FakeWorld({"a": "posA"})
+    world.no_effect = 1  # the first run does nothing: the executor pauses on decide
+    decided: list[str] = []
+
+    class Runner:
+        run = staticmethod(world.run)
+
+        def stop(self) -> None:
+            pass
+
+    def decide(f: Any) -> Decision:
+        decided.append(f.kind)
+        return Decision.RETRY
+
+    ex = compose.plan_executor(DOMAIN, [TaughtAction(DOMAIN.actions[0], PROGRAM)], detect=world.detect,
+                               runner=Runner(), planner=None, decide=decide)  # type: ignore[arg-type]
+    assert ex.plan is None  # no planner: no replanning
+    goal = frozenset({Literal(Atom("on", ("a", "posB")))})
+    report = ex.execute(Problem("p", world.detect().state, goal), [PlanStep("move", ("a", "posA", "posB"))])
+    assert report.success and decided == ["effects"] and len(world.runs) == 2
+
+
+def _constructions(path: Path, names: tuple[str, ...]) -> list[str]:
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+            if name in names:
+                out.append(f"{path.relative_to(ROOT)}:{node.lineno} calls {name}(...)")
+    return out
+
+
+def test_only_the_composition_root_builds_planners_and_plan_executors() -> None:
+    """One Fast Downward worker per stack and one wiring of execution: a new ``Planner()`` or
+    ``PlanExecutor(...)`` elsewhere in the product would bring back a second of either."""
+    bad: list[str] = []
+    for where in ("iropro_baxter", "gui/iropro_gui", "iropro_testbed"):
+        for f in sorted((ROOT / where).rglob("*.py")):
+            if f.name != "compose.py":
+                bad += _constructions(f, ("Planner", "PlanExecutor"))
+    assert not bad, "build these through iropro_baxter/compose.py:\n" + "\n".join(bad)
+    assert _constructions(ROOT / "iropro_baxter" / "compose.py", ("Planner", "PlanExecutor"))  # the check sees calls
