@@ -24,6 +24,7 @@ from typing import Callable, Mapping, Optional
 
 from .core.actions.inference import infer_action
 from .core.actions.program import PoseKeyframe, ProgramError, TaughtAction
+from .core.errors import IroproInputError
 from .core.library.store import Library, LibraryError
 from .core.names import NameError_, check_name
 from .core.ports import RobotIO, WorldSource
@@ -32,7 +33,7 @@ from .execution.program_executor import ExecutionError, ProgramExecutor
 from .teaching.recorder import Recorder
 
 
-class TeachingError(RuntimeError):
+class TeachingError(IroproInputError, RuntimeError):
     """A teaching request is not possible now; the message says what to do instead."""
 
 

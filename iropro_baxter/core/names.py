@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import re
 
+from .errors import IroproInputError
+
 #: Matched with ``fullmatch`` (and anchored with ``\Z``, not ``$``): ``$`` also matches before a
 #: final newline, which let ``house\n`` pass beside ``house``.
 NAME_RE = re.compile(r"\A[A-Za-z][A-Za-z0-9_-]{0,47}\Z")
@@ -20,7 +22,7 @@ RESERVED = frozenset({
 })
 
 
-class NameError_(ValueError):
+class NameError_(IroproInputError, ValueError):
     """A name is not acceptable; the message names the field and says how to fix it."""
 
 

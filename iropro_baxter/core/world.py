@@ -9,9 +9,11 @@ diffed (action inference) and used as planner search keys.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
+from .errors import IroproInputError
 from .names import check_name, check_type_name
 
 ROOT_TYPE = "element"
@@ -19,8 +21,8 @@ DEFAULT_TYPES: dict[str, str | None] = {"element": None, "position": "element", 
                                         "base": "object", "cube": "object", "roof": "object"}
 
 
-class WorldError(ValueError):
-    """Invalid types, predicates or atoms; the message names the field and the fix."""
+class WorldError(IroproInputError, ValueError):
+    """Invalid types, predicates, atoms or literals; the message names the field and the fix."""
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,7 @@ class Literal:
     atom: Atom
     positive: bool = True
 
-    def negate(self) -> "Literal":
+    def negate(self) -> Literal:
         return Literal(self.atom, not self.positive)
 
     def __str__(self) -> str:
@@ -132,6 +134,62 @@ class Literal:
         return tmpl.format(*args, p=self.atom.predicate, a=", ".join(args))
 
 
+#: A predicate name, and an argument (an object name or a ``?variable``), as a literal's text writes them.
+_PREDICATE_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+_ARGUMENT_RE = re.compile(r"^\??[A-Za-z][A-Za-z0-9_-]*$")
+
+
+def _literal_words(tokens: list[str]) -> tuple[bool, list[str]] | None:
+    """(positive, [predicate, args...]) of a tokenised literal, or None when it is malformed."""
+    positive = True
+    if tokens[:2] == ["(", "not"]:  # (not (p a b))
+        if tokens[-1:] != [")"]:
+            return None
+        positive, tokens = False, tokens[2:-1]
+        if tokens[:1] != ["("]:
+            return None
+    elif tokens[:1] == ["not"]:  # not p a b
+        positive, tokens = False, tokens[1:]
+    if tokens[:1] == ["("]:  # (p a b)
+        if tokens[-1:] != [")"]:
+            return None
+        tokens = tokens[1:-1]
+    if not tokens or "(" in tokens or ")" in tokens:
+        return None
+    return positive, tokens
+
+
+def parse_literal(text: object, field_name: str = "literal",
+                  predicates: Mapping[str, PredicateSig] | None = None) -> Literal:
+    """The one reader of a literal written as text, for every place that takes one (scenario
+    files, ROS goals, tests): ``on c2 c1``, ``not clear ?to``, or PDDL's ``(on c2 c1)`` and
+    ``(not (clear ?to))``.
+
+    Why one: three hand-written readers had three sets of rules and messages. Arguments are
+    object names or ``?variables`` (checked as names). With ``predicates`` the predicate and its
+    arity are checked too; argument *types* need the objects and are checked by
+    :func:`check_atom`. Raises :class:`WorldError` (or :class:`~iropro_baxter.core.names.NameError_`
+    for a bad argument name) whose message starts with ``field_name`` and says how to write it.
+    """
+    example = ("write 'PREDICATE ARG [ARG]' with 'not ' in front for a negation, e.g. 'on obj1 posA' or "
+               "'not clear posB', or in PDDL: (on obj1 posA), (not (clear posB))")
+    if not isinstance(text, str):
+        raise WorldError(f"{field_name}: write a condition as text, got {type(text).__name__}; {example}")
+    parsed = _literal_words(text.replace("(", " ( ").replace(")", " ) ").split())
+    if parsed is None or not _PREDICATE_RE.match(parsed[1][0]) or not all(_ARGUMENT_RE.match(a) for a in parsed[1][1:]):
+        raise WorldError(f"{field_name}: {text!r} is not a condition; {example}")
+    positive, (predicate, *args) = parsed
+    if predicates is not None:
+        sig = predicates.get(predicate)
+        if sig is None:
+            raise WorldError(f"{field_name}: unknown predicate {predicate!r}; use one of {sorted(predicates)}")
+        if len(args) != sig.arity:
+            raise WorldError(f"{field_name}: {predicate} takes {sig.arity} argument(s), got {len(args)} in {text!r}")
+    for i, a in enumerate(args):
+        check_name(a[1:] if a.startswith("?") else a, f"{field_name} argument {i + 1}")
+    return Literal(Atom(predicate, tuple(args)), positive)
+
+
 @dataclass(frozen=True)
 class State:
     """Typed objects and the atoms that hold. Closed world: absent atoms are false."""
@@ -142,7 +200,7 @@ class State:
     def holds(self, lit: Literal) -> bool:
         return (lit.atom in self.atoms) == lit.positive
 
-    def with_atoms(self, atoms: Iterable[Atom]) -> "State":
+    def with_atoms(self, atoms: Iterable[Atom]) -> State:
         return State(dict(self.objects), frozenset(atoms))
 
     def of_type(self, t: str, types: TypeHierarchy) -> list[str]:

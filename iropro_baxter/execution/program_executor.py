@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from typing import Callable, Mapping, Optional
 
 from ..core.actions.program import BASE, GripperStep, JointKeyframe, PoseKeyframe, Program, ProgramError
+from ..core.errors import Cancelled as StoppedByUser
+from ..core.errors import IroproExecutionError
 from ..core.geometry import Pose
 from ..core.moves import gripper_kind, halt_arm, resume_arm, settle_arm
 from ..core.ports import RobotIO
@@ -61,7 +63,7 @@ MAX_SPLITS = 3
 JOINT_SUBSTEP = 0.1
 
 
-class ExecutionError(RuntimeError):
+class ExecutionError(IroproExecutionError, RuntimeError):
     """A keyframe could not be executed; ``keyframe`` is 1-based (0: before the first)."""
 
     def __init__(self, keyframe: int, cause: str, step: str = "") -> None:
@@ -70,15 +72,17 @@ class ExecutionError(RuntimeError):
         self.keyframe, self.cause = keyframe, cause
 
 
-class _Discontinuous(Exception):
+class _Discontinuous(IroproExecutionError):
     """A straight line that needs another arm configuration part-way (raised before moving there)."""
 
     def __init__(self, joint: str, jump: float) -> None:
         super().__init__(f"{joint} jumps {jump:.2f} rad")
 
 
-class Cancelled(ExecutionError):
-    """Stopped by :meth:`ProgramExecutor.stop`; the arm holds its position."""
+class Cancelled(ExecutionError, StoppedByUser):
+    """Stopped by :meth:`ProgramExecutor.stop`; the arm holds its position. The program
+    executor's form of :class:`iropro_baxter.core.errors.Cancelled` (it also carries the
+    keyframe), so ``except core.errors.Cancelled`` (the GUI's job runner) catches it too."""
 
 
 @dataclass(frozen=True)

@@ -32,20 +32,9 @@ from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.pddl.plans import PlanStep
 from iropro_baxter.core.ports import WorldSource
-from iropro_baxter.core.world import Atom, Literal, WorldError
+from iropro_baxter.core.world import WorldError, parse_literal
 from iropro_baxter.execution.plan_executor import Decision, PlanExecutor
 from iropro_baxter.execution.program_executor import ExecutionError
-
-
-def parse_literal(text: str) -> Literal:
-    """``(on a b)`` or ``(not (clear a))`` → Literal; raises WorldError saying what is wrong."""
-    toks = text.replace("(", " ( ").replace(")", " ) ").split()
-    positive = True
-    if toks[:2] == ["(", "not"] and toks[-1] == ")":
-        positive, toks = False, toks[2:-1]
-    if len(toks) < 3 or toks[0] != "(" or toks[-1] != ")" or "(" in toks[1:-1] or ")" in toks[1:-1]:
-        raise WorldError(f"goal {text!r}: write a literal like (on cube1 posB) or (not (clear posA))")
-    return Literal(Atom(toks[1], tuple(toks[2:-1])), positive)
 
 
 def parse_step(text: str) -> PlanStep:
@@ -158,7 +147,7 @@ class ExecutorNode:
             self._prepare(tuple(sorted({a.program.arm for a in actions})))
             base = self.library.problem(goal.domain, goal.problem) if goal.problem else None
             goals = set(base.goals) if base else set()
-            goals |= {parse_literal(g) for g in goal.goals}
+            goals |= {parse_literal(g, "goal") for g in goal.goals}
             now = self.detect()
             init = now.state.with_atoms(now.state.atoms | (base.init.atoms if base else frozenset())) if base \
                 else now.state

@@ -15,6 +15,7 @@ import rospy
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
 
 from ..core.baxter import SIDES
+from ..core.errors import IroproRobotError
 from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
 UI_TYPES = {EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
@@ -24,7 +25,7 @@ ELECTRIC_DEFAULTS = {"velocity": 50.0, "moving_force": 40.0, "holding_force": 30
 SUCTION_DEFAULTS = {"vacuum_sensor_threshold": 18.0, "blow_off_seconds": 0.4}
 
 
-class GripperError(RuntimeError):
+class GripperError(IroproRobotError, RuntimeError):
     """A gripper command is not possible (e.g. not calibrated, no gripper mounted)."""
 
 

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from ..core.errors import IroproRobotError
 from ..core.geometry import Quat, Vec3
 from .ik import IK
 from .limb import Limb
 
 
-class NoIKSolution(RuntimeError):
+class NoIKSolution(IroproRobotError, RuntimeError):
     """The pose cannot be reached; the message names it."""
 
 

@@ -15,12 +15,13 @@ from iropro_msgs.msg import Landmark as LandmarkMsg
 from iropro_msgs.msg import WorldState
 from iropro_msgs.srv import DetectWorld
 
+from ..core.errors import IroproPerceptionError
 from ..core.world import Atom, Landmark, Perceived, State
 
 DETECT_SERVICE = "/iropro/detect"
 
 
-class PerceptionFailed(RuntimeError):
+class PerceptionFailed(IroproPerceptionError, RuntimeError):
     """The detect service answered with an error (its message says why)."""
 
 

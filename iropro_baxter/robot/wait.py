@@ -20,12 +20,14 @@ from typing import Callable, Optional
 
 import rospy
 
+from ..core.errors import IroproRobotError
+
 #: Wall-clock seconds without a state message after which the robot counts as lost. The robot and
 #: baxter_sim publish their state at 100 Hz; 3 s tolerates a heavily loaded machine.
 LOST_AFTER = 3.0
 
 
-class RobotTimeout(TimeoutError):
+class RobotTimeout(IroproRobotError, TimeoutError):
     """The robot did not reach the expected state in time; the message says what was awaited."""
 
 

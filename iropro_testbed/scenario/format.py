@@ -9,7 +9,6 @@ e.g. ``operations[2].demonstrate.arm: 'middle' is not an arm; use left or right`
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -17,15 +16,15 @@ from typing import Any, Mapping
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
+from iropro_baxter.core.errors import IroproInputError
 from iropro_baxter.core.names import NameError_, check_name
-from iropro_baxter.core.world import DEFAULT_TYPES
+from iropro_baxter.core.world import DEFAULT_PREDICATES, DEFAULT_TYPES, WorldError
+from iropro_baxter.core.world import parse_literal as read_literal
 
 MAX_FILE_BYTES = 256 * 1024
-PREDICATES = {"clear": 1, "on": 2, "stackable": 2, "flat": 1, "thin": 1}
-LITERAL_RE = re.compile(r"^\s*(not\s+)?([a-z]+)\s+([A-Za-z?][\w?-]*)(?:\s+([A-Za-z?][\w?-]*))?\s*$")
 
 
-class ScenarioError(ValueError):
+class ScenarioError(IroproInputError, ValueError):
     """A scenario file is invalid; the message names the field and the fix."""
 
 
@@ -143,21 +142,14 @@ def _name(value: Any, path: str) -> str:
 
 
 def parse_literal(text: Any, path: str) -> LiteralSpec:
-    """``"on c2 c1"``, ``"not clear ?to"`` → :class:`LiteralSpec`."""
-    if not isinstance(text, str):
-        raise ScenarioError(f"{path}: write a condition as text, e.g. 'on obj1 posA' or 'not clear posB'")
-    m = LITERAL_RE.match(text)
-    if not m:
-        raise ScenarioError(f"{path}: {text!r} is not a condition; write 'PREDICATE ARG [ARG]', e.g. 'on obj1 posA'")
-    neg, pred, a1, a2 = m.groups()
-    if pred not in PREDICATES:
-        raise ScenarioError(f"{path}: unknown predicate {pred!r}; use one of {sorted(PREDICATES)}")
-    args = tuple(a for a in (a1, a2) if a)
-    if len(args) != PREDICATES[pred]:
-        raise ScenarioError(f"{path}: {pred} takes {PREDICATES[pred]} argument(s), got {len(args)} in {text!r}")
-    for i, a in enumerate(args):
-        _name(a.lstrip("?"), f"{path} argument {i + 1}")
-    return LiteralSpec(pred, args, positive=not neg)
+    """``"on c2 c1"``, ``"not clear ?to"`` (or PDDL's ``(on c2 c1)``) → :class:`LiteralSpec`, read by
+    the core's literal reader (:func:`iropro_baxter.core.world.parse_literal`: same rules and
+    messages as everywhere else) over the default predicates."""
+    try:
+        lit = read_literal(text, path, DEFAULT_PREDICATES)
+    except (WorldError, NameError_) as e:
+        raise ScenarioError(str(e)) from None
+    return LiteralSpec(lit.atom.predicate, lit.atom.args, positive=lit.positive)
 
 
 def _literals(value: Any, path: str) -> tuple[LiteralSpec, ...]:

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field, replace
 from typing import Mapping, Optional, Sequence, Union
 
 from ..baxter import SIDES
+from ..errors import IroproInputError
 from ..geometry import Pose
 from .schema import ActionSchema
 
@@ -34,7 +35,7 @@ BASE = "base"
 ARMS = SIDES
 
 
-class ProgramError(ValueError):
+class ProgramError(IroproInputError, ValueError):
     """An invalid program or step; the message names the step and the fix."""
 
 

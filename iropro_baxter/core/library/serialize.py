@@ -13,6 +13,7 @@ from typing import Any, Callable, Mapping
 from ..actions.program import GripperStep, JointKeyframe, PoseKeyframe, Program, Step, TaughtAction
 from ..actions.schema import ActionSchema, Parameter
 from ..domain import Problem
+from ..errors import IroproInputError
 from ..world import Atom, Literal, PredicateSig, State, TypeHierarchy
 
 FORMAT = "iropro-domain"
@@ -21,7 +22,7 @@ FORMAT_VERSION = 1
 MAX_IMPORT_BYTES = 2_000_000
 
 
-class FormatError(ValueError):
+class FormatError(IroproInputError, ValueError):
     """A JSON document does not have the expected shape; the message names the field."""
 
 

@@ -19,6 +19,7 @@ from typing import Any, Callable, Iterator, Optional
 from ..actions.edits import EditError, validate_action
 from ..actions.program import TaughtAction
 from ..domain import Domain, Problem
+from ..errors import IroproInputError
 from ..names import NameError_, check_name
 from ..world import DEFAULT_PREDICATES, TypeHierarchy, WorldError
 from . import serialize as S
@@ -45,7 +46,7 @@ CREATE TABLE plans (id INTEGER PRIMARY KEY,
 """
 
 
-class LibraryError(RuntimeError):
+class LibraryError(IroproInputError, RuntimeError):
     """The library file or a request is unusable; the message says which and what to do."""
 
 

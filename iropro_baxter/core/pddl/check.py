@@ -10,8 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..errors import IroproInputError
 
-class CheckError(ValueError):
+
+class CheckError(IroproInputError, ValueError):
     """The independent parser rejected the text; the message is its own."""
 
 

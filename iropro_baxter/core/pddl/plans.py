@@ -11,6 +11,8 @@ import re
 from dataclasses import dataclass
 from typing import Mapping
 
+from ..errors import IroproInputError
+
 
 @dataclass(frozen=True)
 class PlanStep:
@@ -21,7 +23,7 @@ class PlanStep:
         return f"({' '.join((self.action,) + self.args)})"
 
 
-class PlanParseError(ValueError):
+class PlanParseError(IroproInputError, ValueError):
     """The planner's plan text names something we do not know or is malformed."""
 
 

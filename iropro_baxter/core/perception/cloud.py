@@ -14,8 +14,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..errors import IroproPerceptionError
 
-class PerceptionError(ValueError):
+
+class PerceptionError(IroproPerceptionError, ValueError):
     """Perception could not produce a world state; the message names the problem and the fix."""
 
 
