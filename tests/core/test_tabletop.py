@@ -5,8 +5,18 @@ from __future__ import annotations
 import pytest
 
 from iropro_baxter.core import tabletop
-from iropro_baxter.core.tabletop import (DEFAULT_POSITIONS, MARK_DIMS, OBJECT_TYPES, ON_RADIUS, REST_TOLERANCE, TABLE,
-                                         Body, on_clear_atoms, position_xy, support)
+from iropro_baxter.core.tabletop import (
+    DEFAULT_POSITIONS,
+    MARK_DIMS,
+    OBJECT_TYPES,
+    ON_RADIUS,
+    REST_TOLERANCE,
+    TABLE,
+    Body,
+    on_clear_atoms,
+    position_xy,
+    support,
+)
 from iropro_baxter.core.world import Atom
 
 Z = TABLE.top_z
