@@ -12,9 +12,10 @@ from typing import TYPE_CHECKING, Callable, Mapping, Optional, Sequence
 
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.actions.program import BASE, PoseKeyframe, Program, TaughtAction
+from iropro_baxter.core.errors import IroproInputError
 from iropro_baxter.core.world import Literal
 
-from .controller import next_name
+from .controller import Topic, next_name
 
 if TYPE_CHECKING:
     from .controller import Controller
@@ -39,13 +40,13 @@ class ActionEditor:
             self.ctl.library.action(self.ctl.need_domain(), name)
             self.name, self.undo_stack = name, []
             self.ctl.say("editor", "")
-            self.ctl.emit("editor")
+            self.ctl.emit(Topic.EDITOR)
             return True
         return False
 
     def close(self) -> None:
         self.name, self.undo_stack = None, []
-        self.ctl.emit("editor")
+        self.ctl.emit(Topic.EDITOR)
 
     def action(self) -> Optional[TaughtAction]:
         if self.name is None or self.ctl.domain is None:
@@ -76,9 +77,9 @@ class ActionEditor:
             objs = ", ".join(f"{n} ({t})" for n, t in sorted(before.state.objects.items()))
             self.ctl.say("demo", f"Recording '{name}' with the {arm} arm. Detected: {objs}. Move the gripper "
                          "(drag the gizmo), save poses and open/close the gripper, then press Finish.")
-            self.ctl.emit("detected", "demo")
+            self.ctl.emit(Topic.DETECTED, Topic.DEMO)
             return True
-        self.ctl.emit("demo")
+        self.ctl.emit(Topic.DEMO)
         return False
 
     def demo_steps(self) -> list[str]:
@@ -102,14 +103,14 @@ class ActionEditor:
             resume_arm(io, self.arm)  # the user moves the arm again: an earlier STOP's halt ends here
             teleop_to(io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3)
             return True
-        self.ctl.emit("demo")  # the panel puts the gizmo back where the arm is
+        self.ctl.emit(Topic.DEMO)  # the panel puts the gizmo back where the arm is
         return False
 
     def save_pose(self, reference: str = NEAREST) -> bool:
         with self.ctl.guard("demo", locked=False):
             step = self.ctl.teacher.save_pose(None if reference == NEAREST else reference)
             self.ctl.say("demo", f"Saved: {step.describe()}")
-            self.ctl.emit("demo")
+            self.ctl.emit(Topic.DEMO)
             return True
         return False
 
@@ -118,14 +119,14 @@ class ActionEditor:
             held = self.ctl.teacher.gripper(close)
             what = ("closed: holding something" if held else "closed: nothing held") if close else "opened"
             self.ctl.say("demo", f"Gripper {what}")
-            self.ctl.emit("demo")
+            self.ctl.emit(Topic.DEMO)
             return True
         return False
 
     def delete_step(self, index: int) -> bool:
         with self.ctl.guard("demo"):
             self.ctl.teacher.delete_step(index)
-            self.ctl.emit("demo")
+            self.ctl.emit(Topic.DEMO)
             return True
         return False
 
@@ -134,25 +135,25 @@ class ActionEditor:
         with self.ctl.guard("demo"):
             demo = self.ctl.teacher.demo
             if demo is None or not 0 < index < len(demo.recorder.program.steps):
-                raise ValueError(f"step {index + 1} cannot move up")
+                raise IroproInputError(f"step {index + 1} cannot move up")
             steps = list(demo.recorder.program.steps)
             steps[index - 1], steps[index] = steps[index], steps[index - 1]
             demo.recorder.program = Program(demo.recorder.arm, tuple(steps))
-            self.ctl.emit("demo")
+            self.ctl.emit(Topic.DEMO)
             return True
         return False
 
     def set_step_reference(self, index: int, reference: str) -> bool:
         with self.ctl.guard("demo"):
             self.ctl.teacher.set_reference(index, reference)
-            self.ctl.emit("demo")
+            self.ctl.emit(Topic.DEMO)
             return True
         return False
 
     def cancel_demo(self) -> None:
         self.ctl.teacher.cancel()
         self.ctl.say("demo", "Demonstration cancelled")
-        self.ctl.emit("demo")
+        self.ctl.emit(Topic.DEMO)
 
     def finish_demo(self) -> bool:
         """Detect the scene after (O2), infer conditions, store, open the new action (a job)."""
@@ -161,16 +162,16 @@ class ActionEditor:
             self.name, self.undo_stack = action.name, []
             self.ctl.say("demo", f"Robot learned the action {action.schema.signature()}. "
                          "Check its conditions in '3. Conditions'.")
-            self.ctl.emit("demo", "actions", "editor")
+            self.ctl.emit(Topic.DEMO, Topic.ACTIONS, Topic.EDITOR)
             return True
-        self.ctl.emit("demo")
+        self.ctl.emit(Topic.DEMO)
         return False
 
     def replay(self, binding: Mapping[str, str]) -> bool:
         """Run the open action on the chosen objects (a job)."""
         with self.ctl.guard("demo", locked=False):
             if self.name is None:
-                raise ValueError("Open an action to replay it")
+                raise IroproInputError("Open an action to replay it")
             self.ctl.say("demo", f"Replaying action {self.name}")
             self.ctl.teacher.execute_action(self.ctl.need_domain(), self.name, dict(binding))
             self.ctl.say("demo", f"Replayed {self.name}")
@@ -194,13 +195,13 @@ class ActionEditor:
     def _edit(self, area: str, fn: Callable[[TaughtAction], TaughtAction], done: str) -> bool:
         with self.ctl.guard(area):
             if self.name is None:
-                raise ValueError("Open an action first")
+                raise IroproInputError("Open an action first")
             before = self.ctl.library.action(self.ctl.need_domain(), self.name)
             after = self.ctl.library.edit_action(self.ctl.domain, self.name, fn)  # type: ignore[arg-type]
             self.undo_stack = (self.undo_stack + [before])[-UNDO_DEPTH:]
             self.name = after.name
             self.ctl.say(area, done)
-            self.ctl.emit("editor", "actions")
+            self.ctl.emit(Topic.EDITOR, Topic.ACTIONS)
             return True
         return False
 
@@ -260,11 +261,11 @@ class ActionEditor:
         """Put back the version before the last edit (also undoes a rename)."""
         with self.ctl.guard("editor"):
             if not self.undo_stack or self.name is None:
-                raise ValueError("Nothing to undo")
+                raise IroproInputError("Nothing to undo")
             prev = self.undo_stack.pop()
             self.ctl.library.edit_action(self.ctl.need_domain(), self.name, lambda _a: prev)
             self.name = prev.name
             self.ctl.say("editor", "Undone")
-            self.ctl.emit("editor", "actions")
+            self.ctl.emit(Topic.EDITOR, Topic.ACTIONS)
             return True
         return False

@@ -4,45 +4,49 @@ Why a controller: viser callbacks run on a thread pool and are hard to drive fro
 only translate clicks into one call here (or a job that calls here) and redraw from this state
 when told a *topic* changed. The controller adds no domain logic: it calls the library, the
 Teacher, the edits module, the planner and the simulation, and turns their errors into the
-user-facing message of the area where the user acted (shown in place by the panel).
+message of the area where the user acted (shown in place by the panel): an
+:class:`~iropro_baxter.core.errors.IroproError` with its own message, anything else (a bug) as
+"internal error: ..." with the traceback in the ``iropro_gui`` log.
 
-Topics: ``domains``, ``actions``, ``editor``, ``demo``, ``detected``, ``problems``, ``problem``,
-``plan``, ``debug``, ``execution``, ``messages``.
+Topics (what changed, for the panels to redraw): :class:`Topic`.
 """
 
 from __future__ import annotations
 
-import re
+import logging
 import threading
-import traceback
 from contextlib import contextmanager
+from enum import StrEnum
 from typing import Callable, Iterator, Optional
 
-from iropro_baxter.api import ExecutionError, Teacher, TeachingError
-from iropro_baxter.core.actions.edits import EditError
+from iropro_baxter.api import Teacher, TeachingError
 from iropro_baxter.core.actions.program import TaughtAction
+from iropro_baxter.core.errors import IroproError, internal_error_text
 from iropro_baxter.core.library.store import Library, LibraryError
-from iropro_baxter.core.names import NameError_
-from iropro_baxter.core.world import Atom, Literal, Perceived, WorldError
+from iropro_baxter.core.world import Perceived
 
-#: Errors whose message is written for the user (shown in place, never as a crash).
-USER_ERRORS: tuple[type[BaseException], ...] = (EditError, WorldError, LibraryError, TeachingError, NameError_,
-                                                ExecutionError, ValueError, RuntimeError, TimeoutError)
+log = logging.getLogger("iropro_gui")
+
+
+class Topic(StrEnum):
+    """What changed, as :meth:`Controller.emit` tells the panels (compares equal to its word)."""
+
+    DOMAINS = "domains"  # the list of users or the selected one
+    ACTIONS = "actions"  # the action list
+    EDITOR = "editor"  # the open action
+    DEMO = "demo"  # the demonstration in progress
+    DETECTED = "detected"  # a new detection of the scene
+    PROBLEMS = "problems"  # the problem list
+    PROBLEM = "problem"  # the open problem's draft
+    PLAN = "plan"  # the last plan result
+    DEBUG = "debug"  # the diagnosis and the simulation
+    EXECUTION = "execution"  # the plan execution's state and questions
+    MESSAGES = "messages"  # an in-place message
+
 
 #: The predicate choices of the row editor, as iRoPro words them ("is clear/thin/flat/on/stackable").
 PREDICATE_LABELS: dict[str, str] = {"on": "is on", "clear": "is clear", "stackable": "is stackable on",
                                     "flat": "is flat", "thin": "is thin"}
-
-
-def parse_literal(text: str) -> Literal:
-    """``(clear ?to)`` or ``(not (on a b))`` (the diagnosis' Fix.literal) as a Literal."""
-    words = re.findall(r"[^\s()]+", text)
-    positive = not (words and words[0].lower() == "not")
-    if not positive:
-        words = words[1:]
-    if not words:
-        raise ValueError(f"not a literal: {text!r}")
-    return Literal(Atom(words[0], tuple(words[1:])), positive)
 
 
 def next_name(prefix: str, existing: list[str]) -> str:
@@ -76,29 +80,32 @@ class Controller:
             self.domain = doms[0]
 
     # ------------------------------------------------------------ events and messages
-    def on_change(self, fn: Callable[[str], None]) -> None:
+    def on_change(self, fn: Callable[[Topic], None]) -> None:
         self._listeners.append(fn)
 
-    def emit(self, *topics: str) -> None:
+    def emit(self, *topics: Topic) -> None:
         for t in topics:
             for fn in list(self._listeners):
                 try:
                     fn(t)
                 except Exception:  # a broken panel must not break the action
-                    traceback.print_exc()
+                    log.exception("gui: a panel failed to redraw %r", t)
 
     def say(self, area: str, text: str) -> None:
         """Set the message shown in place in ``area`` ('' clears it)."""
         self.messages[area] = text
-        self.emit("messages")
+        self.emit(Topic.MESSAGES)
 
     def message(self, area: str) -> str:
         return self.messages.get(area, "")
 
     @contextmanager
     def guard(self, area: str, locked: bool = True) -> Iterator[None]:
-        """Run an operation; a user error becomes ``area``'s message instead of an exception.
+        """Run an operation; an error becomes ``area``'s message instead of an exception.
 
+        An :class:`IroproError` shows its message (written for the user); any other exception
+        is a bug: ``area`` says "internal error: <type>: <message> (details in the log)" and the
+        traceback is logged. Either way the operation returns as refused and the GUI goes on.
         Quick edits hold the lock (two tabs clicking at once); robot and planner work in jobs
         passes ``locked=False`` so edits stay possible while the robot moves.
         """
@@ -106,8 +113,11 @@ class Controller:
             self.lock.acquire()
         try:
             yield
-        except USER_ERRORS as e:
+        except IroproError as e:
             self.say(area, str(e) or type(e).__name__)
+        except Exception as e:  # a bug, not the user's doing
+            log.exception("gui: internal error in the %r area", area)
+            self.say(area, internal_error_text(e))
         finally:
             if locked:
                 self.lock.release()
@@ -123,7 +133,7 @@ class Controller:
         p = self._detect()
         with self.lock:
             self.detected = p
-        self.emit("detected")
+        self.emit(Topic.DETECTED)
         return p
 
     # ------------------------------------------------------------ domains ("users")
@@ -138,7 +148,7 @@ class Controller:
             self.actions_ed.close()
             self.problems_ed.close()
             self.say("domains", f"Created user '{name}'")
-            self.emit("domains", "actions", "problems")
+            self.emit(Topic.DOMAINS, Topic.ACTIONS, Topic.PROBLEMS)
             return True
         return False
 
@@ -151,7 +161,7 @@ class Controller:
                 self.actions_ed.close()
                 self.problems_ed.close()
                 self.say("domains", "")
-                self.emit("domains", "actions", "problems")
+                self.emit(Topic.DOMAINS, Topic.ACTIONS, Topic.PROBLEMS)
             return True
         return False
 
@@ -168,7 +178,7 @@ class Controller:
                 self.actions_ed.close()
                 self.problems_ed.close()
             self.say("domains", f"Deleted user '{name}'")
-            self.emit("domains", "actions", "problems")
+            self.emit(Topic.DOMAINS, Topic.ACTIONS, Topic.PROBLEMS)
             return True
         return False
 
@@ -184,7 +194,7 @@ class Controller:
         with self.guard("actions"):
             new = self.library.copy_action(self.need_domain(), name)
             self.say("actions", f"Copied '{name}' to '{new.name}'")
-            self.emit("actions")
+            self.emit(Topic.ACTIONS)
             return True
         return False
 
@@ -197,7 +207,7 @@ class Controller:
             if self.actions_ed.name == name:
                 self.actions_ed.close()
             self.say("actions", f"Deleted action '{name}'")
-            self.emit("actions")
+            self.emit(Topic.ACTIONS)
             return True
         return False
 
@@ -208,10 +218,10 @@ class Controller:
         try:
             self.teacher.stop()
         except Exception:
-            traceback.print_exc()
+            log.exception("gui: STOP could not stop the robot's program")
         cancel = getattr(self.planner, "cancel", None)
         if cancel is not None:
             try:
                 cancel()
             except Exception:
-                traceback.print_exc()
+                log.exception("gui: STOP could not cancel the planner")

@@ -4,20 +4,41 @@ GUI callbacks must return at once (viser runs them on a thread pool; a blocked c
 nothing else but two clicks would race). They call :meth:`JobRunner.submit` and return; the job
 runs on the worker thread, reports progress through the ``Job`` it receives, and may be
 cancelled (the stop button). Listeners (the status panel) are told about every change.
+
+A job that fails with an :class:`~iropro_baxter.core.errors.IroproError` shows that error's
+message (it is written for the user); any other exception is a bug: the job shows
+"internal error: <type>: <message> (details in the log)" and the traceback goes to the
+``iropro_gui`` logger (Python logging: stderr, or the node's log when rospy configured logging).
 """
 
 from __future__ import annotations
 
+import logging
 import queue
 import threading
 import time
-import traceback
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Callable, Optional
 
+from iropro_baxter.core.errors import Cancelled, IroproError, internal_error_text
 
-class Cancelled(Exception):
-    """Raised inside a job by :meth:`Job.check` after the user pressed stop."""
+log = logging.getLogger("iropro_gui")
+
+
+class JobState(StrEnum):
+    """Where a :class:`Job` is in its life (compares equal to the old state words)."""
+
+    QUEUED = "queued"
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    @property
+    def active(self) -> bool:
+        """Queued or running: the progress bar shows."""
+        return self in (JobState.QUEUED, JobState.RUNNING)
 
 
 @dataclass
@@ -25,16 +46,16 @@ class Job:
     """A unit of long work and its observable status."""
 
     title: str
-    fn: Callable[["Job"], object]
+    fn: Callable[[Job], object]
     progress: float = 0.0  # 0..1
     message: str = ""
-    state: str = "queued"  # queued | running | done | failed | cancelled
+    state: JobState = JobState.QUEUED
     result: object = None
-    error: str = ""
+    error: str = ""  # what the user sees when the job failed or was cancelled
     started: float = 0.0
     finished: float = 0.0
     _cancel: threading.Event = field(default_factory=threading.Event, repr=False)
-    _notify: Callable[["Job"], None] = field(default=lambda j: None, repr=False)
+    _notify: Callable[[Job], None] = field(default=lambda j: None, repr=False)
     done_event: threading.Event = field(default_factory=threading.Event, repr=False)
 
     def report(self, progress: float, message: str = "") -> None:
@@ -61,7 +82,7 @@ class JobRunner:
     """Runs submitted jobs one at a time on a daemon worker thread."""
 
     def __init__(self) -> None:
-        self._queue: "queue.Queue[Optional[Job]]" = queue.Queue()
+        self._queue: queue.Queue[Optional[Job]] = queue.Queue()
         self._listeners: list[Callable[[Job], None]] = []
         self.current: Job | None = None
         self.history: list[Job] = []
@@ -76,7 +97,7 @@ class JobRunner:
             try:
                 fn(job)
             except Exception:
-                traceback.print_exc()
+                log.exception("gui: a job listener failed")
 
     def submit(self, title: str, fn: Callable[[Job], object]) -> Job:
         """Queue ``fn(job)``; returns at once."""
@@ -96,7 +117,7 @@ class JobRunner:
             except queue.Empty:
                 break
             if job is not None:
-                job.state = "cancelled"
+                job.state = JobState.CANCELLED
                 job.done_event.set()
                 self._emit(job)
         if self.current is not None:
@@ -108,21 +129,29 @@ class JobRunner:
             if job is None:
                 return
             self.current = job
-            job.state, job.started = "running", time.monotonic()
+            job.state, job.started = JobState.RUNNING, time.monotonic()
             self._emit(job)
-            try:
-                job.result = job.fn(job)
-                job.state = "done"
-                job.progress = 1.0
-            except Cancelled as e:
-                job.state, job.error = "cancelled", str(e)
-            except Exception as e:  # shown to the user; the GUI keeps running
-                job.state, job.error = "failed", str(e) or type(e).__name__
+            self._execute(job)
             job.finished = time.monotonic()
             self.current = None
             self.history = (self.history + [job])[-50:]
             job.done_event.set()
             self._emit(job)
+
+    @staticmethod
+    def _execute(job: Job) -> None:
+        """Run the job; an error becomes its state and its user-facing text, never a crash."""
+        try:
+            job.result = job.fn(job)
+            job.state = JobState.DONE
+            job.progress = 1.0
+        except Cancelled as e:
+            job.state, job.error = JobState.CANCELLED, str(e) or "stopped by the user"
+        except IroproError as e:  # written for the user
+            job.state, job.error = JobState.FAILED, str(e) or type(e).__name__
+        except Exception as e:  # a bug: say so, and keep the traceback for the developer
+            log.exception("gui: job %r failed with an internal error", job.title)
+            job.state, job.error = JobState.FAILED, internal_error_text(e)
 
     def shutdown(self) -> None:
         self.cancel_all()

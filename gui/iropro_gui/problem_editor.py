@@ -9,14 +9,17 @@ Solving, the plan simulation and execution call the planner, ``simulate`` and th
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import TYPE_CHECKING, Any, Optional
 
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.domain import Problem
+from iropro_baxter.core.errors import IroproInputError
+from iropro_baxter.core.planning.diagnosis import Fix, FixKind
 from iropro_baxter.core.planning.simulate import Simulation, describe_state, simulate
 from iropro_baxter.core.world import Atom, Literal, State, check_atom
 
-from .controller import next_name, parse_literal
+from .controller import Topic, next_name
 from .execution import Pause
 
 if TYPE_CHECKING:
@@ -25,6 +28,15 @@ if TYPE_CHECKING:
 NO_PLAN = "Baxter couldn't find a way to achieve the goal with the existing actions and their conditions."
 PLAN_HEAD = "Baxter has found the following plan to reach your goal:"
 UNDO_DEPTH = 20
+
+
+class ExecState(StrEnum):
+    """The plan execution as the Problems tab shows it."""
+
+    IDLE = "idle"
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
 
 
 @dataclass
@@ -37,21 +49,21 @@ class Draft:
     def problem(self) -> Problem:
         return Problem(self.name, State(dict(self.objects), frozenset(self.atoms)), frozenset(self.goals))
 
-    def copy(self) -> "Draft":
+    def copy(self) -> Draft:
         return Draft(self.name, dict(self.objects), set(self.atoms), set(self.goals))
 
 
 class ProblemEditor:
     """The open problem, its last plan result and simulation, and the execution state."""
 
-    def __init__(self, ctl: "Controller") -> None:
+    def __init__(self, ctl: Controller) -> None:
         self.ctl = ctl
         self.draft: Optional[Draft] = None
         self.undo_stack: list[Draft] = []
         self.result: Any = None  # PlanResult
         self.simulation: Optional[Simulation] = None
         self.sim_index = 0
-        self.exec_state = "idle"  # idle | running | done | failed
+        self.exec_state = ExecState.IDLE
         self.exec_step = 0
         self.pause = Pause()
         self.executor: Any = None  # the PlanExecutor while a plan runs
@@ -78,21 +90,21 @@ class ProblemEditor:
             self.ctl.library.delete_problem(self.ctl.need_domain(), name)
             if self.draft is not None and self.draft.name == name:
                 self.close()
-            self.ctl.emit("problems")
+            self.ctl.emit(Topic.PROBLEMS)
             return True
         return False
 
     def close(self) -> None:
         self.draft, self.undo_stack, self.result, self.simulation = None, [], None, None
-        self.ctl.emit("problem", "plan", "debug")
+        self.ctl.emit(Topic.PROBLEM, Topic.PLAN, Topic.DEBUG)
 
     def _set(self, draft: Draft) -> None:
         self.draft, self.undo_stack, self.result, self.simulation = draft, [], None, None
-        self.ctl.emit("problems", "problem", "plan", "debug")
+        self.ctl.emit(Topic.PROBLEMS, Topic.PROBLEM, Topic.PLAN, Topic.DEBUG)
 
     def _need(self) -> Draft:
         if self.draft is None:
-            raise ValueError("Create or open a problem first (+ new problem)")
+            raise IroproInputError("Create or open a problem first (+ new problem)")
         return self.draft
 
     def _store(self) -> None:
@@ -100,7 +112,7 @@ class ProblemEditor:
         d = self._need()
         if d.goals:
             self.ctl.library.save_problem(self.ctl.need_domain(), d.problem())
-            self.ctl.emit("problems")
+            self.ctl.emit(Topic.PROBLEMS)
 
     def _change(self, area: str, fn: Any, done: str) -> bool:
         """Apply ``fn(draft_copy)`` (raises on invalid), keep the old draft for undo, store."""
@@ -116,7 +128,7 @@ class ProblemEditor:
                 raise
             self.undo_stack = (self.undo_stack + [old])[-UNDO_DEPTH:]
             self.ctl.say(area, done)
-            self.ctl.emit("problem")
+            self.ctl.emit(Topic.PROBLEM)
             return True
         return False
 
@@ -206,11 +218,11 @@ class ProblemEditor:
     def undo(self) -> bool:
         with self.ctl.guard("problem"):
             if not self.undo_stack:
-                raise ValueError("Nothing to undo")
+                raise IroproInputError("Nothing to undo")
             self.draft = self.undo_stack.pop()
             self._store()
             self.ctl.say("problem", "Undone")
-            self.ctl.emit("problem")
+            self.ctl.emit(Topic.PROBLEM)
             return True
         return False
 
@@ -231,7 +243,7 @@ class ProblemEditor:
                 self.ctl.say("plan", f"{PLAN_HEAD}" if res.steps else "The goal is already true: nothing to do.")
             else:
                 self.ctl.say("plan", f"{NO_PLAN} ({res.message}) See the Debug tab.")
-            self.ctl.emit("plan", "debug")
+            self.ctl.emit(Topic.PLAN, Topic.DEBUG)
             return bool(res.ok)
         return False
 
@@ -249,36 +261,38 @@ class ProblemEditor:
         with self.ctl.guard("debug"):
             diag = self.diagnosis()
             if diag is None:
-                raise ValueError("No diagnosis: solve a problem first")
-            f = diag.findings[finding].fixes[fix]
+                raise IroproInputError("No diagnosis: solve a problem first")
+            f: Fix = diag.findings[finding].fixes[fix]
             dom = self.ctl.library.domain(self.ctl.need_domain())
-            if f.kind in ("add_precondition", "remove_precondition", "change_parameter_type"):
-                if f.kind == "change_parameter_type":
-                    fn = lambda a: edits.change_type(a, f.parameter, f.new_type, dom.types, dom.predicates)
-                else:
-                    lit, op = parse_literal(f.literal), (edits.add_literal if f.kind == "add_precondition"
-                                                         else edits.remove_literal)
-                    fn = lambda a: op(a, "precondition", lit, dom.types, dom.predicates)
-                self.ctl.library.edit_action(self.ctl.domain, f.action, fn)  # type: ignore[arg-type]
-                self.ctl.emit("actions", "editor")
-            elif f.kind == "add_fact":
-                lit = parse_literal(f.literal)
+            lit = f.literal
+            if f.kind is FixKind.CHANGE_PARAMETER_TYPE and f.action and f.parameter and f.new_type:
+                param, new_type = f.parameter, f.new_type
+                self._edit_action(f.action, lambda a: edits.change_type(a, param, new_type, dom.types, dom.predicates))
+            elif f.kind in (FixKind.ADD_PRECONDITION, FixKind.REMOVE_PRECONDITION) and f.action and lit is not None:
+                op = edits.add_literal if f.kind is FixKind.ADD_PRECONDITION else edits.remove_literal
+                self._edit_action(f.action, lambda a: op(a, "precondition", lit, dom.types, dom.predicates))
+            elif f.kind is FixKind.ADD_FACT and lit is not None:
                 if not self._change("debug", lambda d: d.atoms.add(lit.atom), ""):
                     return False
-            elif f.kind == "remove_goal" and f.literal:
-                lit = parse_literal(f.literal)
+            elif f.kind is FixKind.REMOVE_GOAL and lit is not None:
                 if not self._change("debug", lambda d: d.goals.difference_update({lit, Literal(lit.atom)}), ""):
                     return False
-            else:
-                raise ValueError(f"{f.text}: do this in the Actions tab (+ new action)")
+            elif f.kind is FixKind.REMOVE_GOAL:  # no literal: the user picks which goal
+                raise IroproInputError(f"{f.text}: delete it in the goal list (2. Goal State)")
+            else:  # teach_action
+                raise IroproInputError(f"{f.text}: do this in the Actions tab (+ new action)")
             self.ctl.say("debug", f"Done: {f.text}. Press Solve again.")
             return True
         return False
 
+    def _edit_action(self, name: str, fn: Any) -> None:
+        self.ctl.library.edit_action(self.ctl.need_domain(), name, fn)
+        self.ctl.emit(Topic.ACTIONS, Topic.EDITOR)
+
     def sim_move(self, delta: int) -> None:
         if self.simulation is not None and self.simulation.steps:
             self.sim_index = max(0, min(len(self.simulation.steps) - 1, self.sim_index + delta))
-            self.ctl.emit("debug")
+            self.ctl.emit(Topic.DEBUG)
 
     def sim_text(self) -> str:
         """The current simulation step and the state after it, in English."""
@@ -310,9 +324,9 @@ class ProblemEditor:
 
         with self.ctl.guard("execution", locked=False):
             return run_plan(self, job, confirm, mode)
-        self.set_exec("failed", self.exec_step)
+        self.set_exec(ExecState.FAILED, self.exec_step)
         return False
 
-    def set_exec(self, state: str, step: int = 0) -> None:
-        self.exec_state, self.exec_step = state, step
-        self.ctl.emit("execution")
+    def set_exec(self, state: ExecState | str, step: int = 0) -> None:
+        self.exec_state, self.exec_step = ExecState(state), step
+        self.ctl.emit(Topic.EXECUTION)

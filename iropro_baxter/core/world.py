@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
 from .errors import IroproInputError
-from .names import check_name, check_type_name
+from .names import RESERVED, check_name, check_type_name
 
 ROOT_TYPE = "element"
 DEFAULT_TYPES: dict[str, str | None] = {"element": None, "position": "element", "object": "element",
@@ -39,13 +39,14 @@ class TypeHierarchy:
             check_type_name(t, f"types[{t!r}]")
             if p is not None and p not in self.parents:
                 raise WorldError(f"types[{t!r}]: parent {p!r} is not a type; add it or use one of {sorted(self.parents)}")
-        for t in self.parents:  # no cycles
+        for start in self.parents:  # no cycles
             seen: set[str] = set()
-            while t is not None:
-                if t in seen:
-                    raise WorldError(f"types: cycle through {t!r}")
-                seen.add(t)
-                t = self.parents[t]
+            cur: str | None = start
+            while cur is not None:
+                if cur in seen:
+                    raise WorldError(f"types: cycle through {cur!r}")
+                seen.add(cur)
+                cur = self.parents[cur]
 
     @property
     def root(self) -> str:
@@ -176,7 +177,8 @@ def parse_literal(text: object, field_name: str = "literal",
     if not isinstance(text, str):
         raise WorldError(f"{field_name}: write a condition as text, got {type(text).__name__}; {example}")
     parsed = _literal_words(text.replace("(", " ( ").replace(")", " ) ").split())
-    if parsed is None or not _PREDICATE_RE.match(parsed[1][0]) or not all(_ARGUMENT_RE.match(a) for a in parsed[1][1:]):
+    if (parsed is None or not _PREDICATE_RE.match(parsed[1][0]) or parsed[1][0].lower() in RESERVED
+            or not all(_ARGUMENT_RE.match(a) for a in parsed[1][1:])):
         raise WorldError(f"{field_name}: {text!r} is not a condition; {example}")
     positive, (predicate, *args) = parsed
     if predicates is not None:

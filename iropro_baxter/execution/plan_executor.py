@@ -28,12 +28,13 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import Enum, StrEnum
 from typing import Callable, Mapping, Optional, Sequence
 
 from ..core.actions.program import Program
 from ..core.actions.schema import GroundAction
 from ..core.domain import Domain, Problem
+from ..core.errors import IroproExecutionError
 from ..core.pddl.plans import PlanStep
 from ..core.planning.planner import PlanResult
 from ..core.planning.simulate import EffectCheck, check_effects
@@ -58,13 +59,23 @@ class Decision(str, Enum):
     ABORT = "abort"
 
 
+class FailureKind(StrEnum):
+    """Which check of a step failed (:attr:`Failure.kind`)."""
+
+    PERCEPTION = "perception"  # the scene could not be detected, before or after the step
+    PRECONDITION = "precondition"  # the step cannot be bound to, or does not hold on, what is seen now
+    EXECUTION = "execution"  # the program failed (missed grasp, no IK, ...) or there is none
+    EFFECTS = "effects"  # the program ran but the perceived scene is not what the step promised
+    ROBOT = "robot"  # the robot stopped answering: execution ends, nothing is retried
+
+
 @dataclass(frozen=True)
 class Failure:
-    """Why a step did not work. ``kind``: perception | precondition | execution | effects | planning | robot."""
+    """Why a step did not work, for the user (``reason``) and for the policy (``kind``)."""
 
     step: int  # 1-based index in the plan being executed
     action: str  # the ground step, e.g. "(move-base base1 posA posB)"
-    kind: str
+    kind: FailureKind
     reason: str  # plain language, for the user
     check: Optional[EffectCheck] = None
     perceived: Optional[Perceived] = None
@@ -102,7 +113,7 @@ class ExecutionReport:
         return "\n".join(lines)
 
 
-class _Abort(Exception):
+class _Abort(IroproExecutionError):
     """Internal: leave the step loop with ``message``."""
 
 
@@ -190,19 +201,19 @@ class PlanExecutor:
         except Exception as e:  # perception is a remote service: any error is a reason to pause
             if self._cancel.is_set():  # e.g. clearing the camera's view was halted
                 raise Cancelled(0, "stopped by the user") from e
-            return Failure(index, label, "perception", f"the scene could not be detected: {e}"), init
+            return Failure(index, label, FailureKind.PERCEPTION, f"the scene could not be detected: {e}"), init
         try:
             g = ground_step(self.domain, Problem("now", state, frozenset()), step)
         except WorldError as e:
-            return Failure(index, label, "precondition", f"cannot bind the step to what is seen now: {e}",
+            return Failure(index, label, FailureKind.PRECONDITION, f"cannot bind the step to what is seen now: {e}",
                            perceived=before), state
         unmet = g.unmet(state)
         if unmet:
-            return Failure(index, label, "precondition", "cannot start: "
+            return Failure(index, label, FailureKind.PRECONDITION, "cannot start: "
                            + "; ".join(l.negate().english() for l in unmet) + " (as perceived now)", perceived=before), state
         program = self.programs.get(step.action.lower())
         if program is None:
-            return Failure(index, label, "execution", f"the action {step.action!r} has no taught program"), state
+            return Failure(index, label, FailureKind.EXECUTION, f"the action {step.action!r} has no taught program"), state
         schema = self.domain.action(step.action)
         binding = {p.name: a for p, a in zip(schema.parameters, step.args)}
         if self.confirm is not None and not self.confirm(index, total, label):
@@ -219,9 +230,9 @@ class PlanExecutor:
             if self._cancel.is_set():  # a halted arm interrupts its move with an error
                 raise Cancelled(0, "stopped by the user") from e
             if robot_lost(e):
-                return Failure(index, label, "robot", f"the robot was lost: {e}"), state
+                return Failure(index, label, FailureKind.ROBOT, f"the robot was lost: {e}"), state
             after = self._safe_detect(init)
-            return Failure(index, label, "execution", f"the robot could not do it: {e}",
+            return Failure(index, label, FailureKind.EXECUTION, f"the robot could not do it: {e}",
                            perceived=after[0] if after else None), after[1] if after else state
         self._say(index, total, f"checking the effects of {label}")
         try:
@@ -229,10 +240,10 @@ class PlanExecutor:
         except Exception as e:
             if self._cancel.is_set():
                 raise Cancelled(0, "stopped by the user") from e
-            return Failure(index, label, "perception", f"the scene could not be detected after the step: {e}"), state
+            return Failure(index, label, FailureKind.PERCEPTION, f"the scene could not be detected after the step: {e}"), state
         chk = check_effects(g.apply(state), after, effect_literals(g))
         if not chk.ok:
-            return Failure(index, label, "effects", f"the step did not have its effect: {chk.text}", chk,
+            return Failure(index, label, FailureKind.EFFECTS, f"the step did not have its effect: {chk.text}", chk,
                            after_p), after
         return None, after
 
@@ -263,7 +274,7 @@ class PlanExecutor:
                     i, attempts = i + 1, 0
                     continue
                 report.failures.append(failure)
-                if failure.kind == "robot":
+                if failure.kind is FailureKind.ROBOT:
                     report.robot_lost = True
                     raise _Abort(f"stopped: {failure.english()}; start a new execution when the robot is back")
                 self._say(k, n, f"paused: {failure.english()}")
@@ -313,5 +324,5 @@ def action_programs(actions: Sequence[object]) -> dict[str, Program]:
     return {a.name: a.program for a in actions}  # type: ignore[attr-defined]
 
 
-__all__ = ["PlanExecutor", "ExecutionReport", "Failure", "Decision", "with_statics", "effect_literals",
+__all__ = ["PlanExecutor", "ExecutionReport", "Failure", "FailureKind", "Decision", "with_statics", "effect_literals",
            "action_programs", "robot_lost"]

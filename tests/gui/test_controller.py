@@ -6,12 +6,14 @@ from __future__ import annotations
 import threading
 import time
 
+from iropro_baxter.core.actions.edits import EditError
+from iropro_baxter.core.errors import Cancelled
 from iropro_baxter.core.geometry import top_down
-from iropro_baxter.core.world import Atom
+from iropro_baxter.core.planning import FixKind
+from iropro_baxter.core.world import Atom, Literal, parse_literal
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
-from iropro_gui.controller import parse_literal
-from iropro_gui.jobs import JobRunner
+from iropro_gui.jobs import JobRunner, JobState
 
 Q = top_down()
 
@@ -189,3 +191,64 @@ def test_failing_problem_shows_diagnosis_and_one_click_fix(ctl) -> None:  # type
     assert pe.solve("ff") and pe.plan_lines() == ["Action 1: action1(cube1, posC, posM)"]
     pe.sim_move(+1)
     assert pe.sim_index == 0 and "Goals at the end" in pe.sim_text()
+
+
+# ------------------------------------------------------------ errors: the user's, or a bug
+def test_job_bug_shows_internal_error_and_logs_the_traceback(caplog) -> None:  # type: ignore[no-untyped-def]
+    def buggy(job):  # type: ignore[no-untyped-def]
+        return int("three")  # a ValueError no user caused: a bug
+
+    runner = JobRunner()
+    job = runner.submit("Solving", buggy)
+    assert job.wait(5) and job.state is JobState.FAILED
+    assert job.error == "internal error: ValueError: invalid literal for int() with base 10: 'three' (details in the log)"
+    logged = [r for r in caplog.records if r.name == "iropro_gui" and r.exc_info]
+    assert logged and "Solving" in logged[0].getMessage() and logged[0].exc_info[0] is ValueError
+    runner.shutdown()
+
+
+def test_job_user_error_shows_its_message(caplog) -> None:  # type: ignore[no-untyped-def]
+    def refused(job):  # type: ignore[no-untyped-def]
+        raise EditError("This precondition exists already: obj is clear")
+
+    runner = JobRunner()
+    job = runner.submit("Adding", refused)
+    stop = runner.submit("Stopping", lambda job: (_ for _ in ()).throw(Cancelled("Stopping: stopped by the user")))
+    assert job.wait(5) and job.state is JobState.FAILED and job.error == "This precondition exists already: obj is clear"
+    assert stop.wait(5) and stop.state is JobState.CANCELLED and stop.error == "Stopping: stopped by the user"
+    assert not [r for r in caplog.records if r.name == "iropro_gui"]  # nothing for the developer: not a bug
+    runner.shutdown()
+
+
+def test_guard_shows_user_errors_in_place_and_bugs_as_internal_errors(ctl, monkeypatch, caplog) -> None:  # type: ignore[no-untyped-def]
+    assert not ctl.create_domain("not") and "reserved PDDL word" in ctl.message("domains")  # NameError_
+    assert not caplog.records
+
+    def broken(name: str) -> None:
+        raise KeyError(name)  # a bug in the library, not a refused name
+
+    monkeypatch.setattr(ctl.library, "create_domain", broken)
+    assert ctl.create_domain("alice") is False
+    assert ctl.message("domains") == "internal error: KeyError: 'alice' (details in the log)"
+    logged = [r for r in caplog.records if r.name == "iropro_gui"]
+    assert len(logged) == 1 and logged[0].exc_info[0] is KeyError and "'domains'" in logged[0].getMessage()
+
+
+def test_literal_fixes_apply_as_literals(ctl) -> None:  # type: ignore[no-untyped-def]
+    """A blocked static precondition offers 'add the fact' and 'remove the precondition', both
+    carrying the condition as a Literal; one click applies each without re-reading text."""
+    ctl.create_domain("house")
+    teach_move(ctl)
+    ed, pe = ctl.actions_ed, ctl.problems_ed
+    assert ed.add_condition("precondition", "obj", False, "thin"), ctl.message("conditions")
+    pe.new()
+    assert pe.detect() and pe.add_goal("base1", False, "on", "posM")
+    assert not pe.solve("ff")
+    fixes = {fx.kind: (i, j, fx) for i, f in enumerate(pe.diagnosis().findings) for j, fx in enumerate(f.fixes)}
+    i, j, fact = fixes[FixKind.ADD_FACT]
+    assert fact.literal == Literal(Atom("thin", ("base1",)))
+    assert pe.apply_fix(i, j) and Atom("thin", ("base1",)) in pe.draft.atoms
+    i, j, pre = fixes[FixKind.REMOVE_PRECONDITION]
+    assert pre.literal == Literal(Atom("thin", ("?obj",))) and pre.action == "action1"
+    assert pe.apply_fix(i, j) and "Press Solve again" in ctl.message("debug")
+    assert "obj is thin" not in [l.english() for l in ed.conditions("precondition")]

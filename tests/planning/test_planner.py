@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -9,7 +10,7 @@ from paper_tasks import L, MOVE, POS4, hanoi, move, paper_tasks, scene, tower_go
 
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.pddl.plans import PlanStep
-from iropro_baxter.core.planning import Outcome, Planner, validate_plan
+from iropro_baxter.core.planning import FixKind, Outcome, Planner, validate_plan
 from iropro_baxter.core.planning.backends import phases_for
 
 TASKS = paper_tasks()
@@ -95,7 +96,9 @@ def test_physical_check_flags_missing_clear(planner: Planner) -> None:
     r = planner.plan(d, Problem("two", init, frozenset({L("on", "c1", "pB")})))
     assert r.outcome is Outcome.INVALID_PLAN
     fixes = [f for x in r.diagnosis.findings for f in x.fixes]
-    assert any(f.kind == "add_precondition" and f.literal == "(clear ?to)" and f.action == "move" for f in fixes)
+    assert any(f.kind is FixKind.ADD_PRECONDITION and f.literal == L("clear", "?to") and f.action == "move"
+               for f in fixes)
+    assert '"literal": "(clear ?to)"' in json.dumps(r.diagnosis.to_dict())  # diagnosis_json keeps the PDDL text
 
 
 def test_modes() -> None:

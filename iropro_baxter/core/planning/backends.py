@@ -29,6 +29,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import IroproInputError, IroproPlanningError
+from .codes import WorkerStatus
+
 FF_SEARCH = "iterated([ehc(h, preferred=[h]), eager_greedy([h])], continue_on_solve=false)"
 MODES = ("auto", "ff", "optimal", "ff-external")
 AUTO_OPTIMAL_BUDGET_S = 1.0
@@ -36,12 +39,20 @@ DEFAULT_MEM_MB = 2048
 GRACE_S = 2.0  # extra time for translation/IPC before the worker is declared hung
 
 
+class PlannerUnavailable(IroproPlanningError, RuntimeError):
+    """The planner worker could not be started (Fast Downward missing or broken)."""
+
+
+class PlannerModeError(IroproInputError, ValueError):
+    """An unknown planner mode; the message lists the modes."""
+
+
 @dataclass
 class RawResult:
-    """What a backend reports. ``status``: plan | unsolvable | timeout | pddl_error | error |
-    cancelled | memory | hung (the worker stopped answering and was killed)."""
+    """What a backend reports: a :class:`WorkerStatus` (never ``ready``, ``incomplete``: those
+    stay inside the worker), the plan text, the planner's message and timings."""
 
-    status: str
+    status: WorkerStatus
     plan_text: str = ""
     message: str = ""
     search: str = ""
@@ -60,7 +71,7 @@ def phases_for(mode: str) -> list[dict[str, Any]]:
         return [opt]
     if mode == "auto":
         return [dict(opt, budget=AUTO_OPTIMAL_BUDGET_S), ff]
-    raise ValueError(f"planner mode {mode!r}: use one of {MODES}")
+    raise PlannerModeError(f"planner mode {mode!r}: use one of {MODES}")
 
 
 class WorkerClient:
@@ -87,9 +98,9 @@ class WorkerClient:
         self._buf = b""
         self.starts += 1
         ready = self._read(time.monotonic() + timeout)
-        if ready is None or ready.get("status") != "ready":
+        if ready is None or ready.get("status") != WorkerStatus.READY:
             self.stop()
-            raise RuntimeError("the planner worker did not start (is up-fast-downward installed?)")
+            raise PlannerUnavailable("the planner worker did not start (is up-fast-downward installed?)")
 
     def _read(self, deadline: float) -> dict[str, Any] | None:
         assert self._proc is not None and self._proc.stdout is not None
@@ -150,11 +161,11 @@ class WorkerClient:
         code = self._proc.returncode if died and self._proc is not None else None
         self.stop()
         if self._cancelled:
-            return RawResult("cancelled", message="planning was cancelled")
+            return RawResult(WorkerStatus.CANCELLED, message="planning was cancelled")
         if died:
-            return RawResult("error", message=f"the planner worker died (exit code {code}) while planning; "
+            return RawResult(WorkerStatus.ERROR, message=f"the planner worker died (exit code {code}) while planning; "
                              "it is restarted on the next request")
-        return RawResult("hung", message=f"the planner did not answer within {waited:.1f} s (timeout "
+        return RawResult(WorkerStatus.HUNG, message=f"the planner did not answer within {waited:.1f} s (timeout "
                          f"{timeout:.1f} s + {GRACE_S:.1f} s grace): it was hung and has been killed; "
                          "a fresh planner starts on the next request")
 
@@ -162,7 +173,12 @@ class WorkerClient:
 def _raw(resp: dict[str, Any]) -> RawResult:
     phases = resp.get("phases", [])
     last = phases[-1] if phases else {}
-    return RawResult(resp["status"], resp.get("plan", ""), resp.get("message", ""), last.get("search", ""),
+    try:
+        status = WorkerStatus(str(resp.get("status")))
+    except ValueError:  # a worker of another version: say so rather than guess
+        return RawResult(WorkerStatus.ERROR,
+                         message=f"the planner worker answered an unknown status {resp.get('status')!r}")
+    return RawResult(status, resp.get("plan", ""), resp.get("message", ""), last.get("search", ""),
                      float(resp.get("translate_s", 0.0)), sum(float(p.get("seconds", 0.0)) for p in phases), phases)
 
 
@@ -184,7 +200,7 @@ def solve_external_ff(domain: str, problem: str, timeout: float, mem_mb: int = D
     """Run FF 2.x (``ff -o DOMAIN -f PROBLEM``) in a subprocess with deadline and memory cap."""
     exe = external_ff()
     if exe is None:
-        return RawResult("error", message="no 'ff' binary on PATH; use mode 'ff' (FF's algorithm on Fast Downward)")
+        return RawResult(WorkerStatus.ERROR, message="no 'ff' binary on PATH; use mode 'ff' (FF's algorithm on Fast Downward)")
     import resource
 
     def limit() -> None:
@@ -199,14 +215,14 @@ def solve_external_ff(domain: str, problem: str, timeout: float, mem_mb: int = D
             r = subprocess.run([exe, "-o", str(d), "-f", str(p)], capture_output=True, timeout=timeout,
                                preexec_fn=limit, cwd=tmp)
         except subprocess.TimeoutExpired:
-            return RawResult("timeout", message=f"ff did not finish within {timeout:.1f} s", search="ff")
+            return RawResult(WorkerStatus.TIMEOUT, message=f"ff did not finish within {timeout:.1f} s", search="ff")
         out = r.stdout.decode(errors="replace")
         dt = time.monotonic() - t0
         low = out.lower()
         if "found legal plan" in low:
-            return RawResult("plan", out, search="ff", search_s=dt)
+            return RawResult(WorkerStatus.PLAN, out, search="ff", search_s=dt)
         if "goal can be simplified to true" in low:
-            return RawResult("plan", "", search="ff", search_s=dt)
+            return RawResult(WorkerStatus.PLAN, "", search="ff", search_s=dt)
         if "problem proven unsolvable" in low or "goal can be simplified to false" in low:
-            return RawResult("unsolvable", message=out[-1500:], search="ff", search_s=dt)
-        return RawResult("pddl_error", message=(out + r.stderr.decode(errors="replace"))[-1500:], search="ff")
+            return RawResult(WorkerStatus.UNSOLVABLE, message=out[-1500:], search="ff", search_s=dt)
+        return RawResult(WorkerStatus.PDDL_ERROR, message=(out + r.stderr.decode(errors="replace"))[-1500:], search="ff")

@@ -11,7 +11,8 @@ GUI can apply.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from enum import StrEnum
 from itertools import product
 from typing import Any, Iterable
 
@@ -24,25 +25,68 @@ from .validate import PlanCheck, physical_problems
 MAX_GROUNDINGS = 200_000
 
 
+class FixKind(StrEnum):
+    """What a :class:`Fix` changes (the values are the ``kind`` words of ``diagnosis_json``)."""
+
+    ADD_PRECONDITION = "add_precondition"  # add ``literal`` to the preconditions of ``action``
+    REMOVE_PRECONDITION = "remove_precondition"  # remove ``literal`` from the preconditions of ``action``
+    CHANGE_PARAMETER_TYPE = "change_parameter_type"  # ``parameter`` of ``action`` becomes ``new_type``
+    ADD_FACT = "add_fact"  # add ``literal``'s atom to the initial state
+    REMOVE_GOAL = "remove_goal"  # remove ``literal`` from the goals (no literal: the user picks one)
+    TEACH_ACTION = "teach_action"  # a new demonstration is needed (no one-click change)
+
+
+class FindingCode(StrEnum):
+    """What a :class:`Finding` reports (the ``code`` words of ``diagnosis_json``)."""
+
+    GOAL_CONTRADICTION = "goal_contradiction"  # a goal and its negation
+    GOAL_IMPOSSIBLE = "goal_impossible"  # the goal scene is physically impossible
+    UNREACHABLE_GOAL = "unreachable_goal"  # no action sequence makes a goal literal true
+    NO_ACHIEVER = "no_achiever"  # no action has the goal's predicate in its effects
+    STATIC_FALSE = "static_false"  # the goal needs a fact no action changes
+    TYPE_MISMATCH = "type_mismatch"  # an achiever's parameter type excludes the goal's object
+    BLOCKED_PRECONDITION = "blocked_precondition"  # an achiever needs something that never holds
+    ACTION_UNUSABLE = "action_unusable"  # an action whose preconditions never hold
+    OBJECT_NOT_ADMITTED = "object_not_admitted"  # no action parameter takes an object (or the scene's objects)
+    GOALS_CONFLICT = "goals_conflict"  # each goal is reachable alone, not all together
+    INVALID_PLAN = "invalid_plan"  # the planner's plan failed validation
+    MISSING_PRECONDITION = "missing_precondition"  # an action lacks the precondition that would prevent that
+
+
+#: The codes that explain an unsolvable task by themselves (else :attr:`FindingCode.GOALS_CONFLICT` is added).
+_EXPLAINING = frozenset({FindingCode.UNREACHABLE_GOAL, FindingCode.NO_ACHIEVER, FindingCode.STATIC_FALSE,
+                         FindingCode.TYPE_MISMATCH, FindingCode.BLOCKED_PRECONDITION,
+                         FindingCode.GOAL_CONTRADICTION, FindingCode.GOAL_IMPOSSIBLE})
+
+
 @dataclass(frozen=True)
 class Fix:
-    """A concrete change the GUI can offer as one click. ``kind``: add_precondition |
-    remove_precondition | change_parameter_type | add_fact | teach_action | remove_goal."""
+    """A concrete change the GUI can offer as one click (see :class:`FixKind` for which fields
+    each kind uses). ``literal`` is the condition itself, e.g. ``Literal(Atom("clear", ("?to",)))``:
+    over the action's ``?parameters`` for a precondition fix, over object names for a fact or a goal."""
 
-    kind: str
+    kind: FixKind
     text: str
     action: str | None = None
-    literal: str | None = None  # e.g. "(clear ?to)"
+    literal: Literal | None = None
     parameter: str | None = None
     new_type: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready, as ``diagnosis_json`` has it: the literal as PDDL text, e.g. ``"(clear ?to)"``."""
+        return {"kind": self.kind, "text": self.text, "action": self.action,
+                "literal": None if self.literal is None else str(self.literal), "parameter": self.parameter,
+                "new_type": self.new_type}
 
 
 @dataclass(frozen=True)
 class Finding:
-    code: str  # goal_contradiction | goal_impossible | unreachable_goal | no_achiever | static_false |
-    #            type_mismatch | blocked_precondition | action_unusable | object_not_admitted | ...
+    code: FindingCode
     text: str
     fixes: tuple[Fix, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"code": self.code, "text": self.text, "fixes": [x.to_dict() for x in self.fixes]}
 
 
 @dataclass(frozen=True)
@@ -56,9 +100,10 @@ class Diagnosis:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """JSON-ready: ``{"summary", "findings": [{"code", "text", "fixes": [...]}]}`` (str-valued enums)."""
+        return {"summary": self.summary, "findings": [f.to_dict() for f in self.findings]}
 
-    def codes(self) -> list[str]:
+    def codes(self) -> list[FindingCode]:
         return [f.code for f in self.findings]
 
 
@@ -116,12 +161,12 @@ def goal_problems(domain: Domain, problem: Problem) -> list[Finding]:
     pos = {g.atom for g in problem.goals if g.positive}
     for g in sorted(problem.goals):
         if not g.positive and g.atom in pos:
-            out.append(Finding("goal_contradiction", f"the goal asks for both '{g.negate().english()}' and "
-                               f"'{g.english()}'", (Fix("remove_goal", f"remove the goal '{g.english()}'",
-                                                         literal=str(g)),)))
+            out.append(Finding(FindingCode.GOAL_CONTRADICTION, f"the goal asks for both '{g.negate().english()}' "
+                               f"and '{g.english()}'", (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'",
+                                                            literal=g),)))
     for p in physical_problems(State(problem.init.objects, frozenset(pos))):
-        out.append(Finding("goal_impossible", f"the goal is physically impossible: {p}",
-                           (Fix("remove_goal", "remove one of the goals that causes this"),)))
+        out.append(Finding(FindingCode.GOAL_IMPOSSIBLE, f"the goal is physically impossible: {p}",
+                           (Fix(FixKind.REMOVE_GOAL, "remove one of the goals that causes this"),)))
     return out
 
 
@@ -138,14 +183,13 @@ def diagnose(domain: Domain, problem: Problem) -> Diagnosis:
         if g.positive and g.atom not in true:
             findings += _why_not_true(domain, problem, g.atom, true, static)
         elif not g.positive and g.atom in problem.init.atoms and g.atom not in falsifiable:
-            findings.append(Finding("unreachable_goal", f"'{g.negate().english()}' holds at the start and no "
-                                    f"action makes it false", (Fix("remove_goal", f"remove the goal '{g.english()}'",
-                                                                   literal=str(g)),)))
+            findings.append(Finding(FindingCode.UNREACHABLE_GOAL, f"'{g.negate().english()}' holds at the start "
+                                    "and no action makes it false",
+                                    (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'", literal=g),)))
     findings += _unusable_actions(domain, problem, actions, true, falsifiable)
     findings += _objects_not_admitted(domain, problem)
-    if not any(f.code in ("unreachable_goal", "no_achiever", "static_false", "type_mismatch",
-                          "blocked_precondition", "goal_contradiction", "goal_impossible") for f in findings):
-        findings.append(Finding("goals_conflict", "each goal can be reached on its own, but not all of them "
+    if not any(f.code in _EXPLAINING for f in findings):
+        findings.append(Finding(FindingCode.GOALS_CONFLICT, "each goal can be reached on its own, but not all of them "
                                 "together (e.g. they need the same free position, or an object is in the way "
                                 "and no action can move it)", ()))
     return Diagnosis("No plan exists for this goal. Why:", tuple(_dedup(findings)))
@@ -164,26 +208,26 @@ def _dedup(fs: list[Finding]) -> list[Finding]:
 def _why_not_true(domain: Domain, problem: Problem, goal: Atom, true: set[Atom], static: set[str]) -> list[Finding]:
     lit = Literal(goal)
     objs, types = problem.init.objects, domain.types
-    head = Finding("unreachable_goal", f"no sequence of actions can make '{lit.english()}' true")
+    head = Finding(FindingCode.UNREACHABLE_GOAL, f"no sequence of actions can make '{lit.english()}' true")
     if goal.predicate in static:
-        return [head, Finding("static_false", f"'{lit.english()}' is not true at the start, and no action changes "
-                              f"'{goal.predicate}' (it describes the objects, it is not something the robot does)",
-                              (Fix("add_fact", f"add the fact {goal} if it should hold", literal=str(goal)),
-                               Fix("remove_goal", f"remove the goal '{lit.english()}'", literal=str(goal))))]
+        return [head, Finding(FindingCode.STATIC_FALSE, f"'{lit.english()}' is not true at the start, and no action "
+                              f"changes '{goal.predicate}' (it describes the objects, it is not something the robot "
+                              "does)", (Fix(FixKind.ADD_FACT, f"add the fact {goal} if it should hold", literal=lit),
+                                        Fix(FixKind.REMOVE_GOAL, f"remove the goal '{lit.english()}'", literal=lit)))]
     out = [head]
     achievers = [(a, e) for a in domain.actions for e in a.add_effects if e.predicate == goal.predicate]
     if not achievers:
-        return out + [Finding("no_achiever", f"no taught action has '{goal.predicate}' in its effects",
-                              (Fix("teach_action", f"teach an action whose effect is '{lit.english()}'"),))]
+        return out + [Finding(FindingCode.NO_ACHIEVER, f"no taught action has '{goal.predicate}' in its effects",
+                              (Fix(FixKind.TEACH_ACTION, f"teach an action whose effect is '{lit.english()}'"),))]
     for a, e in achievers:
         fixed = {v.lstrip("?"): o for v, o in zip(e.args, goal.args)}
         params = {p.name: p for p in a.parameters}
         bad_type = [(params[n], o) for n, o in fixed.items() if n in params and not types.is_a(objs[o], params[n].type)]
         for p, o in bad_type:
             new = _lca(types, p.type, objs[o])
-            out.append(Finding("type_mismatch", f"{a.name} could make '{lit.english()}' true, but its ?{p.name} "
-                               f"must be a {p.type.upper()} and {o} is a {objs[o].upper()}",
-                               (Fix("change_parameter_type", f"change ?{p.name} of {a.name} from {p.type.upper()} "
+            out.append(Finding(FindingCode.TYPE_MISMATCH, f"{a.name} could make '{lit.english()}' true, but its "
+                               f"?{p.name} must be a {p.type.upper()} and {o} is a {objs[o].upper()}",
+                               (Fix(FixKind.CHANGE_PARAMETER_TYPE, f"change ?{p.name} of {a.name} from {p.type.upper()} "
                                     f"to {new.upper()}", a.name, parameter=p.name, new_type=new),)))
         if bad_type:
             continue
@@ -191,12 +235,12 @@ def _why_not_true(domain: Domain, problem: Problem, goal: Atom, true: set[Atom],
         for pre in blocked:
             ground = Literal(Atom(pre.atom.predicate, tuple(fixed.get(x.lstrip("?"), x) for x in pre.atom.args)),
                              pre.positive)
-            fixes = [Fix("remove_precondition", f"remove '{pre.english()}' from the preconditions of {a.name}",
-                         a.name, literal=str(pre))]
+            fixes = [Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the preconditions of "
+                         f"{a.name}", a.name, literal=pre)]
             if pre.atom.predicate in static and all(not x.startswith("?") for x in ground.atom.args):
-                fixes.insert(0, Fix("add_fact", f"add the fact {ground.atom} if it should hold",
-                                    literal=str(ground.atom)))
-            out.append(Finding("blocked_precondition", f"{a.name} could make '{lit.english()}' true, but it needs "
+                fixes.insert(0, Fix(FixKind.ADD_FACT, f"add the fact {ground.atom} if it should hold",
+                                    literal=Literal(ground.atom)))
+            out.append(Finding(FindingCode.BLOCKED_PRECONDITION, f"{a.name} could make '{lit.english()}' true, but it needs "
                                f"'{ground.english()}', which never holds" +
                                (f" ('{pre.atom.predicate}' is never changed by any action)"
                                 if pre.atom.predicate in static else ""), tuple(fixes)))
@@ -227,7 +271,7 @@ def _unusable_actions(domain: Domain, problem: Problem, actions: list[GroundActi
     for a in domain.actions:
         mine = [g for g in actions if g.name == a.name]
         if not mine:
-            out.append(Finding("object_not_admitted", f"{a.name} can never be used here: no objects of the "
+            out.append(Finding(FindingCode.OBJECT_NOT_ADMITTED, f"{a.name} can never be used here: no objects of the "
                                f"scene fit its parameter types ({a.signature()})"))
             continue
 
@@ -243,10 +287,10 @@ def _unusable_actions(domain: Domain, problem: Problem, actions: list[GroundActi
                                   and l.atom.args == tuple(g.args[idx.index(x)] if x in idx else x
                                                            for x in pre.atom.args)))
                    for g in mine):
-                out.append(Finding("action_unusable", f"{a.name} can never be done: its precondition "
+                out.append(Finding(FindingCode.ACTION_UNUSABLE, f"{a.name} can never be done: its precondition "
                                    f"'{pre.english()}' never holds",
-                                   (Fix("remove_precondition", f"remove '{pre.english()}' from the preconditions "
-                                        f"of {a.name}", a.name, literal=str(pre)),)))
+                                   (Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the "
+                                        f"preconditions of {a.name}", a.name, literal=pre),)))
                 break
     return out
 
@@ -258,25 +302,25 @@ def _objects_not_admitted(domain: Domain, problem: Problem) -> list[Finding]:
     named = sorted({x for g in problem.goals for x in g.atom.args})
     for o in named:
         if not any(types.is_a(objs[o], p.type) for a in domain.actions for p in a.parameters):
-            out.append(Finding("object_not_admitted", f"no action can handle {o}: it is a {objs[o].upper()} and "
-                               "no action parameter accepts that type",
-                               (Fix("teach_action", f"teach an action that uses a {objs[o].upper()}"),)))
+            out.append(Finding(FindingCode.OBJECT_NOT_ADMITTED, f"no action can handle {o}: it is a "
+                               f"{objs[o].upper()} and no action parameter accepts that type",
+                               (Fix(FixKind.TEACH_ACTION, f"teach an action that uses a {objs[o].upper()}"),)))
     return out
 
 
 def diagnose_invalid_plan(domain: Domain, problem: Problem, check: PlanCheck, step_action: str | None) -> Diagnosis:
     """Explain a plan that failed validation and suggest the missing precondition."""
-    findings = [Finding("invalid_plan", p) for p in check.problems]
+    findings = [Finding(FindingCode.INVALID_PLAN, p) for p in check.problems]
     if step_action is not None:
         a = domain.action(step_action)
         for text in check.problems:
             if "objects are on" in text or "on itself" in text or "circle" in text:
                 for e in sorted(a.add_effects):
                     if e.predicate == "on" and Literal(Atom("clear", (e.args[1],))) not in a.preconditions:
-                        lit = f"(clear {e.args[1]})"
-                        findings.append(Finding("missing_precondition", f"{a.name} puts an object on "
+                        lit = Literal(Atom("clear", (e.args[1],)))
+                        findings.append(Finding(FindingCode.MISSING_PRECONDITION, f"{a.name} puts an object on "
                                                 f"{e.args[1]} without checking that it is free",
-                                                (Fix("add_precondition", f"add '{e.args[1].lstrip('?')} is clear' "
+                                                (Fix(FixKind.ADD_PRECONDITION, f"add '{e.args[1].lstrip('?')} is clear' "
                                                      f"to the preconditions of {a.name}", a.name, literal=lit),)))
                 break
     return Diagnosis("The planner's plan is not safe to execute:", tuple(_dedup(findings)))

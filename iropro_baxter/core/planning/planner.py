@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 from ..domain import Domain, Problem
 from ..names import NameError_
@@ -18,11 +18,14 @@ from ..pddl.reader import PddlReadError, read_domain, read_problem
 from ..pddl.writer import PddlTask, to_pddl
 from ..world import WorldError
 from . import backends
+from .codes import WorkerStatus
 from .diagnosis import Diagnosis, Finding, diagnose, diagnose_invalid_plan, goal_problems
 from .validate import PlanCheck, validate_plan
 
 
-class Outcome(str, Enum):
+class Outcome(StrEnum):
+    """What one planning call ended with; the values are the ROS ``outcome`` field's words."""
+
     PLAN = "plan"
     GOAL_TRUE = "goal_already_true"  # empty plan
     UNSOLVABLE = "unsolvable"  # proven: no plan exists
@@ -80,7 +83,7 @@ class Planner:
             prob = read_problem(problem_text, dom)
         except PddlReadError as e:
             raw = self._solve(domain_text, problem_text, mode, timeout)
-            planner_msg = raw.message if raw.status == "pddl_error" else f"(planner status: {raw.status})"
+            planner_msg = raw.message if raw.status is WorkerStatus.PDDL_ERROR else f"(planner status: {raw.status})"
             return PlanResult(Outcome.PDDL_ERROR, message=f"{e}\nplanner: {planner_msg}", mode=mode,
                               total_s=time.monotonic() - t0)
         return self.plan(dom, prob, mode, timeout)
@@ -106,24 +109,24 @@ class Planner:
                               check=validate_plan(domain, problem, []))
         try:
             raw = self._solve(task.domain_text, task.problem_text, mode, timeout)
-        except RuntimeError as e:  # the worker could not be started: an outcome, not a crash
+        except backends.PlannerUnavailable as e:  # the worker could not be started: an outcome, not a crash
             return PlanResult(Outcome.ERROR, message=str(e), task=task)
         res = PlanResult(Outcome.ERROR, message=raw.message, search=raw.search, translate_s=raw.translate_s,
                          search_s=raw.search_s, task=task)
-        if raw.status == "plan":
+        if raw.status is WorkerStatus.PLAN:
             return self._checked(domain, problem, raw, res)
-        if raw.status == "unsolvable":
+        if raw.status is WorkerStatus.UNSOLVABLE:
             res.outcome, res.diagnosis = Outcome.UNSOLVABLE, diagnose(domain, problem)
             res.message = "proven unsolvable: no sequence of the taught actions reaches the goal"
-        elif raw.status == "hung":
+        elif raw.status is WorkerStatus.HUNG:
             res.outcome = Outcome.TIMEOUT  # message: the worker was hung and has been replaced
-        elif raw.status in ("timeout", "memory"):
+        elif raw.status in (WorkerStatus.TIMEOUT, WorkerStatus.MEMORY):
             res.outcome = Outcome.TIMEOUT
-            res.message = (f"no plan found within {timeout:.1f} s" if raw.status == "timeout" else
+            res.message = (f"no plan found within {timeout:.1f} s" if raw.status is WorkerStatus.TIMEOUT else
                            "the planner ran out of memory") + "; try mode 'ff' or a longer timeout"
-        elif raw.status == "pddl_error":
+        elif raw.status is WorkerStatus.PDDL_ERROR:
             res.outcome = Outcome.PDDL_ERROR
-        elif raw.status == "cancelled":
+        elif raw.status is WorkerStatus.CANCELLED:
             res.outcome = Outcome.CANCELLED
         return res
 

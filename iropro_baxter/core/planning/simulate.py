@@ -8,7 +8,7 @@ state: each step's preconditions (which hold, which do not), what changes, and t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from ..domain import Domain, Problem
 from ..pddl.plans import PlanStep

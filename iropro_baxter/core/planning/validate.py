@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..actions.schema import GroundAction
 from ..domain import Domain, Problem
 from ..pddl.plans import PlanStep
 from ..pddl.writer import distinct_pairs
@@ -55,7 +56,7 @@ def physical_problems(state: State) -> list[str]:
     return sorted(set(out))
 
 
-def ground_step(domain: Domain, problem: Problem, step: PlanStep):  # -> GroundAction
+def ground_step(domain: Domain, problem: Problem, step: PlanStep) -> GroundAction:
     """Bind a plan step to its schema, checking arity, argument types and distinctness."""
     schema = domain.action(step.action)
     if len(step.args) != len(schema.parameters):
@@ -67,9 +68,9 @@ def ground_step(domain: Domain, problem: Problem, step: PlanStep):  # -> GroundA
         if not domain.types.is_a(objs[arg], p.type):
             raise WorldError(f"{schema.name}: ?{p.name} must be a {p.type.upper()}, but {arg} is a {objs[arg].upper()}")
     binding = {p.name: a for p, a in zip(schema.parameters, step.args)}
-    for p, q in distinct_pairs(schema, domain.types):
-        if binding[p] == binding[q]:
-            raise WorldError(f"{schema.name}: ?{p} and ?{q} are both {binding[p]}; they must be different")
+    for a, b in distinct_pairs(schema, domain.types):
+        if binding[a] == binding[b]:
+            raise WorldError(f"{schema.name}: ?{a} and ?{b} are both {binding[a]}; they must be different")
     return schema.ground(binding)
 
 

@@ -14,7 +14,9 @@ Protocol: one JSON object per line on stdin → one JSON object per line on the 
      "deadline_s": float, "mem_mb": int}
 
 ``search == "optimal"`` picks blind A* when the state space is tiny, else A* with LM-cut.
-Response ``status``: plan | unsolvable | timeout | pddl_error | error.
+Response ``status``: a :class:`~.codes.WorkerStatus` (plan | unsolvable | timeout | memory |
+pddl_error | error); a search phase's status is decided from Fast Downward's exit code
+(:class:`~.codes.FDExitCode`).
 
 Run as ``python -m iropro_baxter.core.planning.worker``.
 """
@@ -34,10 +36,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from .codes import MEMORY_CODES, TIMEOUT_CODES, UNSOLVABLE_CODES, FDExitCode, WorkerStatus
+
 BLIND_MAX_STATES = 2_000_000
-UNSOLVABLE_CODES = {10, 11}
-TIMEOUT_CODES = {21, 23, 24}
-MEMORY_CODES = {20, 22}
 
 
 def downward_binary() -> Path:
@@ -54,8 +55,8 @@ def downward_binary() -> Path:
 
 def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str]:
     """PDDL → SAS in this process. Returns (sas file, state-space size bound, log)."""
-    from fast_downward.translate import normalize, options, pddl_parser
     from fast_downward.translate import main as fd_main
+    from fast_downward.translate import normalize, options, pddl_parser
 
     dom, prob, sas = workdir / "domain.pddl", workdir / "problem.pddl", workdir / "output.sas"
     dom.write_text(domain)
@@ -102,20 +103,25 @@ def search(sas: Path, phase: dict[str, Any], states: int, budget: float, mem_mb:
             code = None
     res: dict[str, Any] = {"name": phase["name"], "search": conf, "seconds": time.monotonic() - t0,
                            "code": code, "log": out.decode(errors="replace")[-4000:]}
-    if code is None or code in TIMEOUT_CODES:
-        res["status"] = "timeout"
-    elif code == 0 and _plan_files(plan_file):
-        res["status"] = "plan"
+    res["status"] = _phase_status(code, plan_file)
+    if res["status"] is WorkerStatus.PLAN:
         res["plan"] = _plan_files(plan_file)[-1].read_text()  # iterated search numbers its plans
-    elif code in UNSOLVABLE_CODES:
-        res["status"] = "unsolvable"
-    elif code == 12:
-        res["status"] = "incomplete"  # EHC dead end without fallback: try the next phase
-    elif code in MEMORY_CODES:
-        res["status"] = "memory"
-    else:
-        res["status"] = "error"
     return res
+
+
+def _phase_status(code: int | None, plan_file: Path) -> WorkerStatus:
+    """A search phase's status from the ``downward`` exit code (None: killed on its deadline)."""
+    if code is None or code in TIMEOUT_CODES:
+        return WorkerStatus.TIMEOUT
+    if code == FDExitCode.SUCCESS and _plan_files(plan_file):
+        return WorkerStatus.PLAN
+    if code in UNSOLVABLE_CODES:
+        return WorkerStatus.UNSOLVABLE
+    if code == FDExitCode.SEARCH_UNSOLVED_INCOMPLETE:
+        return WorkerStatus.INCOMPLETE  # EHC dead end without fallback: try the next phase
+    if code in MEMORY_CODES:
+        return WorkerStatus.MEMORY
+    return WorkerStatus.ERROR
 
 
 def _plan_files(base: Path) -> list[Path]:
@@ -133,13 +139,13 @@ def handle(req: dict[str, Any]) -> dict[str, Any]:
             sas, states, tlog = translate(req["domain"], req["problem"], Path(tmp))
         except (Exception, SystemExit) as e:  # the translator exits on bad input
             msg = str(e) or type(e).__name__
-            return {"status": "pddl_error", "message": msg, "translate_s": time.monotonic() - t0}
+            return {"status": WorkerStatus.PDDL_ERROR, "message": msg, "translate_s": time.monotonic() - t0}
         t_translate = time.monotonic() - t0
         if "No relaxed solution" in tlog or "Trivially false goal" in tlog:
-            return {"status": "unsolvable", "message": "translator: goal not relaxed-reachable",
+            return {"status": WorkerStatus.UNSOLVABLE, "message": "translator: goal not relaxed-reachable",
                     "translate_s": t_translate, "phases": [], "states": states}
         phases: list[dict[str, Any]] = []
-        status = "timeout"
+        status = WorkerStatus.TIMEOUT
         for i, ph in enumerate(req["phases"]):
             left = deadline - time.monotonic()
             if left <= 0:
@@ -147,15 +153,15 @@ def handle(req: dict[str, Any]) -> dict[str, Any]:
             budget = left if i == len(req["phases"]) - 1 else min(left, float(ph.get("budget") or left))
             r = search(sas, ph, states, budget, mem_mb)
             phases.append(r)
-            if r["status"] in ("plan", "unsolvable", "error"):
+            if r["status"] in (WorkerStatus.PLAN, WorkerStatus.UNSOLVABLE, WorkerStatus.ERROR):
                 status = r["status"]
                 break
-            status = "memory" if r["status"] == "memory" else "timeout"
+            status = WorkerStatus.MEMORY if r["status"] is WorkerStatus.MEMORY else WorkerStatus.TIMEOUT
         out = {"status": status, "translate_s": t_translate, "phases": phases, "states": states,
                "total_s": time.monotonic() - t0}
-        if status == "plan":
+        if status is WorkerStatus.PLAN:
             out["plan"] = phases[-1]["plan"]
-        if status == "error":
+        if status is WorkerStatus.ERROR:
             out["message"] = phases[-1]["log"][-1500:]
         return out
 
@@ -169,14 +175,14 @@ def main() -> None:
         _limit(mem)
     import fast_downward.translate.main  # noqa: F401  (the point of the worker: import once)
 
-    proto.write(json.dumps({"status": "ready", "pid": os.getpid()}) + "\n")
+    proto.write(json.dumps({"status": WorkerStatus.READY, "pid": os.getpid()}) + "\n")
     for line in sys.stdin:
         if not line.strip():
             continue
         try:
             resp = handle(json.loads(line))
         except Exception as e:  # keep serving: one bad request must not kill the worker
-            resp = {"status": "error", "message": f"{type(e).__name__}: {e}"}
+            resp = {"status": WorkerStatus.ERROR, "message": f"{type(e).__name__}: {e}"}
         proto.write(json.dumps(resp) + "\n")
 
 
