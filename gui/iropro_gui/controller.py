@@ -83,8 +83,9 @@ class Controller:
     def on_change(self, fn: Callable[[Topic], None]) -> None:
         self._listeners.append(fn)
 
-    def emit(self, *topics: Topic) -> None:
-        for t in topics:
+    def emit(self, *topics: Topic | str) -> None:
+        """Tell every panel what changed (a word that is not a :class:`Topic` raises ValueError)."""
+        for t in map(Topic, topics):
             for fn in list(self._listeners):
                 try:
                     fn(t)

@@ -80,3 +80,20 @@ def test_client_reads_worker_answers_into_statuses() -> None:
     assert r.status is WorkerStatus.UNSOLVABLE and r.search == "astar(blind())" and r.search_s == 0.25
     odd = _raw({"status": "maybe"})
     assert odd.status is WorkerStatus.ERROR and "unknown status 'maybe'" in odd.message
+
+
+def test_diagnosis_json_keeps_the_dataclass_shape() -> None:
+    """diagnosis_json was ``asdict(diagnosis)`` with the literal as text; it still is, field by field."""
+    from dataclasses import asdict
+
+    from paper_tasks import unsolvable_house
+
+    from iropro_baxter.core.planning import diagnose
+
+    diag = diagnose(*unsolvable_house())
+    old = asdict(diag)
+    for f_old, f in zip(old["findings"], diag.findings):
+        for x_old, x in zip(f_old["fixes"], f.fixes):
+            x_old["literal"] = None if x.literal is None else str(x.literal)
+    assert json.dumps(diag.to_dict()) == json.dumps(old)
+    assert any(x["literal"] == "(stackable cube1 roof1)" for f in old["findings"] for x in f["fixes"])

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..controller import Controller
+from ..controller import Controller, Topic
 from .common import RowEditor, Section, confirm, literal_rows, msg_html
 from .demonstration import DemonstrationTab
 
@@ -51,7 +51,7 @@ class ActionsPanel:
         self.eff = Section(gui, self.t_cond, "Effects", 3, lambda: self._build_cond("effect"))
         self.pre = Section(gui, self.t_cond, "Preconditions", 1, lambda: self._build_cond("precondition"))
         ctl.on_change(self.on_topic)
-        self.on_topic("actions")
+        self.on_topic(Topic.ACTIONS)
         self.refresh_editor()
 
     def _row_editor(self, label: str, order: float) -> RowEditor:
@@ -125,15 +125,15 @@ class ActionsPanel:
         self.pre_row.refresh()
         self.eff_row.refresh()
 
-    def on_topic(self, topic: str) -> None:
-        if topic in ("actions", "domains"):
+    def on_topic(self, topic: Topic) -> None:
+        if topic in (Topic.ACTIONS, Topic.DOMAINS):
             self.current.content = f"Current user: **{self.ctl.domain or '(none)'}**"
             self.list.refresh()
-        if topic in ("editor", "domains"):
+        if topic in (Topic.EDITOR, Topic.DOMAINS):
             self.refresh_editor()
-        if topic == "detected":
+        if topic == Topic.DETECTED:
             self.detected.refresh()
-        if topic == "messages":
+        if topic == Topic.MESSAGES:
             self.msg.content = msg_html(self.ctl.message("actions"))
             self.editor_msg.content = msg_html(self.ctl.message("editor"))
             self.cond_msg.content = msg_html(self.ctl.message("conditions"))

@@ -13,7 +13,7 @@ from typing import Any
 from iropro_baxter.core.actions.edits import effect_literals
 from iropro_baxter.core.planning.simulate import describe_state
 
-from ..controller import Controller
+from ..controller import Controller, Topic
 from .common import Section, msg_html
 
 
@@ -74,11 +74,11 @@ class DebugPanel:
             self.gui.add_markdown("**Hint 2:** the right actions must be possible in the initial states:\n"
                                   + "\n".join(f"- {l}" for l in describe_state(d.problem().init)))
 
-    def on_topic(self, topic: str) -> None:
-        if topic in ("plan", "debug"):
+    def on_topic(self, topic: Topic) -> None:
+        if topic in (Topic.PLAN, Topic.DEBUG):
             self.diag.refresh()
             self.sim.refresh()
-        if topic in ("actions", "problem", "debug", "domains"):
+        if topic in (Topic.ACTIONS, Topic.PROBLEM, Topic.DEBUG, Topic.DOMAINS):
             self.actions.refresh()
-        if topic == "messages":
+        if topic == Topic.MESSAGES:
             self.msg.content = msg_html(self.ctl.message("debug"))

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from iropro_baxter.core.errors import IroproError, user_message
 from iropro_baxter.core.geometry import top_down, wxyz_to_xyzw, xyzw_to_wxyz
 
 from ..action_editor import NEAREST
-from ..controller import Controller
+from ..controller import Controller, Topic, log
 from .common import Section, msg_html, options, set_options
 
 
@@ -83,8 +84,10 @@ class DemonstrationTab:
         """Put the gizmo on the gripper (after start, arm change or a failed move)."""
         try:
             p, q = self.ed.endpoint_pose()
-        except Exception as e:
-            self.ctl.say("demo", f"Cannot read the gripper pose: {e}")
+        except Exception as e:  # the robot's error (said as it is), or a bug (said as one, and logged)
+            if not isinstance(e, IroproError):
+                log.exception("gui: reading the gripper pose failed")
+            self.ctl.say("demo", f"Cannot read the gripper pose: {user_message(e)}")
             return
         self.gizmo.position, self.gizmo.wxyz = tuple(p), xyzw_to_wxyz(tuple(q))
         self.gizmo.visible = True
@@ -124,12 +127,12 @@ class DemonstrationTab:
             self.gizmo.visible = False
         self.steps.refresh()
 
-    def on_topic(self, topic: str) -> None:
-        if topic == "demo":
+    def on_topic(self, topic: Topic) -> None:
+        if topic == Topic.DEMO:
             self.refresh()
-        if topic in ("editor", "detected"):
+        if topic in (Topic.EDITOR, Topic.DETECTED):
             self.replay.refresh()
-        if topic == "domains" and self.ctl.domain:
+        if topic == Topic.DOMAINS and self.ctl.domain:
             self.name.value = self.ed.new_name()
-        if topic == "messages":
+        if topic == Topic.MESSAGES:
             self.msg.content = msg_html(self.ctl.message("demo"))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..controller import Controller
+from ..controller import Controller, Topic
 from .common import confirm, msg_html, options, set_options
 
 WELCOME = """### Welcome to Baxter's Programming Interface!
@@ -47,9 +47,9 @@ class HomePanel:
         self.current.content = (f"**Current user: {self.ctl.domain}**" if self.ctl.domain
                                 else "*No user yet: type a name and press + Create*")
 
-    def on_topic(self, topic: str) -> None:
-        if topic == "domains":
+    def on_topic(self, topic: Topic) -> None:
+        if topic == Topic.DOMAINS:
             self.refresh()
             self.new_name.value = ""
-        elif topic == "messages":
+        elif topic == Topic.MESSAGES:
             self.msg.content = msg_html(self.ctl.message("domains"))

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..controller import Controller
+from ..controller import Controller, Topic
 from .common import RowEditor, Section, confirm, literal_rows, msg_html
 
 MODES = {"FF (fast)": "ff", "Optimal (shortest plan)": "optimal", "Auto": "auto"}
@@ -129,17 +129,17 @@ class ProblemsPanel:
         self.init_row.refresh()
         self.goal_row.refresh()
 
-    def on_topic(self, topic: str) -> None:
-        if topic in ("problems", "domains"):
+    def on_topic(self, topic: Topic) -> None:
+        if topic in (Topic.PROBLEMS, Topic.DOMAINS):
             self.list.refresh()
-        if topic in ("problem", "domains", "problems"):
+        if topic in (Topic.PROBLEM, Topic.DOMAINS, Topic.PROBLEMS):
             self.refresh()
-        if topic == "plan":
+        if topic == Topic.PLAN:
             self.plan.refresh()
-        if topic == "execution":
+        if topic == Topic.EXECUTION:
             self.pause.refresh()
             self.execute.disabled = self.ed.exec_state == "running"
-        if topic == "messages":
+        if topic == Topic.MESSAGES:
             m = self.ctl.message
             self.msg.content = msg_html(m("problems"))
             self.prob_msg.content = msg_html(m("problem"))
