@@ -6,6 +6,13 @@ already committed and a refused edit (validation error, bad import) rolls back a
 stored data exactly as it was. WAL journaling with ``synchronous=FULL`` makes a commit durable
 when it returns. The schema is versioned (table ``schema_version``); :data:`MIGRATIONS` upgrades
 an older file in one transaction, and a newer or foreign file is refused with a clear message.
+
+Several programs may open one file at once: a new file's schema is created inside ``BEGIN
+IMMEDIATE`` and only if no one created it first; an operation that meets another writer waits
+up to ``busy_timeout`` seconds and then says "library busy" (:mod:`.sqlite_errors`, which also
+puts a full disk or a read-only file system into words). A refused file is never written: every
+reason to refuse it is checked before the first statement that writes (``journal_mode=WAL``
+rewrites the header).
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ from ..errors import IroproInputError
 from ..names import NameError_, check_name
 from ..world import DEFAULT_PREDICATES, TypeHierarchy, WorldError
 from . import serialize as S
+from .sqlite_errors import describe, is_busy, translated
 
 SCHEMA_VERSION = 1
 #: version v → function upgrading a connection from v to v + 1 (run inside one transaction).
@@ -53,51 +61,87 @@ class LibraryError(IroproInputError, RuntimeError):
 class Library:
     """One library file. Not thread-safe: use one instance per thread (SQLite serialises writers)."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, busy_timeout: float = 10.0) -> None:
         self.path = Path(path)
+        #: Seconds an operation waits for another program's write before "library busy".
+        self.busy_timeout = float(busy_timeout)
         try:
-            self._db = sqlite3.connect(str(self.path), isolation_level=None, timeout=10.0)
+            self._db = sqlite3.connect(str(self.path), isolation_level=None, timeout=self.busy_timeout)
         except sqlite3.Error as e:
-            raise LibraryError(f"{self.path}: cannot open the library ({e}); choose a file you can write, "
-                               "in an existing folder (not a folder itself)") from None
+            raise LibraryError(describe(e, self.path, self.busy_timeout, opening=True)) from None
+        deadline = time.monotonic() + self.busy_timeout
         try:
-            self._open()
+            while True:
+                try:
+                    self._open()
+                    break
+                except sqlite3.DatabaseError as e:  # busy without waiting (another opener): try again
+                    if not (is_busy(e) and time.monotonic() < deadline):
+                        raise
+                    time.sleep(0.01)
         except sqlite3.DatabaseError as e:
             self._db.close()
-            raise LibraryError(f"{self.path} is not an iRoPro library: it is not a readable SQLite database "
-                               f"({e}). Choose another file, or move this one away to start a new library") from None
-        except LibraryError:
+            raise LibraryError(describe(e, self.path, self.busy_timeout, opening=True)) from None
+        except BaseException:
             self._db.close()
             raise
 
     # ------------------------------------------------------------ open / migrate
+    def _tables(self) -> set[str]:
+        return {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+
     def _open(self) -> None:
         db = self._db
         ok = db.execute("PRAGMA quick_check").fetchone()[0]
         if ok != "ok":
             raise LibraryError(f"{self.path}: the database is damaged ({ok}); restore a backup or export "
                                "what can be read")
-        tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if not tables:
-            self._pragmas()
-            with self.transaction():
-                for stmt in filter(str.strip, _TABLES.split(";")):
-                    db.execute(stmt)
-                db.execute("INSERT INTO schema_version VALUES (?)", (SCHEMA_VERSION,))
-            return
+        if not self._tables():
+            self._create()
         # Checked before any PRAGMA that writes (journal_mode=WAL rewrites the file header), so a
-        # foreign or newer file is refused without a single byte of it changed.
+        # foreign, damaged or newer file is refused without a single byte of it changed.
+        tables = self._tables()
         if "schema_version" not in tables:
+            shown = sorted(tables)[:10]
             raise LibraryError(f"{self.path} is an SQLite database but not an iRoPro library (no schema_version "
-                               f"table; it has {sorted(tables)}). Choose another file")
-        row = db.execute("SELECT version FROM schema_version").fetchone()
-        version = int(row[0]) if row else 0
+                               f"table; it has {shown}). Choose another file")
+        version = self._stored_version()
         if version > SCHEMA_VERSION:
             raise LibraryError(f"{self.path} was written by a newer iropro_baxter (library schema {version}, "
                                f"this program knows up to {SCHEMA_VERSION}); upgrade iropro_baxter")
+        missing = [v for v in range(version, SCHEMA_VERSION) if v not in MIGRATIONS]
+        if missing:
+            raise LibraryError(f"{self.path}: no migration from library schema {missing[0]} to {missing[0] + 1}, "
+                               f"so schema {version} cannot be upgraded; the file is damaged or was not written by "
+                               "iRoPro. Choose another file, or restore a backup")
         self._pragmas()
         if version < SCHEMA_VERSION:
             self._migrate(version)
+
+    def _create(self) -> None:
+        """Create the schema of a new (empty) file, unless another program has just done so.
+
+        ``BEGIN IMMEDIATE`` makes creators take turns; the second finds the tables and leaves them
+        (before, it found "table schema_version already exists" and called the file foreign).
+        """
+        self._pragmas()
+        with self.transaction() as db:
+            if self._tables():
+                return
+            for stmt in filter(str.strip, _TABLES.split(";")):
+                db.execute(stmt)
+            db.execute("INSERT INTO schema_version VALUES (?)", (SCHEMA_VERSION,))
+
+    def _stored_version(self) -> int:
+        """The one version number in ``schema_version``, or a refusal naming what is there instead."""
+        rows = self._db.execute("SELECT version FROM schema_version LIMIT 2").fetchall()
+        value = rows[0][0] if len(rows) == 1 else None
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            found = f"{len(rows)} rows" if len(rows) != 1 else f"{value!r}"[:40]
+            raise LibraryError(f"{self.path}: its schema_version table holds {found} instead of one version number; "
+                               "the file is damaged or was not written by iRoPro. Choose another file, or restore a "
+                               "backup")
+        return value
 
     def _pragmas(self) -> None:
         """WAL with synchronous=FULL (a commit is durable when it returns) and foreign keys."""
@@ -114,8 +158,9 @@ class Library:
                 step(self._db)
             self._db.execute("UPDATE schema_version SET version = ?", (SCHEMA_VERSION,))
 
+    @translated
     def schema_version(self) -> int:
-        return int(self._db.execute("SELECT version FROM schema_version").fetchone()[0])
+        return self._stored_version()
 
     def close(self) -> None:
         self._db.close()
@@ -135,10 +180,16 @@ class Library:
         self._db.execute("BEGIN IMMEDIATE")
         try:
             yield self._db
+            self._db.execute("COMMIT")
         except BaseException:
-            self._db.execute("ROLLBACK")
+            # SQLite may already have rolled back (a full disk, an I/O error): then ROLLBACK would
+            # fail and hide the error that matters.
+            if self._db.in_transaction:
+                try:
+                    self._db.execute("ROLLBACK")
+                except sqlite3.Error:
+                    pass
             raise
-        self._db.execute("COMMIT")
 
     # ------------------------------------------------------------------ domains
     def _domain_id(self, name: str) -> int:
@@ -147,9 +198,11 @@ class Library:
             raise LibraryError(f"no domain {name!r}; domains: {self.domains()}")
         return int(row[0])
 
+    @translated
     def domains(self) -> list[str]:
         return [r[0] for r in self._db.execute("SELECT name FROM domains ORDER BY name COLLATE NOCASE")]
 
+    @translated
     def create_domain(self, name: str, types: Optional[TypeHierarchy] = None,
                       predicates: Optional[dict] = None) -> None:
         _named(name, "domain name")
@@ -162,10 +215,12 @@ class Library:
                        (name, S.dumps(S.types_json(types)),
                         S.dumps(S.predicates_json(predicates or DEFAULT_PREDICATES)), time.time()))
 
+    @translated
     def delete_domain(self, name: str) -> None:
         with self.transaction() as db:
             db.execute("DELETE FROM domains WHERE id = ?", (self._domain_id(name),))
 
+    @translated
     def domain(self, name: str) -> Domain:
         """The domain with the schemas of its actions (what the planner needs)."""
         row = self._db.execute("SELECT name, types, predicates FROM domains WHERE name = ?", (name,)).fetchone()
@@ -175,11 +230,13 @@ class Library:
                       tuple(a.schema for a in self.actions(name)))
 
     # ------------------------------------------------------------------ actions
+    @translated
     def actions(self, domain: str) -> list[TaughtAction]:
         rows = self._db.execute("SELECT schema, program FROM actions WHERE domain_id = ? ORDER BY id",
                                 (self._domain_id(domain),))
         return [_action(r) for r in rows]
 
+    @translated
     def action(self, domain: str, name: str) -> TaughtAction:
         row = self._db.execute("SELECT schema, program FROM actions WHERE domain_id = ? AND name = ?",
                                (self._domain_id(domain), name)).fetchone()
@@ -188,6 +245,7 @@ class Library:
                                f"{[a.name for a in self.actions(domain)]}")
         return _action(row)
 
+    @translated
     def save_action(self, domain: str, action: TaughtAction, replace: bool = False) -> TaughtAction:
         """Store a new action (or overwrite one of the same name with ``replace``), validated first."""
         with self.transaction() as db:
@@ -205,6 +263,7 @@ class Library:
                            (did, action.name) + args)
         return action
 
+    @translated
     def edit_action(self, domain: str, name: str, edit: Callable[[TaughtAction], TaughtAction]) -> TaughtAction:
         """Apply one edit (e.g. ``lambda a: edits.change_type(a, 'obj', 'object', types)``) atomically.
 
@@ -225,6 +284,7 @@ class Library:
                         time.time(), did, old.name))
         return new
 
+    @translated
     def copy_action(self, domain: str, name: str) -> TaughtAction:
         from ..actions.edits import copy_action
 
@@ -232,6 +292,7 @@ class Library:
             new = copy_action(self.action(domain, name), [a.name for a in self.actions(domain)])
             return self.save_action(domain, new)
 
+    @translated
     def delete_action(self, domain: str, name: str) -> None:
         with self.transaction() as db:
             cur = db.execute("DELETE FROM actions WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name))
@@ -239,6 +300,7 @@ class Library:
                 raise LibraryError(f"domain {domain!r} has no action {name!r}")
 
     # ----------------------------------------------------------- problems, plans
+    @translated
     def save_problem(self, domain: str, problem: Problem, replace: bool = True) -> None:
         with self.transaction() as db:
             did = self._domain_id(domain)
@@ -256,16 +318,19 @@ class Library:
                 db.execute("INSERT INTO problems (domain_id, name, data, updated) VALUES (?, ?, ?, ?)",
                            (did, problem.name, data, time.time()))
 
+    @translated
     def problems(self, domain: str) -> list[Problem]:
         rows = self._db.execute("SELECT data FROM problems WHERE domain_id = ? ORDER BY id", (self._domain_id(domain),))
         return [S.problem_from(_json(r[0]), "problem") for r in rows]
 
+    @translated
     def problem(self, domain: str, name: str) -> Problem:
         for p in self.problems(domain):
             if p.name.lower() == name.lower():
                 return p
         raise LibraryError(f"domain {domain!r} has no problem {name!r}")
 
+    @translated
     def delete_problem(self, domain: str, name: str) -> None:
         with self.transaction() as db:
             db.execute("DELETE FROM problems WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name))
@@ -277,6 +342,7 @@ class Library:
             raise LibraryError(f"domain {domain!r} has no problem {name!r}")
         return int(row[0])
 
+    @translated
     def add_plan(self, domain: str, problem: str, steps: list[str]) -> int:
         """Store a plan: its steps as PDDL text, e.g. ``["(move base1 posa posb)"]``."""
         if not all(isinstance(s, str) for s in steps):
@@ -286,22 +352,26 @@ class Library:
                              (self._problem_id(domain, problem), S.dumps(list(steps)), time.time()))
             return int(cur.lastrowid)
 
+    @translated
     def plans(self, domain: str, problem: str) -> list[list[str]]:
         rows = self._db.execute("SELECT steps FROM plans WHERE problem_id = ? ORDER BY id",
                                 (self._problem_id(domain, problem),))
         return [list(_json(r[0])) for r in rows]
 
     # ----------------------------------------------------------- export / import
+    @translated
     def export_json(self, domain: str) -> dict[str, Any]:
         from .exchange import export_domain
 
         return export_domain(self, domain)
 
+    @translated
     def import_json(self, doc: Any, name: Optional[str] = None) -> str:
         from .exchange import import_domain
 
         return import_domain(self, doc, name)
 
+    @translated
     def export_pddl(self, domain: str) -> str:
         from .exchange import domain_pddl
 
