@@ -54,7 +54,7 @@ class Pause:
         self._event.set()
 
 
-def run_plan(ed: "ProblemEditor", job: Any, confirm: bool, mode: str = "ff") -> bool:
+def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bool:
     """Execute the editor's current plan closed loop; the report becomes the 'execution' message."""
     ctl = ed.ctl
     res, draft = ed.result, ed.draft

@@ -32,8 +32,21 @@ from ..core.errors import IroproExecutionError
 from ..core.geometry import Pose
 from ..core.moves import gripper_kind, halt_arm, resume_arm, settle_arm
 from ..core.ports import RobotIO
-from ..core.poses import (approach_pose, grip_candidates, grip_turns, is_vertical, joint_substeps, largest_joint_step,
-                          line_waypoints, midpoint, pivot_of, raised, retreat_pose, target_pose, upright)
+from ..core.poses import (
+    approach_pose,
+    grip_candidates,
+    grip_turns,
+    is_vertical,
+    joint_substeps,
+    largest_joint_step,
+    line_waypoints,
+    midpoint,
+    pivot_of,
+    raised,
+    retreat_pose,
+    target_pose,
+    upright,
+)
 from ..core.world import Landmark
 
 APPROACH_HEIGHT = 0.10

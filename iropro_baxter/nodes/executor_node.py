@@ -54,9 +54,8 @@ class ExecutorNode:
     def __init__(self, world: Optional[WorldSource] = None) -> None:
         import actionlib
         import rospy
-        from std_srvs.srv import SetBool, SetBoolResponse
-
         from iropro_msgs.msg import ExecuteActionAction, ExecutePlanAction
+        from std_srvs.srv import SetBool, SetBoolResponse
 
         from iropro_baxter.core.library import Library
 

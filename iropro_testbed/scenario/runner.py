@@ -21,8 +21,8 @@ from typing import Any
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
-from iropro_testbed.scenario.format import Scenario, ScenarioError, load_scenario
-from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
+from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
+from iropro_testbed.scenario.format import Scenario, load_scenario
 
 CHILD_TIMEOUT = 1800.0
 

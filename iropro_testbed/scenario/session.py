@@ -18,16 +18,24 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.geometry import back_along_tool, gripper_down_tilted
 from iropro_baxter.core.moves import gripper_kind, teleop_to
-from iropro_testbed.scenario.format import (ChangeType, CopyAction, Demonstrate, EditConditions, GripperStep,
-                                    LiteralSpec, PoseStep, Scenario, SolveProblem)
 from iropro_baxter.core.world import Atom, Literal, Perceived, State
+from iropro_testbed.scenario.format import (
+    ChangeType,
+    CopyAction,
+    Demonstrate,
+    EditConditions,
+    GripperStep,
+    LiteralSpec,
+    PoseStep,
+    Scenario,
+    SolveProblem,
+)
 
 DOMAIN = "scenario"
 SAFE_LIFT = 0.10  # m above a keyframe when travelling between keyframes

@@ -8,11 +8,31 @@ import math
 import pytest
 
 from iropro_baxter.core.actions.program import BASE, GripperStep, PoseKeyframe
-from iropro_baxter.core.geometry import (angle_between, gripper_down_tilted, quat_from_euler, tool_axis, top_down,
-                                         turned_about_vertical)
-from iropro_baxter.core.poses import (HALF_TURN, SYMMETRY, approach_pose, grip_candidates, grip_turns, heading_match,
-                                      is_vertical, joint_substeps, landmark_pose, largest_joint_step, line_waypoints,
-                                      pivot_of, raised, retreat_pose, upright)
+from iropro_baxter.core.geometry import (
+    angle_between,
+    gripper_down_tilted,
+    quat_from_euler,
+    tool_axis,
+    top_down,
+    turned_about_vertical,
+)
+from iropro_baxter.core.poses import (
+    HALF_TURN,
+    SYMMETRY,
+    approach_pose,
+    grip_candidates,
+    grip_turns,
+    heading_match,
+    is_vertical,
+    joint_substeps,
+    landmark_pose,
+    largest_joint_step,
+    line_waypoints,
+    pivot_of,
+    raised,
+    retreat_pose,
+    upright,
+)
 from iropro_baxter.core.world import Landmark
 
 CUBE = Landmark("c", "cube", (0.65, 0.05, -0.195), quat_from_euler(0, 0, 0.3), (0.066, 0.066, 0.05))
