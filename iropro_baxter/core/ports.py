@@ -15,12 +15,14 @@ them and degrades gracefully when it does not (a fake never needs to halt).
 
 from __future__ import annotations
 
-from typing import Callable, Mapping, Optional, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Mapping, Optional, Protocol, runtime_checkable
 
-from .domain import Domain, Problem
 from .geometry import Pose
-from .planning.planner import PlanResult
 from .world import Perceived
+
+if TYPE_CHECKING:  # the planner's types only: a robot port must not pull in the planning package
+    from .domain import Domain, Problem
+    from .planning.planner import PlanResult
 
 #: A joint configuration: joint name (``right_s0`` ...) → angle (rad).
 Joints = dict[str, float]
