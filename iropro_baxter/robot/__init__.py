@@ -10,7 +10,6 @@ Like the Rethink SDK, these classes never call ``rospy.init_node``: the program 
 
 from .gripper import Gripper, GripperError
 from .ik import IK
-from .io import RosRobotIO
 from .limb import Limb, MotionTimeout
 from .robot import Robot
 from .wait import RobotTimeout
@@ -19,9 +18,14 @@ __all__ = ["Robot", "Limb", "Gripper", "IK", "RosRobotIO", "Kinect", "RobotTimeo
 
 
 def __getattr__(name: str) -> object:
-    """``Kinect`` is imported on first use: it needs numpy, which a bare pip install may lack."""
+    """``Kinect`` and ``RosRobotIO`` are imported on first use: they need numpy (the cloud, the pose
+    maths), which a bare pip install of the client classes may lack."""
     if name == "Kinect":
         from .kinect import Kinect
 
         return Kinect
+    if name == "RosRobotIO":
+        from .io import RosRobotIO
+
+        return RosRobotIO
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
