@@ -1,0 +1,304 @@
+"""Collision-free joint motion for one arm: a straight joint segment when it is free, else OMPL.
+
+The executor's three calls (issue 15):
+
+* :meth:`MotionPlanner.plan` — a transit from the current joints to a goal configuration;
+* :meth:`MotionPlanner.plan_line` — a straight Cartesian segment given as its IK waypoints
+  (approach, retreat, a demonstrated line), checked densely and kept straight;
+* both return a :class:`MotionPlan` whose ``trajectory`` (:mod:`iropro_baxter.core.trajectory`)
+  is streamed to the arm, e.g. ``plan.sample(100.0)`` at 100 Hz.
+
+Every failure raises a :mod:`~iropro_baxter.motion.errors` class before anything moves, with
+the obstacle in words ("the path to posB is blocked by cube2 on posM").
+
+How: the start and the goal are checked first (fail fast). Most motions are free on the straight
+joint segment, which costs one dense check. Otherwise OMPL's RRTConnect searches the 7-D joint
+space within Baxter's limits, followed by path simplification. The search runs in joint angles
+scaled by each joint's lever arm (metres per radian, :meth:`CollisionChecker.lever_arms`), so
+the L1 distance between two states bounds how far any point of the arm (or what it carries)
+moves; the motion validator checks a segment every ``step`` (2 cm) of that distance, so no check
+step can jump over a 4 cm obstacle grown by the 1 cm margin. Corners of the result are blended
+(no stop per waypoint) and the blends are checked too; a blocked blend becomes a sharp corner.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from ..core import baxter as rm
+from ..core.planning_scene import PlanningScene, check_joints
+from ..core.trajectory import (
+    DEFAULT_DEVIATION,
+    DEFAULT_SPEED_RATIO,
+    JointPath,
+    Trajectory,
+    TrajectoryPoint,
+    time_parameterize,
+)
+from . import _ompl
+from .collision import DEFAULT_MARGIN, Collision, CollisionChecker
+from .errors import GoalInCollision, LineBlocked, MotionError, PathBlocked, StartInCollision
+
+DEFAULT_STEP: float = 0.02  # m: the most any point of the arm moves between two checks
+DEFAULT_BUDGET: float = 1.0  # s of planning per motion
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """A checked motion: the joint waypoints, the trajectory to stream, how it was found."""
+
+    arm: str
+    waypoints: tuple[tuple[float, ...], ...]
+    trajectory: Trajectory
+    method: str  # "direct" (straight joint segment), "rrt" (OMPL), "line" (Cartesian waypoints)
+    planning_time: float
+    checks: int
+    stats: dict[str, float] = field(default_factory=dict)
+
+    def sample(self, rate: float = 100.0) -> list[TrajectoryPoint]:
+        """(t, positions, velocities) every 1/rate s, from rest to rest."""
+        return self.trajectory.sample(rate)
+
+
+def _order(n: int) -> list[int]:
+    """0..n-1 in bisection order (middle first): a blocked segment is found after few checks."""
+    out, seen = [], set()
+    span = 1
+    while span < 2 * n:
+        for k in range(span):
+            i = int((2 * k + 1) * n / (2 * span))
+            if i < n and i not in seen:
+                seen.add(i)
+                out.append(i)
+        span *= 2
+    out += [i for i in range(n) if i not in seen]
+    return out
+
+
+class MotionPlanner:
+    """Plans and checks motions of either arm of one robot (single-threaded: one pybullet client)."""
+
+    def __init__(
+        self,
+        robot: rm.RobotConfig | None = None,
+        margin: float = DEFAULT_MARGIN,
+        step: float = DEFAULT_STEP,
+        deviation: float = DEFAULT_DEVIATION,
+    ) -> None:
+        if not 0.001 <= step <= 0.04:
+            raise ValueError(f"step: {step} m must be in [0.001, 0.04] (a 4 cm obstacle must not fit between checks)")
+        self.checker = CollisionChecker(robot, margin)
+        self.step = float(step)
+        self.deviation = float(deviation)
+
+    def close(self) -> None:
+        self.checker.close()
+
+    # ----------------------------------------------------------------- primitives
+    def check(self, arm: str, q: Sequence[float], scene: PlanningScene, allow: Iterable[str] = ()) -> Collision | None:
+        """The nearest too-close pair at ``q`` (None: free)."""
+        self.checker.sync(scene)
+        return self.checker.check(arm, check_joints(q, "q"), scene.resolve_allow(allow))
+
+    def fk(self, arm: str, q: Sequence[float]) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """Endpoint pose (``<arm>_gripper`` in base) at ``q``: for attach/detach poses."""
+        return self.checker.fk(arm, check_joints(q, "q"))  # type: ignore[return-value]
+
+    def words(self, c: Collision, scene: PlanningScene) -> str:
+        """What ``c`` touches, in words: 'cube2 on posM', 'the table', 'the right arm'."""
+        if not c.robot_obstacle:
+            return scene.describe(c.obstacle)
+        side = c.obstacle.split("_")[0]
+        if side in rm.SIDES or c.obstacle.startswith(("l_gripper", "r_gripper")):
+            return f"the {'left' if c.obstacle.startswith(('left', 'l_')) else 'right'} arm"
+        if "head" in c.obstacle:
+            return "the robot's head"
+        return f"the robot's {c.obstacle}"
+
+    def _segment_blocked(self, arm: str, pts: Sequence[np.ndarray], allow: frozenset[str]) -> Collision | None:
+        for i in _order(len(pts)):
+            c = self.checker.check(arm, pts[i], allow)
+            if c is not None:
+                return c
+        return None
+
+    # ----------------------------------------------------------------- transit
+    def plan(
+        self,
+        arm: str,
+        q_start: Sequence[float],
+        q_goal: Sequence[float],
+        scene: PlanningScene,
+        allow: Iterable[str] = (),
+        budget: float = DEFAULT_BUDGET,
+        label: str = "the goal",
+        speed_ratio: float = DEFAULT_SPEED_RATIO,
+    ) -> MotionPlan:
+        """A collision-free motion of ``arm`` from ``q_start`` to ``q_goal`` in ``scene``.
+
+        Args:
+            allow: scene names contact with which this motion may make (the object being
+                grasped, the support being placed on; a position stands for the table there).
+            budget: seconds for the whole query; past it the motion is :class:`PathBlocked`.
+            label: the goal in words for messages ("posB", "above cube1").
+        Raises:
+            StartInCollision, GoalInCollision, PathBlocked (all :class:`MotionError`).
+        """
+        t0 = time.perf_counter()
+        qs, qg = np.array(check_joints(q_start, "q_start")), np.array(check_joints(q_goal, "q_goal"))
+        self.checker.sync(scene)
+        allowed = scene.resolve_allow(allow)
+        lever = self.checker.lever_arms(arm, scene.held_by(arm))
+        n0 = self.checker.checks
+        c = self.checker.check(arm, qs, allowed)
+        if c is not None:
+            raise StartInCollision(
+                f"the {arm} arm cannot start moving to {label}: {self._link(c, scene)} already "
+                f"touches {self.words(c, scene)}",
+                arm=arm,
+                obstacle=c.obstacle,
+                link=c.link,
+            )
+        c = self.checker.check(arm, qg, allowed)
+        if c is not None:
+            raise GoalInCollision(
+                f"{label} is blocked for the {arm} arm: there {self._link(c, scene)} would touch "
+                f"{self.words(c, scene)}",
+                arm=arm,
+                obstacle=c.obstacle,
+                link=c.link,
+            )
+        straight = JointPath([qs, qg])
+        blocker = self._segment_blocked(arm, [q for _, q in straight.points(lever, self.step)], allowed)
+        if blocker is None:
+            return self._finish(arm, [qs, qg], "direct", t0, n0, speed_ratio, allowed, lever, scene, label)
+        remaining = budget - (time.perf_counter() - t0)
+        path = None
+        if remaining > 0:
+            path = _ompl.rrt_connect(
+                lambda q: self.checker.check(arm, q, allowed, nearest=False) is None,
+                lambda a, b: self._segment_blocked(arm, self._dense(lever, a, b), allowed) is None,
+                qs,
+                qg,
+                lever,
+                remaining,
+            )
+        if path is None:
+            raise PathBlocked(
+                f"the path to {label} is blocked by {self.words(blocker, scene)} "
+                f"(no way around it found in {budget:.1f} s)",
+                arm=arm,
+                obstacle=blocker.obstacle,
+                link=blocker.link,
+            )
+        return self._finish(arm, path, "rrt", t0, n0, speed_ratio, allowed, lever, scene, label)
+
+    def _dense(self, lever: np.ndarray, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
+        return [q for _, q in JointPath([a, b]).points(lever, self.step)[1:]]
+
+    def _link(self, c: Collision, scene: PlanningScene) -> str:
+        return f"the held {c.link}" if c.link in scene.attached else f"its {c.link}"
+
+    # ----------------------------------------------------------------- Cartesian lines
+    def plan_line(
+        self,
+        arm: str,
+        waypoints: Sequence[Sequence[float]],
+        scene: PlanningScene,
+        allow: Iterable[str] = (),
+        label: str = "the line's end",
+        speed_ratio: float = DEFAULT_SPEED_RATIO,
+    ) -> MotionPlan:
+        """Check a straight Cartesian segment given as IK waypoints (the first is where the arm
+        is) densely along its joint path; raise :class:`LineBlocked` naming the obstacle."""
+        t0 = time.perf_counter()
+        if len(waypoints) < 2:
+            raise ValueError(f"waypoints: a line needs at least 2 configurations, got {len(waypoints)}")
+        qs = [np.array(check_joints(q, f"waypoints[{i}]")) for i, q in enumerate(waypoints)]
+        self.checker.sync(scene)
+        allowed = scene.resolve_allow(allow)
+        lever = self.checker.lever_arms(arm, scene.held_by(arm))
+        n0 = self.checker.checks
+        pts = [qs[0]] + [q for a, b in zip(qs, qs[1:]) for q in self._dense(lever, a, b)]
+        c = self._segment_blocked(arm, pts, allowed)
+        if c is not None:
+            raise LineBlocked(
+                f"the straight move to {label} is blocked by {self.words(c, scene)} "
+                f"({self._link(c, scene)} would touch it)",
+                arm=arm,
+                obstacle=c.obstacle,
+                link=c.link,
+            )
+        return self._finish(arm, qs, "line", t0, n0, speed_ratio, allowed, lever, scene, label)
+
+    # ----------------------------------------------------------------- trajectory
+    def _finish(
+        self,
+        arm: str,
+        path: Sequence[np.ndarray],
+        method: str,
+        t0: float,
+        n0: int,
+        speed_ratio: float,
+        allowed: frozenset[str],
+        lever: np.ndarray,
+        scene: PlanningScene,
+        label: str,
+    ) -> MotionPlan:
+        """Blend the corners, check the blends (a blocked one becomes a sharp corner), time it."""
+        dev = [self.deviation] * max(0, len(path) - 2)
+        for _ in range(len(dev) + 1):
+            jp = JointPath(path, dev)
+            blocked = {
+                k
+                for k, q in jp.points(lever, self.step, arcs_only=True)
+                if self.checker.check(arm, q, allowed, nearest=False) is not None
+            }
+            if not blocked:
+                break
+            for k in blocked:
+                dev[k] = 0.0
+        else:  # pragma: no cover - sharp corners lie on checked segments
+            raise MotionError(f"the motion to {label} could not be smoothed", arm=arm)
+        traj = time_parameterize(jp, speed_ratio)
+        wps = tuple(tuple(float(x) for x in q) for q in path)
+        return MotionPlan(
+            arm,
+            wps,
+            traj,
+            method,
+            time.perf_counter() - t0,
+            self.checker.checks - n0,
+            {"duration": traj.duration, "joint_length": float(jp.length)},
+        )
+
+
+_local = threading.local()
+
+
+def planner_for(robot: rm.RobotConfig) -> MotionPlanner:
+    """This thread's planner for ``robot`` (pybullet clients are single-threaded; one per thread)."""
+    cache: dict[rm.RobotConfig, MotionPlanner] = getattr(_local, "planners", None) or {}
+    _local.planners = cache
+    if robot not in cache:
+        cache[robot] = MotionPlanner(robot)
+    return cache[robot]
+
+
+def plan(
+    arm: str,
+    q_start: Sequence[float],
+    q_goal: Sequence[float],
+    scene: PlanningScene,
+    allow: Iterable[str] = (),
+    budget: float = DEFAULT_BUDGET,
+    label: str = "the goal",
+    speed_ratio: float = DEFAULT_SPEED_RATIO,
+) -> MotionPlan:
+    """:meth:`MotionPlanner.plan` with this thread's planner for ``scene.robot``."""
+    return planner_for(scene.robot).plan(arm, q_start, q_goal, scene, allow, budget, label, speed_ratio)

@@ -1,0 +1,63 @@
+"""Helpers of the motion tests and benchmark: the simulator's IK (tests only), scenes of boxes.
+
+Imported by name (``from motionkit import ...``). The product never imports baxter_sim; tests
+and benchmarks may, to get real joint configurations for gripper poses.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Sequence
+
+from baxter_sim.ik import IKSolver
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.geometry import gripper_down_tilted
+from iropro_baxter.core.planning_scene import Box, PlanningScene
+
+TABLE_TOP = -0.22
+DIMS = {"base": (0.04, 0.11, 0.04), "cube": (0.066, 0.066, 0.05), "roof": (0.04, 0.067, 0.05)}
+
+
+def ik_solver(robot: rm.RobotConfig | None = None) -> IKSolver:
+    """The simulator's IK service solver on a private client (tests and benchmarks only)."""
+    path = Path(tempfile.mkdtemp(prefix="motion_ik_")) / "baxter.urdf"
+    return IKSolver(rm.write_urdf(path, robot or rm.RobotConfig()))
+
+
+def ik(
+    solver: IKSolver,
+    arm: str,
+    xyz: Sequence[float],
+    yaw: float = 0.0,
+    pitch: float = 0.0,
+    seed: Sequence[float] | None = None,
+) -> list[float]:
+    """Joint angles with the gripper endpoint at ``xyz`` pointing down (turned by yaw, tilted by
+    pitch); AssertionError when unreachable."""
+    names = rm.arm_joint_names(arm)
+    r = solver.solve(arm, xyz, gripper_down_tilted(yaw, pitch), user_seed=dict(zip(names, seed)) if seed else None)
+    assert r.valid, f"no IK for the {arm} arm at {tuple(xyz)}"
+    return [r.joints[n] for n in names]
+
+
+def stack(
+    names: Sequence[str],
+    types: Sequence[str],
+    xy: Sequence[float],
+    position: str | None = "posM",
+    yaw_q: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
+) -> dict[str, Box]:
+    """Boxes standing on each other at ``xy``, the lowest on ``position`` (None: on the bare table)."""
+    out: dict[str, Box] = {}
+    z, below = TABLE_TOP, position
+    for n, t in zip(names, types):
+        d = DIMS[t]
+        out[n] = Box(n, t, (float(xy[0]), float(xy[1]), z + d[2] / 2 + 0.0005), yaw_q, d, below)
+        z += d[2] + 0.0005
+        below = n
+    return out
+
+
+def scene_of(objects: dict[str, Box], robot: rm.RobotConfig | None = None) -> PlanningScene:
+    return PlanningScene(objects=objects, robot=robot or rm.RobotConfig())
