@@ -28,30 +28,33 @@ from typing import Iterable, Mapping, Protocol, Sequence
 import numpy as np
 
 from .baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, SIDES, RobotConfig
+from .errors import IroproInputError
 from .geometry import Pose, Quat, Vec3, compose, inverse, normalize, quat_to_matrix
-from .perception.model import DEFAULT_TYPE_TABLE, POSITION, UNKNOWN
+from .perception.model import POSITION, UNKNOWN
+from .tabletop import MARK_DIMS, OBJECT_TYPES
+from .tabletop import TABLE as DEFAULT_TABLE
 from .world import Perceived
 
 TABLE = "table"
-#: Defaults of the simulator's and perception's table (base frame, m) until core/tabletop.py lands.
-DEFAULT_TABLE_TOP_Z: float = -0.22
-DEFAULT_TABLE_SIZE: tuple[float, float] = (0.7, 1.5)
-DEFAULT_TABLE_CENTER_XY: tuple[float, float] = (0.75, 0.0)
-DEFAULT_FLOOR_Z: float = -0.93
 #: Template box (x, y, z) per perceived type: the boxes perception types objects by.
-DEFAULT_TYPE_DIMS: dict[str, tuple[float, float, float]] = {t: s.dims for t, s in DEFAULT_TYPE_TABLE.items()}
+DEFAULT_TYPE_DIMS: dict[str, tuple[float, float, float]] = {t.perception_type: t.dims for t in OBJECT_TYPES.values()}
 
 
-class PlanningSceneError(ValueError):
+class PlanningSceneError(IroproInputError, ValueError):
     """Invalid scene input; the message names the field and the fix."""
 
 
 class TableLike(Protocol):
-    """Anything describing the table (the simulator's ``Table``, core/tabletop.py's table)."""
+    """Anything describing the table (core/tabletop.py's ``Table``, a scene file's table)."""
 
-    top_z: float
-    size: tuple[float, float]
-    center_xy: tuple[float, float]
+    @property
+    def top_z(self) -> float: ...
+
+    @property
+    def size(self) -> tuple[float, float]: ...
+
+    @property
+    def center_xy(self) -> tuple[float, float]: ...
 
 
 @dataclass(frozen=True)
@@ -86,7 +89,7 @@ class Mark:
 
     name: str
     center: Vec3
-    dims: Vec3 = (0.05, 0.05, 0.005)
+    dims: Vec3 = MARK_DIMS
 
 
 @dataclass(frozen=True)
@@ -125,12 +128,11 @@ def check_joints(q: Sequence[float], what: str = "joints") -> tuple[float, ...]:
     return out
 
 
-def table_box(table: TableLike | None = None, floor_z: float = DEFAULT_FLOOR_Z) -> Box:
+def table_box(table: TableLike | None = None) -> Box:
     """The table as a box from its top down to the floor (the arm cannot pass under it either)."""
-    top = float(table.top_z) if table is not None else DEFAULT_TABLE_TOP_Z
-    size = tuple(table.size) if table is not None else DEFAULT_TABLE_SIZE
-    cxy = tuple(table.center_xy) if table is not None else DEFAULT_TABLE_CENTER_XY
-    floor = float(getattr(table, "floor_z", floor_z))
+    t: TableLike = DEFAULT_TABLE if table is None else table
+    top, size, cxy = float(t.top_z), tuple(t.size), tuple(t.center_xy)
+    floor = float(getattr(t, "floor_z", DEFAULT_TABLE.floor_z))
     if top <= floor or min(size) <= 0:
         raise PlanningSceneError(f"table: top_z {top} must be above floor_z {floor} and size {size} positive")
     return Box(
@@ -285,7 +287,7 @@ def from_perceived(
             the state whose ``on`` atoms give each object's support.
         robot: grippers per arm.
         joints: current 7 angles per arm (default: both at the SDK's neutral pose).
-        table: the table (default: top z -0.22, 0.7 x 1.5 m, centre (0.75, 0)).
+        table: the table (default: :data:`iropro_baxter.core.tabletop.TABLE`).
         type_dims: template box per type (default: perception's BASE/CUBE/ROOF table). A type
             not listed (``unknown``, a user type without a template) keeps its measured box.
     """
@@ -297,7 +299,7 @@ def from_perceived(
         where = f"landmarks[{name!r}]"
         c = _vec(lm.position, 3, f"{where}.position")
         if lm.type == POSITION:
-            d = _vec(lm.dims, 3, f"{where}.dims") if any(lm.dims) else (0.05, 0.05, 0.005)
+            d = _vec(lm.dims, 3, f"{where}.dims") if any(lm.dims) else MARK_DIMS
             marks[name] = Mark(name, (c[0], c[1], c[2]), (d[0], d[1], d[2]))
             continue
         q = normalize(_vec(lm.orientation, 4, f"{where}.orientation"))

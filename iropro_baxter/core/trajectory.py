@@ -25,6 +25,7 @@ from typing import Sequence
 import numpy as np
 
 from .baxter import ARM_LIMITS, ARM_SUFFIXES
+from .errors import IroproInputError
 
 #: Baxter's joint velocity limits (rad/s, URDF): s0, s1, e0, e1 1.5; w0, w1, w2 4.0.
 VELOCITY_LIMITS: tuple[float, ...] = tuple(ARM_LIMITS[s][2] for s in ARM_SUFFIXES)
@@ -36,7 +37,7 @@ DEFAULT_DEVIATION: float = 0.05  # rad: how far a corner's blend may pass from t
 _GRID: float = 0.01  # rad of path length between timing grid points
 
 
-class TrajectoryError(ValueError):
+class TrajectoryError(IroproInputError, ValueError):
     """Bad trajectory input; the message names the field and the fix."""
 
 

@@ -4,14 +4,16 @@ Why one class per failure: the executor maps them to the GUI's step failure (Ret
 Skip / Abort) and the diagnosis names the obstacle, so the obstacle and the arm travel with the
 exception, not only in its text.
 
-The root is RuntimeError until ``iropro_baxter.core.errors.IroproError`` exists (another change
-introduces it); then :class:`MotionError` derives from it.
+They are :class:`~iropro_baxter.core.errors.IroproRobotError` (the robot cannot do what it was
+told; the message is for the user) and keep RuntimeError as their built-in base.
 """
 
 from __future__ import annotations
 
+from ..core.errors import IroproRobotError
 
-class MotionError(RuntimeError):
+
+class MotionError(IroproRobotError, RuntimeError):
     """No collision-free motion: nothing was sent to the arm."""
 
     def __init__(self, message: str, *, arm: str = "", obstacle: str = "", link: str = "") -> None:

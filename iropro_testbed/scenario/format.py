@@ -5,6 +5,11 @@ one: the world to start from, the operations in order (demonstrate an action, ed
 conditions, change a parameter type, copy an action, create a problem, solve, execute) and what
 must hold at the end. Every mistake is reported with the path of the field and how to fix it,
 e.g. ``operations[2].demonstrate.arm: 'middle' is not an arm; use left or right``.
+
+The file is read by :mod:`iropro_baxter.core.safe_yaml` (regular files only, size-capped, UTF-8;
+no YAML aliases, bounded nesting) and every value is checked for its type: booleans must be
+``true``/``false`` (the text ``"no"`` is not false), names must be names, numbers finite and in
+range. Each refusal is one line: ``FILE: FIELD: what is wrong; what to write instead``.
 """
 
 from __future__ import annotations
@@ -13,15 +18,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
-
 from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.errors import IroproInputError
 from iropro_baxter.core.names import NameError_, check_name
+from iropro_baxter.core.safe_yaml import InputFileError, load_yaml, read_text
 from iropro_baxter.core.world import DEFAULT_PREDICATES, DEFAULT_TYPES, WorldError
 from iropro_baxter.core.world import parse_literal as read_literal
 
 MAX_FILE_BYTES = 256 * 1024
+#: Largest seed: seeds reach ROS parameters (XML-RPC integers are 32-bit signed).
+MAX_SEED = 2 ** 31 - 1
+#: Largest pose offset from its landmark along each axis (m): Baxter reaches about 1.2 m.
+MAX_OFFSET_M = 2.0
+MAX_YAW = 6.2832  # rad (2 pi)
 
 
 class ScenarioError(IroproInputError, ValueError):
@@ -123,14 +132,45 @@ class Scenario:
 
 
 def _map(value: Any, path: str, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
+def _show(value: Any, limit: int = 60) -> str:
+    """``repr`` of a user's value cut short, so that a message stays one readable line."""
+    text = repr(value) if not isinstance(value, int) or abs(value) < 10 ** 30 else f"a {len(str(value))}-digit number"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _at(path: str) -> str:
+    return f"{path}: " if path else ""
+
+
     if not isinstance(value, dict):
-        raise ScenarioError(f"{path}: expected a mapping (key: value), got {type(value).__name__}")
+        where = "" if path else " at the top of the file"
+        raise ScenarioError(f"{_at(path)}expected a mapping (key: value){where}, got {type(value).__name__}")
+    for k in value:
+        if isinstance(k, bool):
+            raise ScenarioError(f"{_at(path)}key {k!r}: YAML reads a bare yes/no/on/off/true/false as a boolean; "
+                                f"quote the key or use one of {sorted(allowed)}")
+        if not isinstance(k, str):
+            raise ScenarioError(f"{_at(path)}key {_show(k)} is not a name; use one of {sorted(allowed)}")
     unknown = sorted(set(value) - allowed)
     if unknown:
-        raise ScenarioError(f"{path}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+        raise ScenarioError(f"{_at(path)}unknown key(s) {[_show(k, 30)[1:-1] for k in unknown[:5]]}; allowed: "
+                            f"{sorted(allowed)}")
     missing = sorted(required - set(value))
     if missing:
-        raise ScenarioError(f"{path}: missing {missing}")
+        raise ScenarioError(f"{_at(path)}missing {missing}")
+    return value
+
+
+def _bool(value: Any, path: str) -> bool:
+    """Strictly a YAML boolean: the text ``"no"`` or ``"false"`` used to read as true."""
+    if not isinstance(value, bool):
+        raise ScenarioError(f"{path}: expected true or false, got {_show(value)}; write true or false (no quotes)")
+    return value
+
+
+def _text(value: Any, path: str) -> str:
+    if not isinstance(value, str):
+        raise ScenarioError(f"{path}: expected text, got {type(value).__name__}; quote it")
     return value
 
 
@@ -160,16 +200,25 @@ def _literals(value: Any, path: str) -> tuple[LiteralSpec, ...]:
     return tuple(parse_literal(v, f"{path}[{i}]") for i, v in enumerate(value))
 
 
-def _number(value: Any, path: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value or abs(value) == float("inf"):
-        raise ScenarioError(f"{path}: expected a finite number, got {value!r}")
-    return float(value)
+def _number(value: Any, path: str, limit: float = float("inf"), unit: str = "") -> float:
+    """A finite number (a float, or an int that fits one) with ``|x| <= limit``."""
+    x = None
+    if not isinstance(value, bool) and isinstance(value, (int, float)):
+        try:
+            x = float(value)
+        except OverflowError:  # an integer beyond float range
+            x = None
+    if x is None or x != x or abs(x) == float("inf"):
+        raise ScenarioError(f"{path}: expected a finite number, got {_show(value)}")
+    if abs(x) > limit:
+        raise ScenarioError(f"{path}: {x:g}{unit} is out of range; use a value from {-limit:g} to {limit:g}{unit}")
+    return x
 
 
 def _demo(d: Any, path: str) -> Demonstrate:
     d = _map(d, path, {"name", "arm", "steps"}, {"name", "arm", "steps"})
-    if d["arm"] not in SIDES:
-        raise ScenarioError(f"{path}.arm: {d['arm']!r} is not an arm; use left (claw) or right (suction)")
+    if not isinstance(d["arm"], str) or d["arm"] not in SIDES:
+        raise ScenarioError(f"{path}.arm: {_show(d['arm'])} is not an arm; use left (claw) or right (suction)")
     if not isinstance(d["steps"], list) or not d["steps"]:
         raise ScenarioError(f"{path}.steps: give the demonstration's steps (gripper: open/close, pose: ...)")
     steps: list[PoseStep | GripperStep] = []
@@ -180,7 +229,7 @@ def _demo(d: Any, path: str) -> Demonstrate:
             raise ScenarioError(f"{sp}: one of 'gripper' or 'pose' per step")
         if "gripper" in st:
             if st["gripper"] not in ("open", "close"):
-                raise ScenarioError(f"{sp}.gripper: {st['gripper']!r}; use open or close")
+                raise ScenarioError(f"{sp}.gripper: {_show(st['gripper'])}; use open or close")
             steps.append(GripperStep(st["gripper"] == "close"))
         else:
             p = _map(st["pose"], f"{sp}.pose", {"relative_to", "offset", "yaw", "pitch"}, {"relative_to"})
@@ -188,8 +237,8 @@ def _demo(d: Any, path: str) -> Demonstrate:
             if not isinstance(off, list) or len(off) != 3:
                 raise ScenarioError(f"{sp}.pose.offset: expected [x, y, z] in metres")
             ref = p["relative_to"] if p["relative_to"] == "base" else _name(p["relative_to"], f"{sp}.pose.relative_to")
-            steps.append(PoseStep(ref, tuple(_number(v, f"{sp}.pose.offset") for v in off),  # type: ignore[arg-type]
-                                  _number(p.get("yaw", 0.0), f"{sp}.pose.yaw"),
+            offset = tuple(_number(v, f"{sp}.pose.offset", MAX_OFFSET_M, " m") for v in off)
+            steps.append(PoseStep(ref, offset, _number(p.get("yaw", 0.0), f"{sp}.pose.yaw", MAX_YAW, " rad"),  # type: ignore[arg-type]
                                   _pitch(p.get("pitch", 0.0), f"{sp}.pose.pitch")))
     return Demonstrate(_name(d["name"], f"{path}.name"), d["arm"], tuple(steps))
 
@@ -212,16 +261,18 @@ def _operation(op: Any, path: str) -> Operation:
     if kind == "demonstrate":
         return _demo(body, p)
     if kind == "edit":
-        b = _map(body, p, {"action", "add_preconditions", "remove_preconditions", "add_effects", "remove_effects"},
-                 {"action"})
-        return EditConditions(_name(b["action"], f"{p}.action"),
-                              *(_literals(b.get(k), f"{p}.{k}") for k in
-                                ("add_preconditions", "remove_preconditions", "add_effects", "remove_effects")))
+        changes = ("add_preconditions", "remove_preconditions", "add_effects", "remove_effects")
+        b = _map(body, p, {"action", *changes}, {"action"})
+        edit = EditConditions(_name(b["action"], f"{p}.action"), *(_literals(b.get(k), f"{p}.{k}") for k in changes))
+        if not any((edit.add_preconditions, edit.remove_preconditions, edit.add_effects, edit.remove_effects)):
+            raise ScenarioError(f"{p}: changes nothing; give at least one of {', '.join(changes)} "
+                                "(e.g. add_preconditions: [clear ?to])")
+        return edit
     if kind == "change_type":
         b = _map(body, p, {"action", "parameter", "type"}, {"action", "parameter", "type"})
-        typ = str(b["type"]).lower()
+        typ = b["type"].lower() if isinstance(b["type"], str) else None
         if typ not in DEFAULT_TYPES:  # a scenario's domain has iRoPro's type hierarchy
-            raise ScenarioError(f"{p}.type: {b['type']!r} is not a type; use one of {sorted(DEFAULT_TYPES)}")
+            raise ScenarioError(f"{p}.type: {_show(b['type'])} is not a type; use one of {sorted(DEFAULT_TYPES)}")
         return ChangeType(_name(b["action"], f"{p}.action"), _name(b["parameter"], f"{p}.parameter"), typ)
     if kind == "copy":
         b = _map(body, p, {"action", "as"}, {"action", "as"})
@@ -232,14 +283,15 @@ def _operation(op: Any, path: str) -> Operation:
     if not goals:
         raise ScenarioError(f"{p}.goals: give at least one goal, e.g. 'on obj1 posB'")
     if b.get("planner", "auto") not in ("auto", "ff", "optimal"):
-        raise ScenarioError(f"{p}.planner: {b['planner']!r}; use auto, ff or optimal")
+        raise ScenarioError(f"{p}.planner: {_show(b['planner'])}; use auto, ff or optimal")
     if b.get("execute", "autonomous") not in ("autonomous", "none"):
-        raise ScenarioError(f"{p}.execute: {b['execute']!r}; use autonomous or none")
+        raise ScenarioError(f"{p}.execute: {_show(b['execute'])}; use autonomous or none")
     for k in ("expect_length", "max_length"):
         if k in b and (not isinstance(b[k], int) or isinstance(b[k], bool) or b[k] < 0):
             raise ScenarioError(f"{p}.{k}: expected a non-negative whole number")
     return SolveProblem(_name(b["name"], f"{p}.name"), goals, b.get("planner", "auto"), b.get("execute", "autonomous"),
-                        bool(b.get("expect_plan", True)), b.get("expect_length"), b.get("max_length"))
+                        _bool(b.get("expect_plan", True), f"{p}.expect_plan"), b.get("expect_length"),
+                        b.get("max_length"))
 
 
 def _check_scene(scene: Mapping[str, Any]) -> None:
@@ -253,11 +305,12 @@ def _check_scene(scene: Mapping[str, Any]) -> None:
     try:
         parse_scene(scene)
     except SceneError as e:
-        raise ScenarioError(f"world.scene.{e}") from None
+        text = str(e)
+        raise ScenarioError("world." + text if text.startswith("scene:") else f"world.scene.{text}") from None
 
 
-def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
-    """Validate a loaded YAML document."""
+def parse_scenario(data: Any, source: str = "") -> Scenario:
+    """Validate a loaded YAML document (``source``, if given, prefixes top-level messages)."""
     d = _map(data, source, {"name", "description", "world", "operations", "expect"}, {"name", "world", "operations"})
     w = _map(d["world"], "world", {"scene", "noise", "seed"}, {"scene"})
     if not isinstance(w["scene"], dict):
@@ -270,11 +323,11 @@ def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
     for k in ("demonstrations", "edits"):
         v = e.get(k)
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
-            raise ScenarioError(f"expect.{k}: expected a non-negative whole number, got {v!r}")
+            raise ScenarioError(f"expect.{k}: expected a non-negative whole number, got {_show(v)}")
     seed = w.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ScenarioError(f"world.seed: expected a non-negative whole number, got {seed!r}")
-    return Scenario(_name(d["name"], "name"), str(d.get("description", "")), dict(w["scene"]),
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ScenarioError(f"world.seed: expected a non-negative whole number up to {MAX_SEED}, got {_show(seed)}")
+    return Scenario(_name(d["name"], "name"), _text(d.get("description", ""), "description"), dict(w["scene"]),
                     tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
                     Expectations(bool(e.get("goal_perceived", True)), bool(e.get("goal_ground_truth", True)),
                                  e.get("demonstrations"), e.get("edits")),
@@ -282,19 +335,14 @@ def parse_scenario(data: Any, source: str = "scenario") -> Scenario:
 
 
 def load_scenario(path: Path) -> Scenario:
-    """Read and validate a scenario file (size-limited, safe YAML)."""
+    """Read and validate a scenario file; every refusal is one line starting with the path."""
     path = Path(path)
-    if path.is_dir():
-        raise ScenarioError(f"{path}: is a folder; give a scenario file (e.g. {path}/*.yaml)")
-    if not path.is_file():
-        raise ScenarioError(f"{path}: no such scenario file; check the path (shipped ones are in scenarios/)")
-    if path.stat().st_size > MAX_FILE_BYTES:
-        raise ScenarioError(f"{path}: {path.stat().st_size} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{path}: not valid YAML ({e})") from None
+        text = read_text(path, MAX_FILE_BYTES, "scenario file", "check the path (shipped ones are in scenarios/)")
+        data = load_yaml(text)
+    except InputFileError as e:
+        raise ScenarioError(str(e) if str(e).startswith(f"{path}:") else f"{path}: {e}") from None
     try:
-        return parse_scenario(data, str(path))
+        return parse_scenario(data)
     except ScenarioError as e:
         raise ScenarioError(f"{path}: {e}") from None

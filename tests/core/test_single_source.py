@@ -40,10 +40,6 @@ ALLOWED: dict[tuple[str, str], str] = {
         "a comment giving the reason for the claw's finger slot offset (open aperture = CUBE + 12 mm)",
     ("iropro_baxter/api.py", "the two arms"):
         "PENDING: owned by the Teacher API helper in this round (do not touch); use baxter.SIDES there",
-    ("iropro_baxter/core/planning_scene.py", "table top z"):
-        "PENDING: the planning-scene helper's new module says 'until core/tabletop.py lands'; use tabletop.TABLE",
-    ("iropro_baxter/core/planning_scene.py", "position mark dims"):
-        "PENDING: as above; use tabletop.MARK_DIMS",
 }
 
 

@@ -14,9 +14,10 @@ from baxter_sim.ik import IKSolver
 from iropro_baxter.core import baxter as rm
 from iropro_baxter.core.geometry import gripper_down_tilted
 from iropro_baxter.core.planning_scene import Box, PlanningScene
+from iropro_baxter.core.tabletop import OBJECT_TYPES, TABLE
 
-TABLE_TOP = -0.22
-DIMS = {"base": (0.04, 0.11, 0.04), "cube": (0.066, 0.066, 0.05), "roof": (0.04, 0.067, 0.05)}
+TABLE_TOP = TABLE.top_z
+DIMS = {t.perception_type: t.dims for t in OBJECT_TYPES.values()}
 
 
 def ik_solver(robot: rm.RobotConfig | None = None) -> IKSolver:

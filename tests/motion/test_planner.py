@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from motionkit import TABLE_TOP, ik, ik_solver, scene_of, stack
 
+from iropro_baxter.core.errors import IroproRobotError
 from iropro_baxter.core.planning_scene import Box, PlanningScene, grasp_transform
 from iropro_baxter.core.trajectory import JointPath
 from iropro_baxter.motion.errors import GoalInCollision, LineBlocked, MotionError, PathBlocked, StartInCollision
@@ -158,3 +159,4 @@ def test_bad_input_is_a_clear_error(planner: MotionPlanner) -> None:
     with pytest.raises(ValueError, match="allow: 'cube7' is not in the planning scene"):
         planner.plan("left", [0.0] * 7, [0.1] * 7, PlanningScene(), allow={"cube7"})
     assert issubclass(PathBlocked, MotionError) and issubclass(MotionError, RuntimeError)
+    assert issubclass(MotionError, IroproRobotError)
