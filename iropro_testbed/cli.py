@@ -3,7 +3,9 @@
     iropro run SCENARIO.yaml [...] [--repeat N] [--seed S] [--json] [--realtime]
     iropro check SCENARIO.yaml [...]        validate scenario files only
 
-Exit status of ``run``: 0 iff every expectation of every run held.
+Exit status of ``run``: 0 iff every expectation of every run held. A scenario that cannot be
+loaded, or a bad option, is one line on stderr naming the file, the field and the fix, and exit
+status 2 (never a traceback).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ def _table(results: list[dict]) -> str:
         failed = [f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"]]
         if r.get("error"):
             failed.insert(0, r["error"])
-        rows.append("| {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} |".format(
+        rows.append("| {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {} |".format(
             r["scenario"], r["seed"], "PASS" if r["ok"] else "FAIL",
             ",".join(str(n) for n in r.get("plan_lengths", [])) or "-",
             ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
@@ -52,28 +54,46 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--repeat", type=int, default=1, help="runs per scenario (seeds S, S+1, ...)")
     run.add_argument("--seed", type=int, default=None, help="first seed (default: the scenario's)")
     run.add_argument("--json", action="store_true", help="print results as JSON instead of a table")
+#: Most runs one ``iropro run`` starts per scenario.
+MAX_REPEAT = 1000
+
+
+def _refuse(message: str) -> int:
+    """Print one line (a newline in a user's value must not start a second one); exit status 2."""
+    print("iropro: " + message.replace("\n", "\\n").replace("\r", "\\r"), file=sys.stderr)
+    return 2
+
+
     run.add_argument("--realtime", action="store_true", help="wall-clock simulation (watch it in the GUI)")
     chk = sub.add_parser("check", help="validate scenario files")
     chk.add_argument("scenarios", nargs="+", type=Path)
     args = ap.parse_args(argv)
 
-    from iropro_testbed.scenario.format import ScenarioError, load_scenario
+    from iropro_testbed.scenario.format import MAX_SEED, ScenarioError, load_scenario
 
-    try:
-        loaded = [(p, load_scenario(p)) for p in args.scenarios]
-    except ScenarioError as e:
-        print(f"iropro: {e}", file=sys.stderr)
-        return 2
+    loaded = []
+    for p in args.scenarios:
+        try:
+            loaded.append((p, load_scenario(p)))
+        except ScenarioError as e:
+            return _refuse(str(e))
+        except Exception as e:  # noqa: BLE001 - a bug in the checks must still not be a traceback
+            from iropro_baxter.core.errors import internal_error_text
+
+            return _refuse(f"{p}: {internal_error_text(e)}; please report it with the file")
     if args.cmd == "check":
         for p, s in loaded:
             print(f"{p}: ok ({len(s.operations)} operations, {s.demonstrations} demonstrations)")
         return 0
     if args.repeat < 1:
-        print("iropro: --repeat must be at least 1", file=sys.stderr)
-        return 2
+        return _refuse("--repeat must be at least 1")
+    if args.repeat > MAX_REPEAT:
+        return _refuse(f"--repeat must be at most {MAX_REPEAT}, got {args.repeat}")
     if args.seed is not None and args.seed < 0:
-        print(f"iropro: --seed must be 0 or more, got {args.seed}", file=sys.stderr)
-        return 2
+        return _refuse(f"--seed must be 0 or more, got {args.seed}")
+    last = max((s.seed if args.seed is None else args.seed) for _, s in loaded) + args.repeat - 1
+    if last > MAX_SEED:
+        return _refuse(f"--seed/--repeat: the last run's seed would be {last}; seeds go up to {MAX_SEED}")
     from iropro_testbed.scenario.runner import run_scenario
 
     signal.signal(signal.SIGTERM, _terminated)

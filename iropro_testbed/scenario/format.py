@@ -110,6 +110,7 @@ class Expectations:
     goal_ground_truth: bool = True   # and the simulator's ground truth agrees
     demonstrations: int | None = None
     edits: int | None = None
+    nothing_disturbed: bool = True   # no object a step did not move moved, tilted or fell (scenario/disturbed.py)
 
 
 @dataclass(frozen=True)
@@ -131,7 +132,6 @@ class Scenario:
         return sum(isinstance(o, (EditConditions, ChangeType, CopyAction)) for o in self.operations)
 
 
-def _map(value: Any, path: str, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
 def _show(value: Any, limit: int = 60) -> str:
     """``repr`` of a user's value cut short, so that a message stays one readable line."""
     text = repr(value) if not isinstance(value, int) or abs(value) < 10 ** 30 else f"a {len(str(value))}-digit number"
@@ -142,6 +142,7 @@ def _at(path: str) -> str:
     return f"{path}: " if path else ""
 
 
+def _map(value: Any, path: str, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
     if not isinstance(value, dict):
         where = "" if path else " at the top of the file"
         raise ScenarioError(f"{_at(path)}expected a mapping (key: value){where}, got {type(value).__name__}")
@@ -319,7 +320,8 @@ def parse_scenario(data: Any, source: str = "") -> Scenario:
     ops = d["operations"]
     if not isinstance(ops, list) or not ops:
         raise ScenarioError("operations: expected a non-empty list of operations")
-    e = _map(d.get("expect", {}), "expect", {"goal_perceived", "goal_ground_truth", "demonstrations", "edits"})
+    e = _map(d.get("expect", {}), "expect", {"goal_perceived", "goal_ground_truth", "demonstrations", "edits",
+                                               "nothing_disturbed"})
     for k in ("demonstrations", "edits"):
         v = e.get(k)
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
@@ -329,9 +331,11 @@ def parse_scenario(data: Any, source: str = "") -> Scenario:
         raise ScenarioError(f"world.seed: expected a non-negative whole number up to {MAX_SEED}, got {_show(seed)}")
     return Scenario(_name(d["name"], "name"), _text(d.get("description", ""), "description"), dict(w["scene"]),
                     tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
-                    Expectations(bool(e.get("goal_perceived", True)), bool(e.get("goal_ground_truth", True)),
-                                 e.get("demonstrations"), e.get("edits")),
-                    bool(w.get("noise", True)), seed)
+                    Expectations(_bool(e.get("goal_perceived", True), "expect.goal_perceived"),
+                                 _bool(e.get("goal_ground_truth", True), "expect.goal_ground_truth"),
+                                 e.get("demonstrations"), e.get("edits"),
+                                 _bool(e.get("nothing_disturbed", True), "expect.nothing_disturbed")),
+                    _bool(w.get("noise", True), "world.noise"), seed)
 
 
 def load_scenario(path: Path) -> Scenario:

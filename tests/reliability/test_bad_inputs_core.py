@@ -125,6 +125,7 @@ NAME_ROWS = [
     pytest.param(42, ["domain name", "expected a name (text)"], id="name-not-text"),
     pytest.param("café", ["domain name", "'é'", "use only letters"], id="name-non-ascii"),
     pytest.param("HOUSE", ["already exists", "choose a different name"], id="name-duplicate-other-case"),
+    pytest.param("house\n", ["domain name", "'\\n'", "use only letters"], id="name-trailing-newline"),
 ]
 
 

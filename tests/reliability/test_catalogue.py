@@ -59,7 +59,7 @@ def test_every_listed_test_id_exists() -> None:
 #: data, or deserialisation that can run code.
 FORBIDDEN = {
     "shell=True": re.compile(r"shell\s*=\s*True"),
-    "eval(": re.compile(r"(?<![\w.])eval\s*\("),
+    "eval(": re.compile(r"(?<![\w.])(?<!def )eval\s*\("),  # a method named eval is not eval
     "exec(": re.compile(r"(?<![\w.])exec\s*\("),
     "pickle": re.compile(r"\b(c?pickle|dill|shelve|marshal)\b"),
     "yaml.load(": re.compile(r"\byaml\.(load|unsafe_load|full_load)\s*\("),

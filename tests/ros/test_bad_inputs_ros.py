@@ -80,6 +80,13 @@ SIM_LOG_ROWS = [
                  ["left gripper", "'position' must be a number"], id="ros-end-effector-position-not-number"),
     pytest.param(lambda: _gripper_command("squeeze", ""), ["left gripper", "unknown command 'squeeze'"],
                  id="ros-end-effector-unknown-command"),
+    # issue 17: each of these killed the simulator (OverflowError / RecursionError in its main loop)
+    pytest.param(lambda: _gripper_command("go", '{"position": ' + "9" * 400 + "}"),
+                 ["left gripper", "'position' must be a number", "400-digit"], id="ros-end-effector-position-400-digits"),
+    pytest.param(lambda: _gripper_command("configure", '{"moving_force": ' + "9" * 400 + "}"),
+                 ["left gripper", "ignored parameters", "moving_force"], id="ros-end-effector-force-400-digits"),
+    pytest.param(lambda: _gripper_command("go", "[" * 2000 + "]" * 2000), ["left gripper", "nested 2000 levels deep"],
+                 id="ros-end-effector-args-nested-2000"),
 ]
 
 
