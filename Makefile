@@ -5,7 +5,7 @@ PY    := $(VENV)/bin/python
 ENV   := source env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: setup demo lint test test-all bench sim clean
+.PHONY: setup demo lint test test-all bench fuzz sim clean
 
 setup:
 	@bash tools/setup.sh
@@ -26,6 +26,12 @@ test: setup lint
 
 test-all: setup
 	@$(ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
+
+# Property-based tests (tests/reliability/test_prop_*.py) with hypothesis' deep profile: thousands
+# of random inputs per property instead of make test's bounded, derandomised few; a failure found
+# is kept in build/hypothesis and replayed first next time.
+fuzz: setup
+	@$(ENV) HYPOTHESIS_PROFILE=deep $(PY) -m pytest -q tests/reliability/test_prop_*.py $(PYTEST_ARGS)
 
 bench: setup
 	@$(ENV) for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -7,7 +7,18 @@ from typing import Any
 
 from .gripper_args import finite_number, shown
 from .gripper_protocol import (  # shared constants and types
-    ActuatorRequest, CALIBRATION_TIME_S, Feedback, FingerRequest, GripperProtocol, MOVE_TIMEOUT_S, REACH_TOLERANCE_PCT, STALL_TICKS, STATE_TRUE, _ELECTRIC_RANGES, _FIRMWARE)
+    _ELECTRIC_RANGES,
+    _FIRMWARE,
+    CALIBRATION_TIME_S,
+    MOVE_TIMEOUT_S,
+    REACH_TOLERANCE_PCT,
+    STALL_TICKS,
+    STATE_TRUE,
+    ActuatorRequest,
+    Feedback,
+    FingerRequest,
+    GripperProtocol,
+)
 
 
 class ElectricGripperProtocol(GripperProtocol):

@@ -8,7 +8,13 @@ from typing import Any
 
 from .gripper_args import finite_number, shown
 from .gripper_protocol import (  # shared constants and types
-    ActuatorRequest, Feedback, GripperProtocol, SuctionRequest, _FIRMWARE, _SUCTION_RANGES)
+    _FIRMWARE,
+    _SUCTION_RANGES,
+    ActuatorRequest,
+    Feedback,
+    GripperProtocol,
+    SuctionRequest,
+)
 
 
 class SuctionGripperProtocol(GripperProtocol):

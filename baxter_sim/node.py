@@ -23,8 +23,9 @@ import pybullet
 import rospy
 from rosgraph_msgs.msg import Clock
 
-from .config import SimConfig
 from iropro_baxter.core.baxter import SIDES, RobotConfig, build_urdf, write_urdf
+
+from .config import SimConfig
 
 SOFTWARE_VERSION = "1.2.0"
 #: place_object puts objects at most this far from the base along x and y (metres).

@@ -15,12 +15,21 @@ import math
 from typing import Any, Callable
 
 import rospy
-from baxter_core_msgs.msg import (AssemblyState, DigitalIOState, DigitalOutputCommand, EndpointState,
-                                  HeadPanCommand, HeadState, JointCommand, NavigatorState)
+from baxter_core_msgs.msg import (
+    AssemblyState,
+    DigitalIOState,
+    DigitalOutputCommand,
+    EndpointState,
+    HeadPanCommand,
+    HeadState,
+    JointCommand,
+    NavigatorState,
+)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64, UInt16
 
 from iropro_baxter.core.baxter import SIDES, arm_joint_names
+
 from .robot_state import RobotStateMachine
 
 #: Digital IO the SDK constructors wait for: inputs (cuffs, buttons) and navigator lights (outputs).

@@ -18,8 +18,9 @@ from typing import Any
 import rospy
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndEffectorState
 
-from . import gripper_protocol as gp
 from iropro_baxter.core.baxter import SIDES
+
+from . import gripper_protocol as gp
 
 #: Commands (both grippers) kept between two ticks; the SDK sends at most 100 per second.
 MAX_QUEUED = 200

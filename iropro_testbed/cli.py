@@ -18,9 +18,17 @@ from pathlib import Path
 from types import FrameType
 
 
+def disturbed_cell(r: dict, limit: int = 200) -> str:
+    """What a run disturbed (``c2 moved 17 mm during step 2 (stack-claw c2 posM c1)``; ...), ``-`` if
+    nothing (see iropro_testbed/scenario/disturbed.py)."""
+    text = "; ".join(d["text"] for d in r.get("disturbed", []))
+    return (text if len(text) <= limit else text[: limit - 3] + "...").replace("|", "/") or "-"
+
+
 def _table(results: list[dict]) -> str:
-    rows = ["| scenario | seed | result | plan length | planning (s) | exec sim (s) | exec wall (s) | failed checks |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = ["| scenario | seed | result | plan length | planning (s) | exec sim (s) | exec wall (s) | disturbed | "
+            "failed checks |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         failed = [f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"]]
         if r.get("error"):
@@ -29,7 +37,7 @@ def _table(results: list[dict]) -> str:
             r["scenario"], r["seed"], "PASS" if r["ok"] else "FAIL",
             ",".join(str(n) for n in r.get("plan_lengths", [])) or "-",
             ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
-            r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0),
+            r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0), disturbed_cell(r),
             "; ".join(failed)[:300].replace("|", "/") or "-"))
     details = [f"- {r['scenario']} seed {r['seed']}: " + "\n  ".join(
                    ([r["error"]] if r.get("error") else []) + [f"{c['what']}: {c['detail']}" for c in r.get("checks", [])
@@ -46,14 +54,6 @@ def _terminated(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="iropro", description="iropro-baxter command line")
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    run = sub.add_parser("run", help="run scenarios end to end in the simulator")
-    run.add_argument("scenarios", nargs="+", type=Path)
-    run.add_argument("--repeat", type=int, default=1, help="runs per scenario (seeds S, S+1, ...)")
-    run.add_argument("--seed", type=int, default=None, help="first seed (default: the scenario's)")
-    run.add_argument("--json", action="store_true", help="print results as JSON instead of a table")
 #: Most runs one ``iropro run`` starts per scenario.
 MAX_REPEAT = 1000
 
@@ -64,6 +64,14 @@ def _refuse(message: str) -> int:
     return 2
 
 
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="iropro", description="iropro-baxter command line")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    run = sub.add_parser("run", help="run scenarios end to end in the simulator")
+    run.add_argument("scenarios", nargs="+", type=Path)
+    run.add_argument("--repeat", type=int, default=1, help="runs per scenario (seeds S, S+1, ...)")
+    run.add_argument("--seed", type=int, default=None, help="first seed (default: the scenario's)")
+    run.add_argument("--json", action="store_true", help="print results as JSON instead of a table")
     run.add_argument("--realtime", action="store_true", help="wall-clock simulation (watch it in the GUI)")
     chk = sub.add_parser("check", help="validate scenario files")
     chk.add_argument("scenarios", nargs="+", type=Path)

@@ -142,7 +142,7 @@ def _at(path: str) -> str:
     return f"{path}: " if path else ""
 
 
-def _map(value: Any, path: str, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
+def _map(value: Any, path: str, allowed: set[str], required: frozenset[str] | set[str] = frozenset()) -> dict[str, Any]:
     if not isinstance(value, dict):
         where = "" if path else " at the top of the file"
         raise ScenarioError(f"{_at(path)}expected a mapping (key: value){where}, got {type(value).__name__}")

@@ -15,10 +15,10 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
+import badkit as K
 import pytest
 import yaml
 
-import badkit as K
 from iropro_testbed import cli
 from iropro_testbed.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario
 

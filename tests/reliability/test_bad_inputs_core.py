@@ -14,9 +14,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
+import badkit as K
 import pytest
 
-import badkit as K
 from iropro_baxter.core.actions import edits as E
 from iropro_baxter.core.actions.program import Program
 from iropro_baxter.core.domain import Problem

@@ -13,9 +13,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import badkit as K
 import pytest
 
-import badkit as K
 from iropro_baxter.core.library import Library, LibraryError
 from iropro_baxter.core.library import serialize as S
 from iropro_testbed.scenario.format import MAX_FILE_BYTES, ScenarioError, load_scenario

@@ -19,11 +19,10 @@ import threading
 import time
 from pathlib import Path
 
+import badkit as K
 import pytest
 
-import badkit as K
-from iropro_baxter.core.library import Library, LibraryError
-from iropro_baxter.core.library import store
+from iropro_baxter.core.library import Library, LibraryError, store
 
 
 def _filled(path: Path) -> Library:

@@ -19,10 +19,10 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
+import badkit as K
 from hypothesis import given
 from hypothesis import strategies as st
 
-import badkit as K
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.actions.edits import EditError
 from iropro_baxter.core.library import FormatError, Library, LibraryError

@@ -10,11 +10,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import badkit as K
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import badkit as K
 from iropro_baxter.core.actions import edits as E
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.names import RESERVED, NameError_, check_name, check_type_name, is_valid_name

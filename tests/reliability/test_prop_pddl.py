@@ -8,11 +8,11 @@ domain, and arbitrary characters.
 
 from __future__ import annotations
 
+import badkit as K
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import badkit as K
 from iropro_baxter.core.pddl.reader import MAX_DEPTH, PddlReadError, read_domain, read_problem
 
 DOMAIN = """(define (domain house)
@@ -74,7 +74,8 @@ def test_read_problem_raises_only_its_own_error(text: str) -> None:
         assert "\n" not in str(e) and len(str(e)) < 2000, str(e)[:300]
 
 
-@pytest.mark.parametrize("wrapper", ["(not ", "(and "])
+@pytest.mark.parametrize("wrapper", [pytest.param("(not ", id="pddl-not-nested-5000"),
+                                     pytest.param("(and ", id="pddl-and-nested-5000")])
 def test_deep_nesting_is_a_clear_error(wrapper: str) -> None:
     """5,000 nested ``(not`` raised RecursionError out of the reader (and of the planner node)."""
     text = ("(define (domain d) (:predicates (clear ?x)) (:action a :parameters (?x) :precondition "

@@ -18,10 +18,10 @@ from typing import Any
 import yaml
 from hypothesis import given
 from hypothesis import strategies as st
+from test_bad_inputs_cli import VALID
 
 from baxter_sim.scene import SceneError, parse_scene
 from iropro_testbed.scenario.format import ScenarioError, load_scenario
-from test_bad_inputs_cli import VALID
 
 scalars = st.one_of(st.none(), st.booleans(), st.integers(-10 ** 400, 10 ** 400), st.integers(-5, 5),
                     st.floats(allow_nan=True), st.text(max_size=12),

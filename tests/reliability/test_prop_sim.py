@@ -20,8 +20,14 @@ import math
 from typing import Any
 
 import genpy
-from baxter_core_msgs.msg import (DigitalOutputCommand, EndEffectorCommand, EndEffectorProperties, EndEffectorState,
-                                  HeadPanCommand, JointCommand)
+from baxter_core_msgs.msg import (
+    DigitalOutputCommand,
+    EndEffectorCommand,
+    EndEffectorProperties,
+    EndEffectorState,
+    HeadPanCommand,
+    JointCommand,
+)
 from hypothesis import given
 from hypothesis import strategies as st
 from std_msgs.msg import Bool, Float64, UInt16

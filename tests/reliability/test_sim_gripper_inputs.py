@@ -12,14 +12,19 @@ import io
 import json
 from typing import Any
 
+import badkit as K
 import genpy
 import pytest
 from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorState
 
-import badkit as K
 from baxter_sim import ros_grippers
-from baxter_sim.gripper_protocol import (MAX_ARGS_CHARS, ElectricGripperProtocol, GripperCommand,
-                                         NoGripperProtocol, SuctionGripperProtocol)
+from baxter_sim.gripper_protocol import (
+    MAX_ARGS_CHARS,
+    ElectricGripperProtocol,
+    GripperCommand,
+    NoGripperProtocol,
+    SuctionGripperProtocol,
+)
 
 HUGE = 10 ** 400  # a 401-digit JSON integer: beyond float range
 

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from .store import Library
 
 
-def export_domain(lib: "Library", name: str) -> dict[str, Any]:
+def export_domain(lib: Library, name: str) -> dict[str, Any]:
     d = lib.domain(name)
     return {"format": S.FORMAT, "version": S.FORMAT_VERSION, "name": d.name,
             "types": S.types_json(d.types), "predicates": S.predicates_json(d.predicates),
@@ -42,7 +42,7 @@ def parse_domain_document(doc: Any) -> dict[str, Any]:
             "problems": S._list(doc, "problems", "", S.problem_from) if "problems" in doc else []}
 
 
-def import_domain(lib: "Library", doc: Any, name: Optional[str] = None) -> str:
+def import_domain(lib: Library, doc: Any, name: Optional[str] = None) -> str:
     """Create a domain from an exported document (optionally under another name); returns its name."""
     from ..names import NameError_
     from ..world import WorldError

@@ -165,7 +165,7 @@ class Library:
     def close(self) -> None:
         self._db.close()
 
-    def __enter__(self) -> "Library":
+    def __enter__(self) -> Library:
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -350,7 +350,7 @@ class Library:
         with self.transaction() as db:
             cur = db.execute("INSERT INTO plans (problem_id, steps, created) VALUES (?, ?, ?)",
                              (self._problem_id(domain, problem), S.dumps(list(steps)), time.time()))
-            return int(cur.lastrowid)
+            return int(cur.lastrowid or 0)
 
     @translated
     def plans(self, domain: str, problem: str) -> list[list[str]]:

@@ -116,11 +116,11 @@ def _hierarchy(decls: list[tuple[str, str]], used: set[str]) -> TypeHierarchy:
         parents[t] = None if p == t else p  # jsk joins "element" "position - element": element - element
     user_object = "object" in parents  # the iRoPro literal hierarchy
     for t in list(parents):
-        p = parents[t]
-        if p == "object" and (not user_object or t in _ancestors(parents, "object")):
+        parent = parents[t]
+        if parent == "object" and (not user_object or t in _ancestors(parents, "object")):
             parents[t] = None
-        elif p is not None and p not in parents:
-            parents[p] = None
+        elif parent is not None and parent not in parents:
+            parents[parent] = None
     for t in used:
         parents.setdefault(t, None)
     tops = [t for t, p in parents.items() if p is None]
