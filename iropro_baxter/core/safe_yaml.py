@@ -29,7 +29,7 @@ from .errors import IroproInputError
 MAX_DEPTH = 50
 MAX_NODES = 50_000
 #: YAML 1.2 floats that YAML 1.1 reads as text: an exponent without a dot or without a sign.
-_FLOAT_12 = re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$")
+_FLOAT_12 = re.compile(r"\A[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+\Z")
 
 
 class InputFileError(IroproInputError, ValueError):
