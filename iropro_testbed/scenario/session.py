@@ -21,10 +21,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from iropro_baxter.core.actions import edits
+from iropro_baxter.core.actions.program import PoseKeyframe
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.geometry import back_along_tool, gripper_down_tilted
 from iropro_baxter.core.moves import gripper_kind, teleop_to
+from iropro_baxter.core.tabletop import TABLE
 from iropro_baxter.core.world import Atom, Literal, Perceived, State
+from iropro_testbed.scenario.disturbed import DisturbanceWatch, nearest_object, relocated_parameters
 from iropro_testbed.scenario.format import (
     ChangeType,
     CopyAction,
@@ -61,6 +64,8 @@ class SessionResult:
     execution_sim_s: float = 0.0
     execution_wall_s: float = 0.0
     error: str = ""
+    disturbed: list[dict[str, Any]] = field(default_factory=list)  # see iropro_testbed/scenario/disturbed.py
+    watched: list[str] = field(default_factory=list)  # the windows checked and what each moved
 
     @property
     def ok(self) -> bool:
@@ -71,7 +76,7 @@ class SessionResult:
                 "checks": [c.__dict__ for c in self.checks], "plan_lengths": self.plan_lengths, "plans": self.plans,
                 "actions": self.actions,
                 "planning_s": self.planning_s, "execution_sim_s": self.execution_sim_s,
-                "execution_wall_s": self.execution_wall_s}
+                "execution_wall_s": self.execution_wall_s, "disturbed": self.disturbed, "watched": self.watched}
 
 
 def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
@@ -92,6 +97,10 @@ class Session:
         self.detect, self.io = stack.detect, stack.io
         self.truth, self.truth_raw, self.now = truth, truth_raw, now
         self.result = SessionResult(scenario.name, seed)
+        table_z = (scenario.scene.get("table") or {}).get("top_z", TABLE.top_z)
+        self.watch = DisturbanceWatch(truth_raw, float(table_z))  # "nothing else is disturbed"
+        self._demo_obj: set[str] = set()      # inference's obj of the current demonstration (scene name)
+        self._demo_grasped: set[str] = set()  # what its closes held (ground truth), if inference names no obj
 
     def translate(self, perceived: Perceived) -> dict[str, str]:
         """Scene object name → perceived name (nearest perceived box within 4 cm of the object)."""
@@ -113,10 +122,15 @@ class Session:
     def run(self) -> SessionResult:
         self.lib.create_domain(DOMAIN)
         try:
+            self.watch.start()
             for i, op in enumerate(self.s.operations):
-                getattr(self, "_" + type(op).__name__)(op)
+                if isinstance(op, Demonstrate):
+                    self._watched_demonstration(op)
+                else:
+                    getattr(self, "_" + type(op).__name__)(op)
         except Exception as e:  # the scenario fails with the reason; the table shows it
             self.result.error = f"{type(e).__name__}: {e}"
+        self._check_disturbed()
         e = self.s.expect
         if e.demonstrations is not None:
             self.check("demonstrations", self.s.demonstrations == e.demonstrations,
@@ -124,6 +138,72 @@ class Session:
         if e.edits is not None:
             self.check("edits", self.s.edits == e.edits, f"{self.s.edits} (expected {e.edits})")
         return self.result
+
+    # ------------------------------------------------------- nothing else is disturbed
+    def _check_disturbed(self) -> None:
+        """Close the last window and report; the check fails the run unless the scenario opts out."""
+        try:
+            self.watch.finish()
+        except Exception as e:  # the simulator is gone: the run has failed already, keep its reason
+            if not self.result.error:
+                self.result.error = f"nothing disturbed: the ground truth could not be read: {e}"
+        self.result.disturbed = [d.to_dict() for d in self.watch.found]
+        self.result.watched = list(self.watch.windows)
+        if self.s.expect.nothing_disturbed:
+            self.check("nothing disturbed", not self.watch.found, "; ".join(self.watch.texts))
+
+    def _watched_demonstration(self, op: Demonstrate) -> None:
+        """A demonstration inside a ground-truth window: only what it moved (and its riders) may move."""
+        label = f"demonstration {op.name}"
+        self._demo_obj, self._demo_grasped = set(), set()
+        self.watch.begin(label)
+        try:
+            self._Demonstrate(op)
+        finally:
+            self.watch.end(label, self._demo_obj or self._demo_grasped)
+
+    def _demonstrated_object(self, recorded: Any, action: Any, names: dict[str, str]) -> set[str]:
+        """Scene name of inference's ``obj``: the landmark of the recorded pose that became ``obj``."""
+        perceived_to_scene = {p: s for s, p in names.items()}
+        refs = [st.reference for st in recorded.steps if isinstance(st, PoseKeyframe)]
+        taught = [st.reference for st in action.program.steps if isinstance(st, PoseKeyframe)]
+        return {perceived_to_scene[r] for r, t in zip(refs, taught) if t == "obj" and r in perceived_to_scene}
+
+    def _watched_runner(self, run_program: Any, domain: Any, actions: list[Any]) -> Any:
+        """``run_program`` of the plan executor inside a ground-truth window per executed step. The
+        step's relocated object is its ``on ?obj ?to`` add effect's first argument, bound to the
+        perceived landmark the step runs on, matched to the ground-truth object at that place."""
+        step_no = {"k": 0}
+
+        def action_of(program: Any, binding: Any) -> Any:
+            """The taught action whose program runs: the same object, else the only equal one or
+            the only one with these parameter names (a copied action has an equal program)."""
+            for a in actions:
+                if a.program is program:
+                    return a
+            equal = [a for a in actions if a.program == program]
+            named = [a for a in actions if {p.name for p in a.schema.parameters} == set(binding)]
+            return equal[0] if len(equal) == 1 else named[0] if len(named) == 1 else (equal or [None])[0]
+
+        def run(program: Any, landmarks: Any, binding: Any) -> Any:
+            step_no["k"] += 1
+            taught = action_of(program, binding)
+            before = self.watch.frame()
+            scene = {a: (nearest_object(before, landmarks[a].position) if a in landmarks and
+                         landmarks[a].type != "position" else None) or a for a in binding.values()}
+            name = taught.name if taught is not None else "?"
+            args = [scene[binding[p.name]] for p in taught.schema.parameters] if taught is not None \
+                else [scene[a] for a in binding.values()]
+            label = f"step {step_no['k']} ({' '.join([name] + args)})"
+            moved = {scene[binding[p]] for p in relocated_parameters(taught.schema.add_effects)
+                     if p in binding} if taught is not None else set()
+            self.watch.begin(label)
+            try:
+                return run_program(program, landmarks, binding)
+            finally:
+                self.watch.end(label, moved)
+
+        return run
 
     # ------------------------------------------------------------------ teaching
     def _move(self, arm: str, target: tuple[float, float, float], q: tuple, along_tool: bool = False) -> None:
@@ -151,6 +231,8 @@ class Session:
                     held = self.teacher.gripper(close=st.close)
                     if st.close and not held:
                         held = self._press_and_retry(op.arm, ref_used)
+                    if st.close and held:  # ground truth, only for "nothing else is disturbed"
+                        self._demo_grasped.add((self.truth_raw().get("grasped") or {}).get(op.arm) or "")
                     if st.close and not held:
                         raise RuntimeError(f"demonstration {op.name}: step {k + 1}: the gripper closed on nothing")
                     continue
@@ -174,7 +256,10 @@ class Session:
                 self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
             teleop_to(self.io, op.arm, (here[0][0], here[0][1], here[0][2] + SAFE_LIFT), here[1], linear_steps=3)
+            recorded = self.teacher.demo.recorder.program if self.teacher.demo is not None else None
             action = self.teacher.finish()
+            if recorded is not None:
+                self._demo_obj = self._demonstrated_object(recorded, action, names)
         except Exception:
             self.teacher.cancel()
             raise
@@ -248,7 +333,9 @@ class Session:
             self.check(f"{op.name}: plan length", n <= op.max_length, f"{n} (at most {op.max_length})")
         if op.execute == "none":
             return
-        ex = self.stack.plan_executor(domain, self.lib.actions(DOMAIN), mode=op.planner, timeout=30.0)
+        actions = self.lib.actions(DOMAIN)
+        ex = self.stack.plan_executor(domain, actions, mode=op.planner, timeout=30.0)
+        ex.run_program = self._watched_runner(ex.run_program, domain, actions)  # "nothing else is disturbed"
         s0, w0 = self.now(), time.monotonic()
         report = ex.execute(problem, result.steps)
         self.result.execution_sim_s += self.now() - s0
