@@ -6,7 +6,7 @@ import json
 import time
 
 import pytest
-from paper_tasks import L, MOVE, POS4, hanoi, move, paper_tasks, scene, tower_goal, towers
+from paper_tasks import POS4, L, hanoi, move, paper_tasks, scene, towers
 
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.pddl.plans import PlanStep
@@ -29,16 +29,18 @@ def test_paper_tasks_optimal_by_default(planner: Planner, name: str) -> None:
 def test_swap_is_three_moves(planner: Planner) -> None:
     d, p, _ = TASKS["swap2"]
     steps = [str(s) for s in planner.plan(d, p, "optimal").steps]
-    assert steps in (["(move obj1 pA pC)", "(move obj2 pB pA)", "(move obj1 pC pB)"],
-                     ["(move obj2 pB pC)", "(move obj1 pA pB)", "(move obj2 pC pA)"])
+    assert steps in (
+        ["(move obj1 pA pC)", "(move obj2 pB pA)", "(move obj1 pC pB)"],
+        ["(move obj2 pB pC)", "(move obj1 pA pB)", "(move obj2 pC pA)"],
+    )
 
 
 @pytest.mark.parametrize("n", [3, 4, 5, 6])
 def test_hanoi(planner: Planner, n: int) -> None:
     d, p = hanoi(n)
-    assert len(planner.plan(d, p, "optimal").steps) == 2 ** n - 1
+    assert len(planner.plan(d, p, "optimal").steps) == 2**n - 1
     r = planner.plan(d, p, "ff")
-    assert r.outcome is Outcome.PLAN and r.check.ok and len(r.steps) >= 2 ** n - 1
+    assert r.outcome is Outcome.PLAN and r.check.ok and len(r.steps) >= 2**n - 1
 
 
 def test_goal_already_true(planner: Planner) -> None:
@@ -73,8 +75,10 @@ def test_timeout_is_honoured(planner: Planner) -> None:
 
 
 def test_pddl_error_carries_planner_message(planner: Planner) -> None:
-    r = planner.plan_text("(define (domain d) (:predicates (p)) (:action a :parameters () :precondition (q) "
-                          ":effect (p)))", "(define (problem x) (:domain d) (:init) (:goal (p)))")
+    r = planner.plan_text(
+        "(define (domain d) (:predicates (p)) (:action a :parameters () :precondition (q) :effect (p)))",
+        "(define (problem x) (:domain d) (:init) (:goal (p)))",
+    )
     assert r.outcome is Outcome.PDDL_ERROR
     assert "planner:" in r.message and "q" in r.message
 
@@ -96,8 +100,9 @@ def test_physical_check_flags_missing_clear(planner: Planner) -> None:
     r = planner.plan(d, Problem("two", init, frozenset({L("on", "c1", "pB")})))
     assert r.outcome is Outcome.INVALID_PLAN
     fixes = [f for x in r.diagnosis.findings for f in x.fixes]
-    assert any(f.kind is FixKind.ADD_PRECONDITION and f.literal == L("clear", "?to") and f.action == "move"
-               for f in fixes)
+    assert any(
+        f.kind is FixKind.ADD_PRECONDITION and f.literal == L("clear", "?to") and f.action == "move" for f in fixes
+    )
     assert '"literal": "(clear ?to)"' in json.dumps(r.diagnosis.to_dict())  # diagnosis_json keeps the PDDL text
 
 

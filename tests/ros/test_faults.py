@@ -41,7 +41,7 @@ def test_hung_planner_gives_a_timeout_outcome_and_a_fresh_planner_works() -> Non
     planner = Planner()
     try:
         assert planner.plan(DOMAIN, problem, "ff", 10.0).ok
-        worker = planner.worker._proc
+        worker = planner.worker.clients[0]._proc
         assert worker is not None
         os.kill(worker.pid, signal.SIGSTOP)  # the worker hangs: it never answers
         res = planner.plan(DOMAIN, problem, "ff", 1.0)

@@ -1,8 +1,11 @@
-"""The planner node on the session's private master: ~plan service and the jsk /pddl_planner action."""
+"""The planner node on the session's private master: ~plan service and the jsk /pddl_planner action,
+bounded requests (timeouts named, deep nesting refused) and concurrent clients (issue 17 item 4)."""
 
 from __future__ import annotations
 
 import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Iterator
 
@@ -11,7 +14,7 @@ import pytest
 from iropro_testbed.rosproc import Proc, wait_until
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "planning"))
-from paper_tasks import paper_tasks, unsolvable_house  # noqa: E402
+from paper_tasks import paper_tasks, towers, unsolvable_house  # noqa: E402
 
 from iropro_baxter.core.pddl import to_pddl  # noqa: E402
 
@@ -80,3 +83,75 @@ def test_jsk_action(planner_node: Proc) -> None:
     assert client.wait_for_result(rospy.Duration(20))
     assert client.get_state() == actionlib.GoalStatus.SUCCEEDED and client.get_result().sequence == []
     assert client.get_result().data[0] == "outcome: goal_already_true"
+
+
+@pytest.mark.parametrize("timeout", [float("nan"), -1.0, float("inf"), 1e9, 60.5])
+def test_bad_timeout_is_a_pddl_error_naming_the_field(planner_node: Proc, timeout: float) -> None:
+    import rospy
+    from iropro_msgs.srv import Plan
+
+    d, p, _ = paper_tasks()["swap2"]
+    t = to_pddl(d, p)
+    r = rospy.ServiceProxy("/planner/plan", Plan)(domain_pddl=t.domain_text, problem_pddl=t.problem_text,
+                                                  planner="", timeout=timeout)
+    assert r.outcome == "pddl_error" and not r.success
+    assert r.message.startswith("timeout: ") and "0 < timeout <= 60" in r.message
+    assert planner_node.alive()
+
+
+def test_deep_nesting_is_a_pddl_error(planner_node: Proc) -> None:
+    import rospy
+    from iropro_msgs.srv import Plan
+
+    deep = "(not " * 5000 + "(p)" + ")" * 5000
+    r = rospy.ServiceProxy("/planner/plan", Plan)(
+        domain_pddl=f"(define (domain d) (:predicates (p)) (:action a :parameters () :precondition {deep} "
+                    ":effect (p)))", problem_pddl="(define (problem x) (:domain d) (:init) (:goal (p)))",
+        planner="", timeout=5.0)
+    assert r.outcome == "pddl_error" and "nested more than 64 deep" in r.message
+    assert planner_node.alive()
+
+
+def test_eight_concurrent_clients_each_within_their_timeout(planner_node: Proc) -> None:
+    """Issue 17: 8 clients with 3 s timeouts were answered after up to 15.6 s (one call at a time)."""
+    import rospy
+    from iropro_msgs.srv import Plan
+
+    easy, hard = to_pddl(*paper_tasks()["tower4"][:2]), to_pddl(*towers(14))
+
+    def call(i: int) -> tuple[str, int, str, float]:
+        t = hard if i % 2 else easy
+        t0 = time.monotonic()
+        r = rospy.ServiceProxy("/planner/plan", Plan)(domain_pddl=t.domain_text, problem_pddl=t.problem_text,
+                                                      planner="optimal", timeout=3.0)
+        return r.outcome, len(r.steps), r.message, time.monotonic() - t0
+
+    with ThreadPoolExecutor(8) as ex:
+        answers = list(ex.map(call, range(8)))
+    for i, (outcome, steps, message, took) in enumerate(answers):
+        assert took <= 3.0 + 1.0, (i, outcome, message, took)
+        if i % 2:
+            assert outcome == "timeout", message
+        else:
+            assert (outcome, steps) == ("plan", 6) or (outcome == "timeout" and "queue" in message), message
+    assert sum(o == "plan" for o, *_ in answers) >= 2
+
+
+def test_jsk_goal_with_a_huge_planning_time_is_aborted_by_name(planner_node: Proc) -> None:
+    import actionlib
+    import rospy
+    from pddl_msgs.msg import PDDLAction, PDDLDomain, PDDLObject, PDDLPlannerAction, PDDLPlannerGoal, PDDLProblem
+
+    client = actionlib.SimpleActionClient("/pddl_planner", PDDLPlannerAction)
+    assert client.wait_for_server(rospy.Duration(20))
+    dom = PDDLDomain(name="d", requirements=":strips", predicates=["(p)"],
+                     actions=[PDDLAction(name="a", parameters="()", precondition="(and)", effect="(p)")])
+    prob = PDDLProblem(name="x", domain="d", objects=[PDDLObject(name="o", type="")], initial=[], goal="(p)")
+    client.send_goal(PDDLPlannerGoal(domain=dom, problem=prob, max_planning_time=rospy.Duration(1e9)))
+    assert client.wait_for_result(rospy.Duration(20))
+    assert client.get_state() == actionlib.GoalStatus.ABORTED
+    data = client.get_result().data
+    assert data[0] == "outcome: pddl_error" and "timeout: 1e+09 s is above the maximum of 60 s" in data[1]
+    client.send_goal(PDDLPlannerGoal(domain=dom, problem=prob, max_planning_time=rospy.Duration(0)))  # default
+    assert client.wait_for_result(rospy.Duration(20))
+    assert client.get_state() == actionlib.GoalStatus.SUCCEEDED and client.get_result().data[0] == "outcome: plan"

@@ -4,17 +4,22 @@ memory cap, and returns a :class:`RawResult` (text-level: status, plan text, pla
 * ``ff``: FF's algorithm on Fast Downward: enforced hill-climbing on h_FF with helpful actions,
   then a complete greedy best-first search on h_FF when EHC fails (planners.md §8).
 * ``optimal``: A* with LM-cut, blind A* when the state space is tiny (Hanoi-like stacking).
-* ``auto`` (default): optimal within ≈1 s (its own ``downward`` process, killed on expiry), then
-  ff on the same translated task: a robot move takes seconds, so fewer moves beat a faster search.
+* ``auto`` (default): optimal within a work budget of :data:`AUTO_OPTIMAL_WORK` units (evaluated
+  states × cost per evaluation, ≈1 s here), then ff on the same translated task: a robot move
+  takes seconds, so fewer moves beat a faster search. The budget counts search work, not
+  seconds, so a loaded machine gives the same plan as an idle one (issue 17: hanoi8 was 255 or
+  267 steps depending on the load when the budget was 1 s of wall time).
 * ``ff-external``: an ``ff`` binary on PATH (FF 2.x command line), when one is installed.
 
 Why a worker: :class:`WorkerClient` keeps one ``python -m iropro_baxter.core.planning.worker``
-alive (translator imported once, ≈55 ms saved per call); a request that overruns its deadline
-kills the worker's process group and the next call starts a fresh one.
+alive (translator imported once, ≈55 ms saved per call); the worker stops its own translation
+and searches at the request's deadline, and a worker that stops sending heartbeats is killed
+and replaced at once. :class:`~.pool.WorkerPool` serves concurrent requests with a few of them.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import select
@@ -34,9 +39,14 @@ from .codes import WorkerStatus
 
 FF_SEARCH = "iterated([ehc(h, preferred=[h]), eager_greedy([h])], continue_on_solve=false)"
 MODES = ("auto", "ff", "optimal", "ff-external")
-AUTO_OPTIMAL_BUDGET_S = 1.0
+#: Work budget of auto mode's optimal phase (evaluated states x cost per evaluation, see
+#: worker.evaluation_limit): about 1 s of search on the measurement machine, but the same
+#: amount of search on any machine and under any load, so auto's choice is deterministic.
+AUTO_OPTIMAL_WORK = 6_000_000
 DEFAULT_MEM_MB = 2048
-GRACE_S = 2.0  # extra time for translation/IPC before the worker is declared hung
+HUNG_AFTER_S = 3.0  # heartbeat silence after which the worker is hung (it beats every 0.2 s)
+ANSWER_GRACE_S = 0.5  # after the deadline, time for the worker's answer to arrive
+START_TIMEOUT_S = 20.0  # a worker not ready this long after its start is broken
 
 
 class PlannerUnavailable(IroproPlanningError, RuntimeError):
@@ -59,6 +69,7 @@ class RawResult:
     translate_s: float = 0.0
     search_s: float = 0.0
     phases: list[dict[str, Any]] = field(default_factory=list)
+    queued_s: float = 0.0  # time spent waiting for a free worker
 
 
 def phases_for(mode: str) -> list[dict[str, Any]]:
@@ -70,104 +81,275 @@ def phases_for(mode: str) -> list[dict[str, Any]]:
     if mode == "optimal":
         return [opt]
     if mode == "auto":
-        return [dict(opt, budget=AUTO_OPTIMAL_BUDGET_S), ff]
+        return [dict(opt, work_budget=AUTO_OPTIMAL_WORK), ff]
     raise PlannerModeError(f"planner mode {mode!r}: use one of {MODES}")
 
 
 class WorkerClient:
-    """A long-lived planner worker process, one request at a time (thread-safe)."""
+    """One long-lived planner worker process, one request at a time (thread-safe).
+
+    Liveness is judged by the worker's heartbeat (a line every ``HEARTBEAT_S`` while it works):
+    a worker silent for :data:`HUNG_AFTER_S` is *hung* (stopped, swapping, stuck in C code) and
+    is killed at once, not at the end of a long timeout. A slow translation or search is not
+    hung: the worker itself stops it at the deadline and answers ``timeout``. A worker that was
+    killed (hung, late, cancelled, crashed) is replaced by a fresh one right away, so the next
+    request finds a worker starting or ready instead of failing.
+    """
 
     def __init__(self, mem_mb: int = DEFAULT_MEM_MB) -> None:
         self.mem_mb = mem_mb
         self._proc: subprocess.Popen[bytes] | None = None
         self._buf = b""
-        self._lock = threading.Lock()
-        self._cancelled = False
+        self._ready = False
+        self._spawned = 0.0
+        self._life = threading.Lock()  # spawn / stop
+        self._busy = threading.Lock()  # one request at a time
+        self._cancel = threading.Event()
         self.starts = 0  # how many workers were started (tests, benchmark)
 
-    def start(self, timeout: float = 20.0) -> None:
-        """Start the worker now (else on the first request) and wait until it is ready."""
-        if self._proc is not None and self._proc.poll() is None:
-            return
-        env = dict(os.environ, IROPRO_PLANNER_MEM_MB=str(self.mem_mb + 512), PYTHONUNBUFFERED="1")
+    @property
+    def alive(self) -> bool:
+        """A worker process exists (it may still be starting)."""
+        p = self._proc
+        return p is not None and p.poll() is None
+
+    @property
+    def ready(self) -> bool:
+        """A worker process exists and has said it is ready."""
+        return self.alive and self._ready
+
+    def _spawn(self) -> None:
+        """Start a worker process (caller holds ``_life``); its ready line is read later."""
+        env = dict(
+            os.environ, IROPRO_PLANNER_MEM_MB=str(self.mem_mb + 512), PYTHONUNBUFFERED="1", PYTHONHASHSEED="0"
+        )  # the translator's set order, hence the SAS task, is fixed
         root = str(Path(__file__).resolve().parents[3])
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-        self._proc = subprocess.Popen([sys.executable, "-m", "iropro_baxter.core.planning.worker"], env=env,
-                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                      start_new_session=True, bufsize=0)
-        self._buf = b""
+        p = subprocess.Popen(
+            [sys.executable, "-m", "iropro_baxter.core.planning.worker"],
+            env=env,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+            bufsize=0,
+        )
+        assert p.stdin is not None
+        os.set_blocking(p.stdin.fileno(), False)  # a stopped worker must not block our write
+        self._proc, self._buf, self._ready, self._spawned = p, b"", False, time.monotonic()
         self.starts += 1
-        ready = self._read(time.monotonic() + timeout)
-        if ready is None or ready.get("status") != WorkerStatus.READY:
-            self.stop()
-            raise PlannerUnavailable("the planner worker did not start (is up-fast-downward installed?)")
 
-    def _read(self, deadline: float) -> dict[str, Any] | None:
-        assert self._proc is not None and self._proc.stdout is not None
-        fd = self._proc.stdout.fileno()
+    def spawn(self) -> None:
+        """Start the worker process without waiting for it (a pool warms its workers this way)."""
+        with self._life:
+            if not self.alive:
+                self._spawn()
+
+    def start(self, timeout: float = START_TIMEOUT_S) -> None:
+        """Start the worker now (else on the first request) and wait until it is ready."""
+        if not self._await_ready(time.monotonic() + timeout):
+            self.stop()
+            raise PlannerUnavailable(f"the planner worker did not start within {timeout:.0f} s")
+
+    def _await_ready(self, until: float) -> bool:
+        """True once the worker is ready; False if ``until`` came first (it keeps starting)."""
+        with self._life:
+            if not self.alive:
+                self._spawn()
+            p = self._proc
+        assert p is not None
+        while not self._ready:
+            limit = min(until, self._spawned + START_TIMEOUT_S)
+            try:
+                msg = self._poll_line(p, limit)
+            except EOFError:
+                self.stop()
+                raise PlannerUnavailable(
+                    "the planner worker exited while starting (is up-fast-downward installed?)"
+                ) from None
+            if msg is None:
+                if time.monotonic() >= self._spawned + START_TIMEOUT_S:
+                    self.stop()
+                    raise PlannerUnavailable(f"the planner worker did not start within {START_TIMEOUT_S:.0f} s")
+                return False
+            self._ready = msg.get("status") == WorkerStatus.READY
+        return True
+
+    def _poll_line(self, p: subprocess.Popen[bytes], until: float) -> dict[str, Any] | None:
+        """The next line from ``p``, None if none came by ``until``; EOFError if it closed."""
+        assert p.stdout is not None
+        fd = p.stdout.fileno()
         while b"\n" not in self._buf:
-            left = deadline - time.monotonic()
+            left = until - time.monotonic()
             if left <= 0:
                 return None
             r, _, _ = select.select([fd], [], [], min(left, 0.1))
             if r:
                 chunk = os.read(fd, 1 << 16)
                 if not chunk:
-                    return None  # worker died (killed by cancel, crash)
+                    raise EOFError
                 self._buf += chunk
         line, self._buf = self._buf.split(b"\n", 1)
-        return json.loads(line)
+        try:
+            return dict(json.loads(line))
+        except (ValueError, TypeError):
+            return {"status": WorkerStatus.ERROR, "message": f"unreadable planner worker line {line[:200]!r}"}
 
     def stop(self) -> None:
         """Kill the worker and its searches (process group)."""
-        p, self._proc = self._proc, None
-        if p is not None and p.poll() is None:
-            try:
-                os.killpg(p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            p.wait(5)
+        with self._life:
+            p, self._proc = self._proc, None
+        _kill(p)
 
     def cancel(self) -> None:
-        """Abort the request in flight (from another thread): the worker is killed."""
-        self._cancelled = True
-        self.stop()
+        """Abort the request in flight (from another thread): its worker is replaced."""
+        self._cancel.set()
 
-    def solve(self, domain: str, problem: str, mode: str, timeout: float) -> RawResult:
-        with self._lock:
-            self._cancelled = False
-            t0 = time.monotonic()
-            self.start()
-            req = {"domain": domain, "problem": problem, "phases": phases_for(mode), "deadline_s": timeout,
-                   "mem_mb": self.mem_mb}
-            assert self._proc is not None and self._proc.stdin is not None
+    def solve(
+        self, domain: str, problem: str, mode: str, timeout: float, cancel: threading.Event | None = None
+    ) -> RawResult:
+        """Plan on this worker with ``timeout`` seconds from now."""
+        return self.solve_until(domain, problem, mode, time.monotonic() + timeout, timeout, cancel)
+
+    def solve_until(
+        self,
+        domain: str,
+        problem: str,
+        mode: str,
+        deadline: float,
+        timeout: float,
+        cancel: threading.Event | None = None,
+    ) -> RawResult:
+        """Plan, answering by ``deadline`` (monotonic) + :data:`ANSWER_GRACE_S`; ``timeout`` is for
+        messages. ``cancel`` (or :meth:`cancel`) aborts the request."""
+        with self._busy:
+            self._cancel.clear()
+            events = [self._cancel] + ([cancel] if cancel is not None else [])
+            if not self._await_ready(deadline):
+                return RawResult(
+                    WorkerStatus.TIMEOUT,
+                    message=f"the planner worker was still starting when the "
+                    f"timeout of {timeout:.1f} s ran out (a cold start); it is ready for the next request",
+                )
+            p = self._proc
+            assert p is not None
+            req = {
+                "domain": domain,
+                "problem": problem,
+                "phases": phases_for(mode),
+                "mem_mb": self.mem_mb,
+                "deadline_s": max(0.001, deadline - time.monotonic()),
+            }
+            why, silent = self._send(p, (json.dumps(req) + "\n").encode(), deadline, events)
+            resp = None
+            if not why:
+                resp, why, silent = self._answer(p, deadline, events)
+            if resp is not None:
+                return _raw(resp)
+            return self._failed(p, why, silent, timeout)
+
+    def _send(
+        self, p: subprocess.Popen[bytes], data: bytes, deadline: float, events: list[threading.Event]
+    ) -> tuple[str, float]:
+        """Write the request without blocking on a worker that does not read it."""
+        assert p.stdin is not None
+        fd, last = p.stdin.fileno(), time.monotonic()
+        while data:
+            now = time.monotonic()
+            if any(e.is_set() for e in events):
+                return "cancelled", 0.0
+            if now - last >= HUNG_AFTER_S or now >= deadline + ANSWER_GRACE_S:
+                return "hung", now - last
+            _, w, _ = select.select([], [fd], [], 0.1)
+            if w:
+                try:
+                    data = data[os.write(fd, data) :]
+                except BlockingIOError:
+                    continue
+                except OSError:  # the worker died (broken pipe)
+                    return "died", 0.0
+                last = time.monotonic()
+        return "", 0.0
+
+    def _answer(
+        self, p: subprocess.Popen[bytes], deadline: float, events: list[threading.Event]
+    ) -> tuple[dict[str, Any] | None, str, float]:
+        """The worker's answer, skipping heartbeats; else (None, why, seconds of silence)."""
+        last, hard = time.monotonic(), deadline + ANSWER_GRACE_S
+        while True:
+            if any(e.is_set() for e in events):
+                return None, "cancelled", 0.0
+            now = time.monotonic()
+            silent = now - last
+            if silent >= HUNG_AFTER_S:
+                return None, "hung", silent
+            if now >= hard:
+                return None, "hung" if silent >= 1.0 else "late", silent
             try:
-                self._proc.stdin.write((json.dumps(req) + "\n").encode())
-                resp = self._read(t0 + timeout + GRACE_S)
-            except (BrokenPipeError, OSError, ValueError):
-                resp = None
-            if resp is None:
-                return self._no_answer(timeout, time.monotonic() - t0)
-            return _raw(resp)
+                msg = self._poll_line(p, min(now + 0.1, hard))
+            except EOFError:
+                return None, "died", silent
+            if msg is None:
+                continue
+            last = time.monotonic()
+            if msg.get("status") != WorkerStatus.ALIVE:
+                return msg, "", 0.0
 
-    def _no_answer(self, timeout: float, waited: float) -> RawResult:
-        """The worker said nothing: cancelled, died, or hung (e.g. stopped, swapping, stuck in C code).
-
-        A search that merely runs long is killed by the worker itself at ``timeout`` and answers
-        "timeout"; silence beyond ``timeout + GRACE_S`` means the worker itself is stuck. Either
-        way it is killed (its whole process group) and the next request starts a fresh one.
-        """
-        died = self._proc is not None and self._proc.poll() is not None
-        code = self._proc.returncode if died and self._proc is not None else None
-        self.stop()
-        if self._cancelled:
+    def _failed(self, p: subprocess.Popen[bytes], why: str, silent: float, timeout: float) -> RawResult:
+        """No answer from ``p``: kill it, start its replacement now, and say what happened."""
+        code = p.poll()
+        with self._life:
+            closed = self._proc is not p  # stop() was called meanwhile (the planner was closed)
+            if not closed:
+                self._proc = None
+                self._spawn_quietly()
+        _kill(p)
+        if why == "cancelled":
             return RawResult(WorkerStatus.CANCELLED, message="planning was cancelled")
-        if died:
-            return RawResult(WorkerStatus.ERROR, message=f"the planner worker died (exit code {code}) while planning; "
-                             "it is restarted on the next request")
-        return RawResult(WorkerStatus.HUNG, message=f"the planner did not answer within {waited:.1f} s (timeout "
-                         f"{timeout:.1f} s + {GRACE_S:.1f} s grace): it was hung and has been killed; "
-                         "a fresh planner starts on the next request")
+        if closed:
+            return RawResult(WorkerStatus.ERROR, message="the planner was closed while planning")
+        if why == "died":
+            return RawResult(
+                WorkerStatus.ERROR,
+                message=f"the planner worker died (exit code {code}) while planning; a fresh worker is starting",
+            )
+        if why == "hung":
+            return RawResult(
+                WorkerStatus.HUNG,
+                message=f"the planner did not answer for {silent:.1f} s (no "
+                "heartbeat): its worker was hung and has been killed; a fresh worker is starting for "
+                "the next request",
+            )
+        return RawResult(
+            WorkerStatus.TIMEOUT,
+            message=f"the planner worker did not answer within the timeout of "
+            f"{timeout:.1f} s; it has been killed and a fresh worker is starting",
+        )
+
+    def _spawn_quietly(self) -> None:
+        try:
+            self._spawn()
+        except OSError:  # cannot start one now: the next request tries again and says why
+            self._proc = None
+
+
+def _kill(p: subprocess.Popen[bytes] | None) -> None:
+    """Kill a worker's process group and release its pipes."""
+    if p is None:
+        return
+    if p.poll() is None:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    try:
+        p.wait(5)
+    except subprocess.TimeoutExpired:
+        pass
+    for f in (p.stdin, p.stdout):
+        if f is not None:
+            with contextlib.suppress(OSError):
+                f.close()
 
 
 def _raw(resp: dict[str, Any]) -> RawResult:
@@ -176,10 +358,18 @@ def _raw(resp: dict[str, Any]) -> RawResult:
     try:
         status = WorkerStatus(str(resp.get("status")))
     except ValueError:  # a worker of another version: say so rather than guess
-        return RawResult(WorkerStatus.ERROR,
-                         message=f"the planner worker answered an unknown status {resp.get('status')!r}")
-    return RawResult(status, resp.get("plan", ""), resp.get("message", ""), last.get("search", ""),
-                     float(resp.get("translate_s", 0.0)), sum(float(p.get("seconds", 0.0)) for p in phases), phases)
+        return RawResult(
+            WorkerStatus.ERROR, message=f"the planner worker answered an unknown status {resp.get('status')!r}"
+        )
+    return RawResult(
+        status,
+        resp.get("plan", ""),
+        resp.get("message", ""),
+        last.get("search", ""),
+        float(resp.get("translate_s", 0.0)),
+        sum(float(p.get("seconds", 0.0)) for p in phases),
+        phases,
+    )
 
 
 def solve_cold(domain: str, problem: str, mode: str, timeout: float, mem_mb: int = DEFAULT_MEM_MB) -> RawResult:
@@ -200,7 +390,9 @@ def solve_external_ff(domain: str, problem: str, timeout: float, mem_mb: int = D
     """Run FF 2.x (``ff -o DOMAIN -f PROBLEM``) in a subprocess with deadline and memory cap."""
     exe = external_ff()
     if exe is None:
-        return RawResult(WorkerStatus.ERROR, message="no 'ff' binary on PATH; use mode 'ff' (FF's algorithm on Fast Downward)")
+        return RawResult(
+            WorkerStatus.ERROR, message="no 'ff' binary on PATH; use mode 'ff' (FF's algorithm on Fast Downward)"
+        )
     import resource
 
     def limit() -> None:
@@ -212,8 +404,9 @@ def solve_external_ff(domain: str, problem: str, timeout: float, mem_mb: int = D
         p.write_text(problem)
         t0 = time.monotonic()
         try:
-            r = subprocess.run([exe, "-o", str(d), "-f", str(p)], capture_output=True, timeout=timeout,
-                               preexec_fn=limit, cwd=tmp)
+            r = subprocess.run(
+                [exe, "-o", str(d), "-f", str(p)], capture_output=True, timeout=timeout, preexec_fn=limit, cwd=tmp
+            )
         except subprocess.TimeoutExpired:
             return RawResult(WorkerStatus.TIMEOUT, message=f"ff did not finish within {timeout:.1f} s", search="ff")
         out = r.stdout.decode(errors="replace")
@@ -225,4 +418,6 @@ def solve_external_ff(domain: str, problem: str, timeout: float, mem_mb: int = D
             return RawResult(WorkerStatus.PLAN, "", search="ff", search_s=dt)
         if "problem proven unsolvable" in low or "goal can be simplified to false" in low:
             return RawResult(WorkerStatus.UNSOLVABLE, message=out[-1500:], search="ff", search_s=dt)
-        return RawResult(WorkerStatus.PDDL_ERROR, message=(out + r.stderr.decode(errors="replace"))[-1500:], search="ff")
+        return RawResult(
+            WorkerStatus.PDDL_ERROR, message=(out + r.stderr.decode(errors="replace"))[-1500:], search="ff"
+        )

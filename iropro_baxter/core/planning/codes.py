@@ -45,8 +45,9 @@ class FDExitCode(IntEnum):
 UNSOLVABLE_CODES = frozenset({FDExitCode.TRANSLATE_UNSOLVABLE, FDExitCode.SEARCH_UNSOLVABLE})
 #: Exit codes of a search that ran out of time (out of memory *and* time counts as time: a
 #: longer timeout or another search may still succeed).
-TIMEOUT_CODES = frozenset({FDExitCode.TRANSLATE_OUT_OF_TIME, FDExitCode.SEARCH_OUT_OF_TIME,
-                           FDExitCode.SEARCH_OUT_OF_MEMORY_AND_TIME})
+TIMEOUT_CODES = frozenset(
+    {FDExitCode.TRANSLATE_OUT_OF_TIME, FDExitCode.SEARCH_OUT_OF_TIME, FDExitCode.SEARCH_OUT_OF_MEMORY_AND_TIME}
+)
 #: Exit codes of a search that ran out of memory (our RLIMIT_AS cap).
 MEMORY_CODES = frozenset({FDExitCode.TRANSLATE_OUT_OF_MEMORY, FDExitCode.SEARCH_OUT_OF_MEMORY})
 
@@ -56,15 +57,17 @@ class WorkerStatus(StrEnum):
     client's :class:`~iropro_baxter.core.planning.backends.RawResult`."""
 
     READY = "ready"  # the worker's first line: the translator is imported
+    ALIVE = "alive"  # heartbeat while a request is being worked on (not an answer)
     PLAN = "plan"
     UNSOLVABLE = "unsolvable"  # proven: no plan exists
     TIMEOUT = "timeout"
     INCOMPLETE = "incomplete"  # phase only: an incomplete search gave up; the next phase runs
+    BUDGET = "budget"  # phase only: the search used up its work budget (evaluations); the next phase runs
     MEMORY = "memory"  # out of memory
     PDDL_ERROR = "pddl_error"  # the translator refused the PDDL text
     ERROR = "error"
     CANCELLED = "cancelled"  # client only: the request was cancelled and the worker killed
-    HUNG = "hung"  # client only: the worker stopped answering and was killed
+    HUNG = "hung"  # client only: the worker sent no heartbeat for too long and was killed
 
 
 __all__ = ["FDExitCode", "UNSOLVABLE_CODES", "TIMEOUT_CODES", "MEMORY_CODES", "WorkerStatus"]

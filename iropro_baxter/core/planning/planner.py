@@ -7,6 +7,7 @@ plan"), and no plan may leave here without STRIPS and physical validation.
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -20,6 +21,8 @@ from ..world import WorldError
 from . import backends
 from .codes import WorkerStatus
 from .diagnosis import Diagnosis, Finding, diagnose, diagnose_invalid_plan, goal_problems
+from .limits import PlanRequestError, check_objects, check_text, check_timeout
+from .pool import WorkerPool
 from .validate import PlanCheck, validate_plan
 
 
@@ -56,44 +59,88 @@ class PlanResult:
 
 
 class Planner:
-    """Plans with a warm worker (started on first use). ``close()`` stops it."""
+    """Plans with a small pool of warm workers (started on first use). ``close()`` stops them.
 
-    def __init__(self, mem_mb: int = backends.DEFAULT_MEM_MB) -> None:
-        self.worker = backends.WorkerClient(mem_mb)
+    Thread-safe: concurrent calls run on different workers, up to ``workers`` at once
+    (default ``min(2, os.cpu_count())``); further calls wait in a queue, and never past their
+    own ``timeout``. Requests are bounded (:mod:`.limits`): a timeout outside 0 < t ≤ 60 s, a
+    PDDL text over 1 MB or a problem with over 100 objects is an outcome ``pddl_error`` naming
+    the field, decided before any worker is involved.
+    """
+
+    def __init__(self, mem_mb: int = backends.DEFAULT_MEM_MB, workers: int | None = None) -> None:
+        self.worker = WorkerPool(mem_mb, workers)
 
     def close(self) -> None:
         self.worker.stop()
 
     def cancel(self) -> None:
+        """Cancel every planning call in flight or queued (pass ``cancel=`` to stop just one)."""
         self.worker.cancel()
 
-    def plan(self, domain: Domain, problem: Problem, mode: str = "auto", timeout: float = 10.0) -> PlanResult:
+    def plan(
+        self,
+        domain: Domain,
+        problem: Problem,
+        mode: str = "auto",
+        timeout: float = 10.0,
+        *,
+        cancel: threading.Event | None = None,
+    ) -> PlanResult:
+        """Plan ``problem``; ``cancel`` (set from another thread) aborts this call only."""
         t0 = time.monotonic()
-        res = self._plan(domain, problem, mode, timeout)
+        try:
+            timeout = check_timeout(timeout)
+            check_objects(len(problem.init.objects))
+        except PlanRequestError as e:
+            res = PlanResult(Outcome.PDDL_ERROR, message=str(e))
+        else:
+            res = self._plan(domain, problem, mode, timeout, cancel)
         res.mode, res.total_s = mode, time.monotonic() - t0
         return res
 
-    def plan_text(self, domain_text: str, problem_text: str, mode: str = "auto",
-                  timeout: float = 10.0) -> PlanResult:
+    def plan_text(
+        self,
+        domain_text: str,
+        problem_text: str,
+        mode: str = "auto",
+        timeout: float = 10.0,
+        *,
+        cancel: threading.Event | None = None,
+    ) -> PlanResult:
         """Plan from PDDL text (jsk clients): read into our structures so the plan can be
         validated; if our reader refuses the text, the planner's own message is added."""
         t0 = time.monotonic()
         try:
+            timeout = check_timeout(timeout)
+            check_text(domain_text, "domain text")
+            check_text(problem_text, "problem text")
+        except PlanRequestError as e:
+            return PlanResult(Outcome.PDDL_ERROR, message=str(e), mode=mode, total_s=time.monotonic() - t0)
+        try:
             dom = read_domain(domain_text)
             prob = read_problem(problem_text, dom)
-        except PddlReadError as e:
-            raw = self._solve(domain_text, problem_text, mode, timeout)
+        except (PddlReadError, RecursionError) as e:  # the reader bounds nesting; RecursionError is a backstop
+            raw = self._solve(domain_text, problem_text, mode, timeout, cancel)
             planner_msg = raw.message if raw.status is WorkerStatus.PDDL_ERROR else f"(planner status: {raw.status})"
-            return PlanResult(Outcome.PDDL_ERROR, message=f"{e}\nplanner: {planner_msg}", mode=mode,
-                              total_s=time.monotonic() - t0)
-        return self.plan(dom, prob, mode, timeout)
+            why = str(e) if isinstance(e, PddlReadError) else "the PDDL text is nested too deeply"
+            return PlanResult(
+                Outcome.PDDL_ERROR, message=f"{why}\nplanner: {planner_msg}", mode=mode, total_s=time.monotonic() - t0
+            )
+        return self.plan(dom, prob, mode, timeout, cancel=cancel)
 
-    def _solve(self, dom: str, prob: str, mode: str, timeout: float) -> backends.RawResult:
+    def _solve(
+        self, dom: str, prob: str, mode: str, timeout: float, cancel: threading.Event | None = None
+    ) -> backends.RawResult:
         if mode == "ff-external":
             return backends.solve_external_ff(dom, prob, timeout, self.worker.mem_mb)
-        return self.worker.solve(dom, prob, mode, timeout)
+        if mode not in backends.MODES:
+            return backends.RawResult(WorkerStatus.ERROR, message=f"unknown planner mode {mode!r}")
+        return self.worker.solve(dom, prob, mode, timeout, cancel)
 
-    def _plan(self, domain: Domain, problem: Problem, mode: str, timeout: float) -> PlanResult:
+    def _plan(
+        self, domain: Domain, problem: Problem, mode: str, timeout: float, cancel: threading.Event | None = None
+    ) -> PlanResult:
         if mode not in backends.MODES:
             return PlanResult(Outcome.ERROR, message=f"unknown planner mode {mode!r}; use one of {backends.MODES}")
         try:
@@ -102,17 +149,31 @@ class Planner:
             return PlanResult(Outcome.PDDL_ERROR, message=str(e))
         odd = goal_problems(domain, problem)
         if odd:
-            return PlanResult(Outcome.UNSOLVABLE, message="the goal cannot hold",
-                              diagnosis=Diagnosis("These goals can never hold together:", tuple(odd)), task=task)
+            return PlanResult(
+                Outcome.UNSOLVABLE,
+                message="the goal cannot hold",
+                diagnosis=Diagnosis("These goals can never hold together:", tuple(odd)),
+                task=task,
+            )
         if all(problem.init.holds(g) for g in problem.goals):
-            return PlanResult(Outcome.GOAL_TRUE, message="the goal is already satisfied: nothing to do", task=task,
-                              check=validate_plan(domain, problem, []))
+            return PlanResult(
+                Outcome.GOAL_TRUE,
+                message="the goal is already satisfied: nothing to do",
+                task=task,
+                check=validate_plan(domain, problem, []),
+            )
         try:
-            raw = self._solve(task.domain_text, task.problem_text, mode, timeout)
+            raw = self._solve(task.domain_text, task.problem_text, mode, timeout, cancel)
         except backends.PlannerUnavailable as e:  # the worker could not be started: an outcome, not a crash
             return PlanResult(Outcome.ERROR, message=str(e), task=task)
-        res = PlanResult(Outcome.ERROR, message=raw.message, search=raw.search, translate_s=raw.translate_s,
-                         search_s=raw.search_s, task=task)
+        res = PlanResult(
+            Outcome.ERROR,
+            message=raw.message,
+            search=raw.search,
+            translate_s=raw.translate_s,
+            search_s=raw.search_s,
+            task=task,
+        )
         if raw.status is WorkerStatus.PLAN:
             return self._checked(domain, problem, raw, res)
         if raw.status is WorkerStatus.UNSOLVABLE:
@@ -122,8 +183,12 @@ class Planner:
             res.outcome = Outcome.TIMEOUT  # message: the worker was hung and has been replaced
         elif raw.status in (WorkerStatus.TIMEOUT, WorkerStatus.MEMORY):
             res.outcome = Outcome.TIMEOUT
-            res.message = (f"no plan found within {timeout:.1f} s" if raw.status is WorkerStatus.TIMEOUT else
-                           "the planner ran out of memory") + "; try mode 'ff' or a longer timeout"
+            why = (
+                f"no plan found within {timeout:.1f} s"
+                if raw.status is WorkerStatus.TIMEOUT
+                else "the planner ran out of memory"
+            )
+            res.message = why + (f": {raw.message}" if raw.message else "; try mode 'ff' or a longer timeout")
         elif raw.status is WorkerStatus.PDDL_ERROR:
             res.outcome = Outcome.PDDL_ERROR
         elif raw.status is WorkerStatus.CANCELLED:

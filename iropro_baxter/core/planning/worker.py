@@ -5,18 +5,26 @@ Why a separate process: importing the translator costs ≈55 ms, paid once here 
 call (planners.md §3: 10–35 ms per paper task instead of ≈150 ms through ``fast-downward.py``),
 and the GPL-3.0 planner code stays out of our own processes. Why a child per phase: the search
 is killed on its deadline (a ``max_time`` inside FD's ``iterated`` reports a solvable task as
-unsolvable, planners.md §5 d) and capped in memory.
+unsolvable, planners.md §5 d) and capped in memory. The translation runs here, in Python, and can take minutes on a large
+problem (it grounds every action): a timer signal stops it at the request's deadline
+(:func:`translate_bounded`).
 
 Protocol: one JSON object per line on stdin → one JSON object per line on the original stdout
 (the translator's chatter goes into the ``log`` field). Request::
 
-    {"domain": text, "problem": text, "phases": [{"name", "search", "evaluators", "budget"}],
+    {"domain": text, "problem": text, "phases": [{"name", "search", "evaluators", "work_budget"}],
      "deadline_s": float, "mem_mb": int}
 
-``search == "optimal"`` picks blind A* when the state space is tiny, else A* with LM-cut.
-Response ``status``: a :class:`~.codes.WorkerStatus` (plan | unsolvable | timeout | memory |
+While it works on a request the worker writes ``{"status": "alive"}`` every
+:data:`HEARTBEAT_S` (the client declares it hung only when these stop), then one answer whose
+``status`` is a :class:`~.codes.WorkerStatus` (plan | unsolvable | timeout | memory |
 pddl_error | error); a search phase's status is decided from Fast Downward's exit code
 (:class:`~.codes.FDExitCode`).
+
+``search == "optimal"`` picks blind A* when the state space is tiny, else A* with LM-cut. A
+phase's ``work_budget`` bounds its search in *work units* (evaluated states × cost of one
+evaluation, see :func:`evaluation_limit`), never in seconds, so that the same task gives the
+same answer on a busy and on an idle machine.
 
 Run as ``python -m iropro_baxter.core.planning.worker``.
 """
@@ -27,18 +35,37 @@ import contextlib
 import importlib.util
 import io
 import json
+import math
 import os
+import re
 import resource
+import select
+import signal
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from .codes import MEMORY_CODES, TIMEOUT_CODES, UNSOLVABLE_CODES, FDExitCode, WorkerStatus
 
 BLIND_MAX_STATES = 2_000_000
+#: Seconds between two heartbeats while a request is worked on.
+HEARTBEAT_S = 0.2
+#: Work units of one blind-A* evaluation; one LM-cut evaluation costs one unit per operator of the
+#: task. Measured with up-fast-downward 1.0.0 on hanoi 8-12 and 4-position towers 6-10: LM-cut
+#: 0.13-0.19 µs per operator per evaluated state, blind A* ≈ 2 µs per state (= 13 operators' worth).
+BLIND_EVAL_COST = 13
+#: A request's deadline may not exceed this (the client caps timeouts lower; this guards the protocol).
+MAX_DEADLINE_S = 3600.0
+_EVALUATED = re.compile(rb"(\d+) evaluated\b|Evaluated (\d+) state")
+
+Beat = Callable[[], None]
+
+
+def _no_beat() -> None:
+    return None
 
 
 def downward_binary() -> Path:
@@ -53,8 +80,8 @@ def downward_binary() -> Path:
     return path
 
 
-def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str]:
-    """PDDL → SAS in this process. Returns (sas file, state-space size bound, log)."""
+def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str, int]:
+    """PDDL → SAS in this process. Returns (sas file, state-space size bound, log, operators)."""
     from fast_downward.translate import main as fd_main
     from fast_downward.translate import normalize, options, pddl_parser
 
@@ -72,38 +99,159 @@ def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str]
     states = 1
     for r in sas_task.variables.ranges:
         states = min(states * r, 10**12)
-    return sas, states, log.getvalue()
+    return sas, states, log.getvalue(), len(sas_task.operators)
+
+
+class _Deadline(BaseException):
+    """The request's deadline passed during translation (a BaseException: the translator's own
+    ``except Exception`` clauses must not swallow it)."""
+
+
+def translate_bounded(
+    domain: str, problem: str, workdir: Path, deadline: float, beat: Beat = _no_beat
+) -> dict[str, Any]:
+    """Translate in this process, stopped at ``deadline`` (monotonic) by a timer signal that also
+    sends the heartbeats. Returns ``status`` None (then ``states``, ``operators``, ``unsolvable``;
+    ``workdir/output.sas`` is written) or a :class:`WorkerStatus` with a ``message``.
+
+    Why a signal and not a forked child: a fork costs ≈25 ms per call in copy-on-write faults
+    (measured: 38 vs 14 ms for swap2), more than the whole translation of a paper task. The
+    translator keeps no state between calls that an interruption could corrupt (only option
+    values set per call, statistics counters and the set of warnings already printed)."""
+    active = [True]
+
+    def tick(signum: int, frame: Any) -> None:
+        if not active[0]:
+            return
+        beat()
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise _Deadline
+        signal.setitimer(signal.ITIMER_REAL, max(0.001, min(HEARTBEAT_S, left)))
+
+    old = signal.signal(signal.SIGALRM, tick)
+    signal.setitimer(signal.ITIMER_REAL, max(0.001, min(HEARTBEAT_S, deadline - time.monotonic())))
+    try:
+        _, states, log, ops = translate(domain, problem, workdir)
+        active[0] = False
+    except _Deadline:
+        return {
+            "status": WorkerStatus.TIMEOUT,
+            "message": "translating the problem (grounding every action) "
+            "did not finish within the timeout; the problem is too large for it: plan with fewer objects or "
+            "a longer timeout",
+        }
+    except MemoryError:
+        return {"status": WorkerStatus.MEMORY, "message": "the translator ran out of memory"}
+    except (Exception, SystemExit) as e:  # the translator exits (SystemExit) or raises on bad input
+        msg = str(e) or type(e).__name__
+        if msg.isdigit():  # sys.exit(code): the reason is in what it printed
+            msg = f"translator exit code {msg}"
+        return {"status": WorkerStatus.PDDL_ERROR, "message": msg}
+    finally:
+        active[0] = False
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    unsolvable = "No relaxed solution" in log or "Trivially false goal" in log
+    return {"status": None, "states": states, "operators": ops, "unsolvable": unsolvable}
 
 
 def _limit(mem_mb: int) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (mem_mb << 20, mem_mb << 20))
 
 
-def search(sas: Path, phase: dict[str, Any], states: int, budget: float, mem_mb: int) -> dict[str, Any]:
-    """One ``downward`` run on ``sas``, killed after ``budget`` seconds."""
-    conf = phase["search"]
-    evaluators: list[str] = list(phase.get("evaluators", []))
-    if conf == "optimal":
-        conf = "astar(blind())" if states <= BLIND_MAX_STATES else "astar(lmcut())"
+def configuration(search: str, states: int) -> tuple[str, str]:
+    """(Fast Downward search, heuristic) of a phase: ``optimal`` becomes blind A* on a tiny
+    state space (cheapest per state, planners.md §4.1), else A* with LM-cut."""
+    if search == "optimal":
+        return ("astar(blind())", "blind") if states <= BLIND_MAX_STATES else ("astar(lmcut())", "lmcut")
+    return search, "other"
+
+
+def evaluation_limit(work_budget: int | None, heuristic: str, operators: int) -> int | None:
+    """How many states a search with ``work_budget`` units may evaluate. An evaluation costs
+    :data:`BLIND_EVAL_COST` units for blind A*, one unit per operator for LM-cut (and other
+    heuristics), so the budget is the same amount of computation on any task size."""
+    if work_budget is None:
+        return None
+    cost = BLIND_EVAL_COST if heuristic == "blind" else max(1, operators)
+    return max(1, int(work_budget) // cost)
+
+
+def search(
+    sas: Path,
+    phase: dict[str, Any],
+    states: int,
+    deadline: float,
+    mem_mb: int,
+    operators: int = 1,
+    beat: Beat = _no_beat,
+) -> dict[str, Any]:
+    """One ``downward`` run on ``sas``: killed at ``deadline`` (monotonic) or when it has evaluated
+    more states than its work budget allows. The budget rule is deterministic: a run whose
+    evaluation count exceeds the limit is ``budget`` even if it found a plan just after."""
+    conf, heuristic = configuration(phase["search"], states)
+    limit = evaluation_limit(phase.get("work_budget"), heuristic, operators)
     plan_file = sas.parent / f"plan_{phase['name']}"
     args = [str(downward_binary())]
-    for e in evaluators:
+    for e in phase.get("evaluators", []):
         args += ["--evaluator", e]
     args += ["--search", conf, "--internal-plan-file", str(plan_file)]
     t0 = time.monotonic()
+    tail, partial, evaluated, why = b"", b"", 0, ""
     with open(sas) as stdin:
-        p = subprocess.Popen(args, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             cwd=sas.parent, preexec_fn=lambda: _limit(mem_mb))
-        try:
-            out, _ = p.communicate(timeout=max(budget, 0.001))
-            code: int | None = p.returncode
-        except subprocess.TimeoutExpired:
-            p.kill()
-            out, _ = p.communicate()
-            code = None
-    res: dict[str, Any] = {"name": phase["name"], "search": conf, "seconds": time.monotonic() - t0,
-                           "code": code, "log": out.decode(errors="replace")[-4000:]}
-    res["status"] = _phase_status(code, plan_file)
+        p = subprocess.Popen(
+            args,
+            stdin=stdin,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            cwd=sas.parent,
+            preexec_fn=lambda: _limit(mem_mb),
+        )
+    assert p.stdout is not None
+    fd = p.stdout.fileno()
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            why = "deadline"
+            break
+        ready, _, _ = select.select([fd], [], [], min(left, HEARTBEAT_S))
+        beat()
+        if not ready:
+            continue
+        chunk = os.read(fd, 1 << 16)
+        lines = (partial + chunk).split(b"\n")
+        partial = b"" if not chunk else lines.pop()
+        tail = (tail + chunk)[-4000:]
+        for m in _EVALUATED.finditer(b"\n".join(lines)):
+            evaluated = max(evaluated, int(m.group(1) or m.group(2)))
+        if limit is not None and evaluated > limit:
+            break
+        if not chunk:
+            break
+    if why or (limit is not None and evaluated > limit):
+        p.kill()
+    try:
+        code: int | None = p.wait(max(0.5, deadline - time.monotonic()))
+    except subprocess.TimeoutExpired:
+        p.kill()
+        code, why = p.wait(), "deadline"
+    p.stdout.close()
+    res: dict[str, Any] = {
+        "name": phase["name"],
+        "search": conf,
+        "seconds": time.monotonic() - t0,
+        "code": None if why else code,
+        "evaluated": evaluated,
+        "evaluation_limit": limit,
+        "log": tail.decode(errors="replace"),
+    }
+    if why:
+        res["status"] = WorkerStatus.TIMEOUT
+    elif limit is not None and evaluated > limit:
+        res["status"] = WorkerStatus.BUDGET
+    else:
+        res["status"] = _phase_status(code, plan_file)
     if res["status"] is WorkerStatus.PLAN:
         res["plan"] = _plan_files(plan_file)[-1].read_text()  # iterated search numbers its plans
     return res
@@ -125,40 +273,57 @@ def _phase_status(code: int | None, plan_file: Path) -> WorkerStatus:
 
 
 def _plan_files(base: Path) -> list[Path]:
-    numbered = sorted(base.parent.glob(base.name + ".*"), key=lambda p: int(p.suffix[1:]) if p.suffix[1:].isdigit() else -1)
+    numbered = sorted(
+        base.parent.glob(base.name + ".*"), key=lambda p: int(p.suffix[1:]) if p.suffix[1:].isdigit() else -1
+    )
     return ([base] if base.is_file() else []) + numbered
 
 
-def handle(req: dict[str, Any]) -> dict[str, Any]:
+def _deadline_s(req: dict[str, Any]) -> float:
+    d = float(req.get("deadline_s", 10.0))
+    if not math.isfinite(d) or d <= 0 or d > MAX_DEADLINE_S:
+        raise ValueError(f"deadline_s {d!r} must be a finite number of seconds in (0, {MAX_DEADLINE_S:g}]")
+    return d
+
+
+def handle(req: dict[str, Any], beat: Beat = _no_beat) -> dict[str, Any]:
     """Translate once, then run the phases in order until one finds a plan or proves there is none."""
     t0 = time.monotonic()
-    deadline = t0 + float(req.get("deadline_s", 10.0))
+    deadline = t0 + _deadline_s(req)
     mem_mb = int(req.get("mem_mb", 2048))
     with tempfile.TemporaryDirectory(prefix="iropro_plan_") as tmp:
-        try:
-            sas, states, tlog = translate(req["domain"], req["problem"], Path(tmp))
-        except (Exception, SystemExit) as e:  # the translator exits on bad input
-            msg = str(e) or type(e).__name__
-            return {"status": WorkerStatus.PDDL_ERROR, "message": msg, "translate_s": time.monotonic() - t0}
+        tr = translate_bounded(req["domain"], req["problem"], Path(tmp), deadline, beat)
         t_translate = time.monotonic() - t0
-        if "No relaxed solution" in tlog or "Trivially false goal" in tlog:
-            return {"status": WorkerStatus.UNSOLVABLE, "message": "translator: goal not relaxed-reachable",
-                    "translate_s": t_translate, "phases": [], "states": states}
+        if tr["status"] is not None:
+            return {"status": tr["status"], "message": tr["message"], "translate_s": t_translate}
+        states = int(tr["states"])
+        if tr["unsolvable"]:
+            return {
+                "status": WorkerStatus.UNSOLVABLE,
+                "message": "translator: goal not relaxed-reachable",
+                "translate_s": t_translate,
+                "phases": [],
+                "states": states,
+            }
         phases: list[dict[str, Any]] = []
         status = WorkerStatus.TIMEOUT
-        for i, ph in enumerate(req["phases"]):
-            left = deadline - time.monotonic()
-            if left <= 0:
+        sas = Path(tmp) / "output.sas"
+        for ph in req["phases"]:
+            if deadline - time.monotonic() <= 0:
                 break
-            budget = left if i == len(req["phases"]) - 1 else min(left, float(ph.get("budget") or left))
-            r = search(sas, ph, states, budget, mem_mb)
+            r = search(sas, ph, states, deadline, mem_mb, int(tr["operators"]), beat)
             phases.append(r)
             if r["status"] in (WorkerStatus.PLAN, WorkerStatus.UNSOLVABLE, WorkerStatus.ERROR):
                 status = r["status"]
                 break
             status = WorkerStatus.MEMORY if r["status"] is WorkerStatus.MEMORY else WorkerStatus.TIMEOUT
-        out = {"status": status, "translate_s": t_translate, "phases": phases, "states": states,
-               "total_s": time.monotonic() - t0}
+        out = {
+            "status": status,
+            "translate_s": t_translate,
+            "phases": phases,
+            "states": states,
+            "total_s": time.monotonic() - t0,
+        }
         if status is WorkerStatus.PLAN:
             out["plan"] = phases[-1]["plan"]
         if status is WorkerStatus.ERROR:
@@ -175,12 +340,22 @@ def main() -> None:
         _limit(mem)
     import fast_downward.translate.main  # noqa: F401  (the point of the worker: import once)
 
+    last = [0.0]
+    alive = json.dumps({"status": WorkerStatus.ALIVE}) + "\n"
+
+    def beat() -> None:
+        now = time.monotonic()
+        if now - last[0] >= HEARTBEAT_S:
+            last[0] = now
+            proto.write(alive)
+
     proto.write(json.dumps({"status": WorkerStatus.READY, "pid": os.getpid()}) + "\n")
     for line in sys.stdin:
         if not line.strip():
             continue
+        last[0] = 0.0
         try:
-            resp = handle(json.loads(line))
+            resp = handle(json.loads(line), beat)
         except Exception as e:  # keep serving: one bad request must not kill the worker
             resp = {"status": WorkerStatus.ERROR, "message": f"{type(e).__name__}: {e}"}
         proto.write(json.dumps(resp) + "\n")
