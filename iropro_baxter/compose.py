@@ -13,6 +13,12 @@ Two levels: :func:`build_stack` composes parts it is given (pure: the unit tests
 world source is always injectable, which is how the test bed runs the product against the
 simulator's ground truth without the product importing the test bed.
 
+Plans made for execution are reach-aware (:func:`reach_aware_planner`, README "Reach-aware
+planning"): a stack's planner checks every binding of a taught action with the robot's IK at the
+latest detection (the stack's world remembers it) and rules out those the arm cannot execute.
+``build_stack(..., reach=False)`` and :func:`task_planner` plan without it (the planner node has
+no robot).
+
 >>> import rospy; rospy.init_node("my_program")
 >>> stack = ros_stack("~/.ros/iropro/library.db")
 >>> stack.teacher.begin_demonstration("house", "move-base", arm="right")
@@ -30,8 +36,10 @@ from .api import Teacher
 from .core.actions.program import Program, TaughtAction
 from .core.domain import Domain
 from .core.library.store import Library
+from .core.planning.reach import APPROACH, ReachChecker
+from .core.planning.reach_task import ReachAwarePlanner, RememberingWorld, programs_of
 from .core.ports import Detect, RobotIO, TaskPlanner, WorldSource
-from .core.world import Perceived
+from .core.world import Landmark, Perceived
 from .execution.plan_executor import Decision, Failure, PlanExecutor, action_programs
 from .execution.program_executor import ProgramExecutor
 
@@ -59,6 +67,15 @@ def task_planner(mem_mb: Optional[int] = None) -> TaskPlanner:
     from .core.planning.planner import Planner
 
     return Planner() if mem_mb is None else Planner(mem_mb)
+
+
+def reach_aware_planner(planner: TaskPlanner, io: RobotIO, library: Library,
+                        landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
+                        approach: float = APPROACH) -> ReachAwarePlanner:
+    """``planner`` with reach facts: the programs of ``library``'s actions checked with ``io``'s
+    IK at ``landmarks()`` (the latest detection; None: plan as ``planner`` does)."""
+    return ReachAwarePlanner(planner, ReachChecker(io.solve_ik, approach=approach), programs_of(library),
+                             landmarks)
 
 
 def program_executor(io: RobotIO) -> ProgramExecutor:
@@ -135,17 +152,24 @@ class Stack:
         self.planner.close()
 
 
-def build_stack(library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None) -> Stack:
+def build_stack(library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None,
+                reach: bool = True) -> Stack:
     """Compose given parts: one program executor shared by the Teacher and plan execution; a new
-    planner unless one is given."""
+    planner unless one is given, reach-aware (at the world's latest detection) unless ``reach``
+    is False."""
     programs = program_executor(io)
+    if reach:
+        remembering = RememberingWorld(world)
+        world = remembering
+        planner = reach_aware_planner(planner if planner is not None else task_planner(), io, library,
+                                      remembering.landmarks, programs.approach)
     return Stack(library, io, world, planner if planner is not None else task_planner(), programs,
                  Teacher(library, io, world, programs))
 
 
 def ros_stack(library: Union[Library, Any, str, Path], *, world: Optional[WorldSource] = None,
               detect: Optional[Detect] = None, enable: bool = True, detect_timeout: float = DETECT_TIMEOUT,
-              io: Optional[RobotIO] = None, planner: Optional[TaskPlanner] = None) -> Stack:
+              io: Optional[RobotIO] = None, planner: Optional[TaskPlanner] = None, reach: bool = True) -> Stack:
     """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), perception behind
     a clear-view move (or the injected ``world``; ``detect`` replaces only the perception call),
     a planner. ``library`` is a path or a library object (e.g. the GUI's per-thread proxy).
@@ -153,8 +177,8 @@ def ros_stack(library: Union[Library, Any, str, Path], *, world: Optional[WorldS
     lib = open_library(library) if isinstance(library, (str, Path)) else library
     io = io if io is not None else ros_robot_io(enable)
     world = world if world is not None else perception_world(io, detect, detect_timeout)
-    return build_stack(lib, io, world, planner)
+    return build_stack(lib, io, world, planner, reach)
 
 
-__all__ = ["DETECT_TIMEOUT", "Stack", "build_stack", "ros_stack", "open_library", "task_planner", "program_executor",
-           "plan_executor", "ros_robot_io", "perception_world"]
+__all__ = ["DETECT_TIMEOUT", "Stack", "build_stack", "ros_stack", "open_library", "task_planner", "reach_aware_planner",
+           "program_executor", "plan_executor", "ros_robot_io", "perception_world"]

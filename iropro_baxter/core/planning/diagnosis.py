@@ -7,6 +7,11 @@ sequence of actions can make true; for each, we look at the actions that could a
 what blocks them: a parameter type that excludes the object, or a precondition that never holds
 (a fact no action makes true, such as ``stackable``). Findings carry :class:`Fix` records the
 GUI can apply.
+
+Reach facts (:mod:`.reach_task`: a parameter binding the action's arm cannot execute is ruled out
+by a static precondition of the generated task) are worded as what they mean, "posC is out of
+reach of the right arm: move-suction cannot put anything there", never as a precondition to
+remove: the user did not write them, and no click can bring a position into reach.
 """
 
 from __future__ import annotations
@@ -14,12 +19,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 from itertools import product
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 from ..actions.schema import ActionSchema, GroundAction
+from ..baxter import SIDES
 from ..domain import Domain, Problem
 from ..pddl.writer import distinct_pairs
 from ..world import Atom, Literal, State, TypeHierarchy
+from .reach import PICK, PUT, TAKE, ReachPredicate
 from .validate import PlanCheck, physical_problems
 
 MAX_GROUNDINGS = 200_000
@@ -51,12 +58,13 @@ class FindingCode(StrEnum):
     GOALS_CONFLICT = "goals_conflict"  # each goal is reachable alone, not all together
     INVALID_PLAN = "invalid_plan"  # the planner's plan failed validation
     MISSING_PRECONDITION = "missing_precondition"  # an action lacks the precondition that would prevent that
+    OUT_OF_REACH = "out_of_reach"  # a binding the action's arm cannot reach (ruled out before planning)
 
 
 #: The codes that explain an unsolvable task by themselves (else :attr:`FindingCode.GOALS_CONFLICT` is added).
 _EXPLAINING = frozenset({FindingCode.UNREACHABLE_GOAL, FindingCode.NO_ACHIEVER, FindingCode.STATIC_FALSE,
                          FindingCode.TYPE_MISMATCH, FindingCode.BLOCKED_PRECONDITION,
-                         FindingCode.GOAL_CONTRADICTION, FindingCode.GOAL_IMPOSSIBLE})
+                         FindingCode.GOAL_CONTRADICTION, FindingCode.GOAL_IMPOSSIBLE, FindingCode.OUT_OF_REACH})
 
 
 @dataclass(frozen=True)
@@ -188,11 +196,63 @@ def diagnose(domain: Domain, problem: Problem) -> Diagnosis:
                                     (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'", literal=g),)))
     findings += _unusable_actions(domain, problem, actions, true, falsifiable)
     findings += _objects_not_admitted(domain, problem)
+    out_of_reach = _out_of_reach(domain, problem, findings)
     if not any(f.code in _EXPLAINING for f in findings):
         findings.append(Finding(FindingCode.GOALS_CONFLICT, "each goal can be reached on its own, but not all of them "
                                 "together (e.g. they need the same free position, or an object is in the way "
-                                "and no action can move it)", ()))
-    return Diagnosis("No plan exists for this goal. Why:", tuple(_dedup(findings)))
+                                "and no action can move it)" +
+                                ("; some places are out of the arm's reach (below), which may be why"
+                                 if out_of_reach else ""), ()))
+    return Diagnosis("No plan exists for this goal. Why:", tuple(_dedup(findings + out_of_reach)))
+
+
+def _join(names: list[str]) -> str:
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def reach_text(sig: ReachPredicate, names: list[str] | None, types: TypeHierarchy, objects: Mapping[str, str]) -> str:
+    """Reach facts that do not hold, in plain words: ``names`` (objects or positions of the
+    problem; None: every candidate of the parameter) are out of reach of the action's arm, e.g.
+    "posC is out of reach of the right arm: move-suction cannot put anything there"."""
+    arm = f"the {sig.arm} arm" if sig.arm else "the arm"
+    if not names:
+        t = sig.arg_types[0].upper() if sig.arg_types else "thing"
+        return (f"{sig.action} can use no {t} as ?{sig.parameter}: every one is out of reach of {arm}"
+                + (f" ({', '.join(sig.unreachable)})" if sig.unreachable else ""))
+    one = len(names) == 1
+    who, be, it = _join(names), "is" if one else "are", "it" if one else "them"
+    places = all(n in objects and "position" in types.parents and types.is_a(objects[n], "position") for n in names)
+    if sig.role == PICK:
+        return f"{who} {be} out of reach of {arm} where {it} {be} now: {sig.action} cannot pick {it} up"
+    if sig.role == PUT:
+        what = "cannot put anything " + ("there" if places else f"on {it}")
+    elif sig.role == TAKE:
+        what = "cannot take anything " + ("from there" if places else f"off {it}")
+    else:
+        what = f"cannot use {it} as ?{sig.parameter}"
+    return f"{who} {be} out of reach of {arm}: {sig.action} {what}"
+
+
+def _reach_finding(sig: ReachPredicate, names: list[str] | None, types: TypeHierarchy, objects: Mapping[str, str],
+                   fix: bool = True) -> Finding:
+    other = [s for s in SIDES if s != sig.arm]
+    fixes = (Fix(FixKind.TEACH_ACTION, f"teach a similar action with the {other[0]} arm"),) \
+        if fix and len(other) == 1 else ()
+    return Finding(FindingCode.OUT_OF_REACH, reach_text(sig, names, types, objects), fixes)
+
+
+def _out_of_reach(domain: Domain, problem: Problem, said: list[Finding]) -> list[Finding]:
+    """The bindings of the problem that reach facts rule out and ``said`` does not mention yet,
+    one finding per action parameter (context for an unsolvable task)."""
+    out = []
+    objs, texts = problem.init.objects, {f.text for f in said}
+    for sig in domain.predicates.values():
+        if not isinstance(sig, ReachPredicate) or reach_text(sig, None, domain.types, objs) in texts:
+            continue
+        names = [o for o in sig.unreachable if o in objs and reach_text(sig, [o], domain.types, objs) not in texts]
+        if names:
+            out.append(_reach_finding(sig, names, domain.types, objs, fix=False))
+    return out
 
 
 def _dedup(fs: list[Finding]) -> list[Finding]:
@@ -235,6 +295,11 @@ def _why_not_true(domain: Domain, problem: Problem, goal: Atom, true: set[Atom],
         for pre in blocked:
             ground = Literal(Atom(pre.atom.predicate, tuple(fixed.get(x.lstrip("?"), x) for x in pre.atom.args)),
                              pre.positive)
+            sig = domain.predicates.get(pre.atom.predicate)
+            if isinstance(sig, ReachPredicate):
+                arg = ground.atom.args[0] if ground.atom.args else "?"
+                out.append(_reach_finding(sig, None if arg.startswith("?") else [arg], types, objs))
+                continue
             fixes = [Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the preconditions of "
                          f"{a.name}", a.name, literal=pre)]
             if pre.atom.predicate in static and all(not x.startswith("?") for x in ground.atom.args):
@@ -287,6 +352,10 @@ def _unusable_actions(domain: Domain, problem: Problem, actions: list[GroundActi
                                   and l.atom.args == tuple(g.args[idx.index(x)] if x in idx else x
                                                            for x in pre.atom.args)))
                    for g in mine):
+                sig = domain.predicates.get(pre.atom.predicate)
+                if isinstance(sig, ReachPredicate):
+                    out.append(_reach_finding(sig, None, domain.types, problem.init.objects))
+                    break
                 out.append(Finding(FindingCode.ACTION_UNUSABLE, f"{a.name} can never be done: its precondition "
                                    f"'{pre.english()}' never holds",
                                    (Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the "
