@@ -235,6 +235,7 @@ class CollisionChecker:
             self._place_attached(s)
 
     def _remove(self, body: int) -> None:
+        # (its collision shape stays: pybullet refuses removeCollisionShape right after removeBody)
         self._p.removeBody(body)
         self._inflation.pop(body, None)
 

@@ -39,3 +39,7 @@ class PathBlocked(MotionError):
 
 class LineBlocked(MotionError):
     """A straight Cartesian segment (approach, retreat, demonstrated line) hits an obstacle."""
+
+
+class LineNotStraight(MotionError):
+    """The joint path through a line's IK waypoints takes the endpoint off the line."""

@@ -16,9 +16,16 @@ joint segment, which costs one dense check. Otherwise OMPL's RRTConnect searches
 space within Baxter's limits, followed by path simplification. The search runs in joint angles
 scaled by each joint's lever arm (metres per radian, :meth:`CollisionChecker.lever_arms`), so
 the L1 distance between two states bounds how far any point of the arm (or what it carries)
-moves; the motion validator checks a segment every ``step`` (2 cm) of that distance, so no check
-step can jump over a 4 cm obstacle grown by the 1 cm margin. Corners of the result are blended
-(no stop per waypoint) and the blends are checked too; a blocked blend becomes a sharp corner.
+moves. Every segment (OMPL's edges, the straight segment, the blends) is checked every ``step``
+= 2 cm of that bound: between two checks no point moves more than 2 cm, so a point touching an
+obstacle anywhere between them is within 1 cm, the margin, at one of the two checks. A motion
+that passes is therefore free of contact with the table, the objects and the body, not only at
+its samples (the other arm and the head are checked without margin: sampled every 2 cm).
+Corners of the result are blended (no stop per waypoint) and the blends are checked too; a
+blocked blend becomes a sharp corner, where the arm stops.
+
+Allowed contacts (``allow``) hold for the whole query: pass the grasped object or the support
+only for the grasp's or the place's own approach, configuration and retreat, never for a transit.
 """
 
 from __future__ import annotations
@@ -42,10 +49,12 @@ from ..core.trajectory import (
 )
 from . import _ompl
 from .collision import DEFAULT_MARGIN, Collision, CollisionChecker
-from .errors import GoalInCollision, LineBlocked, MotionError, PathBlocked, StartInCollision
+from .errors import GoalInCollision, LineBlocked, LineNotStraight, MotionError, PathBlocked, StartInCollision
 
 DEFAULT_STEP: float = 0.02  # m: the most any point of the arm moves between two checks
 DEFAULT_BUDGET: float = 1.0  # s of planning per motion
+DEFAULT_LINE_TOLERANCE: float = 0.005  # m a Cartesian line's endpoint may leave the line
+LINE_DEVIATION: float = 0.005  # rad: corner blends of a line's joint path stay this close
 
 
 @dataclass(frozen=True)
@@ -63,6 +72,13 @@ class MotionPlan:
     def sample(self, rate: float = 100.0) -> list[TrajectoryPoint]:
         """(t, positions, velocities) every 1/rate s, from rest to rest."""
         return self.trajectory.sample(rate)
+
+
+def _off_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Distance of point ``p`` from the segment a-b."""
+    d = b - a
+    t = 0.0 if not d.any() else float(np.clip(np.dot(p - a, d) / np.dot(d, d), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + t * d)))
 
 
 def _order(n: int) -> list[int]:
@@ -213,9 +229,16 @@ class MotionPlanner:
         allow: Iterable[str] = (),
         label: str = "the line's end",
         speed_ratio: float = DEFAULT_SPEED_RATIO,
+        tolerance: float = DEFAULT_LINE_TOLERANCE,
     ) -> MotionPlan:
         """Check a straight Cartesian segment given as IK waypoints (the first is where the arm
-        is) densely along its joint path; raise :class:`LineBlocked` naming the obstacle."""
+        is) densely along its joint path; raise :class:`LineBlocked` naming the obstacle.
+
+        The joint path between IK waypoints is only nearly straight for the endpoint, so the
+        trajectory's own path is also measured against the line from the first to the last
+        waypoint's endpoint: farther than ``tolerance`` (m) anywhere raises :class:`LineNotStraight`
+        (waypoints too sparse, or an IK answer on another arm configuration). The largest
+        deviation is ``stats["line_error"]``."""
         t0 = time.perf_counter()
         if len(waypoints) < 2:
             raise ValueError(f"waypoints: a line needs at least 2 configurations, got {len(waypoints)}")
@@ -234,7 +257,20 @@ class MotionPlanner:
                 obstacle=c.obstacle,
                 link=c.link,
             )
-        return self._finish(arm, qs, "line", t0, n0, speed_ratio, allowed, lever, scene, label)
+        plan = self._finish(arm, qs, "line", t0, n0, speed_ratio, allowed, lever, scene, label)
+        a, b = (np.array(self.checker.fk(arm, q)[0]) for q in (qs[0], qs[-1]))
+        err = max(
+            _off_segment(np.array(self.checker.fk(arm, q)[0]), a, b)
+            for _, q in plan.trajectory.path.points(lever, self.step)
+        )
+        if err > tolerance:
+            raise LineNotStraight(
+                f"the straight move to {label} would leave its line by {err * 100:.1f} cm "
+                f"(more than {tolerance * 100:.1f} cm): give IK waypoints closer together, on one arm configuration",
+                arm=arm,
+            )
+        plan.stats["line_error"] = err
+        return plan
 
     # ----------------------------------------------------------------- trajectory
     def _finish(
@@ -251,7 +287,7 @@ class MotionPlanner:
         label: str,
     ) -> MotionPlan:
         """Blend the corners, check the blends (a blocked one becomes a sharp corner), time it."""
-        dev = [self.deviation] * max(0, len(path) - 2)
+        dev = [LINE_DEVIATION if method == "line" else self.deviation] * max(0, len(path) - 2)
         for _ in range(len(dev) + 1):
             jp = JointPath(path, dev)
             blocked = {

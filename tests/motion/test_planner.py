@@ -12,7 +12,14 @@ from motionkit import TABLE_TOP, ik, ik_solver, scene_of, stack
 from iropro_baxter.core.errors import IroproRobotError
 from iropro_baxter.core.planning_scene import Box, PlanningScene, grasp_transform
 from iropro_baxter.core.trajectory import JointPath
-from iropro_baxter.motion.errors import GoalInCollision, LineBlocked, MotionError, PathBlocked, StartInCollision
+from iropro_baxter.motion.errors import (
+    GoalInCollision,
+    LineBlocked,
+    LineNotStraight,
+    MotionError,
+    PathBlocked,
+    StartInCollision,
+)
 from iropro_baxter.motion.planner import MotionPlan, MotionPlanner, plan
 
 
@@ -131,6 +138,15 @@ def test_a_cartesian_line_is_checked_densely_and_stays_straight(planner: MotionP
     assert p.method == "line"
     ends = [planner.fk("left", s.positions)[0] for s in p.sample(50.0)]
     assert max(abs(e[0] - 0.66) for e in ends) < 0.003 and max(abs(e[1] - 0.15) for e in ends) < 0.003
+    assert p.stats["line_error"] < 0.003
+
+
+def test_a_line_whose_joint_path_bends_away_is_refused(planner: MotionPlanner, solver) -> None:  # type: ignore[no-untyped-def]
+    """30 cm sideways with only its two ends solved: the joint segment between them bows."""
+    a = ik(solver, "left", (0.55, 0.0, -0.05))
+    b = ik(solver, "left", (0.80, 0.30, -0.15), seed=a)
+    with pytest.raises(LineNotStraight, match="would leave its line by .* cm"):
+        planner.plan_line("left", [a, b], PlanningScene(), label="posC")
 
 
 def test_a_carried_object_is_checked_with_the_arm(planner: MotionPlanner, solver) -> None:  # type: ignore[no-untyped-def]
