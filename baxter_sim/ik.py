@@ -14,7 +14,8 @@ result wrapped/clipped into the joint limits, until forward kinematics confirms 
 improving end a seed early, so unreachable poses fail fast.
 
 Threading: an ``IKSolver`` and its pybullet client are single-threaded (a pybullet client may
-only be used from one thread). The bridge runs all solves in one dedicated thread.
+only be used from one thread). The simulator runs all solves in one child process
+(:mod:`baxter_sim.ik_worker`), away from the physics thread.
 """
 
 from __future__ import annotations
@@ -164,11 +165,14 @@ class IKSolver:
         names = arm_joint_names(side)
         target_p = np.asarray(position, dtype=float)
         target_q = np.asarray(orientation_xyzw, dtype=float)
-        norm = float(np.linalg.norm(target_q)) if target_q.shape == (4,) else 0.0
+        with np.errstate(over="ignore", invalid="ignore"):  # a 1e308 component: inf, refused below
+            norm = float(np.linalg.norm(target_q)) if target_q.shape == (4,) else 0.0
         if target_p.shape != (3,) or not np.all(np.isfinite(target_p)) or not math.isfinite(norm) or norm < 1e-9:
             return IKResult(False, dict(zip(names, NEUTRAL)), RESULT_INVALID)
         target_q = target_q / norm
-        if np.linalg.norm(target_p - self._shoulder[side]) > self._reach[side] + self.position_tolerance:
+        with np.errstate(over="ignore"):
+            far = np.linalg.norm(target_p - self._shoulder[side]) > self._reach[side] + self.position_tolerance
+        if far:
             return IKResult(False, dict(zip(names, NEUTRAL)), RESULT_INVALID)  # out of reach: skip seeds
         fallback = self._as_vector(names, current, np.array(NEUTRAL)) if current else np.array(NEUTRAL)
         seeds: list[tuple[int, np.ndarray]] = []

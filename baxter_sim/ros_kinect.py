@@ -12,6 +12,13 @@ Topics: ``/camera/depth_registered/points`` (PointCloud2 x, y, z, rgb float32, o
 ``/camera/depth_registered/camera_info``; static TF ``base → camera_link → camera_rgb_frame →
 camera_rgb_optical_frame``. Service ``/camera/render`` (std_srvs/Trigger): render now, answer
 once published (its stamp is in the message).
+
+Stamps: a render asked for on ``/camera/render`` is stamped at or after the moment the request
+arrived (:func:`render_stamp`). The tick's own stamp is taken before the tick's publishing, so a
+request arriving in between (more likely while an arm moves: a tick publishes more) used to get
+a cloud stamped *before* it, which a client waiting for "a cloud newer than my request" never
+accepts (issue 17: 2 of 60 wall-clock detects waited their full 30 s). Under sim time the
+simulator's own clock is its last ``/clock``, never ahead of the tick's stamp, so nothing changes.
 """
 
 from __future__ import annotations
@@ -41,6 +48,11 @@ RENDER_SERVICE = "/camera/render"
 OPTICAL_FRAME = "camera_rgb_optical_frame"
 
 
+def render_stamp(tick_stamp: rospy.Time, arrivals: list[rospy.Time]) -> rospy.Time:
+    """The stamp of a render: the tick's, or the latest arrival of a request it answers if later."""
+    return max([tick_stamp, *arrivals])
+
+
 def _tf(parent: str, child: str, pose: Pose, stamp: rospy.Time) -> TransformStamped:
     t = TransformStamped()
     t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
@@ -59,7 +71,7 @@ class KinectBridge:
         self.camera = KinectCamera(mount, Intrinsics.kinect(width, height), NoiseModel(enabled=noise, seed=seed))
         self._period = 1.0 / rate if rate > 0 else 0.0
         self._next = 0.0
-        self._jobs: queue.Queue[Future] = queue.Queue()
+        self._jobs: queue.Queue[tuple[rospy.Time, Future]] = queue.Queue()
         P = rospy.Publisher
         self.pub_cloud = P(CLOUD_TOPIC, PointCloud2, queue_size=1)
         self.pub_rgb = P(RGB_TOPIC, Image, queue_size=1)
@@ -75,7 +87,7 @@ class KinectBridge:
 
     def _on_render(self, _req: Any) -> TriggerResponse:
         fut: Future = Future()
-        self._jobs.put(fut)
+        self._jobs.put((rospy.Time.now(), fut))  # arrival time: the render's stamp is not earlier
         try:
             stamp = fut.result(timeout=10.0)
         except Exception as e:
@@ -87,7 +99,7 @@ class KinectBridge:
 
     def tick(self, sim_time: float, stamp: rospy.Time) -> None:
         """Main thread: render if requested, or if the periodic rate is due and anyone listens."""
-        pending: list[Future] = []
+        pending: list[tuple[rospy.Time, Future]] = []
         while True:
             try:
                 pending.append(self._jobs.get_nowait())
@@ -98,15 +110,16 @@ class KinectBridge:
             return
         if self._period > 0:
             self._next = sim_time + self._period
+        stamp = render_stamp(stamp, [arrived for arrived, _ in pending])
         try:
             frame = self.camera.render(self._world())
             self.publish(frame, stamp)
         except Exception as e:
             rospy.logerr_throttle(5.0, f"baxter_sim kinect: render failed: {e}")
-            for f in pending:
+            for _, f in pending:
                 f.set_exception(e)
             return
-        for f in pending:
+        for _, f in pending:
             f.set_result(stamp)
 
     def publish(self, frame: Frame, stamp: rospy.Time) -> None:

@@ -1,18 +1,23 @@
 """Services of the simulator: the SDK IK service per arm, and test-only ground truth and reset.
 
-IK runs on its own thread that owns a separate pybullet client (:class:`baxter_sim.ik.IKSolver`),
-so solving is fast (no wait for the next physics tick) and never moves the live robot. Ground
-truth and reset touch the live world, so they are handed to the main loop and answered there.
+IK is solved in a child process that owns a separate pybullet client
+(:class:`baxter_sim.ik_worker.IKWorker`), so solving never moves the live robot and never holds
+the physics thread's GIL; requests are served one pose at a time in turn, so a large request
+does not hold up the others. Bounds: :data:`~baxter_sim.ik_worker.MAX_POSES` poses per request
+(more: every ``isValid`` false, one entry per pose as the SDK answers, and the reason logged)
+and :data:`~baxter_sim.ik_worker.REQUEST_BUDGET_S` per request. Ground truth and reset touch
+the live world, so they are handed to the main loop and answered there.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import queue
-import threading
 from concurrent.futures import Future
+from concurrent.futures import TimeoutError as FutureTimeout
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 import rospy
 from baxter_core_msgs.srv import SolvePositionIK, SolvePositionIKResponse
@@ -21,83 +26,89 @@ from std_srvs.srv import Trigger, TriggerResponse
 
 from iropro_baxter.core.baxter import SIDES, arm_joint_names
 
+from .ik_worker import MAX_POSES, POSE_TIMEOUT_S, IKWorker, PoseResult, PoseTask
+
 IK_SERVICE = "/ExternalTools/{side}/PositionKinematicsNode/IKService"
 GROUND_TRUTH_SERVICE = "/baxter_sim/ground_truth"
 RESET_SERVICE = "/baxter_sim/reset"
 PLACE_SERVICE = "/baxter_sim/place_object"
 
 
+def _warn(text: str) -> None:
+    """Log a refused IK input: every distinct reason, identical repeats once per second."""
+    rospy.logwarn_throttle_identical(1.0, text)
+
+
+def _cut(text: str, n: int = 60) -> str:
+    return repr(text if len(text) <= n else text[:n] + "...")
+
+
+def ik_tasks(side: str, req: Any, log: Callable[[str], None] = _warn) -> list[Optional[PoseTask]]:
+    """The poses of a SolvePositionIK request as solver tasks (None: refused, answered invalid).
+
+    Only frame ``base`` (or empty) is supported; a seed keeps the arm's own joints with finite
+    values. Never raises for any field value a message can carry.
+    """
+    names = arm_joint_names(side)
+    tasks: list[Optional[PoseTask]] = []
+    for i, ps in enumerate(req.pose_stamp):
+        frame = str(ps.header.frame_id).lstrip("/")
+        if frame not in ("base", ""):
+            log(f"baxter_sim IK: pose {i} is in frame {_cut(frame)}; only 'base' is supported")
+            tasks.append(None)
+            continue
+        seed = None
+        if i < len(req.seed_angles) and req.seed_angles[i].name:
+            sj = req.seed_angles[i]
+            seed = {n: float(v) for n, v in zip(sj.name, sj.position) if n in names and math.isfinite(float(v))}
+        p, q = ps.pose.position, ps.pose.orientation
+        tasks.append(PoseTask((float(p.x), float(p.y), float(p.z)), (float(q.x), float(q.y), float(q.z), float(q.w)),
+                              seed or None))
+    return tasks
+
+
+def ik_response(side: str, results: list[PoseResult]) -> SolvePositionIKResponse:
+    """One JointState / isValid / result_type per pose (an invalid pose: zeros, RESULT_INVALID)."""
+    names = arm_joint_names(side)
+    resp = SolvePositionIKResponse()
+    result_types: list[int] = []  # uint8[] defaults to bytes in genpy: build a list, assign at the end
+    for r in results:
+        joints = r.joints if r.valid else {}
+        resp.joints.append(JointState(name=list(names), position=[float(joints.get(n, 0.0)) for n in names]))
+        resp.isValid.append(bool(r.valid))
+        result_types.append(int(r.result_type) if r.valid else 0)
+    resp.result_type = result_types
+    return resp
+
+
 class IKServer:
-    """Serves SolvePositionIK for both arms from one worker thread."""
+    """Serves SolvePositionIK for both arms from one solver process."""
 
     def __init__(self, urdf_path: Path, current_joints: Callable[[], dict[str, float]]) -> None:
         self._current = current_joints
-        self._jobs: queue.Queue[tuple[str, Any, Future] | None] = queue.Queue()
-        self._ready = threading.Event()
-        self._error = None
-        self._thread = threading.Thread(target=self._run, args=(urdf_path,), name="ik", daemon=True)
-        self._thread.start()
-        if not self._ready.wait(60.0):
-            raise RuntimeError("IK solver did not start within 60 s")
-        if self._error is not None:
-            raise RuntimeError(f"IK solver failed to start: {self._error}") from self._error
+        self._log: Callable[[str], None] = _warn
+        self.worker = IKWorker(urdf_path, log=_warn)  # RuntimeError: the node must not run without IK
         self._services = [rospy.Service(IK_SERVICE.format(side=s), SolvePositionIK,
                                         lambda req, side=s: self._call(side, req)) for s in SIDES]
 
-    def _run(self, urdf_path: Path) -> None:
-        try:
-            from .ik import IKSolver  # imported here: the solver's pybullet client belongs to this thread
-
-            solver = IKSolver(urdf_path)
-        except Exception as e:  # surfaced by the constructor: the node must not run without IK
-            self._error = e
-            self._ready.set()
-            return
-        self._ready.set()
-        while True:
-            job = self._jobs.get()
-            if job is None:
-                return
-            side, req, fut = job
-            try:
-                fut.set_result(self._solve(solver, side, req))
-            except Exception as e:  # report to the caller, keep serving
-                fut.set_exception(e)
-
     def _call(self, side: str, req: Any) -> SolvePositionIKResponse:
-        fut: Future = Future()
-        self._jobs.put((side, req, fut))
-        return fut.result(timeout=10.0)
-
-    def _solve(self, solver: Any, side: str, req: Any) -> SolvePositionIKResponse:
+        n = len(req.pose_stamp)
+        if n > MAX_POSES:
+            self._log(f"baxter_sim IK: a {side} request with {n} poses answered invalid unsolved: at most {MAX_POSES} "
+                  "poses per request; send them in smaller requests")
+            return ik_response(side, [PoseResult(False)] * n)
         names = arm_joint_names(side)
-        resp = SolvePositionIKResponse()
-        result_types: list[int] = []  # uint8[] defaults to bytes in genpy: build a list, assign at the end
-        current = {n: v for n, v in self._current().items() if n in names}
-        for i, ps in enumerate(req.pose_stamp):
-            frame = ps.header.frame_id.lstrip("/")
-            seed = None
-            if i < len(req.seed_angles) and req.seed_angles[i].name:
-                sj = req.seed_angles[i]
-                seed = {n: float(v) for n, v in zip(sj.name, sj.position) if n in names}
-            valid, joints, rtype = False, {n: 0.0 for n in names}, 0
-            if frame not in ("base", ""):
-                rospy.logwarn_throttle(1.0, f"baxter_sim IK: pose {i} is in frame '{frame}'; only 'base' is supported")
-            else:
-                p, q = ps.pose.position, ps.pose.orientation
-                res = solver.solve(side, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), seed_mode=int(req.seed_mode),
-                                   user_seed=seed, current=current)
-                valid, rtype = bool(res.valid), int(res.result_type)
-                if valid:
-                    joints = res.joints
-            resp.joints.append(JointState(name=list(names), position=[float(joints[n]) for n in names]))
-            resp.isValid.append(valid)
-            result_types.append(rtype if valid else 0)
-        resp.result_type = result_types
-        return resp
+        current = {k: v for k, v in self._current().items() if k in names}
+        fut: Future = self.worker.submit(side, ik_tasks(side, req, self._log), int(req.seed_mode), current)
+        try:
+            results = fut.result(timeout=self.worker.budget + POSE_TIMEOUT_S + 1.0)
+        except FutureTimeout:
+            self._log(f"baxter_sim IK: a {side} request of {n} poses was not answered in time; answered invalid")
+            results = [PoseResult(False)] * n
+        return ik_response(side, results)
 
     def shutdown(self) -> None:
-        self._jobs.put(None)
+        self.worker.close()
 
 
 class MainThreadServices:

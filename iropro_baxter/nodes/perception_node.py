@@ -7,9 +7,18 @@ Kinect streams at 30 Hz anyway), waits for a cloud stamped after the request, lo
 camera → base transform at the cloud's stamp and runs the pure core. Every failure is a
 ``success: false`` answer whose message says what is wrong, never a crash.
 
+Bounds (issue 17, numbers in :mod:`iropro_baxter.core.perception.bounds`): the request time
+and deadline are taken on arrival, before the request queues behind another one, and the reply
+comes within the request's ``timeout`` (0 = ``~timeout``; capped at 30 s; NaN or negative is
+refused). Concurrent requests are served one at a time; one that finds the cloud the previous
+request already processed gets that answer without processing it again. A cloud stamped more
+than ``~future_tolerance`` (0.5 s) ahead of this node's clock is refused on arrival and the
+reason logged (it would be "newer" than every later request). The render request is repeated
+every second until a fresh cloud comes, so one lost or early-stamped render costs a second.
+
 Params: ``~cloud_topic`` (/camera/depth_registered/points), ``~target_frame`` (base),
-``~trigger_service`` (/camera/render, '' = none), ``~timeout`` (5 s), ``~config`` (YAML file of
-:class:`PerceptionConfig` fields, '' = defaults). Topics: ``/iropro/landmarks`` (Landmarks,
+``~trigger_service`` (/camera/render, '' = none), ``~timeout`` (5 s), ``~future_tolerance`` (0.5 s),
+``~config`` (YAML file of :class:`PerceptionConfig` fields, '' = defaults). Topics: ``/iropro/landmarks`` (Landmarks,
 latched), ``/iropro/landmark_markers`` (MarkerArray). Service: ``/iropro/detect`` (DetectWorld).
 """
 
@@ -30,17 +39,27 @@ from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..core.perception import PerceptionConfig, PerceptionError, Perceiver
+from ..core.perception import (
+    FUTURE_TOLERANCE_S,
+    Perceiver,
+    PerceptionConfig,
+    PerceptionError,
+    future_reason,
+    request_timeout,
+)
 from ..core.world import Perceived
 from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
 
+#: s between repeated render requests while no fresh cloud has come.
+RERENDER_S = 1.0
 COLOURS = {"position": (1.0, 1.0, 1.0, 0.6), "unknown": (0.6, 0.6, 0.6, 0.6)}
 
 
 class PerceptionNode:
     def __init__(self) -> None:
         self.target = rospy.get_param("~target_frame", "base")
-        self.timeout = float(rospy.get_param("~timeout", 5.0))
+        self.timeout = request_timeout(rospy.get_param("~timeout", 5.0), 5.0, "~timeout")
+        self.future_tolerance = float(rospy.get_param("~future_tolerance", FUTURE_TOLERANCE_S))
         self.trigger = rospy.get_param("~trigger_service", "/camera/render")
         path = rospy.get_param("~config", "")
         cfg = PerceptionConfig.from_dict(yaml.safe_load(Path(path).read_text()) if path else None)
@@ -50,6 +69,8 @@ class PerceptionNode:
         self._cond = threading.Condition()
         self._cloud: Any = None
         self._busy = threading.Lock()
+        self._rejected = ""  # why the last refused cloud was refused (for the timeout message)
+        self._last: tuple[Any, Perceived] | None = None  # the last cloud processed and its result
         rospy.Subscriber(rospy.get_param("~cloud_topic", "/camera/depth_registered/points"), PointCloud2,
                          self._on_cloud, queue_size=1, buff_size=2 ** 25)
         self.pub_lm = rospy.Publisher("/iropro/landmarks", Landmarks, queue_size=1, latch=True)
@@ -58,32 +79,53 @@ class PerceptionNode:
         rospy.loginfo(f"perception: serving {DETECT_SERVICE} (target frame {self.target})")
 
     def _on_cloud(self, msg: Any) -> None:
+        reason = future_reason(msg.header.stamp.to_sec(), rospy.Time.now().to_sec(), self.future_tolerance)
+        if reason is not None:
+            text = f"point cloud refused: {reason}"
+            rospy.logwarn_throttle(5.0, f"perception: {text}")
+            with self._cond:
+                self._rejected = text
+            return
         with self._cond:
             self._cloud = msg
             self._cond.notify_all()
 
-    def _wait_cloud(self, after: rospy.Time | None, timeout: float) -> Any:
-        deadline = time.monotonic() + timeout
+    def _fresh(self, after: rospy.Time | None) -> Any:
+        """The latest cloud if it is newer than ``after`` (caller holds ``_cond``), else None."""
+        c = self._cloud
+        return c if c is not None and (after is None or c.header.stamp >= after) else None
+
+    def _wait_cloud(self, after: rospy.Time | None, deadline: float, timeout: float) -> Any:
         with self._cond:
             while True:
-                c = self._cloud
-                if c is not None and (after is None or c.header.stamp >= after):
+                c = self._fresh(after)
+                if c is not None:
                     return c
                 left = deadline - time.monotonic()
                 if left <= 0:
+                    c = self._cloud
                     have = "none yet" if c is None else f"last stamped {c.header.stamp.to_sec():.3f}"
-                    raise PerceptionError(f"no point cloud newer than the request within {timeout:.1f} s ({have}); "
-                                          "is the camera publishing on the cloud topic?")
+                    why = f"; the last {self._rejected}" if self._rejected else ""
+                    raise PerceptionError(f"no point cloud newer than the request within {timeout:.1f} s ({have}"
+                                          f"{why}); is the camera publishing on the cloud topic?")
                 self._cond.wait(min(left, 0.05))
 
-    def _request_render(self) -> None:
+    def _request_render(self, after: rospy.Time, deadline: float) -> None:
+        """Ask the emulator to render until a cloud newer than ``after`` came or ``deadline`` passed."""
         if not self.trigger:
             return
-        try:
-            rospy.wait_for_service(self.trigger, timeout=self.timeout)  # wall clock; a dead camera node ends it
-            rospy.ServiceProxy(self.trigger, Trigger)()
-        except (rospy.ServiceException, rospy.ROSException):
-            pass  # a real Kinect has no such service: its stream is fresh anyway
+        while time.monotonic() < deadline:
+            try:  # wall clock; a dead camera node ends it
+                rospy.wait_for_service(self.trigger, timeout=max(0.01, min(self.timeout, deadline - time.monotonic())))
+                rospy.ServiceProxy(self.trigger, Trigger)()
+            except (rospy.ServiceException, rospy.ROSException):
+                return  # a real Kinect has no such service: its stream is fresh anyway
+            until = min(deadline, time.monotonic() + RERENDER_S)
+            with self._cond:
+                while self._fresh(after) is None and time.monotonic() < until:
+                    self._cond.wait(min(0.05, max(0.0, until - time.monotonic())))
+                if self._fresh(after) is not None:
+                    return
 
     def _lookup(self, frame: str, stamp: rospy.Time, wait: float) -> Any:
         """``lookup_transform`` polled on the wall clock: tf2's own timeout sleeps in ROS time,
@@ -93,14 +135,15 @@ class PerceptionNode:
             time.sleep(0.01)
         return self.tf.lookup_transform(self.target, frame, stamp)
 
-    def _transform(self, frame: str, stamp: rospy.Time) -> dict:
+    def _transform(self, frame: str, stamp: rospy.Time, deadline: float) -> dict:
         if frame == self.target:
             return {}
+        wait = min(0.5, max(0.05, deadline - time.monotonic()) / 2)
         try:
-            t = self._lookup(frame, stamp, 0.5)
+            t = self._lookup(frame, stamp, wait)
         except tf2_ros.ExtrapolationException:
             try:
-                t = self._lookup(frame, rospy.Time(0), 0.5)
+                t = self._lookup(frame, rospy.Time(0), wait)
             except tf2_ros.TransformException:
                 return {}
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.TransformException):
@@ -108,25 +151,47 @@ class PerceptionNode:
         p, q = t.transform.translation, t.transform.rotation
         return {frame: ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))}
 
-    def detect(self, timeout: float, allow_cached: bool, forget: bool) -> Perceived:
-        after = None if allow_cached else rospy.Time.now()
-        if not allow_cached:
-            threading.Thread(target=self._request_render, daemon=True).start()
-        cloud = self._wait_cloud(after, timeout)
-        frame = cloud.header.frame_id.lstrip("/")
+    def detect(self, after: rospy.Time | None, deadline: float, timeout: float, forget: bool) -> Perceived:
+        """The world in the first cloud stamped at or after ``after`` (None: the latest), by ``deadline``.
+
+        Caller holds ``_busy``. A cloud the previous detection already processed gives its
+        result again (the same names, no work) unless names are to be forgotten.
+        """
+        cloud = self._wait_cloud(after, deadline, timeout)
         if forget:
             self.perceiver.forget()
-        return self.perceiver.detect(cloud, self._transform(frame, cloud.header.stamp), cloud.header.stamp.to_sec())
+        elif self._last is not None and self._last[0] is cloud:
+            return self._last[1]
+        frame = cloud.header.frame_id.lstrip("/")
+        stamp = cloud.header.stamp
+        p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline)
+        self._last = (cloud, p)
+        return p
 
     def _on_detect(self, req: Any) -> DetectWorldResponse:
-        with self._busy:
-            try:
-                p = self.detect(req.timeout if req.timeout > 0 else self.timeout, req.allow_cached, req.forget_names)
-            except PerceptionError as e:
-                return DetectWorldResponse(success=False, message=str(e))
-            except Exception as e:  # never crash the service: report
-                rospy.logerr(f"perception: {type(e).__name__}: {e}")
-                return DetectWorldResponse(success=False, message=f"perception failed: {type(e).__name__}: {e}")
+        arrival = rospy.Time.now()  # on arrival, before waiting for another request: "newer than" this
+        start = time.monotonic()
+        try:
+            timeout = request_timeout(req.timeout, self.timeout)
+        except PerceptionError as e:
+            return DetectWorldResponse(success=False, message=str(e))
+        deadline = start + timeout
+        after = None if req.allow_cached else arrival
+        if after is not None:
+            threading.Thread(target=self._request_render, args=(after, deadline), daemon=True).start()
+        if not self._busy.acquire(timeout=max(0.0, deadline - time.monotonic())):
+            return DetectWorldResponse(success=False, message=(
+                f"perception is busy: earlier requests were still being served after this one's {timeout:.1f} s "
+                "timeout; retry, or give a longer timeout"))
+        try:
+            p = self.detect(after, deadline, timeout, req.forget_names)
+        except PerceptionError as e:
+            return DetectWorldResponse(success=False, message=str(e))
+        except Exception as e:  # never crash the service: report
+            rospy.logerr(f"perception: {type(e).__name__}: {e}")
+            return DetectWorldResponse(success=False, message=f"perception failed: {type(e).__name__}: {e}")
+        finally:
+            self._busy.release()
         msg = to_msg(p, self.target)
         self.publish(p, msg.header)
         n = sum(1 for lm in p.landmarks.values() if lm.type != "position")

@@ -4,6 +4,7 @@
 >>> perceived = Perceiver().detect(cloud, {"camera_rgb_optical_frame": T_base_camera})
 """
 
+from .bounds import FUTURE_TOLERANCE_S, MAX_CLUSTERS, MAX_TIMEOUT_S, future_reason, request_timeout
 from .cloud import CloudData, Field, PerceptionError, make_cloud, pack_xyzrgb, unpack_xyzrgb
 from .model import DEFAULT_POSITIONS, DEFAULT_TYPE_TABLE, POSITION, UNKNOWN, PerceptionConfig, TypeSpec, classify
 from .pipeline import Perceiver, Timings
@@ -11,4 +12,5 @@ from .state import property_atoms
 
 __all__ = ["CloudData", "Field", "PerceptionError", "make_cloud", "pack_xyzrgb", "unpack_xyzrgb",
            "DEFAULT_POSITIONS", "DEFAULT_TYPE_TABLE", "POSITION", "UNKNOWN", "PerceptionConfig", "TypeSpec",
-           "classify", "Perceiver", "Timings", "property_atoms"]
+           "classify", "Perceiver", "Timings", "property_atoms", "FUTURE_TOLERANCE_S", "MAX_CLUSTERS", "MAX_TIMEOUT_S",
+           "future_reason", "request_timeout"]

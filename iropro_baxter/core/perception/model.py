@@ -76,6 +76,7 @@ class PerceptionConfig:
     type_table: Mapping[str, TypeSpec] = field(default_factory=lambda: dict(DEFAULT_TYPE_TABLE))
     type_parents: Mapping[str, str | None] = field(default_factory=lambda: {**DEFAULT_TYPES, UNKNOWN: "object"})
     same_object_distance: float = 0.02  # an object that moved less than this keeps its name
+    max_points: int = 307_200  # a larger cloud is thinned to this many valid points (see bounds.py)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -91,7 +92,7 @@ class PerceptionConfig:
         return TypeHierarchy(dict(self.type_parents))
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any] | None) -> "PerceptionConfig":
+    def from_dict(cls, d: Mapping[str, Any] | None) -> PerceptionConfig:
         """Build from a YAML mapping; unknown keys are an error naming the key.
 
         ``type_table: {name: {dims: [x, y, z], flat:, thin:, stackable_on: [...]}}`` replaces

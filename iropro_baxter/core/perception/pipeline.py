@@ -8,6 +8,7 @@ RANSAC generator is re-seeded every call so the same cloud always gives the same
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -17,8 +18,9 @@ import numpy as np
 from ..geometry import Pose, quat_from_euler, quat_to_matrix
 from ..world import Landmark, Perceived
 from . import segment as sg
+from .bounds import MAX_CLUSTERS, check_deadline, thin
 from .cloud import PerceptionError, frame_of, unpack_xyzrgb
-from .model import UNKNOWN, POSITION, PerceptionConfig, classify
+from .model import POSITION, UNKNOWN, PerceptionConfig, classify
 from .state import Placed, assign_names, build_state, infer_atoms, position_landmarks
 
 
@@ -44,11 +46,14 @@ class Perceiver:
         """Drop the name memory (next detection names objects afresh)."""
         self.previous = {}
 
-    def detect(self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0) -> Perceived:
+    def detect(self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0,
+               deadline: float | None = None) -> Perceived:
         """``transforms[frame]`` is the pose of the cloud's frame in ``target_frame``.
 
         Raises :class:`PerceptionError` for an empty or all-NaN cloud, a frame with no
-        transform, or a scene without a table.
+        transform, a scene without a table, or when the monotonic clock passes ``deadline``
+        (checked between stages; see :mod:`.bounds`). A table with nothing on it is a world
+        with no objects and every position clear.
         """
         t0 = time.perf_counter()
         frame = frame_of(cloud)
@@ -61,33 +66,44 @@ class Perceiver:
                                   f"(have {sorted(transforms) or 'none'}); is the camera TF published?")
         xyz, rgb = unpack_xyzrgb(cloud)
         self.timings.unpack = time.perf_counter() - t0
-        return self.detect_points(xyz, rgb, pose, stamp)
+        return self.detect_points(xyz, rgb, pose, stamp, deadline)
 
-    def detect_points(self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0) -> Perceived:
+    def detect_points(self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0,
+                      deadline: float | None = None) -> Perceived:
         """Same as :meth:`detect` for (N, 3) points already unpacked (camera frame ``pose``)."""
         t0 = time.perf_counter()
         cfg = self.config
+        if not all(math.isfinite(float(v)) for v in (*pose[0], *pose[1])):
+            raise PerceptionError(f"the camera transform {pose} is not finite; check the camera TF")
         xyz, rgb = xyz.reshape(-1, 3), rgb.reshape(-1, 3)
+        if len(xyz) == 0:
+            raise PerceptionError("empty point cloud (0 points); is the camera publishing? check the cloud topic")
         ok = np.isfinite(xyz).all(axis=1)
         if not ok.any():
             raise PerceptionError(f"point cloud has {len(xyz)} points but all are NaN/inf; is the sensor covered "
                                   "or too close to the scene?")
-        pts = sg.transform(xyz[ok], quat_to_matrix(pose[1]), np.asarray(pose[0]))
-        col = rgb[ok]
+        xyz, col = thin(xyz[ok], rgb[ok], cfg.max_points)  # bounded work per cloud
+        pts = sg.transform(xyz, quat_to_matrix(pose[1]), np.asarray(pose[0]))
         box = np.all((pts >= np.asarray(cfg.crop_min)) & (pts <= np.asarray(cfg.crop_max)), axis=1)
         pts, col = pts[box], col[box]
         plane, _ = sg.fit_table(pts, np.random.default_rng(cfg.seed), cfg.table_max_tilt_deg, cfg.table_max_dist,
                                 cfg.table_min_points)
+        check_deadline(deadline, "after finding the table")
         h = plane.height(pts)
         above = (h > cfg.margin_above_table) & (h < cfg.max_object_height) & sg.inside_rect(pts[:, :2], plane.rect)
         pts, col, h = pts[above], col[above], h[above]
         hue, sat = sg.hue_sat(col)
         placed: list[Placed] = []
-        clusters = sg.merge_fragments(pts[:, :2], sg.cluster(pts[:, :2], cfg.cluster_cell, cfg.min_cluster_points),
-                                      cfg.fragment_points, cfg.fragment_gap)
+        groups = sg.cluster(pts[:, :2], cfg.cluster_cell, cfg.min_cluster_points)
+        if len(groups) > MAX_CLUSTERS:
+            raise PerceptionError(f"{len(groups)} separate things above the table, at most {MAX_CLUSTERS} are "
+                                  "perceived: is the sensor noisy, or is the table plane wrong (check the crop box "
+                                  "and the camera TF)?")
+        clusters = sg.merge_fragments(pts[:, :2], groups, cfg.fragment_points, cfg.fragment_gap)
         centres = [pts[idx, :2].mean(axis=0) for idx in clusters]
         eye = np.asarray(pose[0][:2])
         for s, idx in enumerate(clusters):
+            check_deadline(deadline, f"while typing object {s + 1} of {len(clusters)}")
             # another cluster close by and nearer to the camera may hide part of this one
             occ = any(k != s and np.linalg.norm(c - centres[s]) < cfg.occluder_distance
                       and np.linalg.norm(c - eye) < np.linalg.norm(centres[s] - eye) for k, c in enumerate(centres))

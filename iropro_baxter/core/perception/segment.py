@@ -48,7 +48,7 @@ class Box:
     bottom: float  # height above the plane of the box's bottom face (m)
     points: int
     #: For a lower stack layer: bounding box of its visible points alone, along ``yaw``'s axes, or None.
-    visible: "Box | None" = None
+    visible: Box | None = None
     #: For a ``visible`` box: whether a wall of points lies on each edge (short-axis low, high, long-axis low, high).
     walls: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
@@ -156,6 +156,8 @@ def _rect_of(xy: np.ndarray) -> tuple[tuple[float, float], float, float, float]:
 
 def hue_sat(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Hue (degrees) and saturation (0-1) per point: hue survives shading and white highlights."""
+    if len(rgb) == 0:  # nothing above the table: OpenCV refuses an empty image
+        return np.zeros(0, dtype=np.float32), np.zeros(0, dtype=np.float32)
     hsv = cv2.cvtColor(np.ascontiguousarray(rgb, dtype=np.uint8).reshape(-1, 1, 3), cv2.COLOR_RGB2HSV_FULL)
     return hsv[:, 0, 0].astype(np.float32) * (360.0 / 256.0), hsv[:, 0, 1].astype(np.float32) / 255.0
 
