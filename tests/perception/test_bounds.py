@@ -16,8 +16,16 @@ from perception_helpers import OPTICAL, perceive
 
 from baxter_sim.camera import Intrinsics, KinectCamera, optical_pose
 from baxter_sim.kinect_scenes import ground_truth, make_world, match_names, random_scene, rename_state
-from iropro_baxter.core.perception import (MAX_CLUSTERS, MAX_TIMEOUT_S, PerceptionConfig, PerceptionError, Perceiver,
-                                           future_reason, make_cloud, request_timeout)
+from iropro_baxter.core.perception import (
+    MAX_CLUSTERS,
+    MAX_TIMEOUT_S,
+    Perceiver,
+    PerceptionConfig,
+    PerceptionError,
+    future_reason,
+    make_cloud,
+    request_timeout,
+)
 from iropro_baxter.core.perception.bounds import thin
 from iropro_baxter.core.world import Atom
 
@@ -129,14 +137,17 @@ def test_max_points_is_a_config_field() -> None:
     assert PerceptionConfig.from_dict({"max_points": 1000}).max_points == 1000
 
 
-@pytest.mark.parametrize("value,expect", [(0.0, 5.0), (2.5, 2.5), (45.0, MAX_TIMEOUT_S), (math.inf, MAX_TIMEOUT_S),
-                                          (1e9, MAX_TIMEOUT_S)])
+@pytest.mark.parametrize("value,expect", [
+    pytest.param(0.0, 5.0, id="zero-is-default"), pytest.param(2.5, 2.5, id="as-given"),
+    pytest.param(45.0, MAX_TIMEOUT_S, id="capped"), pytest.param(math.inf, MAX_TIMEOUT_S, id="inf-capped"),
+    pytest.param(1e9, MAX_TIMEOUT_S, id="1e9-capped")])
 def test_request_timeout_default_and_cap(value: float, expect: float) -> None:
     assert request_timeout(value, 5.0) == expect
 
 
-@pytest.mark.parametrize("value,words", [(math.nan, "got nan"), (-1.0, "got -1.0"), ("soon", "got 'soon'"),
-                                         (None, "got None")])
+@pytest.mark.parametrize("value,words", [
+    pytest.param(math.nan, "got nan", id="timeout-nan"), pytest.param(-1.0, "got -1.0", id="timeout-negative"),
+    pytest.param("soon", "got 'soon'", id="timeout-text"), pytest.param(None, "got None", id="timeout-none")])
 def test_request_timeout_refuses_nan_negative_and_non_numbers(value: object, words: str) -> None:
     with pytest.raises(PerceptionError, match="timeout must be") as e:
         request_timeout(value, 5.0)

@@ -15,7 +15,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from iropro_baxter.core.perception import CloudData, Field, PerceptionError, Perceiver, make_cloud
+from iropro_baxter.core.perception import CloudData, Field, Perceiver, PerceptionError, make_cloud
 from iropro_baxter.core.world import Perceived
 
 SPECIAL = [0.0, -0.2, 0.6, np.nan, np.inf, -np.inf, 1e30, -1e30, 3.4e38, 1e-38]
