@@ -69,11 +69,12 @@ def task_planner(mem_mb: Optional[int] = None) -> TaskPlanner:
     return Planner() if mem_mb is None else Planner(mem_mb)
 
 
-def reach_aware_planner(planner: TaskPlanner, io: RobotIO, library: Library,
+def reach_aware_planner(planner: TaskPlanner, io: RobotIO, library: Union[Library, Callable[[], Library]],
                         landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
                         approach: float = APPROACH) -> ReachAwarePlanner:
-    """``planner`` with reach facts: the programs of ``library``'s actions checked with ``io``'s
-    IK at ``landmarks()`` (the latest detection; None: plan as ``planner`` does)."""
+    """``planner`` with reach facts: the programs of ``library``'s actions (or of the library a
+    callable gives, e.g. this thread's) checked with ``io``'s IK at ``landmarks()`` (the latest
+    detection; None: plan as ``planner`` does)."""
     return ReachAwarePlanner(planner, ReachChecker(io.solve_ik, approach=approach), programs_of(library),
                              landmarks)
 

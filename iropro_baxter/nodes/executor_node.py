@@ -31,6 +31,7 @@ from iropro_baxter import compose
 from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.pddl.plans import PlanStep
+from iropro_baxter.core.planning.reach_task import RememberingWorld
 from iropro_baxter.core.ports import WorldSource
 from iropro_baxter.core.world import WorldError, parse_literal
 from iropro_baxter.execution.plan_executor import Decision, PlanExecutor
@@ -66,10 +67,12 @@ class ExecutorNode:
         self.planner_timeout = float(rospy.get_param("~planner_timeout", 10.0))
         self.robot_wait = float(rospy.get_param("~robot_wait", 10.0))
         self.io = compose.ros_robot_io()
-        self.world = world if world is not None else compose.perception_world(self.io)
+        # the latest detection is kept: plans bind only what the arm reaches there (IK)
+        self.world = RememberingWorld(world if world is not None else compose.perception_world(self.io))
         self.detect = self.world.detect
         self.programs = compose.program_executor(self.io)
-        self.planner = compose.task_planner()  # its worker starts with the first plan
+        self.planner = compose.reach_aware_planner(compose.task_planner(), self.io, lambda: self.library,
+                                                   self.world.landmarks, self.programs.approach)
         self._confirm = threading.Event()
         self._confirm_answer = False
         self._current: Optional[PlanExecutor] = None

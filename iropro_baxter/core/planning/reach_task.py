@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import replace
-from typing import Callable, Mapping, Optional, Protocol, Sequence
+from typing import Any, Callable, Mapping, Optional, Protocol, Sequence
 
 from ..actions.program import Program
 from ..domain import Domain, Problem
@@ -146,15 +146,17 @@ class ReachAwarePlanner:
 
 
 def programs_of(library: object) -> Callable[[Domain], Mapping[str, Program]]:
-    """``programs`` for :class:`ReachAwarePlanner` from a library: a domain's taught programs
-    (none for a domain the library does not have, e.g. one read from PDDL text)."""
+    """``programs`` for :class:`ReachAwarePlanner` from a library (or a callable giving the
+    library to use now: SQLite connections are per thread): a domain's taught programs, none for
+    a domain the library does not have (e.g. one read from PDDL text)."""
     from ..library.store import LibraryError
 
     def programs(domain: Domain) -> Mapping[str, Program]:
+        lib: Any = library() if callable(library) else library
         try:
-            return {a.name: a.program for a in library.actions(domain.name)}  # type: ignore[attr-defined]
+            return {a.name: a.program for a in lib.actions(domain.name)}
         except LibraryError:
-            if domain.name not in library.domains():  # type: ignore[attr-defined]
+            if domain.name not in lib.domains():
                 return {}
             raise
     return programs
