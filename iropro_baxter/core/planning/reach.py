@@ -49,6 +49,8 @@ from ..world import Landmark, PredicateSig, State, TypeHierarchy
 
 #: m: the approach/retreat distance of a grasp point (the program executor's ``APPROACH_HEIGHT``).
 APPROACH = 0.10
+#: Answers kept at most; a long session of perceived objects (each pose to the mm) starts afresh.
+MAX_CACHE = 20_000
 
 Joints = Mapping[str, float]
 #: The IK port: joint angles that put ``arm``'s gripper at ``pose`` starting from ``seed``, or None.
@@ -206,6 +208,8 @@ class ReachChecker:
             return hit
         out = compute()
         with self._lock:
+            if len(self._cache) >= MAX_CACHE:
+                self._cache.clear()
             self._cache[key] = out
         return out
 
