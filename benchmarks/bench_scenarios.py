@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Every shipped scenario, N seeds each: success rate, planning time, plan length, execution time.
+"""Every shipped scenario, N seeds each: success rate, planning time, plan length, execution time,
+and the objects disturbed (moved, tilted or dropped by a step that was not meant to move them).
 
 Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [SCENARIO.yaml ...]
 Each run is a full `iropro run` (own roscore, sim in sim-time mode, perception); see README.
@@ -17,6 +18,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def disturbed_column(res: list[dict]) -> str:
+    """``none``, or in how many runs something was disturbed and the largest displacement, e.g.
+    ``2/10 (max: c3 109 mm during demonstration stack-claw)`` (iropro_testbed/scenario/disturbed.py)."""
+    found = [(d["moved_mm"], d["text"]) for r in res for d in r.get("disturbed", [])]
+    if not found:
+        return "none"
+    runs = sum(bool(r.get("disturbed")) for r in res)
+    return f"{runs}/{len(res)} (max: {max(found)[1]})".replace("|", "/")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenarios", nargs="*", type=Path)
@@ -24,8 +35,9 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     files = a.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
-    rows = ["| scenario | success | plan length | planning p50 (s) | execution sim p50 (s) | execution wall p50 (s) |",
-            "|---|---|---|---|---|---|"]
+    rows = ["| scenario | success | plan length | planning p50 (s) | execution sim p50 (s) | execution wall p50 (s) "
+            "| disturbed |",
+            "|---|---|---|---|---|---|---|"]
     all_ok = True
     for f in files:
         out = subprocess.run([sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--repeat", str(a.repeat),
@@ -44,7 +56,7 @@ def main() -> int:
         wall_t = [r.get("execution_wall_s", 0.0) for r in res if r["ok"]]
         med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"  # noqa: E731
         rows.append(f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
-                    f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} |")
+                    f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |")
         for r in res:
             if not r["ok"]:
                 why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r["checks"] if not c["ok"])

@@ -193,3 +193,19 @@ def test_the_check_is_on_by_default_and_opted_out_only_explicitly() -> None:
     assert parse_scenario({**GOOD, "expect": {"nothing_disturbed": False}}).expect.nothing_disturbed is False
     with pytest.raises(ScenarioError, match="expect.nothing_disturbed: expected true or false"):
         parse_scenario({**GOOD, "expect": {"nothing_disturbed": "no"}})
+
+
+def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_scenarios.py"
+    spec = importlib.util.spec_from_file_location("bench_scenarios", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    knock = Disturbance("c2", "during step 2 (m c1 posA posB)", 17.0, 17.0, 0.0, 0.0).to_dict()
+    tip = Disturbance("c3", "during demonstration m", 109.0, 109.0, 0.0, 90.0).to_dict()
+    assert bench.disturbed_column([{"disturbed": []}, {"disturbed": []}]) == "none"
+    assert bench.disturbed_column([{"disturbed": [knock, tip]}, {"disturbed": []}, {"disturbed": [knock]}]) == \
+        "2/3 (max: c3 moved 109 mm, tilted 90° during demonstration m)"
