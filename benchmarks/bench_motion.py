@@ -8,13 +8,15 @@ only) of random gripper-down poses over the table, kept when both configurations
 planning scene (a query from or into a collision is not a motion). The planning scene is built
 from the simulator's ground truth (this measures motion, not perception), the other arm at its
 neutral pose. Each motion is planned with :class:`iropro_baxter.motion.planner.MotionPlanner`
-(straight joint segment if free, else OMPL RRTConnect; budget 1 s), then its trajectory is
-streamed at 100 Hz (RAW_POSITION set-points) to a fresh in-process ``baxter_sim.world.SimWorld``
-(DIRECT), and every robot contact with an object or the table is counted (target: 0).
+(the straight joint segment if free, else a raised-shoulder via point, else OMPL RRTConnect;
+budget 1 s), then its trajectory is streamed at 100 Hz (RAW_POSITION set-points) to a fresh
+in-process ``baxter_sim.world.SimWorld`` (DIRECT), and every robot contact with an object or the
+table is counted (target: 0). Control: each blocked straight segment is also executed unplanned,
+to show that the count sees contacts.
 
 Targets (issue 15): p50 <= 30 ms, p95 <= 200 ms per motion on this 2-core machine.
 
-Usage: python benchmarks/bench_motion.py [--pairs 500] [--seed 0] [--no-exec]
+Usage: python benchmarks/bench_motion.py [--pairs 500] [--seed 0] [--budget 1.0] [--no-exec]
 """
 
 from __future__ import annotations
@@ -183,7 +185,7 @@ def main() -> None:
                 hits, worst, final = execute(world, plan)
                 world.pb.disconnect()
                 row.update(hits=sorted(hits), track=worst, final=final)
-                if plan.method == "rrt":  # control: the blocked straight segment, unplanned, does hit
+                if plan.method != "direct":  # control: the blocked straight segment, unplanned, does hit
                     world = SimWorld(BulletClient(pybullet.DIRECT), parse_scene(scene))
                     for _ in range(30):
                         world.step()
@@ -218,6 +220,7 @@ def report(rows: list[dict], rejected: int, wall: float, planner: MotionPlanner,
         ("left (claw)", [r for r in rows if r["arm"] == "left"]),
         ("right (suction)", [r for r in rows if r["arm"] == "right"]),
         ("direct (straight)", [r for r in ok if r["method"] == "direct"]),
+        ("via (2 segments)", [r for r in ok if r["method"] == "via"]),
         ("rrt (OMPL)", [r for r in ok if r["method"] == "rrt"]),
         ("failed", [r for r in rows if not r["ok"]]),
     ]

@@ -52,8 +52,8 @@ def rrt_connect(
     """A simplified free path start → goal (joint vectors, both ends included) or None.
 
     ``valid(q)``: the configuration is free; ``motion_ok(a, b)``: the straight segment is free
-    (``a`` is known free). ``budget``: seconds for the search (the simplification that follows
-    is bounded by a number of shortcut attempts, typically 20-60 ms).
+    (``a`` is known free). ``budget``: seconds for the search (the :func:`shortcut` that follows
+    tries at most n²/2 segments of the ~7-state path).
     """
     lever = np.asarray(lever, dtype=float)
     space = ob.RealVectorStateSpace(7)
@@ -78,12 +78,21 @@ def rrt_connect(
     status = ss.solve(max(budget, 1e-3))
     if not ss.haveExactSolutionPath() or status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION:
         return None
-    # Bounded simplification: OMPL's simplifySolution() shortcuts until its time is up (5-10x the
-    # search itself here); random vertex shortcuts then rope shortcuts get within ~10 % of it.
     path = ss.getSolutionPath()
-    simplifier = ss.getPathSimplifier()
-    simplifier.reduceVertices(path, 20, 5)
-    simplifier.ropeShortcutPath(path, 1.0)
     out = [np.array([path.getState(k)[i] for i in range(7)]) / lever for k in range(path.getStateCount())]
     out[0], out[-1] = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    return shortcut(out, motion_ok)
+
+
+def shortcut(path: list[np.ndarray], motion_ok: Callable[[np.ndarray, np.ndarray], bool]) -> list[np.ndarray]:
+    """Greedy simplification: from each kept vertex, jump to the farthest later vertex it sees.
+
+    Why not OMPL's simplifySolution(): it shortcuts until its time is up, 2x the search's checks
+    here; its reduceVertices + ropeShortcutPath cost 1.2x. This costs ~0.8x for paths ~3 % longer
+    (a blocked try fails after a few checks: segments are checked middle first)."""
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = next(j for j in range(len(path) - 1, i, -1) if j == i + 1 or motion_ok(path[i], path[j]))
+        out.append(path[j])
+        i = j
     return out

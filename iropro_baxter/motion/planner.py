@@ -12,8 +12,9 @@ Every failure raises a :mod:`~iropro_baxter.motion.errors` class before anything
 the obstacle in words ("the path to posB is blocked by cube2 on posM").
 
 How: the start and the goal are checked first (fail fast). Most motions are free on the straight
-joint segment, which costs one dense check. Otherwise OMPL's RRTConnect searches the 7-D joint
-space within Baxter's limits, followed by path simplification. The search runs in joint angles
+joint segment, which costs one dense check. If it is blocked, a few via points over the obstacle
+(the midpoint with the shoulder raised) are tried, two segments each; otherwise OMPL's
+RRTConnect searches the 7-D joint space within Baxter's limits, followed by path simplification. The search runs in joint angles
 scaled by each joint's lever arm (metres per radian, :meth:`CollisionChecker.lever_arms`), so
 the L1 distance between two states bounds how far any point of the arm (or what it carries)
 moves. Every segment (OMPL's edges, the straight segment, the blends) is checked every ``step``
@@ -30,6 +31,7 @@ only for the grasp's or the place's own approach, configuration and retreat, nev
 
 from __future__ import annotations
 
+import functools
 import threading
 import time
 from dataclasses import dataclass, field
@@ -55,6 +57,16 @@ DEFAULT_STEP: float = 0.02  # m: the most any point of the arm moves between two
 DEFAULT_BUDGET: float = 1.0  # s of planning per motion
 DEFAULT_LINE_TOLERANCE: float = 0.005  # m a Cartesian line's endpoint may leave the line
 LINE_DEVIATION: float = 0.005  # rad: corner blends of a line's joint path stay this close
+#: Joint offsets (s0..w2) added to the start-goal midpoint to try as a via point before OMPL:
+#: shoulder up (s1 < 0), then with the elbow opened and the wrist pitched to keep the gripper low.
+VIA_LIFTS: tuple[tuple[float, ...], ...] = (
+    (0.0, -0.3, 0.0, 0.0, 0.0, 0.0, 0.0),
+    (0.0, -0.6, 0.0, 0.0, 0.0, 0.0, 0.0),
+    (0.0, -0.5, 0.0, -0.4, 0.0, 0.4, 0.0),
+    (0.0, -0.8, 0.0, 0.0, 0.0, 0.4, 0.0),
+)
+_LO = np.array([rm.ARM_LIMITS[j][0] for j in rm.ARM_SUFFIXES])
+_HI = np.array([rm.ARM_LIMITS[j][1] for j in rm.ARM_SUFFIXES])
 
 
 @dataclass(frozen=True)
@@ -64,7 +76,7 @@ class MotionPlan:
     arm: str
     waypoints: tuple[tuple[float, ...], ...]
     trajectory: Trajectory
-    method: str  # "direct" (straight joint segment), "rrt" (OMPL), "line" (Cartesian waypoints)
+    method: str  # "direct" (straight joint segment), "via" (two segments), "rrt" (OMPL), "line" (Cartesian)
     planning_time: float
     checks: int
     stats: dict[str, float] = field(default_factory=dict)
@@ -81,7 +93,8 @@ def _off_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(p - (a + t * d)))
 
 
-def _order(n: int) -> list[int]:
+@functools.lru_cache(maxsize=512)
+def _order(n: int) -> tuple[int, ...]:
     """0..n-1 in bisection order (middle first): a blocked segment is found after few checks."""
     out, seen = [], set()
     span = 1
@@ -93,7 +106,7 @@ def _order(n: int) -> list[int]:
                 out.append(i)
         span *= 2
     out += [i for i in range(n) if i not in seen]
-    return out
+    return tuple(out)
 
 
 class MotionPlanner:
@@ -105,12 +118,15 @@ class MotionPlanner:
         margin: float = DEFAULT_MARGIN,
         step: float = DEFAULT_STEP,
         deviation: float = DEFAULT_DEVIATION,
+        vias: bool = True,
     ) -> None:
+        """``vias``: try the raised-shoulder via points before OMPL (False: OMPL only)."""
         if not 0.001 <= step <= 0.04:
             raise ValueError(f"step: {step} m must be in [0.001, 0.04] (a 4 cm obstacle must not fit between checks)")
         self.checker = CollisionChecker(robot, margin)
         self.step = float(step)
         self.deviation = float(deviation)
+        self.vias = bool(vias)
 
     def close(self) -> None:
         self.checker.close()
@@ -138,7 +154,7 @@ class MotionPlanner:
 
     def _segment_blocked(self, arm: str, pts: Sequence[np.ndarray], allow: frozenset[str]) -> Collision | None:
         for i in _order(len(pts)):
-            c = self.checker.check(arm, pts[i], allow)
+            c = self.checker.check(arm, pts[i], allow, nearest=False)
             if c is not None:
                 return c
         return None
@@ -193,6 +209,10 @@ class MotionPlanner:
         blocker = self._segment_blocked(arm, [q for _, q in straight.points(lever, self.step)], allowed)
         if blocker is None:
             return self._finish(arm, [qs, qg], "direct", t0, n0, speed_ratio, allowed, lever, scene, label)
+        if self.vias and budget > time.perf_counter() - t0:
+            via = self._via(arm, qs, qg, lever, allowed)
+            if via is not None:
+                return self._finish(arm, [qs, via, qg], "via", t0, n0, speed_ratio, allowed, lever, scene, label)
         remaining = budget - (time.perf_counter() - t0)
         path = None
         if remaining > 0:
@@ -213,6 +233,23 @@ class MotionPlanner:
                 link=blocker.link,
             )
         return self._finish(arm, path, "rrt", t0, n0, speed_ratio, allowed, lever, scene, label)
+
+    def _via(
+        self, arm: str, qs: np.ndarray, qg: np.ndarray, lever: np.ndarray, allowed: frozenset[str]
+    ) -> np.ndarray | None:
+        """A free two-segment path over the obstacle: the joint midpoint with the shoulder raised
+        (what a person does over a tall pile). It solves most blocked motions in a fifth of the
+        checks an RRT search and its simplification take (benchmarks/bench_motion.py)."""
+        mid = (qs + qg) / 2.0
+        for lift in VIA_LIFTS:
+            v = np.clip(mid + np.asarray(lift), _LO, _HI)
+            if self.checker.check(arm, v, allowed, nearest=False) is not None:
+                continue
+            if self._segment_blocked(arm, self._dense(lever, qs, v), allowed) is None and (
+                self._segment_blocked(arm, self._dense(lever, v, qg), allowed) is None
+            ):
+                return v
+        return None
 
     def _dense(self, lever: np.ndarray, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
         return [q for _, q in JointPath([a, b]).points(lever, self.step)[1:]]

@@ -58,10 +58,35 @@ def collision_urdf(config: rm.RobotConfig) -> str:
     for link in root.iter("link"):
         for el in link.findall("visual"):
             link.remove(el)
-        if link.get("name", "") in BODY_PRISMS:
-            for el in link.findall("collision"):
+        for el in link.findall("collision"):
+            sphere = el.find("geometry/sphere")
+            # the torso and pedestal meshes become prisms; 1 mm placeholder spheres (head, screen,
+            # sonar ring) are not geometry (the head is collision_head_link_1/2)
+            if link.get("name", "") in BODY_PRISMS or (sphere is not None and float(sphere.get("radius", 1)) <= 0.001):
                 link.remove(el)
+    _prune_leaves(root, keep={f"{s}_gripper" for s in rm.SIDES})
     return ET.tostring(root, encoding="unicode")
+
+
+def _prune_leaves(root: ET.Element, keep: set[str]) -> None:
+    """Drop links that collide with nothing and carry nothing (cameras, sensors, the screen):
+    pybullet recomputes every link's pose on each joint reset, so fewer links check faster."""
+    while True:
+        joints = root.findall("joint")
+        parents = {j.find("parent").get("link") for j in joints}  # type: ignore[union-attr]
+        leaves = [
+            link
+            for link in root.findall("link")
+            if link.get("name") not in parents and link.get("name") not in keep and link.find("collision") is None
+        ]
+        if not leaves:
+            return
+        names = {link.get("name") for link in leaves}
+        for link in leaves:
+            root.remove(link)
+        for j in joints:
+            if j.find("child").get("link") in names:  # type: ignore[union-attr]
+                root.remove(j)
 
 
 def prism_vertices(prism: Prism) -> list[list[float]]:

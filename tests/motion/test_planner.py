@@ -69,7 +69,7 @@ def test_the_planner_goes_around_a_tall_stack(planner: MotionPlanner, solver) ->
     sc = scene_of(_tower())
     assert planner.plan("left", qa, qb, PlanningScene()).method == "direct"  # without the tower
     p = planner.plan("left", qa, qb, sc, budget=2.0, label="posC")
-    assert p.method == "rrt" and len(p.waypoints) >= 3
+    assert p.method in ("via", "rrt") and len(p.waypoints) >= 3
     _assert_free(planner, p, sc)
     # it really leaves the straight segment: some sample is far from it
     straight = JointPath([qa, qb])
@@ -85,6 +85,19 @@ def test_the_planner_goes_around_a_tall_stack(planner: MotionPlanner, solver) ->
         for s in p.sample(20.0)
     )
     assert far > 0.1
+
+
+def test_ompl_finds_the_way_when_no_via_point_is_tried(solver) -> None:  # type: ignore[no-untyped-def]
+    mp = MotionPlanner(vias=False)
+    try:
+        qa = ik(solver, "left", (0.656, -0.15, -0.12))
+        qb = ik(solver, "left", (0.656, 0.25, -0.12))
+        sc = scene_of(_tower())
+        p = mp.plan("left", qa, qb, sc, budget=2.0, label="posC")
+        assert p.method == "rrt" and len(p.waypoints) >= 3
+        _assert_free(mp, p, sc)
+    finally:
+        mp.close()
 
 
 def test_a_blocked_path_names_the_obstacle_and_its_support(planner: MotionPlanner, solver) -> None:  # type: ignore[no-untyped-def]
