@@ -1,32 +1,45 @@
 #!/usr/bin/env python3
 """Planner latency per task and mode: warm worker (translator imported once) vs cold (a fresh
-worker per call, i.e. interpreter start-up + imports) vs the plain ``fast-downward.py`` driver.
+worker per call, i.e. interpreter start-up + imports) vs the plain ``fast-downward.py`` driver;
+then concurrent clients on the worker pool, and (``--soak N``) N random requests.
 
 Why: the product target is p50 ≤ 30 ms end to end on the paper's problems; the table shows
-whether the warm worker delivers it and what the plan lengths per mode are.
-Usage: ``.venv/bin/python benchmarks/bench_planner.py [--reps 5] [--no-cold] [--no-driver]``
+whether the warm worker delivers it and what the plan lengths per mode are. The concurrency row
+checks that 8 clients with 3 s timeouts are all answered within ≈3.5 s (issue 17: up to 15.6 s
+when calls ran one at a time). The soak repeats issue 17's finding (500 calls, 5-20 objects,
+4 s timeout: 175 ended with the worker declared hung): it prints the outcomes and exits 1 if
+any worker was declared hung or any answer came later than its timeout + 1 s.
+
+Usage: ``.venv/bin/python benchmarks/bench_planner.py [--reps 5] [--no-cold] [--no-driver]
+[--no-table] [--soak 500] [--soak-clients 2] [--seed 1]``
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
+import random
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "planning"))
 sys.path.insert(0, str(ROOT))
 
-from paper_tasks import hanoi, paper_tasks, towers  # noqa: E402
+from paper_tasks import MOVE, POS4, hanoi, paper_tasks, scene, towers  # noqa: E402
 
+from iropro_baxter.core.domain import Problem  # noqa: E402
 from iropro_baxter.core.pddl import to_pddl  # noqa: E402
-from iropro_baxter.core.planning import Planner  # noqa: E402
+from iropro_baxter.core.planning import Outcome, Planner, PlanResult  # noqa: E402
 from iropro_baxter.core.planning.backends import FF_SEARCH, solve_cold  # noqa: E402
 from iropro_baxter.core.planning.worker import downward_binary  # noqa: E402
+from iropro_baxter.core.world import Literal  # noqa: E402
 
 
 def driver_ms(dom: str, prob: str, reps: int) -> float:
@@ -39,40 +52,46 @@ def driver_ms(dom: str, prob: str, reps: int) -> float:
         p.write_text(prob)
         for _ in range(reps):
             t0 = time.monotonic()
-            subprocess.run([sys.executable, str(drv), str(d), str(p), "--evaluator", "h=ff()", "--search", FF_SEARCH],
-                           cwd=tmp, capture_output=True, timeout=60)
+            subprocess.run(
+                [sys.executable, str(drv), str(d), str(p), "--evaluator", "h=ff()", "--search", FF_SEARCH],
+                cwd=tmp,
+                capture_output=True,
+                timeout=60,
+            )
             out.append(time.monotonic() - t0)
     return statistics.median(out) * 1000
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--reps", type=int, default=5)
-    ap.add_argument("--no-cold", action="store_true")
-    ap.add_argument("--no-driver", action="store_true")
-    args = ap.parse_args()
+def table(planner: Planner, reps: int, cold: bool, driver: bool) -> None:
+    """Latency and plan length per task and mode."""
     tasks = {k: (d, p) for k, (d, p, _) in paper_tasks().items()}
     for n in (4, 6, 8):
         tasks[f"hanoi{n}"] = hanoi(n)
     for n in (6, 8):
         tasks[f"towers{n}_k4"] = towers(n)
-    planner = Planner()
-    planner.worker.start()
     print(f"{'task':<18} {'mode':<8} {'len':>4} {'warm p50 ms':>12} {'cold p50 ms':>12} {'FD driver ms':>13}")
     for name, (d, p) in tasks.items():
         t = to_pddl(d, p)
         for mode in ("auto", "ff", "optimal"):
             warm, length = [], -1
-            for _ in range(args.reps):
+            for _ in range(reps):
                 r = planner.plan(d, p, mode, timeout=20)
                 warm.append(r.total_s)
                 length = len(r.steps) if r.ok else -1
-            cold = "-" if args.no_cold else \
-                f"{statistics.median(_cold(t.domain_text, t.problem_text, mode, max(1, args.reps // 2))):.0f}"
-            drv = "-" if args.no_driver or mode != "ff" else f"{driver_ms(t.domain_text, t.problem_text, max(1, args.reps // 2)):.0f}"
-            print(f"{name:<18} {mode:<8} {length:>4} {statistics.median(warm) * 1000:>12.0f} {cold:>12} {drv:>13}",
-                  flush=True)
-    planner.close()
+            c = (
+                "-"
+                if not cold
+                else f"{statistics.median(_cold(t.domain_text, t.problem_text, mode, max(1, reps // 2))):.0f}"
+            )
+            drv = (
+                "-"
+                if not driver or mode != "ff"
+                else f"{driver_ms(t.domain_text, t.problem_text, max(1, reps // 2)):.0f}"
+            )
+            print(
+                f"{name:<18} {mode:<8} {length:>4} {statistics.median(warm) * 1000:>12.0f} {c:>12} {drv:>13}",
+                flush=True,
+            )
 
 
 def _cold(dom: str, prob: str, mode: str, reps: int) -> list[float]:
@@ -82,6 +101,98 @@ def _cold(dom: str, prob: str, mode: str, reps: int) -> list[float]:
         solve_cold(dom, prob, mode, 20)
         out.append((time.monotonic() - t0) * 1000)
     return out
+
+
+def _timed(planner: Planner, task: tuple[Any, Any], mode: str, timeout: float) -> tuple[PlanResult, float]:
+    t0 = time.monotonic()
+    res = planner.plan(*task, mode, timeout)
+    return res, time.monotonic() - t0
+
+
+def concurrency(planner: Planner, clients: int = 8, timeout: float = 3.0) -> None:
+    """``clients`` requests at once (half easy, half needing more than ``timeout``)."""
+    easy, hard = paper_tasks()["tower4"][:2], towers(14)
+    t0 = time.monotonic()
+    with ThreadPoolExecutor(clients) as ex:
+        answers = list(ex.map(lambda i: _timed(planner, hard if i % 2 else easy, "optimal", timeout), range(clients)))
+    wall = time.monotonic() - t0
+    counts = collections.Counter(r.outcome.value for r, _ in answers)
+    queued = sum("planning queue" in r.message for r, _ in answers)
+    latest = max(took for _, took in answers)
+    print(
+        f"\nconcurrency: {clients} clients x {timeout:.0f} s timeout on {planner.worker.size} workers: all answered "
+        f"in {wall:.2f} s (latest {latest:.2f} s); outcomes {dict(counts)}, {queued} timed out in the queue",
+        flush=True,
+    )
+
+
+def soak_task(rng: random.Random) -> tuple[Any, Problem]:
+    """A random 4-position tabletop with 1-16 cubes (5-20 objects): random stacks → random stacks."""
+    n = rng.randint(1, 16)
+    cubes = [f"c{i}" for i in range(1, n + 1)]
+
+    def layout() -> dict[str, list[tuple[str, str]]]:
+        order = cubes[:]
+        rng.shuffle(order)
+        stacks: dict[str, list[tuple[str, str]]] = {}
+        for c in order:
+            stacks.setdefault(rng.choice(POS4), []).append((c, "cube"))
+        return stacks
+
+    goal_state = scene(POS4, layout())
+    goals = [Literal(a) for a in sorted(goal_state.atoms, key=str) if a.predicate == "on"]
+    picked = frozenset(rng.sample(goals, max(1, min(len(goals), rng.randint(1, 6)))))
+    return MOVE, Problem(f"soak{n}", scene(POS4, layout()), picked)
+
+
+def soak(planner: Planner, calls: int, clients: int, seed: int, timeout: float = 4.0) -> int:
+    """``calls`` random requests from ``clients`` threads; returns the exit code (1: a hung worker
+    or an answer later than its timeout + 1 s)."""
+    rng = random.Random(seed)
+    jobs = [(soak_task(rng), rng.choice(("auto", "ff", "optimal"))) for _ in range(calls)]
+    t0 = time.monotonic()
+    with ThreadPoolExecutor(clients) as ex:
+        answers = list(ex.map(lambda j: _timed(planner, j[0], j[1], timeout), jobs))
+    wall = time.monotonic() - t0
+    counts = collections.Counter(r.outcome.value for r, _ in answers)
+    hung = sum("hung" in r.message for r, _ in answers)
+    late = [took for _, took in answers if took > timeout + 1.0]
+    bad = [r for r, _ in answers if r.outcome not in (Outcome.PLAN, Outcome.GOAL_TRUE, Outcome.TIMEOUT)]
+    times = sorted(took for _, took in answers)
+    print(
+        f"\nsoak: {calls} calls ({clients} clients, seed {seed}, 5-20 objects, {timeout:.0f} s timeout, "
+        f"{planner.worker.size} workers) in {wall:.0f} s: outcomes {dict(sorted(counts.items()))}; "
+        f"hung {hung}; later than timeout + 1 s: {len(late)}; p50 {times[len(times) // 2]:.2f} s, "
+        f"max {times[-1]:.2f} s; worker starts {planner.worker.starts}",
+        flush=True,
+    )
+    for r in bad[:5]:
+        print(f"  unexpected {r.outcome.value}: {r.message[:200]}")
+    return 1 if hung or late or bad else 0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--no-cold", action="store_true")
+    ap.add_argument("--no-driver", action="store_true")
+    ap.add_argument("--no-table", action="store_true", help="skip the latency table")
+    ap.add_argument("--soak", type=int, default=0, metavar="N", help="N random requests (issue 17: 500)")
+    ap.add_argument("--soak-clients", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    planner = Planner()
+    planner.worker.start()
+    code = 0
+    try:
+        if not args.no_table:
+            table(planner, args.reps, not args.no_cold, not args.no_driver)
+        concurrency(planner)
+        if args.soak:
+            code = soak(planner, args.soak, args.soak_clients, args.seed)
+    finally:
+        planner.close()
+    sys.exit(code)
 
 
 if __name__ == "__main__":

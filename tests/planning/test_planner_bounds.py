@@ -36,10 +36,22 @@ def wide(n: int) -> tuple[Any, Problem]:
     return MOVE, Problem(f"wide{n}", init, tower_goal("p1", [f"c{i}" for i in range(n, 1, -1)]))
 
 
-@pytest.mark.parametrize(
-    "timeout", [math.nan, -1.0, 0.0, math.inf, -math.inf, 1e9, MAX_TIMEOUT_S + 0.5, "3", None, True]
-)
-def test_bad_timeouts_are_refused_by_name_before_any_worker_starts(timeout: Any) -> None:
+BAD_TIMEOUTS = [
+    pytest.param(math.nan, "nan is not a number of seconds", id="timeout-nan"),
+    pytest.param(-1.0, "-1 s must be more than 0", id="timeout-negative"),
+    pytest.param(0.0, "0 s must be more than 0", id="timeout-zero"),
+    pytest.param(math.inf, "inf s is above the maximum of 60 s", id="timeout-inf"),
+    pytest.param(-math.inf, "-inf s must be more than 0", id="timeout-minus-inf"),
+    pytest.param(1e9, "1e+09 s is above the maximum of 60 s", id="timeout-1e9"),
+    pytest.param(MAX_TIMEOUT_S + 0.5, "60.5 s is above the maximum of 60 s", id="timeout-over-the-cap"),
+    pytest.param("3", "'3' is not a number of seconds", id="timeout-text"),
+    pytest.param(None, "None is not a number of seconds", id="timeout-none"),
+    pytest.param(True, "True is not a number of seconds", id="timeout-bool"),
+]
+
+
+@pytest.mark.parametrize("timeout,words", BAD_TIMEOUTS)
+def test_bad_timeouts_are_refused_by_name_before_any_worker_starts(timeout: Any, words: str) -> None:
     planner = Planner()
     try:
         for res in (
@@ -47,7 +59,7 @@ def test_bad_timeouts_are_refused_by_name_before_any_worker_starts(timeout: Any)
             planner.plan_text(SWAP_TEXT.domain_text, SWAP_TEXT.problem_text, "ff", timeout),
         ):
             assert res.outcome is Outcome.PDDL_ERROR and not res.ok
-            assert res.message.startswith("timeout: ") and "0 < timeout <= 60" in res.message
+            assert res.message.startswith("timeout: ") and words in res.message and "0 < timeout <= 60" in res.message
         assert planner.worker.starts == 0
     finally:
         planner.close()
@@ -114,7 +126,7 @@ def test_slow_translation_is_a_timeout_not_a_hung_worker(planner: Planner) -> No
     assert time.monotonic() - t0 < 2.0
     assert res.outcome is Outcome.TIMEOUT and "translating the problem" in res.message, res.message
     assert "hung" not in res.message
-    assert planner.worker.starts == starts  # the worker stopped itself: not killed, not replaced
+    assert planner.worker.starts == starts + 1  # the worker answered, then exited: replaced at once
     assert planner.plan(*SWAP[:2]).outcome is Outcome.PLAN
 
 

@@ -27,8 +27,9 @@ def planner_node(ros_node: str, ros_master: dict[str, str], tmp_path_factory: py
 
     log = tmp_path_factory.mktemp("planner") / "planner.log"
     proc = Proc([sys.executable, "-m", "iropro_baxter.nodes.planner_node"], ros_master, log)
-    wait_until(lambda: "/planner/plan" in (rosservice.get_service_list() or []) or not proc.alive(), 60.0,
-               "/planner/plan")
+    wait_until(
+        lambda: "/planner/plan" in (rosservice.get_service_list() or []) or not proc.alive(), 60.0, "/planner/plan"
+    )
     assert proc.alive(), proc.output()[-3000:]
     yield proc
     proc.stop()
@@ -60,18 +61,37 @@ def test_jsk_action(planner_node: Proc) -> None:
     client = actionlib.SimpleActionClient("/pddl_planner", PDDLPlannerAction)
     assert client.wait_for_server(rospy.Duration(20))
     # the way iRoPro sends it: literal `object - element` hierarchy, (not(clear ...)) in :init
-    dom = PDDLDomain(name="iropro", requirements=":typing :strips",
-                     types=["element", "position - element", "object - element", "cube - object"],
-                     predicates=["(clear ?obj1 - element)", "(on ?obj2 - object ?obj1 - element)"],
-                     actions=[PDDLAction(name="move", parameters="(?obj1 - object ?posA - position ?posB - position)",
-                                         precondition="(and (on ?obj1 ?posA) (clear ?posB))",
-                                         effect="(and (on ?obj1 ?posB) (not (on ?obj1 ?posA)) (clear ?posA) "
-                                                "(not (clear ?posB)))")])
-    objs = [PDDLObject(name=n, type=t) for n, t in [("obj1", "cube"), ("obj2", "cube"), ("posA", "position"),
-                                                     ("posB", "position"), ("posC", "position")]]
-    prob = PDDLProblem(name="swap", domain="iropro", objects=objs,
-                       initial=["(on obj1 posA)", "(on obj2 posB)", "(not(clear posA))", "(not(clear posB))",
-                                "(clear posC)"], goal="(and (on obj1 posB) (on obj2 posA))")
+    dom = PDDLDomain(
+        name="iropro",
+        requirements=":typing :strips",
+        types=["element", "position - element", "object - element", "cube - object"],
+        predicates=["(clear ?obj1 - element)", "(on ?obj2 - object ?obj1 - element)"],
+        actions=[
+            PDDLAction(
+                name="move",
+                parameters="(?obj1 - object ?posA - position ?posB - position)",
+                precondition="(and (on ?obj1 ?posA) (clear ?posB))",
+                effect="(and (on ?obj1 ?posB) (not (on ?obj1 ?posA)) (clear ?posA) (not (clear ?posB)))",
+            )
+        ],
+    )
+    objs = [
+        PDDLObject(name=n, type=t)
+        for n, t in [
+            ("obj1", "cube"),
+            ("obj2", "cube"),
+            ("posA", "position"),
+            ("posB", "position"),
+            ("posC", "position"),
+        ]
+    ]
+    prob = PDDLProblem(
+        name="swap",
+        domain="iropro",
+        objects=objs,
+        initial=["(on obj1 posA)", "(on obj2 posB)", "(not(clear posA))", "(not(clear posB))", "(clear posC)"],
+        goal="(and (on obj1 posB) (on obj2 posA))",
+    )
     client.send_goal(PDDLPlannerGoal(domain=dom, problem=prob, max_planning_time=rospy.Duration(5)))
     assert client.wait_for_result(rospy.Duration(20))
     res = client.get_result()
@@ -85,17 +105,26 @@ def test_jsk_action(planner_node: Proc) -> None:
     assert client.get_result().data[0] == "outcome: goal_already_true"
 
 
-@pytest.mark.parametrize("timeout", [float("nan"), -1.0, float("inf"), 1e9, 60.5])
-def test_bad_timeout_is_a_pddl_error_naming_the_field(planner_node: Proc, timeout: float) -> None:
+@pytest.mark.parametrize(
+    "timeout,words",
+    [
+        pytest.param(float("nan"), "nan is not a number of seconds", id="ros-plan-timeout-nan"),
+        pytest.param(-1.0, "-1 s must be more than 0", id="ros-plan-timeout-negative"),
+        pytest.param(float("inf"), "inf s is above the maximum of 60 s", id="ros-plan-timeout-inf"),
+        pytest.param(1e9, "1e+09 s is above the maximum of 60 s", id="ros-plan-timeout-1e9"),
+    ],
+)
+def test_bad_timeout_is_a_pddl_error_naming_the_field(planner_node: Proc, timeout: float, words: str) -> None:
     import rospy
     from iropro_msgs.srv import Plan
 
     d, p, _ = paper_tasks()["swap2"]
     t = to_pddl(d, p)
-    r = rospy.ServiceProxy("/planner/plan", Plan)(domain_pddl=t.domain_text, problem_pddl=t.problem_text,
-                                                  planner="", timeout=timeout)
+    r = rospy.ServiceProxy("/planner/plan", Plan)(
+        domain_pddl=t.domain_text, problem_pddl=t.problem_text, planner="", timeout=timeout
+    )
     assert r.outcome == "pddl_error" and not r.success
-    assert r.message.startswith("timeout: ") and "0 < timeout <= 60" in r.message
+    assert r.message.startswith("timeout: ") and words in r.message and "0 < timeout <= 60" in r.message
     assert planner_node.alive()
 
 
@@ -106,8 +135,11 @@ def test_deep_nesting_is_a_pddl_error(planner_node: Proc) -> None:
     deep = "(not " * 5000 + "(p)" + ")" * 5000
     r = rospy.ServiceProxy("/planner/plan", Plan)(
         domain_pddl=f"(define (domain d) (:predicates (p)) (:action a :parameters () :precondition {deep} "
-                    ":effect (p)))", problem_pddl="(define (problem x) (:domain d) (:init) (:goal (p)))",
-        planner="", timeout=5.0)
+        ":effect (p)))",
+        problem_pddl="(define (problem x) (:domain d) (:init) (:goal (p)))",
+        planner="",
+        timeout=5.0,
+    )
     assert r.outcome == "pddl_error" and "nested more than 64 deep" in r.message
     assert planner_node.alive()
 
@@ -122,8 +154,9 @@ def test_eight_concurrent_clients_each_within_their_timeout(planner_node: Proc) 
     def call(i: int) -> tuple[str, int, str, float]:
         t = hard if i % 2 else easy
         t0 = time.monotonic()
-        r = rospy.ServiceProxy("/planner/plan", Plan)(domain_pddl=t.domain_text, problem_pddl=t.problem_text,
-                                                      planner="optimal", timeout=3.0)
+        r = rospy.ServiceProxy("/planner/plan", Plan)(
+            domain_pddl=t.domain_text, problem_pddl=t.problem_text, planner="optimal", timeout=3.0
+        )
         return r.outcome, len(r.steps), r.message, time.monotonic() - t0
 
     with ThreadPoolExecutor(8) as ex:
@@ -144,8 +177,12 @@ def test_jsk_goal_with_a_huge_planning_time_is_aborted_by_name(planner_node: Pro
 
     client = actionlib.SimpleActionClient("/pddl_planner", PDDLPlannerAction)
     assert client.wait_for_server(rospy.Duration(20))
-    dom = PDDLDomain(name="d", requirements=":strips", predicates=["(p)"],
-                     actions=[PDDLAction(name="a", parameters="()", precondition="(and)", effect="(p)")])
+    dom = PDDLDomain(
+        name="d",
+        requirements=":strips",
+        predicates=["(p)"],
+        actions=[PDDLAction(name="a", parameters="()", precondition="(and)", effect="(p)")],
+    )
     prob = PDDLProblem(name="x", domain="d", objects=[PDDLObject(name="o", type="")], initial=[], goal="(p)")
     client.send_goal(PDDLPlannerGoal(domain=dom, problem=prob, max_planning_time=rospy.Duration(1e9)))
     assert client.wait_for_result(rospy.Duration(20))

@@ -245,6 +245,8 @@ class WorkerClient:
             if not why:
                 resp, why, silent = self._answer(p, deadline, events)
             if resp is not None:
+                if resp.get("exiting"):  # its last answer (a stopped translation): replace it now
+                    self._retire(p)
                 return _raw(resp)
             return self._failed(p, why, silent, timeout)
 
@@ -295,15 +297,20 @@ class WorkerClient:
             if msg.get("status") != WorkerStatus.ALIVE:
                 return msg, "", 0.0
 
-    def _failed(self, p: subprocess.Popen[bytes], why: str, silent: float, timeout: float) -> RawResult:
-        """No answer from ``p``: kill it, start its replacement now, and say what happened."""
-        code = p.poll()
+    def _retire(self, p: subprocess.Popen[bytes]) -> bool:
+        """Kill ``p`` and start its replacement now; False if ``p`` had been stopped (closed)."""
         with self._life:
             closed = self._proc is not p  # stop() was called meanwhile (the planner was closed)
             if not closed:
                 self._proc = None
                 self._spawn_quietly()
         _kill(p)
+        return not closed
+
+    def _failed(self, p: subprocess.Popen[bytes], why: str, silent: float, timeout: float) -> RawResult:
+        """No answer from ``p``: kill it, start its replacement now, and say what happened."""
+        code = p.poll()
+        closed = not self._retire(p)
         if why == "cancelled":
             return RawResult(WorkerStatus.CANCELLED, message="planning was cancelled")
         if closed:

@@ -22,6 +22,9 @@ from collections import deque
 from .backends import DEFAULT_MEM_MB, RawResult, WorkerClient
 from .codes import WorkerStatus
 
+#: A request with less time than this left when a worker frees up is answered from the queue.
+MIN_USEFUL_S = 0.05
+
 
 def default_size() -> int:
     """Workers for this machine: ``min(2, os.cpu_count())``."""
@@ -108,12 +111,12 @@ class WorkerPool:
                     if event.is_set():
                         refusal = RawResult(WorkerStatus.CANCELLED, message="planning was cancelled")
                         break
-                    i = self._pick() if self._queue[0] is ticket else None
+                    left = deadline - time.monotonic()
+                    i = self._pick() if self._queue[0] is ticket and left > MIN_USEFUL_S else None
                     if i is not None:
                         self._busy[i] = True
                         break
-                    left = deadline - time.monotonic()
-                    if left <= 0:
+                    if left <= MIN_USEFUL_S:
                         refusal = RawResult(
                             WorkerStatus.TIMEOUT,
                             message=(
@@ -123,7 +126,7 @@ class WorkerPool:
                             ),
                         )
                         break
-                    self._cond.wait(min(left, 0.1))
+                    self._cond.wait(min(left - MIN_USEFUL_S, 0.1))
             finally:
                 self._queue.remove(ticket)
                 if i is None:

@@ -19,7 +19,8 @@ While it works on a request the worker writes ``{"status": "alive"}`` every
 :data:`HEARTBEAT_S` (the client declares it hung only when these stop), then one answer whose
 ``status`` is a :class:`~.codes.WorkerStatus` (plan | unsolvable | timeout | memory |
 pddl_error | error); a search phase's status is decided from Fast Downward's exit code
-(:class:`~.codes.FDExitCode`).
+(:class:`~.codes.FDExitCode`). An answer with ``"exiting": true`` is the worker's last (after a
+translation stopped at its deadline, or out of memory): the client starts a fresh worker.
 
 ``search == "optimal"`` picks blind A* when the state space is tiny, else A* with LM-cut. A
 phase's ``work_budget`` bounds its search in *work units* (evaluated states × cost of one
@@ -40,6 +41,7 @@ import os
 import re
 import resource
 import select
+import shutil
 import signal
 import subprocess
 import sys
@@ -107,12 +109,31 @@ class _Deadline(BaseException):
     ``except Exception`` clauses must not swallow it)."""
 
 
+TRANSLATE_TIMEOUT = {
+    "status": WorkerStatus.TIMEOUT,
+    "message": "translating the problem (grounding every action) did not finish within the timeout; the problem "
+    "is too large for it: plan with fewer objects or a longer timeout",
+}
+GiveUp = Callable[[dict[str, Any]], None]
+
+
 def translate_bounded(
-    domain: str, problem: str, workdir: Path, deadline: float, beat: Beat = _no_beat
+    domain: str,
+    problem: str,
+    workdir: Path,
+    deadline: float,
+    beat: Beat = _no_beat,
+    give_up: GiveUp | None = None,
 ) -> dict[str, Any]:
     """Translate in this process, stopped at ``deadline`` (monotonic) by a timer signal that also
     sends the heartbeats. Returns ``status`` None (then ``states``, ``operators``, ``unsolvable``;
     ``workdir/output.sas`` is written) or a :class:`WorkerStatus` with a ``message``.
+
+    ``give_up`` (the worker's main loop) is called from the signal handler with the timeout
+    answer instead of unwinding: it answers and exits the process at once, because freeing a
+    large half-grounded task takes seconds (measured: an answer 0.5 s late on 49 cubes on 49
+    positions) and leaves a bloated heap; the client starts a fresh worker when it reads
+    ``"exiting": true``. Without ``give_up`` the translation is unwound (tests, direct calls).
 
     Why a signal and not a forked child: a fork costs ≈25 ms per call in copy-on-write faults
     (measured: 38 vs 14 ms for swap2), more than the whole translation of a paper task. The
@@ -126,6 +147,9 @@ def translate_bounded(
         beat()
         left = deadline - time.monotonic()
         if left <= 0:
+            if give_up is not None:
+                shutil.rmtree(workdir, ignore_errors=True)  # the process exits without unwinding
+                give_up(dict(TRANSLATE_TIMEOUT, exiting=True))
             raise _Deadline
         signal.setitimer(signal.ITIMER_REAL, max(0.001, min(HEARTBEAT_S, left)))
 
@@ -135,14 +159,9 @@ def translate_bounded(
         _, states, log, ops = translate(domain, problem, workdir)
         active[0] = False
     except _Deadline:
-        return {
-            "status": WorkerStatus.TIMEOUT,
-            "message": "translating the problem (grounding every action) "
-            "did not finish within the timeout; the problem is too large for it: plan with fewer objects or "
-            "a longer timeout",
-        }
-    except MemoryError:
-        return {"status": WorkerStatus.MEMORY, "message": "the translator ran out of memory"}
+        return dict(TRANSLATE_TIMEOUT)
+    except MemoryError:  # answered, then the worker exits: its heap is fragmented
+        return {"status": WorkerStatus.MEMORY, "message": "the translator ran out of memory", "exiting": True}
     except (Exception, SystemExit) as e:  # the translator exits (SystemExit) or raises on bad input
         msg = str(e) or type(e).__name__
         if msg.isdigit():  # sys.exit(code): the reason is in what it printed
@@ -286,16 +305,16 @@ def _deadline_s(req: dict[str, Any]) -> float:
     return d
 
 
-def handle(req: dict[str, Any], beat: Beat = _no_beat) -> dict[str, Any]:
+def handle(req: dict[str, Any], beat: Beat = _no_beat, give_up: GiveUp | None = None) -> dict[str, Any]:
     """Translate once, then run the phases in order until one finds a plan or proves there is none."""
     t0 = time.monotonic()
     deadline = t0 + _deadline_s(req)
     mem_mb = int(req.get("mem_mb", 2048))
     with tempfile.TemporaryDirectory(prefix="iropro_plan_") as tmp:
-        tr = translate_bounded(req["domain"], req["problem"], Path(tmp), deadline, beat)
+        tr = translate_bounded(req["domain"], req["problem"], Path(tmp), deadline, beat, give_up)
         t_translate = time.monotonic() - t0
         if tr["status"] is not None:
-            return {"status": tr["status"], "message": tr["message"], "translate_s": t_translate}
+            return dict(tr, translate_s=t_translate)
         states = int(tr["states"])
         if tr["unsolvable"]:
             return {
@@ -349,16 +368,24 @@ def main() -> None:
             last[0] = now
             proto.write(alive)
 
+    def give_up(answer: dict[str, Any]) -> None:
+        proto.write(json.dumps(answer) + "\n")
+        proto.flush()
+        os._exit(0)  # the operating system frees the half-grounded task at once
+
     proto.write(json.dumps({"status": WorkerStatus.READY, "pid": os.getpid()}) + "\n")
     for line in sys.stdin:
         if not line.strip():
             continue
         last[0] = 0.0
         try:
-            resp = handle(json.loads(line), beat)
+            resp = handle(json.loads(line), beat, give_up)
         except Exception as e:  # keep serving: one bad request must not kill the worker
             resp = {"status": WorkerStatus.ERROR, "message": f"{type(e).__name__}: {e}"}
         proto.write(json.dumps(resp) + "\n")
+        if resp.get("exiting"):
+            proto.flush()
+            os._exit(0)
 
 
 if __name__ == "__main__":
