@@ -177,3 +177,48 @@ def test_a_tall_stack_blocks_the_low_straight_path(checker: CollisionChecker, so
     checker.sync(scene_of(tower))
     hits = [h for h in (checker.check("left", q) for q in _segment(checker, qa, qb)) if h]
     assert hits and {h.obstacle for h in hits} <= set(tower) and not math.isnan(hits[0].distance)
+
+
+def test_the_pruned_collision_model_keeps_every_colliding_link_where_it_was(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Links that collide with nothing are dropped for speed; the rest move exactly as before."""
+    import tempfile
+    from pathlib import Path
+
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+    from iropro_baxter.motion import robot_geometry
+
+    pruned_text = robot_geometry.collision_urdf(rm.RobotConfig())
+    monkeypatch.setattr(robot_geometry, "_prune_leaves", lambda root, keep: None)
+    full_text = robot_geometry.collision_urdf(rm.RobotConfig())
+    p = BulletClient(pybullet.DIRECT)
+    try:
+        bodies = []
+        for text in (full_text, pruned_text):
+            f = Path(tempfile.mkdtemp()) / "b.urdf"
+            f.write_text(text)
+            bodies.append(p.loadURDF(str(f), useFixedBase=True))
+
+        def links(b: int) -> dict[str, int]:
+            return {p.getJointInfo(b, i)[12].decode(): i for i in range(p.getNumJoints(b))}
+
+        full, pruned = links(bodies[0]), links(bodies[1])
+        assert len(pruned) < len(full) * 0.7 and {"left_gripper", "right_gripper"} <= set(pruned)
+        colliding = {n for n, i in full.items() if p.getCollisionShapeData(bodies[0], i)}
+        assert colliding and colliding <= set(pruned)
+        rng = np.random.default_rng(5)
+        for _ in range(5):
+            q = rng.uniform(-1.0, 1.0, 7)
+            for b, idx in zip(bodies, (full, pruned)):
+                for side in rm.SIDES:
+                    for n, v in zip(rm.arm_joint_names(side), q):
+                        p.resetJointState(
+                            b, next(i for i in range(p.getNumJoints(b)) if p.getJointInfo(b, i)[1].decode() == n), v
+                        )
+            for n in pruned:
+                a = p.getLinkState(bodies[0], full[n], computeForwardKinematics=1)[4]
+                b = p.getLinkState(bodies[1], pruned[n], computeForwardKinematics=1)[4]
+                assert np.allclose(a, b, atol=1e-9), n
+    finally:
+        p.disconnect()
