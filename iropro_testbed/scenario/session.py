@@ -72,11 +72,21 @@ class SessionResult:
         return not self.error and all(c.ok for c in self.checks)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"scenario": self.scenario, "seed": self.seed, "ok": self.ok, "error": self.error,
-                "checks": [c.__dict__ for c in self.checks], "plan_lengths": self.plan_lengths, "plans": self.plans,
-                "actions": self.actions,
-                "planning_s": self.planning_s, "execution_sim_s": self.execution_sim_s,
-                "execution_wall_s": self.execution_wall_s, "disturbed": self.disturbed, "watched": self.watched}
+        return {
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "ok": self.ok,
+            "error": self.error,
+            "checks": [c.__dict__ for c in self.checks],
+            "plan_lengths": self.plan_lengths,
+            "plans": self.plans,
+            "actions": self.actions,
+            "planning_s": self.planning_s,
+            "execution_sim_s": self.execution_sim_s,
+            "execution_wall_s": self.execution_wall_s,
+            "disturbed": self.disturbed,
+            "watched": self.watched,
+        }
 
 
 def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
@@ -90,8 +100,7 @@ class Session:
     ``truth`` (the ground truth as perceived), ``truth_raw`` and ``now`` are the test bed's (see
     :func:`iropro_testbed.scenario.runner.run_one`)."""
 
-    def __init__(self, scenario: Scenario, *, stack: Any, truth: Any, truth_raw: Any, now: Any,
-                 seed: int = 0) -> None:
+    def __init__(self, scenario: Scenario, *, stack: Any, truth: Any, truth_raw: Any, now: Any, seed: int = 0) -> None:
         self.s, self.stack = scenario, stack
         self.teacher, self.lib, self.planner = stack.teacher, stack.library, stack.planner
         self.detect, self.io = stack.detect, stack.io
@@ -99,7 +108,7 @@ class Session:
         self.result = SessionResult(scenario.name, seed)
         table_z = (scenario.scene.get("table") or {}).get("top_z", TABLE.top_z)
         self.watch = DisturbanceWatch(truth_raw, float(table_z))  # "nothing else is disturbed"
-        self._demo_obj: set[str] = set()      # inference's obj of the current demonstration (scene name)
+        self._demo_obj: set[str] = set()  # inference's obj of the current demonstration (scene name)
         self._demo_grasped: set[str] = set()  # what its closes held (ground truth), if inference names no obj
 
     def translate(self, perceived: Perceived) -> dict[str, str]:
@@ -107,8 +116,14 @@ class Session:
         out: dict[str, str] = {}
         objects = self.truth_raw()["objects"]
         for name, o in objects.items():
-            best = min(((math.dist(o["position"], lm.position), n) for n, lm in perceived.landmarks.items()
-                        if lm.type != "position"), default=None)
+            best = min(
+                (
+                    (math.dist(o["position"], lm.position), n)
+                    for n, lm in perceived.landmarks.items()
+                    if lm.type != "position"
+                ),
+                default=None,
+            )
             if best is not None and best[0] < 0.04:
                 out[name] = best[1]
         return out
@@ -133,8 +148,11 @@ class Session:
         self._check_disturbed()
         e = self.s.expect
         if e.demonstrations is not None:
-            self.check("demonstrations", self.s.demonstrations == e.demonstrations,
-                       f"{self.s.demonstrations} (expected {e.demonstrations})")
+            self.check(
+                "demonstrations",
+                self.s.demonstrations == e.demonstrations,
+                f"{self.s.demonstrations} (expected {e.demonstrations})",
+            )
         if e.edits is not None:
             self.check("edits", self.s.edits == e.edits, f"{self.s.edits} (expected {e.edits})")
         return self.result
@@ -189,14 +207,27 @@ class Session:
             step_no["k"] += 1
             taught = action_of(program, binding)
             before = self.watch.frame()
-            scene = {a: (nearest_object(before, landmarks[a].position) if a in landmarks and
-                         landmarks[a].type != "position" else None) or a for a in binding.values()}
+            scene = {
+                a: (
+                    nearest_object(before, landmarks[a].position)
+                    if a in landmarks and landmarks[a].type != "position"
+                    else None
+                )
+                or a
+                for a in binding.values()
+            }
             name = taught.name if taught is not None else "?"
-            args = [scene[binding[p.name]] for p in taught.schema.parameters] if taught is not None \
+            args = (
+                [scene[binding[p.name]] for p in taught.schema.parameters]
+                if taught is not None
                 else [scene[a] for a in binding.values()]
+            )
             label = f"step {step_no['k']} ({' '.join([name] + args)})"
-            moved = {scene[binding[p]] for p in relocated_parameters(taught.schema.add_effects)
-                     if p in binding} if taught is not None else set()
+            moved = (
+                {scene[binding[p]] for p in relocated_parameters(taught.schema.add_effects) if p in binding}
+                if taught is not None
+                else set()
+            )
             self.watch.begin(label)
             try:
                 return run_program(program, landmarks, binding)
@@ -216,10 +247,10 @@ class Session:
         high = max(target[2], start[2]) + SAFE_LIFT
         if here[2] < high - 0.01:  # near the table: leave it vertically first
             teleop_to(self.io, arm, (here[0], here[1], high), here_pose[1], linear_steps=3)
-        teleop_to(self.io, arm, (start[0], start[1], high), q)                  # across, above the target
-        teleop_to(self.io, arm, start, q, linear_steps=4)                       # straight down
+        teleop_to(self.io, arm, (start[0], start[1], high), q)  # across, above the target
+        teleop_to(self.io, arm, start, q, linear_steps=4)  # straight down
         if along_tool:
-            teleop_to(self.io, arm, target, q, linear_steps=4)                  # in along the tool axis
+            teleop_to(self.io, arm, target, q, linear_steps=4)  # in along the tool axis
 
     def _Demonstrate(self, op: Demonstrate) -> None:
         before: Perceived = self.teacher.begin_demonstration(DOMAIN, op.name, op.arm)
@@ -243,15 +274,19 @@ class Session:
                     ref = names.get(st.relative_to, st.relative_to)
                     lm = before.landmarks.get(ref)
                     if lm is None:
-                        raise RuntimeError(f"demonstration {op.name}: step {k + 1}: {st.relative_to!r} was not "
-                                           f"detected (seen: {sorted(before.landmarks)})")
+                        raise RuntimeError(
+                            f"demonstration {op.name}: step {k + 1}: {st.relative_to!r} was not "
+                            f"detected (seen: {sorted(before.landmarks)})"
+                        )
                     x, y, z = lm.position
                     top = z + lm.dims[2] / 2
                     target = (x + st.offset[0], y + st.offset[1], top + st.offset[2])
-                closes_next = k + 1 < len(op.steps) and isinstance(op.steps[k + 1], GripperStep) and \
-                    op.steps[k + 1].close
-                self._move(op.arm, target, gripper_down_tilted(st.yaw, st.pitch),
-                           along_tool=st.pitch > 0.3 and closes_next)
+                closes_next = (
+                    k + 1 < len(op.steps) and isinstance(op.steps[k + 1], GripperStep) and op.steps[k + 1].close
+                )
+                self._move(
+                    op.arm, target, gripper_down_tilted(st.yaw, st.pitch), along_tool=st.pitch > 0.3 and closes_next
+                )
                 ref_used = "base" if st.relative_to == "base" else ref
                 self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
@@ -287,10 +322,12 @@ class Session:
         types = self.lib.domain(DOMAIN).types
 
         def edit(a: Any) -> Any:
-            for where, specs, fn in (("precondition", op.add_preconditions, edits.add_literal),
-                                     ("effect", op.add_effects, edits.add_literal),
-                                     ("precondition", op.remove_preconditions, edits.remove_literal),
-                                     ("effect", op.remove_effects, edits.remove_literal)):
+            for where, specs, fn in (
+                ("precondition", op.add_preconditions, edits.add_literal),
+                ("effect", op.add_effects, edits.add_literal),
+                ("precondition", op.remove_preconditions, edits.remove_literal),
+                ("effect", op.remove_effects, edits.remove_literal),
+            ):
                 for sp in specs:
                     a = fn(a, where, literal(sp, variables=True), types)
             return a
@@ -319,8 +356,11 @@ class Session:
         self.result.planning_s.append(time.monotonic() - t0)
         outcome = getattr(result.outcome, "value", str(result.outcome))
         has_plan = outcome in ("plan", "goal_already_true")
-        self.check(f"{op.name}: plan {'found' if op.expect_plan else 'not found'}", has_plan == op.expect_plan,
-                   f"{outcome}: {result.message}" + (f" | {result.diagnosis}" if not has_plan and result.diagnosis else ""))
+        self.check(
+            f"{op.name}: plan {'found' if op.expect_plan else 'not found'}",
+            has_plan == op.expect_plan,
+            f"{outcome}: {result.message}" + (f" | {result.diagnosis}" if not has_plan and result.diagnosis else ""),
+        )
         if not has_plan:
             return
         n = len(result.steps)
@@ -335,6 +375,9 @@ class Session:
             return
         actions = self.lib.actions(DOMAIN)
         ex = self.stack.plan_executor(domain, actions, mode=op.planner, timeout=30.0)
+        if not callable(getattr(ex, "run_program", None)):  # the check must never vanish silently
+            raise RuntimeError("nothing disturbed: the plan executor has no run_program to watch; update "
+                               "Session._watched_runner for the executor's new step hook")
         ex.run_program = self._watched_runner(ex.run_program, domain, actions)  # "nothing else is disturbed"
         s0, w0 = self.now(), time.monotonic()
         report = ex.execute(problem, result.steps)
