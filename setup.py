@@ -43,8 +43,9 @@ class BuildWithMessages(build_py):
 
 
 pkg_xml = ET.parse(HERE / "package.xml").getroot()
-packages = find_packages(include=["iropro_baxter", "iropro_baxter.*", "iropro_testbed", "iropro_testbed.*",
-                                  "baxter_sim", "baxter_sim.*"])
+packages = find_packages(
+    include=["iropro_baxter", "iropro_baxter.*", "iropro_testbed", "iropro_testbed.*", "baxter_sim", "baxter_sim.*"]
+)
 packages += find_packages(where="gui", include=["iropro_gui", "iropro_gui.*"])
 package_dir = {"iropro_gui": "gui/iropro_gui"}
 # Editable installs (`pip install -e .`, what `make setup` does) import the message packages from where
@@ -69,8 +70,11 @@ DEV_ONLY = ("pytest", "playwright", "hypothesis", "ruff", "mypy")
 if not IN_CATKIN:
     kwargs.update(
         cmdclass={} if EDITABLE else {"build_py": BuildWithMessages},
-        install_requires=[r.split("#")[0].strip() for r in (HERE / "requirements.txt").read_text().splitlines()
-                          if r.split("#")[0].strip() and not r.startswith(DEV_ONLY)],
+        install_requires=[
+            r.split("#")[0].strip()
+            for r in (HERE / "requirements.txt").read_text().splitlines()
+            if r.split("#")[0].strip() and not r.startswith(DEV_ONLY)
+        ],
         entry_points={"console_scripts": ["baxter-sim=baxter_sim.node:main", "iropro=iropro_testbed.cli:main"]},
     )
 setup(**kwargs)

@@ -147,6 +147,7 @@ class ArmController:
         self._tau_cmd = _clip(self._vector(cmd, self._tau_cmd), self._neg_effort, self._effort)
         self._last_cmd = self._clock()
         return True
+
     def set_command(self, mode: int, names: list[str], values: list[float]) -> bool:
         """One ``JointCommand`` message (mode, names, command) as the bridge receives it."""
         if len(names) != len(values):

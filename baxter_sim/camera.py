@@ -46,7 +46,7 @@ class Intrinsics:
     cy: float
 
     @classmethod
-    def kinect(cls, width: int = 640, height: int = 480) -> "Intrinsics":
+    def kinect(cls, width: int = 640, height: int = 480) -> Intrinsics:
         """Kinect v1 focal length scaled to the image size (525 px at 640 wide)."""
         f = KINECT_FX_640 * width / 640.0
         return cls(width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0)
@@ -126,8 +126,11 @@ class KinectCamera:
 
     def _projection_matrix(self) -> list[float]:
         k = self.intrinsics
-        return list(pybullet.computeProjectionMatrixFOV(fov=k.vertical_fov_deg, aspect=k.width / k.height,
-                                                        nearVal=self.near, farVal=self.far))
+        return list(
+            pybullet.computeProjectionMatrixFOV(
+                fov=k.vertical_fov_deg, aspect=k.width / k.height, nearVal=self.near, farVal=self.far
+            )
+        )
 
     def attach(self, world: object) -> None:
         """Prepare ``world`` for rendering (idempotent per world; visual-only changes).
@@ -148,8 +151,14 @@ class KinectCamera:
         client = world.pb  # type: ignore[attr-defined]
         k = self.intrinsics
         _, _, rgba, zbuf, _ = client.getCameraImage(  # type: ignore[attr-defined]
-            k.width, k.height, viewMatrix=self._view, projectionMatrix=self._proj,
-            renderer=pybullet.ER_TINY_RENDERER, flags=pybullet.ER_NO_SEGMENTATION_MASK, shadow=0)
+            k.width,
+            k.height,
+            viewMatrix=self._view,
+            projectionMatrix=self._proj,
+            renderer=pybullet.ER_TINY_RENDERER,
+            flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            shadow=0,
+        )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)[:, :, :3].copy()
         zb = np.asarray(zbuf, dtype=np.float32).reshape(k.height, k.width)
         depth = self.linear_depth(zb)

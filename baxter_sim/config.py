@@ -19,18 +19,18 @@ class SimConfig:
     """Simulator node parameters (``rosparam`` names are the field names)."""
 
     scene: str = str(DEFAULT_SCENE)
-    gui: bool = False                 # open pybullet's own OpenGL window
-    sim_time: bool = False            # publish /clock from t = 0 and run faster than real time
-    rate_factor: float = 0.0          # sim_time only: max sim seconds per wall second (0 = unlimited)
-    seed: int = -1                    # -1: take the scene's seed
+    gui: bool = False  # open pybullet's own OpenGL window
+    sim_time: bool = False  # publish /clock from t = 0 and run faster than real time
+    rate_factor: float = 0.0  # sim_time only: max sim seconds per wall second (0 = unlimited)
+    seed: int = -1  # -1: take the scene's seed
     left_gripper: str = "electric"
     right_gripper: str = "suction"
-    io_rate: float = 10.0             # Hz of digital IO / navigator state topics
-    kinect: bool = True               # emulate the Kinect (topics, TF, /camera/render)
-    kinect_rate: float = 2.0          # Hz while someone subscribes (0 = only on /camera/render)
+    io_rate: float = 10.0  # Hz of digital IO / navigator state topics
+    kinect: bool = True  # emulate the Kinect (topics, TF, /camera/render)
+    kinect_rate: float = 2.0  # Hz while someone subscribes (0 = only on /camera/render)
     kinect_width: int = 640
     kinect_height: int = 480
-    kinect_noise: bool = False        # Kinect-like depth quantisation and edge dropouts
+    kinect_noise: bool = False  # Kinect-like depth quantisation and edge dropouts
     kinect_seed: int = 0
     kinect_mount: str = "0.189 0.04 0.775 -0.014 0.876 -0.014"  # base->camera_link: x y z yaw pitch roll
 
@@ -42,7 +42,7 @@ class SimConfig:
         return vals  # type: ignore[return-value]
 
     @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> "SimConfig":
+    def from_params(cls, params: Mapping[str, Any]) -> SimConfig:
         """Build from a dict of private params; unknown keys are an error naming the key."""
         known = {f.name: f for f in fields(cls)}
         unknown = sorted(set(params) - set(known))

@@ -16,6 +16,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from iropro_baxter.core import baxter as rm
+
 from .gripper_protocol import FingerFeedback, SuctionFeedback  # the protocol reads exactly what physics reports
 from .scene import ObjectType
 
@@ -28,7 +29,6 @@ SEAL_COS: float = float(np.cos(np.radians(20.0)))  # cup axis within 20 deg of t
 VACUUM_SEALED: int = 230  # sensor reading with a good seal (SDK default threshold is 18)
 VACUUM_LEAK: int = 4  # sucking in free air
 VACUUM_RISE: int = 60  # sensor counts gained per tick while sealing
-
 
 
 def _fix(pb: Any, parent: int, link: int, parent_pose: Any, body: int, max_force: float) -> int:
@@ -87,8 +87,16 @@ def hold_riders(pb: Any, held: Sequence[int], objects: Sequence[int]) -> list[in
 class Claw:
     """Electric gripper fingers: two prismatic joints driven together (r mimics l x -1)."""
 
-    def __init__(self, pb: Any, robot: int, side: str, joints: tuple[int, int], tips: tuple[set[int], set[int]],
-                 palm: int, names: Mapping[int, str]) -> None:
+    def __init__(
+        self,
+        pb: Any,
+        robot: int,
+        side: str,
+        joints: tuple[int, int],
+        tips: tuple[set[int], set[int]],
+        palm: int,
+        names: Mapping[int, str],
+    ) -> None:
         self.pb, self.robot, self.side = pb, robot, side
         self.joints, self.tips, self.palm, self.names = joints, tips, palm, names
         self.target = rm.FINGER_TRAVEL  # start open
@@ -110,8 +118,16 @@ class Claw:
         # (changeDynamics(maxJointVelocity) would cap the whole robot).
         force = max(1.0, FINGER_MAX_FORCE * self.force_pct / 100.0)
         for j, target in zip(self.joints, (self.target, -self.target)):
-            self.pb.setJointMotorControl2(self.robot, j, self.pb.POSITION_CONTROL, targetPosition=target, force=force,
-                                          positionGain=0.3, velocityGain=1.0, maxVelocity=FINGER_SPEED)
+            self.pb.setJointMotorControl2(
+                self.robot,
+                j,
+                self.pb.POSITION_CONTROL,
+                targetPosition=target,
+                force=force,
+                positionGain=0.3,
+                velocityGain=1.0,
+                maxVelocity=FINGER_SPEED,
+            )
 
     def command(self, position_pct: float, force_pct: float) -> None:
         """Drive the fingers to ``position_pct`` (0 closed .. 100 open) with ``force_pct`` of max force."""
@@ -201,8 +217,9 @@ class Claw:
 class Suction:
     """Vacuum cup: seals only on the flat top face of a flat-topped object type, then welds it."""
 
-    def __init__(self, pb: Any, robot: int, side: str, cup: int, names: Mapping[int, str],
-                 types: Mapping[str, ObjectType]) -> None:
+    def __init__(
+        self, pb: Any, robot: int, side: str, cup: int, names: Mapping[int, str], types: Mapping[str, ObjectType]
+    ) -> None:
         self.pb, self.robot, self.side, self.cup = pb, robot, side, cup
         self.names, self.types = names, types
         self.on = False

@@ -37,7 +37,7 @@ def finite_number(value: Any) -> float | None:
 
 def shown(value: Any, limit: int = MAX_SHOWN_CHARS) -> str:
     """``repr(value)`` cut to ``limit`` characters, for one readable log line."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 30:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
         return f"a {len(str(abs(value)))}-digit integer"
     try:
         text = repr(value)

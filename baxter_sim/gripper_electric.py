@@ -40,12 +40,21 @@ class ElectricGripperProtocol(GripperProtocol):
 
     UI_TYPE = 2
     DEFAULT_ID = 65538
-    PROPERTIES = {**_FIRMWARE, "product": "Electric Parallel Gripper", "has_calibration": True,
-                  "controls_grip": True, "senses_grip": True, "controls_force": True, "senses_force": True,
-                  "controls_position": True, "senses_position": True}
+    PROPERTIES = {
+        **_FIRMWARE,
+        "product": "Electric Parallel Gripper",
+        "has_calibration": True,
+        "controls_grip": True,
+        "senses_grip": True,
+        "controls_force": True,
+        "senses_force": True,
+        "controls_position": True,
+        "senses_position": True,
+    }
 
-    def __init__(self, hardware_id: int | None = None, *, start_calibrated: bool = True,
-                 initial_position_pct: float = 100.0) -> None:
+    def __init__(
+        self, hardware_id: int | None = None, *, start_calibrated: bool = True, initial_position_pct: float = 100.0
+    ) -> None:
         super().__init__(hardware_id)
         self.calibrated = int(start_calibrated)
         self.params = {"velocity": 50.0, "moving_force": 40.0, "holding_force": 30.0, "dead_zone": 5.0}

@@ -163,8 +163,10 @@ class GripperProtocol:
                 reason = handler(args, now)
             except Exception as exc:  # a field no check foresaw must not kill the simulator
                 self._echo = previous
-                return self._note(f"ignored {name}: it could not be applied ({type(exc).__name__}: "
-                                  f"{shown(str(exc))}); check its args {shown(cmd.args)}")
+                return self._note(
+                    f"ignored {name}: it could not be applied ({type(exc).__name__}: "
+                    f"{shown(str(exc))}); check its args {shown(cmd.args)}"
+                )
             if reason:
                 self._note(f"{cmd.command}: {reason}")
 
@@ -180,21 +182,43 @@ class GripperProtocol:
             self._advance(now)
             command, sender, sequence = self._echo
             return {
-                "timestamp": now, "id": self.id, "enabled": self.enabled, "calibrated": self.calibrated,
-                "ready": self.ready, "moving": self.moving, "gripping": self.gripping, "missed": self.missed,
-                "error": self.error, "reverse": self.reverse, "position": float(self.position),
-                "force": float(self.force), "state": self._state_json(), "command": command,
-                "command_sender": sender, "command_sequence": sequence,
+                "timestamp": now,
+                "id": self.id,
+                "enabled": self.enabled,
+                "calibrated": self.calibrated,
+                "ready": self.ready,
+                "moving": self.moving,
+                "gripping": self.gripping,
+                "missed": self.missed,
+                "error": self.error,
+                "reverse": self.reverse,
+                "position": float(self.position),
+                "force": float(self.force),
+                "state": self._state_json(),
+                "command": command,
+                "command_sender": sender,
+                "command_sequence": sequence,
             }
 
     def properties_fields(self) -> dict[str, Any]:
         """Every ``EndEffectorProperties`` field (``id`` always equals the state's id)."""
         with self._lock:
             defaults: dict[str, Any] = {
-                "manufacturer": "", "product": "", "serial_number": "", "hardware_rev": "",
-                "firmware_rev": "", "firmware_date": "", "has_calibration": False, "controls_grip": False,
-                "senses_grip": False, "reverses_grip": False, "controls_force": False, "senses_force": False,
-                "controls_position": False, "senses_position": False, "properties": "",
+                "manufacturer": "",
+                "product": "",
+                "serial_number": "",
+                "hardware_rev": "",
+                "firmware_rev": "",
+                "firmware_date": "",
+                "has_calibration": False,
+                "controls_grip": False,
+                "senses_grip": False,
+                "reverses_grip": False,
+                "controls_force": False,
+                "senses_force": False,
+                "controls_position": False,
+                "senses_position": False,
+                "properties": "",
             }
             return {"id": self.id, "ui_type": self.UI_TYPE, **defaults, **self.PROPERTIES}
 
@@ -228,8 +252,10 @@ class GripperProtocol:
         if not bad:
             return None
         listed = shown(sorted(bad)[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
-        return (f"ignored parameters {listed}: each must be one of {sorted(ranges)} with a finite number "
-                f"(clipped to its range)")
+        return (
+            f"ignored parameters {listed}: each must be one of {sorted(ranges)} with a finite number "
+            f"(clipped to its range)"
+        )
 
     def _note(self, message: str) -> None:
         self.last_reason = message
@@ -258,11 +284,20 @@ class GripperProtocol:
     _cmd_set = _cmd_prepare_to_grip = _cmd_grip = _unsupported
 
 
-_ELECTRIC_RANGES = {"velocity": (0.0, 100.0), "moving_force": (0.0, 100.0),
-                    "holding_force": (0.0, 100.0), "dead_zone": (0.0, 100.0)}
+_ELECTRIC_RANGES = {
+    "velocity": (0.0, 100.0),
+    "moving_force": (0.0, 100.0),
+    "holding_force": (0.0, 100.0),
+    "dead_zone": (0.0, 100.0),
+}
 _SUCTION_RANGES = {"vacuum_sensor_threshold": (0.0, 100.0), "blow_off_seconds": (0.0, 10.0)}
-_FIRMWARE = {"manufacturer": "Rethink Robotics", "serial_number": "3712199347", "hardware_rev": "2",
-             "firmware_rev": "3.0.0 5.5", "firmware_date": "2014/7/24 18:30:00"}
+_FIRMWARE = {
+    "manufacturer": "Rethink Robotics",
+    "serial_number": "3712199347",
+    "hardware_rev": "2",
+    "firmware_rev": "3.0.0 5.5",
+    "firmware_date": "2014/7/24 18:30:00",
+}
 
 
 class NoGripperProtocol(GripperProtocol):
@@ -291,8 +326,19 @@ class NoGripperProtocol(GripperProtocol):
         serialised would fail there, in the main loop. A bad field is ignored with a reason.
         """
         with self._lock:
-            for name in ("id", "enabled", "calibrated", "ready", "moving", "gripping", "missed", "error",
-                         "reverse", "position", "force"):
+            for name in (
+                "id",
+                "enabled",
+                "calibrated",
+                "ready",
+                "moving",
+                "gripping",
+                "missed",
+                "error",
+                "reverse",
+                "position",
+                "force",
+            ):
                 if name not in fields:
                     continue
                 value = fields[name]
@@ -302,10 +348,15 @@ class NoGripperProtocol(GripperProtocol):
                         self._note(f"set_state: ignored {name} {shown(value)}: use a finite number")
                         continue
                     setattr(self, name, x)
-                elif isinstance(value, bool) or not isinstance(value, int) or \
-                        not 0 <= value <= (2 ** 32 - 1 if name == "id" else 255):
-                    self._note(f"set_state: ignored {name} {shown(value)}: use a whole number "
-                               f"{'0..4294967295' if name == 'id' else '0..255'}")
+                elif (
+                    isinstance(value, bool)
+                    or not isinstance(value, int)
+                    or not 0 <= value <= (2**32 - 1 if name == "id" else 255)
+                ):
+                    self._note(
+                        f"set_state: ignored {name} {shown(value)}: use a whole number "
+                        f"{'0..4294967295' if name == 'id' else '0..255'}"
+                    )
                 else:
                     setattr(self, name, value)
             if "state" in fields:
@@ -319,7 +370,7 @@ class NoGripperProtocol(GripperProtocol):
         with self._lock:
             if "id" in fields:
                 value = fields["id"]
-                if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 2 ** 32 - 1:
+                if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 2**32 - 1:
                     self.id = value
                 else:
                     self._note(f"set_properties: ignored id {shown(value)}: use a whole number 0..4294967295")
@@ -347,7 +398,10 @@ from .gripper_suction import SuctionGripperProtocol  # noqa: E402
 def make_gripper_protocol(kind: str) -> GripperProtocol:
     """Protocol object for a ``robot_model.GripperKind``: "electric", "suction" or "none"."""
     kinds: dict[str, type[GripperProtocol]] = {
-        "electric": ElectricGripperProtocol, "suction": SuctionGripperProtocol, "none": NoGripperProtocol}
+        "electric": ElectricGripperProtocol,
+        "suction": SuctionGripperProtocol,
+        "none": NoGripperProtocol,
+    }
     if kind not in kinds:
         raise ValueError(f"unknown gripper kind {kind!r}; expected one of {sorted(kinds)}")
     return kinds[kind]()

@@ -31,8 +31,13 @@ class SuctionGripperProtocol(GripperProtocol):
 
     UI_TYPE = 1
     DEFAULT_ID = 65537
-    PROPERTIES = {**_FIRMWARE, "product": "Vacuum Gripper", "serial_number": "3712199346",
-                  "controls_grip": True, "senses_grip": True}
+    PROPERTIES = {
+        **_FIRMWARE,
+        "product": "Vacuum Gripper",
+        "serial_number": "3712199346",
+        "controls_grip": True,
+        "senses_grip": True,
+    }
 
     def __init__(self, hardware_id: int | None = None) -> None:
         super().__init__(hardware_id)
@@ -112,5 +117,11 @@ class SuctionGripperProtocol(GripperProtocol):
         return SuctionRequest(on=self.sucking, blow=self.blowing)
 
     def _state_json(self) -> str:
-        return json.dumps({"vacuum sensor": self.vacuum_sensor, "vacuum": self.vacuum,
-                           "blowing": self.blowing, "sucking": self.sucking})
+        return json.dumps(
+            {
+                "vacuum sensor": self.vacuum_sensor,
+                "vacuum": self.vacuum,
+                "blowing": self.blowing,
+                "sucking": self.sucking,
+            }
+        )

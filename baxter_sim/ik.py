@@ -87,9 +87,16 @@ class IKSolver:
         iterations: ``maxNumIterations`` of each pybullet IK call.
     """
 
-    def __init__(self, urdf_path: str | os.PathLike[str], *, client: BulletClient | None = None,
-                 position_tolerance: float = 1e-3, orientation_tolerance: float = 0.01,
-                 rounds: int = 8, iterations: int = 25) -> None:
+    def __init__(
+        self,
+        urdf_path: str | os.PathLike[str],
+        *,
+        client: BulletClient | None = None,
+        position_tolerance: float = 1e-3,
+        orientation_tolerance: float = 0.01,
+        rounds: int = 8,
+        iterations: int = 25,
+    ) -> None:
         self._own_client = client is None
         self._p = BulletClient(connection_mode=pybullet.DIRECT) if client is None else client
         self.position_tolerance = position_tolerance
@@ -132,8 +139,9 @@ class IKSolver:
 
     # -- public API --------------------------------------------------------------------------
 
-    def fk(self, side: str, joints: Mapping[str, float]) -> tuple[tuple[float, float, float],
-                                                                 tuple[float, float, float, float]]:
+    def fk(
+        self, side: str, joints: Mapping[str, float]
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
         """Pose of ``<side>_gripper`` in ``base`` (position, quaternion xyzw) for 7 arm angles."""
         names = arm_joint_names(side)
         missing = [n for n in names if n not in joints]
@@ -144,9 +152,15 @@ class IKSolver:
         qx, qy, qz, qw = (float(v) for v in quat)
         return (x, y, z), (qx, qy, qz, qw)
 
-    def solve(self, side: str, position: Sequence[float], orientation_xyzw: Sequence[float],
-              seed_mode: int = SEED_AUTO, user_seed: Mapping[str, float] | None = None,
-              current: Mapping[str, float] | None = None) -> IKResult:
+    def solve(
+        self,
+        side: str,
+        position: Sequence[float],
+        orientation_xyzw: Sequence[float],
+        seed_mode: int = SEED_AUTO,
+        user_seed: Mapping[str, float] | None = None,
+        current: Mapping[str, float] | None = None,
+    ) -> IKResult:
         """Solve one pose of the SDK's ``SolvePositionIK`` request.
 
         Args:
@@ -244,8 +258,14 @@ class IKSolver:
         for _ in range(self._rounds):
             self._fk(side, q)  # pybullet IK starts from the body's current joint state
             sol = self._p.calculateInverseKinematics(
-                self._body, self._tip[side], tp.tolist(), tq.tolist(), jointDamping=self._damping,
-                maxNumIterations=self._iterations, residualThreshold=1e-6)
+                self._body,
+                self._tip[side],
+                tp.tolist(),
+                tq.tolist(),
+                jointDamping=self._damping,
+                maxNumIterations=self._iterations,
+                residualThreshold=1e-6,
+            )
             q = _into_limits(np.array([sol[d] for d in dofs]))
             dp, dq = self._errors(side, q, tp, tq)
             if dp <= self.position_tolerance and dq <= self.orientation_tolerance:

@@ -80,8 +80,12 @@ class _Request:
 class IKWorker:
     """Owns the solver process and the dispatcher thread; :meth:`submit` is thread-safe."""
 
-    def __init__(self, urdf_path: str | os.PathLike[str], budget: float = REQUEST_BUDGET_S,
-                 log: Callable[[str], None] = lambda text: print(text, file=sys.stderr)) -> None:
+    def __init__(
+        self,
+        urdf_path: str | os.PathLike[str],
+        budget: float = REQUEST_BUDGET_S,
+        log: Callable[[str], None] = lambda text: print(text, file=sys.stderr),
+    ) -> None:
         self._urdf = str(urdf_path)
         self.budget = budget
         self._log = log
@@ -96,8 +100,7 @@ class IKWorker:
 
     # -- clients --------------------------------------------------------------------------------
 
-    def submit(self, side: str, tasks: list[Optional[PoseTask]], seed_mode: int,
-               current: dict[str, float]) -> Future:
+    def submit(self, side: str, tasks: list[Optional[PoseTask]], seed_mode: int, current: dict[str, float]) -> Future:
         """Queue a request; its future gives one :class:`PoseResult` per task, within the budget."""
         fut: Future = Future()
         req = _Request(side, list(tasks), int(seed_mode), dict(current), time.monotonic() + self.budget, fut)
@@ -153,15 +156,28 @@ class IKWorker:
     def _finish(self, req: _Request, why: str) -> None:
         left = len(req.tasks) - len(req.results)
         if left and why:
-            self._log(f"baxter_sim IK: {left} of {len(req.tasks)} pose(s) of a {req.side} request answered invalid "
-                      f"unsolved: {why} (at most {MAX_POSES} poses and {self.budget:.1f} s per request)")
+            self._log(
+                f"baxter_sim IK: {left} of {len(req.tasks)} pose(s) of a {req.side} request answered invalid "
+                f"unsolved: {why} (at most {MAX_POSES} poses and {self.budget:.1f} s per request)"
+            )
         req.results.extend([INVALID] * left)
         if not req.future.done():
             req.future.set_result(req.results)
 
     def _solve(self, req: _Request, task: PoseTask) -> PoseResult:
-        line = json.dumps({"side": req.side, "position": task.position, "orientation": task.orientation,
-                           "seed_mode": req.seed_mode, "seed": task.seed, "current": req.current}) + "\n"
+        line = (
+            json.dumps(
+                {
+                    "side": req.side,
+                    "position": task.position,
+                    "orientation": task.orientation,
+                    "seed_mode": req.seed_mode,
+                    "seed": task.seed,
+                    "current": req.current,
+                }
+            )
+            + "\n"
+        )
         try:
             if self._proc is None:
                 self._start()
@@ -173,18 +189,26 @@ class IKWorker:
                 self._log(f"baxter_sim IK: the solver failed on a pose ({answer['error']}); answered invalid")
                 return INVALID
             valid = bool(answer["valid"])
-            return PoseResult(valid, dict(answer["joints"]) if valid else {}, int(answer["result_type"]) if valid else 0)
+            return PoseResult(
+                valid, dict(answer["joints"]) if valid else {}, int(answer["result_type"]) if valid else 0
+            )
         except (OSError, ValueError, KeyError, TypeError, RuntimeError) as e:
-            self._log(f"baxter_sim IK: the solver process failed ({type(e).__name__}: {e}); restarting it, "
-                      "the pose is answered invalid")
+            self._log(
+                f"baxter_sim IK: the solver process failed ({type(e).__name__}: {e}); restarting it, "
+                "the pose is answered invalid"
+            )
             self._stop_child()
             return INVALID
 
     # -- the child process ----------------------------------------------------------------------
 
     def _start(self) -> None:
-        proc = subprocess.Popen([sys.executable, "-m", "baxter_sim.ik_worker", self._urdf],
-                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, close_fds=True)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "baxter_sim.ik_worker", self._urdf],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            close_fds=True,
+        )
         self._proc, self._out = proc, proc.stdout
         try:
             hello = self._read(START_TIMEOUT_S)
@@ -238,8 +262,14 @@ def _child(urdf_path: str) -> None:
     for raw in sys.stdin.buffer:
         try:
             r = json.loads(raw)
-            res = solver.solve(r["side"], r["position"], r["orientation"], seed_mode=int(r["seed_mode"]),
-                               user_seed=r["seed"], current=r["current"])
+            res = solver.solve(
+                r["side"],
+                r["position"],
+                r["orientation"],
+                seed_mode=int(r["seed_mode"]),
+                user_seed=r["seed"],
+                current=r["current"],
+            )
             answer: dict[str, Any] = {"valid": res.valid, "joints": res.joints, "result_type": res.result_type}
         except Exception as e:  # one bad pose must not end the solver
             answer = {"error": f"{type(e).__name__}: {e}"}

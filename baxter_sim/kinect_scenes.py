@@ -29,11 +29,13 @@ from .world import SimWorld
 #: What may be put on each type, the inverse of the types' ``stackable_on`` (B.5): BASE carries
 #: BASE, CUBE and ROOF; CUBE carries CUBE and ROOF; nothing goes on a ROOF.
 CAN_CARRY: dict[str, tuple[str, ...]] = {
-    below: tuple(t.name for t in OBJECT_TYPES.values() if below.lower() in t.stackable_on) for below in OBJECT_TYPES}
+    below: tuple(t.name for t in OBJECT_TYPES.values() if below.lower() in t.stackable_on) for below in OBJECT_TYPES
+}
 
 
-def random_scene(seed: int, empty_p: float = 0.25, max_height: int = 3, yaw: float = 0.3,
-                 jitter: float = 0.01) -> dict[str, Any]:
+def random_scene(
+    seed: int, empty_p: float = 0.25, max_height: int = 3, yaw: float = 0.3, jitter: float = 0.01
+) -> dict[str, Any]:
     """A scene mapping (see :mod:`baxter_sim.scene`) with random stacks on posA/posB/posC/posM."""
     rng = np.random.default_rng(seed)
     objects: list[dict[str, Any]] = []
@@ -83,14 +85,20 @@ def ground_truth(world: SimWorld, cfg: PerceptionConfig | None = None) -> Truth:
     objects = {n: (o.type.lower() if o.type.lower() in cfg.type_table else "unknown") for n, o in objs.items()}
     objects.update({p[0]: POSITION for p in cfg.positions})
     bodies = {n: Body(tuple(map(float, o.position)), float(o.dims[2])) for n, o in objs.items()}  # type: ignore[arg-type]
-    atoms = set(on_clear_atoms(bodies, {n: (x, y) for n, x, y in cfg.positions}, world.scene.table.top_z,
-                               on_radius=cfg.on_distance))
+    atoms = set(
+        on_clear_atoms(
+            bodies, {n: (x, y) for n, x, y in cfg.positions}, world.scene.table.top_z, on_radius=cfg.on_distance
+        )
+    )
     atoms |= property_atoms(objects, cfg)
     return Truth(State(objects, frozenset(atoms)), {n: tuple(map(float, o.position)) for n, o in objs.items()})  # type: ignore[misc]
 
 
-def match_names(perceived: dict[str, tuple[float, float, float]], truth: dict[str, tuple[float, float, float]],
-                max_dist: float = 0.03) -> dict[str, str]:
+def match_names(
+    perceived: dict[str, tuple[float, float, float]],
+    truth: dict[str, tuple[float, float, float]],
+    max_dist: float = 0.03,
+) -> dict[str, str]:
     """Perceived object name → ground-truth name, greedily by nearest centre (within ``max_dist``)."""
     pairs = sorted((math.dist(p, t), pn, tn) for pn, p in perceived.items() for tn, t in truth.items())
     out: dict[str, str] = {}
@@ -105,5 +113,7 @@ def match_names(perceived: dict[str, tuple[float, float, float]], truth: dict[st
 def rename_state(state: State, mapping: dict[str, str]) -> State:
     """``state`` with object names replaced by ``mapping`` (others kept)."""
     m = lambda n: mapping.get(n, n)  # noqa: E731
-    return State({m(n): t for n, t in state.objects.items()},
-                 frozenset(Atom(a.predicate, tuple(m(x) for x in a.args)) for a in state.atoms))
+    return State(
+        {m(n): t for n, t in state.objects.items()},
+        frozenset(Atom(a.predicate, tuple(m(x) for x in a.args)) for a in state.atoms),
+    )

@@ -65,18 +65,28 @@ class SimNode:
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}
         self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate, sync_publish=cfg.sim_time)
-        self.grippers = GripperBridge(self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper},
-                                      sync_publish=cfg.sim_time)
+        self.grippers = GripperBridge(
+            self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper}, sync_publish=cfg.sim_time
+        )
         self.ik = IKServer(self.urdf_path, lambda: self.latest_joints)
         self.services = MainThreadServices()
         self.kinect = None
         if cfg.kinect:
             from .ros_kinect import KinectBridge
 
-            self.kinect = KinectBridge(lambda: self.world, cfg.kinect_rate, cfg.kinect_width, cfg.kinect_height,
-                                       cfg.mount(), cfg.kinect_noise, cfg.kinect_seed)
-        rospy.loginfo(f"baxter_sim: scene {cfg.scene}, grippers left={cfg.left_gripper} right={cfg.right_gripper}, "
-                      f"{'sim time' if cfg.sim_time else 'wall clock'}; robot starts disabled")
+            self.kinect = KinectBridge(
+                lambda: self.world,
+                cfg.kinect_rate,
+                cfg.kinect_width,
+                cfg.kinect_height,
+                cfg.mount(),
+                cfg.kinect_noise,
+                cfg.kinect_seed,
+            )
+        rospy.loginfo(
+            f"baxter_sim: scene {cfg.scene}, grippers left={cfg.left_gripper} right={cfg.right_gripper}, "
+            f"{'sim time' if cfg.sim_time else 'wall clock'}; robot starts disabled"
+        )
 
     def _make_world(self) -> Any:
         from .world import SimWorld
@@ -88,13 +98,22 @@ class SimNode:
 
     def ground_truth(self) -> dict:
         """Object poses, contacts and grasps (tests and benchmarks only; perception never reads it)."""
-        objs = {name: {"type": o.type, "position": list(map(float, o.position)),
-                       "orientation": list(map(float, o.orientation_xyzw)), "dims": list(map(float, o.dims))}
-                for name, o in self.world.objects().items()}
-        return {"time": self.world.time, "objects": objs,
-                "contacts": [list(c) for c in self.world.contacts()],
-                "grasped": {s: self.world.grasped(s) for s in SIDES},
-                "joints": self.latest_joints}
+        objs = {
+            name: {
+                "type": o.type,
+                "position": list(map(float, o.position)),
+                "orientation": list(map(float, o.orientation_xyzw)),
+                "dims": list(map(float, o.dims)),
+            }
+            for name, o in self.world.objects().items()
+        }
+        return {
+            "time": self.world.time,
+            "objects": objs,
+            "contacts": [list(c) for c in self.world.contacts()],
+            "grasped": {s: self.world.grasped(s) for s in SIDES},
+            "joints": self.latest_joints,
+        }
 
     def reset(self) -> None:
         """Back to the scene's start: objects, arms at neutral, robot disabled, grippers fresh."""
@@ -115,8 +134,10 @@ class SimNode:
         if any(self.world.grasped(s) == name for s in SIDES):
             raise ValueError(f"{name} is held by a gripper; release it first")
         if not (math.isfinite(x) and math.isfinite(y)) or max(abs(x), abs(y)) > PLACE_LIMIT_M:
-            raise ValueError(f"x and y must be finite numbers within {PLACE_LIMIT_M} m of the robot (metres, base "
-                             f"frame), got ({x}, {y})")
+            raise ValueError(
+                f"x and y must be finite numbers within {PLACE_LIMIT_M} m of the robot (metres, base "
+                f"frame), got ({x}, {y})"
+            )
         dims = self.world.objects()[name].dims
         z = self.scene.table.top_z + dims[2] / 2 + 0.002
         self.client.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1])
@@ -166,8 +187,10 @@ def main(argv: list[str] | None = None) -> None:
         rospy.logfatal(f"baxter_sim: {e}")
         sys.exit(2)
     if cfg.sim_time and not rospy.get_param("/use_sim_time", False):
-        rospy.logwarn("baxter_sim: ~sim_time is true but /use_sim_time is not set; set it before starting "
-                      "other nodes (sim.launch sim_time:=true does)")
+        rospy.logwarn(
+            "baxter_sim: ~sim_time is true but /use_sim_time is not set; set it before starting "
+            "other nodes (sim.launch sim_time:=true does)"
+        )
     from .scene import SceneError
 
     try:

@@ -69,13 +69,18 @@ class SdkBridge:
         q = self._q
         self.pub_state = P("/robot/state", AssemblyState, queue_size=q)
         self.pub_joints = P("/robot/joint_states", JointState, queue_size=q, tcp_nodelay=True)
-        self.pub_endpoint = {s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=q,
-                                  tcp_nodelay=True) for s in SIDES}
+        self.pub_endpoint = {
+            s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=q, tcp_nodelay=True) for s in SIDES
+        }
         self.pub_head = P("/robot/head/head_state", HeadState, queue_size=q)
-        self.pub_io = {n: P(f"/robot/digital_io/{n}/state", DigitalIOState, queue_size=1, latch=True)
-                       for n in IO_INPUTS + IO_OUTPUTS}
-        self.pub_nav = {loc: P(f"/robot/navigators/{loc}_navigator/state", NavigatorState, queue_size=1,
-                               latch=True) for loc in NAVIGATORS}
+        self.pub_io = {
+            n: P(f"/robot/digital_io/{n}/state", DigitalIOState, queue_size=1, latch=True)
+            for n in IO_INPUTS + IO_OUTPUTS
+        }
+        self.pub_nav = {
+            loc: P(f"/robot/navigators/{loc}_navigator/state", NavigatorState, queue_size=1, latch=True)
+            for loc in NAVIGATORS
+        }
 
     def _sub(self, topic: str, typ: type, handler: Handler, **kw: Any) -> None:
         rospy.Subscriber(topic, typ, lambda m, h=handler: self._receive(h, m), **kw)
@@ -93,12 +98,15 @@ class SdkBridge:
         self._sub("/robot/set_super_stop", Empty, lambda m: self.robot.stop())
         self._sub("/robot/joint_state_publish_rate", UInt16, self._on_rate)
         for side in SIDES:
-            self._sub(f"/robot/limb/{side}/joint_command", JointCommand,
-                      lambda m, s=side: self._on_joint_command(s, m), queue_size=10, tcp_nodelay=True)
-            self._sub(f"/robot/limb/{side}/set_speed_ratio", Float64,
-                      lambda m, s=side: self._on_speed_ratio(s, m))
-            self._sub(f"/robot/limb/{side}/joint_command_timeout", Float64,
-                      lambda m, s=side: self._on_timeout(s, m))
+            self._sub(
+                f"/robot/limb/{side}/joint_command",
+                JointCommand,
+                lambda m, s=side: self._on_joint_command(s, m),
+                queue_size=10,
+                tcp_nodelay=True,
+            )
+            self._sub(f"/robot/limb/{side}/set_speed_ratio", Float64, lambda m, s=side: self._on_speed_ratio(s, m))
+            self._sub(f"/robot/limb/{side}/joint_command_timeout", Float64, lambda m, s=side: self._on_timeout(s, m))
         self._sub("/robot/head/command_head_pan", HeadPanCommand, self._on_head_pan)
         self._sub("/robot/head/command_head_nod", Bool, self._on_head_nod)
         self._sub("/robot/digital_io/command", DigitalOutputCommand, self._on_digital_output)
@@ -108,15 +116,17 @@ class SdkBridge:
         """Apply every queued command in arrival order (main thread only)."""
         if self._dropped:
             dropped, self._dropped = self._dropped, 0
-            rospy.logwarn_throttle(1.0, f"baxter_sim: dropped {dropped} command(s): more than {MAX_QUEUED} arrived "
-                                        "within one 10 ms tick")
+            rospy.logwarn_throttle(
+                1.0, f"baxter_sim: dropped {dropped} command(s): more than {MAX_QUEUED} arrived within one 10 ms tick"
+            )
         while self._inbox:
             handler, msg = self._inbox.popleft()
             try:
                 handler(msg)
             except Exception as e:  # a bad message must never stop the simulator
-                rospy.logerr_throttle_identical(1.0, f"baxter_sim: dropped {type(msg).__name__}: "
-                                                     f"{type(e).__name__}: {str(e)[:200]}")
+                rospy.logerr_throttle_identical(
+                    1.0, f"baxter_sim: dropped {type(msg).__name__}: {type(e).__name__}: {str(e)[:200]}"
+                )
         self.world.set_enabled(self.robot.enabled)
 
     def _on_rate(self, msg: UInt16) -> None:
@@ -128,8 +138,11 @@ class SdkBridge:
             rospy.logwarn_throttle_identical(1.0, f"baxter_sim: ignored /robot/limb/{side}/joint_command: {problem}")
             return
         if not self.robot.enabled:
-            rospy.logwarn_throttle(2.0, f"baxter_sim: joint_command on {side} ignored: robot is disabled. "
-                                        "Enable the robot (rostopic pub /robot/set_super_enable std_msgs/Bool true)")
+            rospy.logwarn_throttle(
+                2.0,
+                f"baxter_sim: joint_command on {side} ignored: robot is disabled. "
+                "Enable the robot (rostopic pub /robot/set_super_enable std_msgs/Bool true)",
+            )
             return
         targets = dict(zip(msg.names, msg.command))
         arm = self.world.arm(side)
@@ -144,15 +157,17 @@ class SdkBridge:
 
     def _on_speed_ratio(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data):
-            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: set_speed_ratio on {side} must be finite, "
-                                                  f"got {msg.data}")
+            rospy.logwarn_throttle_identical(
+                1.0, f"baxter_sim: set_speed_ratio on {side} must be finite, got {msg.data}"
+            )
             return
         self.world.arm(side).set_speed_ratio(min(max(msg.data, 0.0), 1.0))
 
     def _on_timeout(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data) or msg.data <= 0:
-            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: joint_command_timeout on {side} must be a "
-                                                  f"finite number > 0 s, got {msg.data}")
+            rospy.logwarn_throttle_identical(
+                1.0, f"baxter_sim: joint_command_timeout on {side} must be a finite number > 0 s, got {msg.data}"
+            )
             return
         self.world.arm(side).set_command_timeout(float(msg.data))
 
@@ -173,8 +188,9 @@ class SdkBridge:
     def _on_digital_output(self, msg: DigitalOutputCommand) -> None:
         if msg.name not in self._outputs:
             name = msg.name if len(msg.name) <= 80 else msg.name[:77] + "..."
-            rospy.logwarn_throttle_identical(1.0, f"baxter_sim: digital_io/command: {name!r} is not an output; "
-                                                  f"outputs are {sorted(self._outputs)}")
+            rospy.logwarn_throttle_identical(
+                1.0, f"baxter_sim: digital_io/command: {name!r} is not an output; outputs are {sorted(self._outputs)}"
+            )
             return
         self._outputs[msg.name] = bool(msg.value)
         self._next_io = 0.0  # publish the change at once
@@ -198,8 +214,9 @@ class SdkBridge:
                 self.pub_endpoint[side].publish(endpoint_msg(self.world.endpoint_state(side), stamp))
         if self.pub_head.get_num_connections():
             pan, turning = self.world.head_state()
-            self.pub_head.publish(HeadState(pan=pan, isTurning=turning, isNodding=self.world.time < self._nod_until,
-                                            isPanEnabled=True))
+            self.pub_head.publish(
+                HeadState(pan=pan, isTurning=turning, isNodding=self.world.time < self._nod_until, isPanEnabled=True)
+            )
         if self.world.time >= self._next_io:
             self._next_io = self.world.time + self._io_period
             self._publish_io()
@@ -212,8 +229,15 @@ class SdkBridge:
             self.pub_io[name].publish(DigitalIOState(state=int(on), isInputOnly=False))
         for loc in NAVIGATORS:
             lights = [self._outputs[f"{loc}_inner_light"], self._outputs[f"{loc}_outer_light"]]
-            self.pub_nav[loc].publish(NavigatorState(button_names=["ok", "back", "show"], buttons=[False] * 3,
-                                                     wheel=0, light_names=["inner", "outer"], lights=lights))
+            self.pub_nav[loc].publish(
+                NavigatorState(
+                    button_names=["ok", "back", "show"],
+                    buttons=[False] * 3,
+                    wheel=0,
+                    light_names=["inner", "outer"],
+                    lights=lights,
+                )
+            )
 
 
 def validate_joint_command(msg: JointCommand, allowed: set[str]) -> str | None:

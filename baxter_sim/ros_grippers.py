@@ -44,15 +44,24 @@ class GripperBridge:
         self.protocols = {s: make_protocol(self.kinds[s]) for s in SIDES}
         self._inbox: collections.deque[tuple[str, EndEffectorCommand]] = collections.deque()
         ns = {s: f"/robot/end_effector/{s}_gripper" for s in SIDES}
-        self.pub_state = {s: rospy.Publisher(f"{ns[s]}/state", EndEffectorState,
-                                          queue_size=None if sync_publish else 10, tcp_nodelay=True)
-                          for s in SIDES}
-        self.pub_props = {s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1,
-                                             latch=True) for s in SIDES}
+        self.pub_state = {
+            s: rospy.Publisher(
+                f"{ns[s]}/state", EndEffectorState, queue_size=None if sync_publish else 10, tcp_nodelay=True
+            )
+            for s in SIDES
+        }
+        self.pub_props = {
+            s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1, latch=True) for s in SIDES
+        }
         self._dropped = 0
         for s in SIDES:
-            rospy.Subscriber(f"{ns[s]}/command", EndEffectorCommand,
-                             lambda m, side=s: self._receive(side, m), queue_size=20, tcp_nodelay=True)
+            rospy.Subscriber(
+                f"{ns[s]}/command",
+                EndEffectorCommand,
+                lambda m, side=s: self._receive(side, m),
+                queue_size=20,
+                tcp_nodelay=True,
+            )
         self._props_sent = False
 
     def _receive(self, side: str, msg: EndEffectorCommand) -> None:
@@ -73,17 +82,26 @@ class GripperBridge:
         """Hand every queued command to its protocol; never raises (main thread only)."""
         if self._dropped:
             dropped, self._dropped = self._dropped, 0
-            rospy.logwarn_throttle(1.0, f"baxter_sim: dropped {dropped} gripper command(s): more than {MAX_QUEUED} "
-                                        "arrived within one tick; send at most 100 per second")
+            rospy.logwarn_throttle(
+                1.0,
+                f"baxter_sim: dropped {dropped} gripper command(s): more than {MAX_QUEUED} "
+                "arrived within one tick; send at most 100 per second",
+            )
         while self._inbox:
             side, m = self._inbox.popleft()
             try:
-                cmd = gp.GripperCommand(id=int(m.id), command=str(m.command), args=str(m.args), sender=str(m.sender),
-                                        sequence=int(m.sequence))
+                cmd = gp.GripperCommand(
+                    id=int(m.id),
+                    command=str(m.command),
+                    args=str(m.args),
+                    sender=str(m.sender),
+                    sequence=int(m.sequence),
+                )
                 self.protocols[side].handle(cmd, now)
             except Exception as e:  # a bad message must never stop the simulator
-                rospy.logerr_throttle_identical(1.0, f"baxter_sim: {side} gripper: dropped a command "
-                                                     f"({type(e).__name__}: {gp.shown(str(e))})")
+                rospy.logerr_throttle_identical(
+                    1.0, f"baxter_sim: {side} gripper: dropped a command ({type(e).__name__}: {gp.shown(str(e))})"
+                )
             # Each distinct reason is logged (a second bad command in the same second was silent
             # with a plain throttle); identical repeats, as the SDK re-sends, once per second.
             for note in self.protocols[side].drain_log():

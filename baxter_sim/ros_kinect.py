@@ -65,8 +65,16 @@ def _tf(parent: str, child: str, pose: Pose, stamp: rospy.Time) -> TransformStam
 class KinectBridge:
     """Publishes the emulated Kinect of a SimWorld (``world()`` gives the current one)."""
 
-    def __init__(self, world: Callable[[], Any], rate: float, width: int, height: int,
-                 mount: tuple[float, float, float, float, float, float], noise: bool, seed: int) -> None:
+    def __init__(
+        self,
+        world: Callable[[], Any],
+        rate: float,
+        width: int,
+        height: int,
+        mount: tuple[float, float, float, float, float, float],
+        noise: bool,
+        seed: int,
+    ) -> None:
         self._world = world
         self.camera = KinectCamera(mount, Intrinsics.kinect(width, height), NoiseModel(enabled=noise, seed=seed))
         self._period = 1.0 / rate if rate > 0 else 0.0
@@ -80,9 +88,13 @@ class KinectBridge:
         self.pub_depth_info = P(DEPTH_INFO_TOPIC, CameraInfo, queue_size=1, latch=True)
         self._static = tf2_ros.StaticTransformBroadcaster()
         now = rospy.Time.now()
-        self._static.sendTransform([_tf("base", "camera_link", mount_pose(mount), now),
-                                    _tf("camera_link", "camera_rgb_frame", CAMERA_LINK_TO_RGB, now),
-                                    _tf("camera_rgb_frame", OPTICAL_FRAME, RGB_TO_OPTICAL, now)])
+        self._static.sendTransform(
+            [
+                _tf("base", "camera_link", mount_pose(mount), now),
+                _tf("camera_link", "camera_rgb_frame", CAMERA_LINK_TO_RGB, now),
+                _tf("camera_rgb_frame", OPTICAL_FRAME, RGB_TO_OPTICAL, now),
+            ]
+        )
         self._srv = rospy.Service(RENDER_SERVICE, Trigger, self._on_render)
 
     def _on_render(self, _req: Any) -> TriggerResponse:
@@ -132,17 +144,26 @@ class KinectBridge:
         cloud.is_bigendian, cloud.point_step, cloud.row_step = False, step, step * k.width
         cloud.data, cloud.is_dense = data, False
         self.pub_cloud.publish(cloud)
-        img = Image(height=k.height, width=k.width, encoding="rgb8", is_bigendian=0, step=3 * k.width,
-                    data=frame.rgb.tobytes())
+        img = Image(
+            height=k.height, width=k.width, encoding="rgb8", is_bigendian=0, step=3 * k.width, data=frame.rgb.tobytes()
+        )
         img.header = cloud.header
         self.pub_rgb.publish(img)
         mm = np.nan_to_num(frame.depth * 1000.0, nan=0.0).clip(0, 65535).astype("<u2")
-        depth = Image(height=k.height, width=k.width, encoding="16UC1", is_bigendian=0, step=2 * k.width,
-                      data=mm.tobytes())
+        depth = Image(
+            height=k.height, width=k.width, encoding="16UC1", is_bigendian=0, step=2 * k.width, data=mm.tobytes()
+        )
         depth.header = cloud.header
         self.pub_depth.publish(depth)
-        info = CameraInfo(height=k.height, width=k.width, distortion_model="plumb_bob", D=[0.0] * 5, K=k.K(),
-                          R=[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0], P=k.P())
+        info = CameraInfo(
+            height=k.height,
+            width=k.width,
+            distortion_model="plumb_bob",
+            D=[0.0] * 5,
+            K=k.K(),
+            R=[1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0],
+            P=k.P(),
+        )
         info.header = cloud.header
         self.pub_rgb_info.publish(info)
         self.pub_depth_info.publish(info)

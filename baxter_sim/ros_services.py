@@ -62,8 +62,11 @@ def ik_tasks(side: str, req: Any, log: Callable[[str], None] = _warn) -> list[Op
             sj = req.seed_angles[i]
             seed = {n: float(v) for n, v in zip(sj.name, sj.position) if n in names and math.isfinite(float(v))}
         p, q = ps.pose.position, ps.pose.orientation
-        tasks.append(PoseTask((float(p.x), float(p.y), float(p.z)), (float(q.x), float(q.y), float(q.z), float(q.w)),
-                              seed or None))
+        tasks.append(
+            PoseTask(
+                (float(p.x), float(p.y), float(p.z)), (float(q.x), float(q.y), float(q.z), float(q.w)), seed or None
+            )
+        )
     return tasks
 
 
@@ -88,14 +91,18 @@ class IKServer:
         self._current = current_joints
         self._log: Callable[[str], None] = _warn
         self.worker = IKWorker(urdf_path, log=_warn)  # RuntimeError: the node must not run without IK
-        self._services = [rospy.Service(IK_SERVICE.format(side=s), SolvePositionIK,
-                                        lambda req, side=s: self._call(side, req)) for s in SIDES]
+        self._services = [
+            rospy.Service(IK_SERVICE.format(side=s), SolvePositionIK, lambda req, side=s: self._call(side, req))
+            for s in SIDES
+        ]
 
     def _call(self, side: str, req: Any) -> SolvePositionIKResponse:
         n = len(req.pose_stamp)
         if n > MAX_POSES:
-            self._log(f"baxter_sim IK: a {side} request with {n} poses answered invalid unsolved: at most {MAX_POSES} "
-                  "poses per request; send them in smaller requests")
+            self._log(
+                f"baxter_sim IK: a {side} request with {n} poses answered invalid unsolved: at most {MAX_POSES} "
+                "poses per request; send them in smaller requests"
+            )
             return ik_response(side, [PoseResult(False)] * n)
         names = arm_joint_names(side)
         current = {k: v for k, v in self._current().items() if k in names}
@@ -142,8 +149,12 @@ class MainThreadServices:
             return self._place_resp(success=False, message=str(e))
         return self._place_resp(success=ok, message=text)
 
-    def serve(self, truth: Callable[[], dict], reset: Callable[[], None],
-              place: Callable[[str, float, float], str] | None = None) -> None:
+    def serve(
+        self,
+        truth: Callable[[], dict],
+        reset: Callable[[], None],
+        place: Callable[[str, float, float], str] | None = None,
+    ) -> None:
         """Answer pending requests (main thread)."""
         while True:
             try:

@@ -72,13 +72,13 @@ MAX_DIM_M = 2.0
 MAX_MASS_KG = 100.0
 MAX_GRAVITY = 100.0
 MAX_JITTER_M = 0.5
-MAX_SEED = 2 ** 31 - 1
+MAX_SEED = 2**31 - 1
 MAX_SCENE_BYTES = 256 * 1024
 
 
 def _show(v: Any, limit: int = 60) -> str:
     """``repr`` of a value from the file, cut short (a message stays one line)."""
-    text = repr(v) if not isinstance(v, int) or abs(v) < 10 ** 30 else f"a {len(str(v))}-digit number"
+    text = repr(v) if not isinstance(v, int) or abs(v) < 10**30 else f"a {len(str(v))}-digit number"
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -200,13 +200,15 @@ def _objects(d: Any, types: Mapping[str, ObjectType], positions: tuple[Position,
             raise SceneError(f"{path}: give exactly one of at/xy/on (got {placements or 'none'})")
         at, xy, on = o.get("at"), None, o.get("on")
         if at is not None and (not isinstance(at, str) or at not in pos_names):
-            raise SceneError(f"{path}.at: {_show(at)} is not a position; use one of {', '.join(pos_names)} or "
-                             "xy: [x, y]")
+            raise SceneError(
+                f"{path}.at: {_show(at)} is not a position; use one of {', '.join(pos_names)} or xy: [x, y]"
+            )
         if "xy" in o:
             xy = _vec(o["xy"], 2, f"{path}.xy")
         if on is not None and (not isinstance(on, str) or on not in [q.name for q in out]):
-            raise SceneError(f"{path}.on: {_show(on)} is not an object listed before this one; list the supporting "
-                             "object first")
+            raise SceneError(
+                f"{path}.on: {_show(on)} is not an object listed before this one; list the supporting object first"
+            )
         col = _color(o["color"], f"{path}.color") if "color" in o else None
         out.append(SceneObject(name, typ, at, xy, on, _num(o.get("yaw", 0.0), f"{path}.yaw"), col))  # type: ignore[arg-type]
     return tuple(out)
@@ -217,8 +219,11 @@ def parse_scene(d: Mapping[str, Any] | None) -> Scene:
 
     Raises :class:`SceneError` naming the offending field (``objects[2].type``) and the fix.
     """
-    d = _map(dict(d) if isinstance(d, Mapping) else {} if d is None else d, "scene",
-             {"table", "positions", "object_types", "objects", "seed", "gravity", "jitter"})
+    d = _map(
+        dict(d) if isinstance(d, Mapping) else {} if d is None else d,
+        "scene",
+        {"table", "positions", "object_types", "objects", "seed", "gravity", "jitter"},
+    )
     seed = d.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
         raise SceneError(f"seed: expected a non-negative integer up to {MAX_SEED}, got {_show(seed)}")
@@ -227,8 +232,15 @@ def parse_scene(d: Mapping[str, Any] | None) -> Scene:
         raise SceneError(f"jitter: must be >= 0 m, got {jitter}")
     types = _types(d.get("object_types", {}))
     positions = _positions(d["positions"]) if "positions" in d else DEFAULT_POSITIONS
-    return Scene(_table(d.get("table", {})), positions, types, _objects(d.get("objects", []), types, positions),
-                 seed, _num(d.get("gravity", -9.81), "gravity", MAX_GRAVITY), jitter)
+    return Scene(
+        _table(d.get("table", {})),
+        positions,
+        types,
+        _objects(d.get("objects", []), types, positions),
+        seed,
+        _num(d.get("gravity", -9.81), "gravity", MAX_GRAVITY),
+        jitter,
+    )
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -21,9 +21,13 @@ Frame = tuple[str, tuple[float, float, float], tuple[float, float, float, float]
 def _rpy_matrix(rpy: Any) -> np.ndarray:
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def _matrix_rpy(m: np.ndarray) -> tuple[float, float, float]:
@@ -110,7 +114,9 @@ def merge_fixed_links(urdf: str, keep: set[str]) -> tuple[str, dict[str, Frame]]
             m = float(inertial.find("mass").get("value"))
             i = inertial.find("inertia")
             g = {k: float(i.get(k, "0")) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-            tensor = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
+            tensor = np.array(
+                [[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]]
+            )
             rot = r @ ir
             acc.setdefault(target, []).append((m, r @ ip + p, rot @ tensor @ rot.T))
         if target == name:
@@ -127,17 +133,25 @@ def merge_fixed_links(urdf: str, keep: set[str]) -> tuple[str, dict[str, Frame]]
             continue  # nothing merged in: keep the original inertial verbatim
         mass = sum(m for m, _, _ in parts)
         com = sum(m * c for m, c, _ in parts) / mass
-        tensor = sum(t + m * (float(np.dot(c - com, c - com)) * np.eye(3) - np.outer(c - com, c - com))
-                     for m, c, t in parts)
+        tensor = sum(
+            t + m * (float(np.dot(c - com, c - com)) * np.eye(3) - np.outer(c - com, c - com)) for m, c, t in parts
+        )
         link = links[target]
         for el in link.findall("inertial"):
             link.remove(el)
         el = ET.SubElement(link, "inertial")
         ET.SubElement(el, "origin", xyz=" ".join(repr(float(v)) for v in com), rpy="0 0 0")
         ET.SubElement(el, "mass", value=repr(float(mass)))
-        ET.SubElement(el, "inertia", ixx=repr(float(tensor[0, 0])), ixy=repr(float(tensor[0, 1])),
-                      ixz=repr(float(tensor[0, 2])), iyy=repr(float(tensor[1, 1])), iyz=repr(float(tensor[1, 2])),
-                      izz=repr(float(tensor[2, 2])))
+        ET.SubElement(
+            el,
+            "inertia",
+            ixx=repr(float(tensor[0, 0])),
+            ixy=repr(float(tensor[0, 1])),
+            ixz=repr(float(tensor[0, 2])),
+            iyy=repr(float(tensor[1, 1])),
+            iyz=repr(float(tensor[1, 2])),
+            izz=repr(float(tensor[2, 2])),
+        )
     for j in joints:
         child, par = j.find("child").get("link"), j.find("parent").get("link")
         if real[child] != child:
@@ -152,5 +166,3 @@ def merge_fixed_links(urdf: str, keep: set[str]) -> tuple[str, dict[str, Frame]]
             root.remove(link)
     frames = {n: (real[n], tuple(float(v) for v in rel[n][1]), _matrix_quat(rel[n][0])) for n in order}
     return ET.tostring(root, encoding="unicode"), frames  # type: ignore[return-value]
-
-

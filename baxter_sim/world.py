@@ -35,6 +35,7 @@ import numpy as np
 import pybullet
 
 from iropro_baxter.core import baxter as rm
+
 from .arm_control import ArmController, ArmOutput
 from .grasp import Claw, FingerFeedback, Suction, SuctionFeedback
 from .scene import ObjectType, Scene, parse_scene
@@ -96,7 +97,7 @@ def _outward(verts: list[list[float]], idx: list[int]) -> list[int]:
     centre = v.mean(axis=0)
     out: list[int] = []
     for k in range(0, len(idx), 3):
-        a, b, c = idx[k:k + 3]
+        a, b, c = idx[k : k + 3]
         n = np.cross(v[b] - v[a], v[c] - v[a])
         out += [a, b, c] if n @ ((v[a] + v[b] + v[c]) / 3 - centre) >= 0 else [a, c, b]
     return out
@@ -107,8 +108,13 @@ class SimWorld:
 
     dt: float = 0.01
 
-    def __init__(self, client: Any, scene: Scene | None = None, robot: rm.RobotConfig = rm.RobotConfig(),
-                 substeps: int = SUBSTEPS) -> None:
+    def __init__(
+        self,
+        client: Any,
+        scene: Scene | None = None,
+        robot: rm.RobotConfig = rm.RobotConfig(),  # noqa: B008 (frozen dataclass: immutable default)
+        substeps: int = SUBSTEPS,
+    ) -> None:
         self.pb = client
         self.scene = scene if scene is not None else parse_scene({})
         self.config = robot
@@ -120,8 +126,12 @@ class SimWorld:
         pb = client
         pb.resetSimulation()
         pb.setGravity(0, 0, self.scene.gravity)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / self.substeps, numSubSteps=0,
-                                     numSolverIterations=30, deterministicOverlappingPairs=1)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.dt / self.substeps,
+            numSubSteps=0,
+            numSolverIterations=30,
+            deterministicOverlappingPairs=1,
+        )
         self._n_sub = self.substeps
         self._load_static()
         urdf, self._frame_of = self._urdf_file(keep_visuals=gui)
@@ -138,7 +148,8 @@ class SimWorld:
                 self._joint_limits[info[1].decode()] = (info[8], info[9])
         # every original URDF link -> (pybullet index, offset position, offset orientation, is identity)
         self._frames: dict[str, tuple[int, Vec3, Quat, bool]] = {
-            name: (self.link_index[host], pos, orn, host == name) for name, (host, pos, orn) in self._frame_of.items()}
+            name: (self.link_index[host], pos, orn, host == name) for name, (host, pos, orn) in self._frame_of.items()
+        }
         self._movable = sorted(self.joint_index.values())
         self._slot = {j: k for k, j in enumerate(self._movable)}
         self.names: dict[int, str] = {}
@@ -155,8 +166,14 @@ class SimWorld:
         for s in rm.SIDES:
             self._reset_joints(self._arm_idx[s], rm.NEUTRAL)
         self.head_target, self.head_setpoint, self.head_speed = 0.0, 0.0, 1.0
-        pb.setJointMotorControl2(self.robot, self.joint_index["head_pan"], pybullet.POSITION_CONTROL,
-                                 targetPosition=0.0, force=50.0, positionGain=ARM_GAIN)
+        pb.setJointMotorControl2(
+            self.robot,
+            self.joint_index["head_pan"],
+            pybullet.POSITION_CONTROL,
+            targetPosition=0.0,
+            force=50.0,
+            positionGain=ARM_GAIN,
+        )
         self.claws: dict[str, Claw] = {}
         self.suctions: dict[str, Suction] = {}
         for s in rm.SIDES:
@@ -166,11 +183,22 @@ class SimWorld:
                 tips = tuple({self._frames[f"{s[0]}_gripper_{f}_finger{t}"][0] for t in ("", "_tip")} for f in "lr")
                 for link in set.union(*tips):
                     pb.changeDynamics(self.robot, link, lateralFriction=1.5)
-                self._reset_joints([self.joint_index[fj[0]], self.joint_index[fj[1]]], (rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL))
-                self.claws[s] = Claw(pb, self.robot, s, (self.joint_index[fj[0]], self.joint_index[fj[1]]),
-                                     tips, self._frames[f"{s}_gripper_base"][0], self.names)  # type: ignore[arg-type]
+                self._reset_joints(
+                    [self.joint_index[fj[0]], self.joint_index[fj[1]]], (rm.FINGER_TRAVEL, -rm.FINGER_TRAVEL)
+                )
+                self.claws[s] = Claw(
+                    pb,
+                    self.robot,
+                    s,
+                    (self.joint_index[fj[0]], self.joint_index[fj[1]]),
+                    tips,
+                    self._frames[f"{s}_gripper_base"][0],
+                    self.names,
+                )  # type: ignore[arg-type]
             elif kind == "suction":
-                self.suctions[s] = Suction(pb, self.robot, s, self.link_index[f"{s}_gripper_base"], self.names, self.types)
+                self.suctions[s] = Suction(
+                    pb, self.robot, s, self.link_index[f"{s}_gripper_base"], self.names, self.types
+                )
         self._claw_slots = {s: [self._slot[j] for j in c.joints] for s, c in self.claws.items()}
         self._js_names = list(rm.ROBOT_JOINT_NAMES) + [n for s in self.claws for n in rm.finger_joint_names(s)]
         self._js_slots = [self._slot.get(self.joint_index.get(n, -1)) for n in self._js_names]
@@ -353,8 +381,16 @@ class SimWorld:
             vel += v
             force += self._arm_effort[s]
         n = len(idx)
-        self._pb_motors(self.robot, idx, pybullet.POSITION_CONTROL, targetPositions=pos, targetVelocities=vel,
-                        forces=force, positionGains=[ARM_GAIN] * n, velocityGains=[1.0] * n)
+        self._pb_motors(
+            self.robot,
+            idx,
+            pybullet.POSITION_CONTROL,
+            targetPositions=pos,
+            targetVelocities=vel,
+            forces=force,
+            positionGains=[ARM_GAIN] * n,
+            velocityGains=[1.0] * n,
+        )
 
     def _gravity_torques(self) -> np.ndarray:
         zeros = [0.0] * len(self._q)
@@ -384,8 +420,14 @@ class SimWorld:
         if self.head_setpoint != self.head_target:
             step = HEAD_MAX_SPEED * self.head_speed * self.dt
             self.head_setpoint += float(np.clip(self.head_target - self.head_setpoint, -step, step))
-            self.pb.setJointMotorControl2(self.robot, self.joint_index["head_pan"], pybullet.POSITION_CONTROL,
-                                          targetPosition=self.head_setpoint, force=50.0, positionGain=ARM_GAIN)
+            self.pb.setJointMotorControl2(
+                self.robot,
+                self.joint_index["head_pan"],
+                pybullet.POSITION_CONTROL,
+                targetPosition=self.head_setpoint,
+                force=50.0,
+                positionGain=ARM_GAIN,
+            )
         if torques:
             for _ in range(n):
                 g = self._gravity_torques()
@@ -442,8 +484,11 @@ class SimWorld:
                 # the frame's velocity is that of a point of the host link: v_com + w x (p - com)
                 c = ls[0]
                 r = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
-                lin = (lin[0] + ang[1] * r[2] - ang[2] * r[1], lin[1] + ang[2] * r[0] - ang[0] * r[2],
-                       lin[2] + ang[0] * r[1] - ang[1] * r[0])
+                lin = (
+                    lin[0] + ang[1] * r[2] - ang[2] * r[1],
+                    lin[1] + ang[2] * r[0] - ang[0] * r[2],
+                    lin[2] + ang[0] * r[1] - ang[1] * r[0],
+                )
         if velocity:
             return tuple(p), tuple(o), tuple(lin), tuple(ang)
         return tuple(p), tuple(o)

@@ -75,8 +75,11 @@ class Client:
         self.page.goto(url)
         self.page.get_by_role("button", name="STOP").wait_for(timeout=60_000)
         self.t_panel = time.monotonic() - t0
-        self.page.wait_for_function("() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
-                                    ".some(n => n.endsWith('/left_upper_shoulder'))", timeout=180_000)
+        self.page.wait_for_function(
+            "() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
+            ".some(n => n.endsWith('/left_upper_shoulder'))",
+            timeout=180_000,
+        )
         self.t_robot = time.monotonic() - t0
 
     def _on_ws(self, ws) -> None:  # type: ignore[no-untyped-def]
@@ -92,14 +95,17 @@ class Client:
 
 
 def _drive(env: dict[str, str]) -> subprocess.Popen:
-    code = ("import math, rospy\nfrom iropro_baxter.robot import Limb, Robot\nrospy.init_node('bench_gui_drive')\n"
-            "Robot().enable(timeout=30.0)\nlimbs = [Limb(s, timeout=30.0) for s in ('left', 'right')]\n"
-            "k = 0\nrate = rospy.Rate(20)\nwhile not rospy.is_shutdown():\n    k += 1\n    a = 0.5 * math.sin(k / 20.0)\n"
-            "    for l in limbs:\n        g = 1 if l.side == 'left' else -1\n"
-            "        l.set_joint_positions({l.side + '_s0': g * a, l.side + '_e1': 1.0 + a, l.side + '_w1': 0.8 - a})\n"
-            "    rate.sleep()\n")
-    return subprocess.Popen([sys.executable, "-c", code], env=env, cwd=str(ROOT),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    code = (
+        "import math, rospy\nfrom iropro_baxter.robot import Limb, Robot\nrospy.init_node('bench_gui_drive')\n"
+        "Robot().enable(timeout=30.0)\nlimbs = [Limb(s, timeout=30.0) for s in ('left', 'right')]\n"
+        "k = 0\nrate = rospy.Rate(20)\nwhile not rospy.is_shutdown():\n    k += 1\n    a = 0.5 * math.sin(k / 20.0)\n"
+        "    for l in limbs:\n        g = 1 if l.side == 'left' else -1\n"
+        "        l.set_joint_positions({l.side + '_s0': g * a, l.side + '_e1': 1.0 + a, l.side + '_w1': 0.8 - a})\n"
+        "    rate.sleep()\n"
+    )
+    return subprocess.Popen(
+        [sys.executable, "-c", code], env=env, cwd=str(ROOT), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
 
 
 MESHES = "light"  # --robot-meshes
@@ -123,8 +129,8 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
             import rospy
             from sensor_msgs.msg import JointState
 
-            from iropro_testbed.rosproc import PrivateMaster, first_message, wait_until
             from iropro_gui.ros_link import RosLink
+            from iropro_testbed.rosproc import PrivateMaster, first_message, wait_until
 
             master = PrivateMaster(Path(tmp.name))
             master.__enter__()
@@ -140,10 +146,12 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
             drv = _drive(master.env)
             cleanup.insert(0, drv.terminate)
             stamps: list[float] = []
-            sub = rospy.Subscriber("/robot/joint_states", JointState, lambda m: stamps.append(time.monotonic()),
-                                   queue_size=100)
+            sub = rospy.Subscriber(
+                "/robot/joint_states", JointState, lambda m: stamps.append(time.monotonic()), queue_size=100
+            )
             wait_until(lambda: first_message("/robot/joint_states", JointState, 0.5) is not None, 60.0, "joint states")
         else:
+
             def publish() -> None:  # 100 Hz, like /robot/joint_states
                 t0 = time.monotonic()
                 while not stop.is_set():
@@ -177,8 +185,12 @@ def measure(seconds: float, source: str) -> list[tuple[str, str]]:
                 rows.append(("/robot/joint_states arriving at the GUI process", f"{len(stamps) / dt:.1f} Hz"))
             rows.append(("joint updates pushed by the GUI server (render thread)", f"{pushes / dt:.1f} Hz"))
             for c, (applied, raf) in zip(clients, results):
-                rows.append((f"client {c.index}: websocket frames received", f"{c.frames / dt:.1f} Hz "
-                             f"({c.bytes / dt / 1024:.0f} KiB/s)"))
+                rows.append(
+                    (
+                        f"client {c.index}: websocket frames received",
+                        f"{c.frames / dt:.1f} Hz ({c.bytes / dt / 1024:.0f} KiB/s)",
+                    )
+                )
                 rows.append((f"client {c.index}: joint updates applied in the page", f"{applied:.1f} Hz"))
                 rows.append((f"client {c.index}: render frame rate (rAF, software WebGL)", f"{raf:.1f} fps"))
                 rows.append((f"client {c.index}: connected at the end", "yes" if c.connected() else "NO"))

@@ -92,9 +92,9 @@ class Client:
 def teach(app, ctl) -> str:  # type: ignore[no-untyped-def]
     """Teach base1 posA → posM with the right (suction) arm through the controller, as the tab does."""
     from iropro_baxter.core.geometry import top_down
-    from iropro_testbed.sim_tools import ground_truth
     from iropro_baxter.core.tabletop import TABLE
     from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
+    from iropro_testbed.sim_tools import ground_truth
 
     ed, q = ctl.actions_ed, top_down(0.0)
 
@@ -126,14 +126,14 @@ def teach(app, ctl) -> str:  # type: ignore[no-untyped-def]
 def run(executions: int, n_clients: int, robot_model: bool, viewport: tuple[int, int]) -> None:
     import rospy
     import rosservice
+    import simfixtures
     from playwright.sync_api import sync_playwright
 
-    import simfixtures
-    from iropro_testbed.sim_tools import ground_truth
-    from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
-    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
     from iropro_gui.app import GuiApp, GuiConfig, attach_panels, build_controller
     from iropro_gui.ros_link import RosLink
+    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
+    from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
+    from iropro_testbed.sim_tools import ground_truth
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_gui_load_"))
     (tmp / "scene.yaml").write_text(SCENE)
@@ -189,8 +189,14 @@ def run(executions: int, n_clients: int, robot_model: bool, viewport: tuple[int,
                     gt = ground_truth()["objects"]["base1"]["position"]
                     off = math.dist(gt[:2], DEFAULT_POSITIONS[target])
                     ok = ok_solve and job.result is True and off < 0.03
-                    why = "" if ok else (f"{job.state} {job.error} {ctl.message('execution')}".strip()[:120]
-                                         + f"; base {100 * off:.1f} cm from {target}")
+                    why = (
+                        ""
+                        if ok
+                        else (
+                            f"{job.state} {job.error} {ctl.message('execution')}".strip()[:120]
+                            + f"; base {100 * off:.1f} cm from {target}"
+                        )
+                    )
                     want = ["Robot: connected, enabled", f"Executing plan {k + 1}: {job.state}"]
                     tc = time.monotonic()
                     seen = [c.shows(*want) for c in clients]
@@ -198,11 +204,28 @@ def run(executions: int, n_clients: int, robot_model: bool, viewport: tuple[int,
                         time.sleep(0.2)  # how long until every page shows the server's state
                         seen = [c.shows(*want) for c in clients]
                     lag = time.monotonic() - tc
-                    rows.append((k + 1, target, len(lines), t_solve, t_exec, s_exec, ok,
-                                 sum(s[0] for s in seen), sum(s[1] for s in seen), lag, why))
-                    print(f"execution {k + 1}/{executions}: {'ok' if ok else 'FAILED'} in {t_exec:.1f} s "
-                          f"(sim {s_exec:.1f} s); clients connected {rows[-1][7]}/{n_clients}, consistent "
-                          f"{rows[-1][8]}/{n_clients}", file=sys.stderr, flush=True)
+                    rows.append(
+                        (
+                            k + 1,
+                            target,
+                            len(lines),
+                            t_solve,
+                            t_exec,
+                            s_exec,
+                            ok,
+                            sum(s[0] for s in seen),
+                            sum(s[1] for s in seen),
+                            lag,
+                            why,
+                        )
+                    )
+                    print(
+                        f"execution {k + 1}/{executions}: {'ok' if ok else 'FAILED'} in {t_exec:.1f} s "
+                        f"(sim {s_exec:.1f} s); clients connected {rows[-1][7]}/{n_clients}, consistent "
+                        f"{rows[-1][8]}/{n_clients}",
+                        file=sys.stderr,
+                        flush=True,
+                    )
                 wall, cpu = time.monotonic() - w0, stats.cpu() - cpu0
                 fps = [(c.frames - f0) / wall for c, f0 in zip(clients, frames0)]
                 for c in clients:
@@ -216,32 +239,47 @@ def run(executions: int, n_clients: int, robot_model: bool, viewport: tuple[int,
             per.stop()
             sim.stop()
     shutil.rmtree(tmp, ignore_errors=True)  # kept (with the ROS logs) only when the run failed
-    print("| # | goal | plan steps | detect+solve s | execute s (wall) | execute s (sim) | ok | clients connected | "
-          "clients consistent | all pages updated after |\n|---|---|---|---|---|---|---|---|---|---|")
+    print(
+        "| # | goal | plan steps | detect+solve s | execute s (wall) | execute s (sim) | ok | clients connected | "
+        "clients consistent | all pages updated after |\n|---|---|---|---|---|---|---|---|---|---|"
+    )
     for r in rows:
-        print(f"| {r[0]} | base → {r[1]} | {r[2]} | {r[3]:.1f} | {r[4]:.1f} | {r[5]:.1f} | "
-              f"{'yes' if r[6] else 'NO: ' + r[10]} | {r[7]}/{n_clients} | {r[8]}/{n_clients} | {r[9]:.1f} s |")
+        print(
+            f"| {r[0]} | base → {r[1]} | {r[2]} | {r[3]:.1f} | {r[4]:.1f} | {r[5]:.1f} | "
+            f"{'yes' if r[6] else 'NO: ' + r[10]} | {r[7]}/{n_clients} | {r[8]}/{n_clients} | {r[9]:.1f} s |"
+        )
     ex = sorted(r[4] for r in rows)
     print("\n| summary | value |\n|---|---|")
     print(f"| executions ok | {sum(r[6] for r in rows)}/{len(rows)} |")
-    print(f"| execution time (wall) median / p95 / max | {statistics.median(ex):.1f} / "
-          f"{ex[min(len(ex) - 1, int(0.95 * len(ex)))]:.1f} / {ex[-1]:.1f} s |")
+    print(
+        f"| execution time (wall) median / p95 / max | {statistics.median(ex):.1f} / "
+        f"{ex[min(len(ex) - 1, int(0.95 * len(ex)))]:.1f} / {ex[-1]:.1f} s |"
+    )
     print(f"| clients connected after every execution | {all(r[7] == n_clients for r in rows)} |")
-    print(f"| clients consistent with the server after every execution | {all(r[8] == n_clients for r in rows)} "
-          f"(all pages updated within {max(r[9] for r in rows):.1f} s, median {statistics.median(r[9] for r in rows):.1f} s) |")
+    print(
+        f"| clients consistent with the server after every execution | {all(r[8] == n_clients for r in rows)} "
+        f"(all pages updated within {max(r[9] for r in rows):.1f} s, median {statistics.median(r[9] for r in rows):.1f} s) |"
+    )
     print(f"| websocket frames per client (mean over the run) | {', '.join(f'{f:.1f}' for f in fps)} Hz |")
     print(f"| GUI process CPU (whole process, incl. rospy, planner client) | {100 * cpu / wall:.0f} % of one core |")
-    print(f"| GUI process RSS start / peak / end | {stats.rss[0]:.0f} / {max(stats.rss):.0f} / {stats.rss[-1]:.0f} MiB |")
-    print(f"| run | {len(rows)} executions, {n_clients} clients, {wall:.0f} s, robot model "
-          f"{'on' if robot_model else 'off'}, viewport {viewport[0]}x{viewport[1]} |")
+    print(
+        f"| GUI process RSS start / peak / end | {stats.rss[0]:.0f} / {max(stats.rss):.0f} / {stats.rss[-1]:.0f} MiB |"
+    )
+    print(
+        f"| run | {len(rows)} executions, {n_clients} clients, {wall:.0f} s, robot model "
+        f"{'on' if robot_model else 'off'}, viewport {viewport[0]}x{viewport[1]} |"
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--executions", type=int, default=20)
     ap.add_argument("--clients", type=int, default=5)
-    ap.add_argument("--no-robot-model", action="store_true",
-                    help="no Baxter meshes in the pages (software WebGL on a small machine)")
+    ap.add_argument(
+        "--no-robot-model",
+        action="store_true",
+        help="no Baxter meshes in the pages (software WebGL on a small machine)",
+    )
     ap.add_argument("--viewport", default="320x240")
     a = ap.parse_args()
     if chrome_path() is None:

@@ -62,8 +62,10 @@ def main() -> None:
                 times.append(time.perf_counter() - t)
                 ok += res.valid
             ms = np.array(times) * 1e3
-            print(f"{scenario:<14} {side:<6} {args.n:>5} {np.median(ms):>8.2f} {np.percentile(ms, 95):>8.2f} "
-                  f"{ms.max():>8.2f} {ok / args.n:>8.1%}")
+            print(
+                f"{scenario:<14} {side:<6} {args.n:>5} {np.median(ms):>8.2f} {np.percentile(ms, 95):>8.2f} "
+                f"{ms.max():>8.2f} {ok / args.n:>8.1%}"
+            )
     solver.close()
 
 

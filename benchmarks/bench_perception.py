@@ -53,11 +53,16 @@ def run(n: int, noise: bool, width: int, height: int) -> dict[str, float]:
             errs.append(1000.0 * math.dist(objs[pn], truth.centers[tn]))
         total_objs += len(truth.centers)
         w.pb.disconnect()
-    return {"exact": 100.0 * exact / n, "types": 100.0 * typed / max(total_objs, 1),
-            "err_mean": float(np.mean(errs)), "err_p95": float(np.percentile(errs, 95)),
-            "render": 1000 * float(np.median(t_render)), "seg": 1000 * float(np.median(t_seg)),
-            "inf": 1000 * float(np.median(t_inf)),
-            "detect": 1000 * float(np.median(np.add(t_render, np.add(t_seg, t_inf))))}
+    return {
+        "exact": 100.0 * exact / n,
+        "types": 100.0 * typed / max(total_objs, 1),
+        "err_mean": float(np.mean(errs)),
+        "err_p95": float(np.percentile(errs, 95)),
+        "render": 1000 * float(np.median(t_render)),
+        "seg": 1000 * float(np.median(t_seg)),
+        "inf": 1000 * float(np.median(t_inf)),
+        "detect": 1000 * float(np.median(np.add(t_render, np.add(t_seg, t_inf)))),
+    }
 
 
 def main() -> None:
@@ -67,14 +72,18 @@ def main() -> None:
     ap.add_argument("--height", type=int, default=480)
     a = ap.parse_args()
     print(f"perception benchmark: {a.scenes} seeded scenes, {a.width}×{a.height}")
-    print("| noise | exact match % | type acc % | centre err mean / p95 (mm) | render p50 (ms) | "
-          "segmentation p50 (ms) | inference p50 (ms) | detect p50 (ms) |")
+    print(
+        "| noise | exact match % | type acc % | centre err mean / p95 (mm) | render p50 (ms) | "
+        "segmentation p50 (ms) | inference p50 (ms) | detect p50 (ms) |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for noise in (False, True):
         r = run(a.scenes, noise, a.width, a.height)
-        print(f"| {'kinect' if noise else 'none'} | {r['exact']:.1f} | {r['types']:.1f} | "
-              f"{r['err_mean']:.1f} / {r['err_p95']:.1f} | {r['render']:.0f} | {r['seg']:.0f} | {r['inf']:.2f} | "
-              f"{r['detect']:.0f} |")
+        print(
+            f"| {'kinect' if noise else 'none'} | {r['exact']:.1f} | {r['types']:.1f} | "
+            f"{r['err_mean']:.1f} / {r['err_p95']:.1f} | {r['render']:.0f} | {r['seg']:.0f} | {r['inf']:.2f} | "
+            f"{r['detect']:.0f} |"
+        )
 
 
 if __name__ == "__main__":

@@ -52,8 +52,18 @@ def run(trials: int, seed: int, mode: str) -> list[dict]:
         master.export()
         from baxter_core_msgs.msg import AssemblyState
 
-        sim = Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={SCENE}", "kinect:=false",
-                    f"sim_time:={'true' if mode == 'sim' else 'false'}"], master.env, Path(tmp) / "sim.log")
+        sim = Proc(
+            [
+                "roslaunch",
+                "iropro_baxter",
+                "sim.launch",
+                f"scene:={SCENE}",
+                "kinect:=false",
+                f"sim_time:={'true' if mode == 'sim' else 'false'}",
+            ],
+            master.env,
+            Path(tmp) / "sim.log",
+        )
         try:
             import rosgraph
             import rospy
@@ -73,13 +83,21 @@ def _trials(trials: int, seed: int) -> list[dict]:
     from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
     from iropro_baxter.core.geometry import top_down
     from iropro_baxter.execution.program_executor import ExecutionError, ProgramExecutor
-    from iropro_testbed.sim_tools import ground_truth, reset_sim
-    from iropro_testbed.ground_truth_world import perceived_from_truth
     from iropro_baxter.robot.io import RosRobotIO
+    from iropro_testbed.ground_truth_world import perceived_from_truth
+    from iropro_testbed.sim_tools import ground_truth, reset_sim
 
     q = top_down(0.0)
-    program = Program("right", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, 0.0), q)), GripperStep(True),
-                                PoseKeyframe("to", ((0.0, 0.0, 0.005), q)), GripperStep(False)))
+    program = Program(
+        "right",
+        (
+            GripperStep(False),
+            PoseKeyframe("obj", ((0.0, 0.0, 0.0), q)),
+            GripperStep(True),
+            PoseKeyframe("to", ((0.0, 0.0, 0.005), q)),
+            GripperStep(False),
+        ),
+    )
     io = RosRobotIO()
     ex = ProgramExecutor(io)
     start = tuple(ground_truth()["objects"]["cube1"]["position"][:2])
@@ -98,8 +116,11 @@ def _trials(trials: int, seed: int) -> list[dict]:
         d = math.dist(cube[:2], (x, y))
         ok = not err and d < 0.02 and abs(cube[2] - (TABLE_Z + 0.025)) < 0.01 and gt["grasped"]["right"] is None
         rows.append({"trial": i, "target": (x, y), "error_m": d, "ok": ok, "wall_s": wall, "sim_s": simt, "why": err})
-        print(f"{i:3d}  ({x:.3f}, {y:+.3f})  {'ok  ' if ok else 'FAIL'}  {d * 100:5.1f} cm  "
-              f"sim {simt:5.1f} s  wall {wall:5.1f} s  {err[:70]}", flush=True)
+        print(
+            f"{i:3d}  ({x:.3f}, {y:+.3f})  {'ok  ' if ok else 'FAIL'}  {d * 100:5.1f} cm  "
+            f"sim {simt:5.1f} s  wall {wall:5.1f} s  {err[:70]}",
+            flush=True,
+        )
         if not ok:  # start the next trial from a known scene
             reset_sim()
             io.robot.enable()
@@ -123,8 +144,10 @@ def main() -> None:
         vals = [r[key] for r in rows]
         print(f"{name:28s} p50 {statistics.median(vals):6.2f}  max {max(vals):6.2f}")
     if ok:
-        print(f"{'placement error (cm)':28s} p50 {100 * statistics.median(r['error_m'] for r in ok):6.2f}  "
-              f"max {100 * max(r['error_m'] for r in ok):6.2f}")
+        print(
+            f"{'placement error (cm)':28s} p50 {100 * statistics.median(r['error_m'] for r in ok):6.2f}  "
+            f"max {100 * max(r['error_m'] for r in ok):6.2f}"
+        )
     print(f"{'total wall (s)':28s} {time.monotonic() - t0:12.1f}")
     sys.exit(0 if rate >= 95.0 else 1)
 

@@ -35,13 +35,29 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     files = a.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
-    rows = ["| scenario | success | plan length | planning p50 (s) | execution sim p50 (s) | execution wall p50 (s) "
-            "| disturbed |",
-            "|---|---|---|---|---|---|---|"]
+    rows = [
+        "| scenario | success | plan length | planning p50 (s) | execution sim p50 (s) | execution wall p50 (s) "
+        "| disturbed |",
+        "|---|---|---|---|---|---|---|",
+    ]
     all_ok = True
     for f in files:
-        out = subprocess.run([sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--repeat", str(a.repeat),
-                              "--seed", str(a.seed), "--json"], capture_output=True, text=True)
+        out = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "iropro_testbed.cli",
+                "run",
+                str(f),
+                "--repeat",
+                str(a.repeat),
+                "--seed",
+                str(a.seed),
+                "--json",
+            ],
+            capture_output=True,
+            text=True,
+        )
         try:
             res = json.loads(out.stdout)
         except ValueError:
@@ -55,8 +71,10 @@ def main() -> int:
         sim_t = [r.get("execution_sim_s", 0.0) for r in res if r["ok"]]
         wall_t = [r.get("execution_wall_s", 0.0) for r in res if r["ok"]]
         med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"  # noqa: E731
-        rows.append(f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
-                    f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |")
+        rows.append(
+            f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
+            f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |"
+        )
         for r in res:
             if not r["ok"]:
                 why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r["checks"] if not c["ok"])

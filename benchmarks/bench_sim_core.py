@@ -42,8 +42,12 @@ def run(ticks: int, substeps: int) -> dict[str, float]:
         costs[i] = time.perf_counter() - t0
     world.pb.disconnect()
     ms = costs * 1e3
-    return {"p50": float(np.percentile(ms, 50)), "p95": float(np.percentile(ms, 95)),
-            "mean": float(ms.mean()), "rtf": world.dt * 1e3 / float(ms.mean())}
+    return {
+        "p50": float(np.percentile(ms, 50)),
+        "p95": float(np.percentile(ms, 95)),
+        "mean": float(ms.mean()),
+        "rtf": world.dt * 1e3 / float(ms.mean()),
+    }
 
 
 def main() -> None:

@@ -37,11 +37,12 @@ def phase_sim_time(seconds: float) -> dict[str, float]:
 
     with tempfile.TemporaryDirectory() as tmp, PrivateMaster(Path(tmp)) as master:
         sim = _launch(master, sim_time="true", scene=str(SIX), tf="false")
-        drive = subprocess.Popen([sys.executable, __file__, "--drive"], env=master.env,
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        drive = subprocess.Popen(
+            [sys.executable, __file__, "--drive"], env=master.env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
         try:
-            from rosgraph_msgs.msg import Clock
             import rospy
+            from rosgraph_msgs.msg import Clock
 
             master.export()
             rospy.init_node("bench_probe", anonymous=True, disable_signals=True)
@@ -84,8 +85,9 @@ def drive() -> None:
         a = 0.5 * math.sin(k / 20.0)
         for limb in limbs:
             sgn = 1 if limb.side == "left" else -1
-            limb.set_joint_positions({f"{limb.side}_s0": sgn * a, f"{limb.side}_e1": 1.0 + a,
-                                      f"{limb.side}_w1": 0.8 - a})
+            limb.set_joint_positions(
+                {f"{limb.side}_s0": sgn * a, f"{limb.side}_e1": 1.0 + a, f"{limb.side}_w1": 0.8 - a}
+            )
         rate.sleep()
 
 
@@ -101,11 +103,17 @@ def phase_wall(seconds: float, ik_calls: int) -> dict[str, float]:
 
             master.export()
             rospy.init_node("bench_probe", anonymous=True, disable_signals=True)
-            wait_until(lambda: first_message("/robot/joint_states", JointState, 0.5) is not None, 60.0,
-                       "/robot/joint_states")
+            wait_until(
+                lambda: first_message("/robot/joint_states", JointState, 0.5) is not None, 60.0, "/robot/joint_states"
+            )
             stamps: list[float] = []
-            sub = rospy.Subscriber("/robot/joint_states", JointState, lambda m: stamps.append(time.monotonic()),
-                                   queue_size=100, tcp_nodelay=True)
+            sub = rospy.Subscriber(
+                "/robot/joint_states",
+                JointState,
+                lambda m: stamps.append(time.monotonic()),
+                queue_size=100,
+                tcp_nodelay=True,
+            )
             time.sleep(seconds)
             sub.unregister()
             rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
@@ -118,8 +126,12 @@ def phase_wall(seconds: float, ik_calls: int) -> dict[str, float]:
                 ok += ik.solve("left", pos, (0.0, 1.0, 0.0, 0.0)) is not None
                 lat.append((time.perf_counter() - t0) * 1000)
             lat.sort()
-            return {"hz": rate, "ik_p50": statistics.median(lat), "ik_p95": lat[int(0.95 * len(lat))],
-                    "ik_ok": ok / ik_calls}
+            return {
+                "hz": rate,
+                "ik_p50": statistics.median(lat),
+                "ik_p95": lat[int(0.95 * len(lat))],
+                "ik_ok": ok / ik_calls,
+            }
         finally:
             sim.stop()
 
@@ -138,18 +150,23 @@ def main() -> None:
 
     results: dict[str, float] = {}
     for phase in ("sim", "wall"):  # each phase in its own process: rospy inits once per process
-        out = subprocess.run([sys.executable, __file__, "--phase", phase, "--seconds", str(a.seconds),
-                              "--ik-calls", str(a.ik_calls)], capture_output=True, text=True)
+        out = subprocess.run(
+            [sys.executable, __file__, "--phase", phase, "--seconds", str(a.seconds), "--ik-calls", str(a.ik_calls)],
+            capture_output=True,
+            text=True,
+        )
         lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
         if out.returncode or not lines:
             print(out.stdout[-2000:], out.stderr[-2000:], file=sys.stderr)
             raise SystemExit(f"phase {phase} failed")
         results.update(json.loads(lines[-1]))
-    rows = [("sim real-time factor (sim-time mode, 2 arms moving, 6 objects)", f"{results['rtf']:.1f}x", ">= 10x"),
-            ("/robot/joint_states rate (wall mode)", f"{results['hz']:.1f} Hz", ">= 99 Hz"),
-            ("IK service latency p50", f"{results['ik_p50']:.2f} ms", "<= 5 ms"),
-            ("IK service latency p95", f"{results['ik_p95']:.2f} ms", "-"),
-            ("IK success on the sweep", f"{100 * results['ik_ok']:.0f} %", "-")]
+    rows = [
+        ("sim real-time factor (sim-time mode, 2 arms moving, 6 objects)", f"{results['rtf']:.1f}x", ">= 10x"),
+        ("/robot/joint_states rate (wall mode)", f"{results['hz']:.1f} Hz", ">= 99 Hz"),
+        ("IK service latency p50", f"{results['ik_p50']:.2f} ms", "<= 5 ms"),
+        ("IK service latency p95", f"{results['ik_p95']:.2f} ms", "-"),
+        ("IK success on the sweep", f"{100 * results['ik_ok']:.0f} %", "-"),
+    ]
     print("| metric | measured | target |\n|---|---|---|")
     for r in rows:
         print(f"| {r[0]} | {r[1]} | {r[2]} |")

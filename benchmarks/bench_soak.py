@@ -29,9 +29,10 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests" / "ros")]
 
+from faultkit import move_action  # noqa: E402  (the suction 'move' the fault tests use)
+
 from iropro_testbed.proctree import cmdline, descendants, is_zombie, listening_ports, rss_kb  # noqa: E402
 from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until  # noqa: E402
-from faultkit import move_action  # noqa: E402  (the suction 'move' the fault tests use)
 
 SCENE = "objects:\n  - {name: base1, type: BASE, at: posA}\nseed: 0\n"
 SCENARIO = """name: soak-cycle
@@ -59,8 +60,13 @@ expect:
   demonstrations: 1
 """
 #: (label, command-line pattern) of the stack's processes whose memory is sampled.
-ROLES = (("roscore", "rosmaster"), ("sim", "scripts/baxter_sim"), ("perception", "scripts/perception"),
-         ("executor", "scripts/executor"), ("planner worker", "iropro_baxter.core.planning.worker"))
+ROLES = (
+    ("roscore", "rosmaster"),
+    ("sim", "scripts/baxter_sim"),
+    ("perception", "scripts/perception"),
+    ("executor", "scripts/executor"),
+    ("planner worker", "iropro_baxter.core.planning.worker"),
+)
 
 
 class Watcher:
@@ -90,8 +96,11 @@ class Watcher:
 
     def leftovers(self) -> tuple[list[str], set[int]]:
         """Processes seen during the run that are still alive, and their ports still listening."""
-        alive = [f"{p} {c}" for p, c in self.seen.items() if Path(f"/proc/{p}").exists() and not is_zombie(p)
-                 and cmdline(p)[:100] == c]
+        alive = [
+            f"{p} {c}"
+            for p, c in self.seen.items()
+            if Path(f"/proc/{p}").exists() and not is_zombie(p) and cmdline(p)[:100] == c
+        ]
         return alive, self.ports & listening_ports()
 
 
@@ -127,13 +136,31 @@ def soak_executions(n: int, warmup: int, work: Path) -> dict[str, Any]:
         (work / "scene.yaml").write_text(SCENE)
         launches: list[Proc] = []
         try:
-            launches.append(Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={work / 'scene.yaml'}",
-                                  "sim_time:=true", "tf:=false", "kinect_rate:=0"], master.env, work / "sim.log"))
+            launches.append(
+                Proc(
+                    [
+                        "roslaunch",
+                        "iropro_baxter",
+                        "sim.launch",
+                        f"scene:={work / 'scene.yaml'}",
+                        "sim_time:=true",
+                        "tf:=false",
+                        "kinect_rate:=0",
+                    ],
+                    master.env,
+                    work / "sim.log",
+                )
+            )
             wait_until(lambda: _has_service("/ExternalTools/right/PositionKinematicsNode/IKService"), 120, "the sim")
             launches.append(Proc(["roslaunch", "iropro_baxter", "perception.launch"], master.env, work / "perc.log"))
             wait_until(lambda: _has_service("/iropro/detect"), 120, "perception")
-            launches.append(Proc(["roslaunch", "iropro_baxter", "executor.launch", f"library:={work / 'library.db'}"],
-                                 master.env, work / "executor.log"))
+            launches.append(
+                Proc(
+                    ["roslaunch", "iropro_baxter", "executor.launch", f"library:={work / 'library.db'}"],
+                    master.env,
+                    work / "executor.log",
+                )
+            )
             client = actionlib.SimpleActionClient("/executor/execute_plan", ExecutePlanAction)
             if not client.wait_for_server(rospy.Duration(120.0)):
                 raise RuntimeError("executor did not start:\n" + launches[-1].output()[-2000:])
@@ -193,10 +220,22 @@ def runner_cycles(m: int, work: Path) -> list[dict[str, Any]]:
         watcher.stop()
         alive, ports = watcher.leftovers()
         why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"])
-        rows.append({"ok": r.get("ok"), "error": why, "wall_s": r["wall_s"], "processes": len(watcher.seen),
-                     "ports": len(watcher.ports), "leaked": alive, "leaked_ports": sorted(ports)})
-        print(f"  session {i + 1}/{m}: ok={r.get('ok')} {r['wall_s']:.1f} s, {len(watcher.seen)} processes, "
-              f"{len(watcher.ports)} ports seen; leaked {len(alive)} processes, {len(ports)} ports", flush=True)
+        rows.append(
+            {
+                "ok": r.get("ok"),
+                "error": why,
+                "wall_s": r["wall_s"],
+                "processes": len(watcher.seen),
+                "ports": len(watcher.ports),
+                "leaked": alive,
+                "leaked_ports": sorted(ports),
+            }
+        )
+        print(
+            f"  session {i + 1}/{m}: ok={r.get('ok')} {r['wall_s']:.1f} s, {len(watcher.seen)} processes, "
+            f"{len(watcher.ports)} ports seen; leaked {len(alive)} processes, {len(ports)} ports",
+            flush=True,
+        )
     return rows
 
 
@@ -213,8 +252,10 @@ def main() -> int:
         warm = min(a.warmup, a.n)
         r = soak_executions(a.n, warm, work)
         t = sorted(r["times"])
-        print(f"\nexecutions: {a.n}, failed: {len(r['failures'])}, wall s per execution: median "
-              f"{t[len(t) // 2]:.1f}, max {t[-1]:.1f}, total {sum(t) / 60:.1f} min")
+        print(
+            f"\nexecutions: {a.n}, failed: {len(r['failures'])}, wall s per execution: median "
+            f"{t[len(t) // 2]:.1f}, max {t[-1]:.1f}, total {sum(t) / 60:.1f} min"
+        )
         for f in r["failures"][:10]:
             print("  failure:", f)
         mid = (warm + a.n) // 2
@@ -225,9 +266,11 @@ def main() -> int:
             g = (e - w) / w * 100 if w else 0.0
             ok &= g < 10.0 or label == "client (this)"  # the benchmark's own actionlib client: shown, not judged
             print(f"| {label} | {s:.1f} | {w:.1f} | {m:.1f} | {e:.1f} | {g:+.1f} % |")
-        print(f"\nwhile running: {r['children_running']} child processes, {r['ports_running']} listening ports; "
-              f"after teardown: {r['children_after']} child processes, leaked processes {r['leaked_processes'] or 'none'}, "
-              f"ports still open {r['leaked_ports'] or 'none'}")
+        print(
+            f"\nwhile running: {r['children_running']} child processes, {r['ports_running']} listening ports; "
+            f"after teardown: {r['children_after']} child processes, leaked processes {r['leaked_processes'] or 'none'}, "
+            f"ports still open {r['leaked_ports'] or 'none'}"
+        )
         ok &= not r["failures"] and not r["leaked_processes"] and not r["leaked_ports"] and r["children_after"] == 0
     if a.sessions > 0:
         print(f"\npart 2: {a.sessions} `iropro run` sessions (own roscore, sim, perception, child each)", flush=True)
@@ -235,8 +278,10 @@ def main() -> int:
         print("\n| session | ok | wall s | processes | ports | leaked processes | ports still open |")
         print("|---:|---|---:|---:|---:|---:|---:|")
         for i, row in enumerate(rows):
-            print(f"| {i + 1} | {row['ok']} | {row['wall_s']:.1f} | {row['processes']} | {row['ports']} | "
-                  f"{len(row['leaked'])} | {len(row['leaked_ports'])} |")
+            print(
+                f"| {i + 1} | {row['ok']} | {row['wall_s']:.1f} | {row['processes']} | {row['ports']} | "
+                f"{len(row['leaked'])} | {len(row['leaked_ports'])} |"
+            )
             if row["error"]:
                 print("  why:", row["error"][:600])
             ok &= bool(row["ok"]) and not row["leaked"] and not row["leaked_ports"]

@@ -55,8 +55,9 @@ class Teacher:
     it the Teacher runs programs with a :class:`ProgramExecutor` of its own over ``robot_io``.
     """
 
-    def __init__(self, library: Library, robot_io: RobotIO, world_source: WorldSource,
-                 executor: Optional[ProgramExecutor] = None) -> None:
+    def __init__(
+        self, library: Library, robot_io: RobotIO, world_source: WorldSource, executor: Optional[ProgramExecutor] = None
+    ) -> None:
         self.library, self.io, self.world = library, robot_io, world_source
         self.executor = executor or ProgramExecutor(robot_io)
         self.demo: Optional[Demonstration] = None
@@ -130,16 +131,28 @@ class Teacher:
             self.library.save_action(demo.domain, action)
         except (WorldError, ValueError) as e:
             unknown = sorted(n for n, lm in after.landmarks.items() if lm.type == "unknown")
-            hint = (f"; perception saw {', '.join(unknown)} as 'unknown' (no object type fits its size): was an "
-                    "object knocked over or left in the gripper? Put it back and demonstrate again") if unknown else ""
+            hint = (
+                (
+                    f"; perception saw {', '.join(unknown)} as 'unknown' (no object type fits its size): was an "
+                    "object knocked over or left in the gripper? Put it back and demonstrate again"
+                )
+                if unknown
+                else ""
+            )
             raise TeachingError(f"the action was not saved: {e}{hint}") from None
         self.demo = None
         return action
 
     # ----------------------------------------------------------------- execution
-    def execute_action(self, domain: str, action: str, binding: Mapping[str, str],
-                       world: Optional[Perceived] = None, check_preconditions: bool = True,
-                       on_step: Optional[Callable[[int, str], None]] = None) -> Perceived:
+    def execute_action(
+        self,
+        domain: str,
+        action: str,
+        binding: Mapping[str, str],
+        world: Optional[Perceived] = None,
+        check_preconditions: bool = True,
+        on_step: Optional[Callable[[int, str], None]] = None,
+    ) -> Perceived:
         """Run an action's program with parameters bound to detected objects; returns the scene used.
 
         With ``check_preconditions`` the grounded preconditions must hold in the detected state
@@ -154,13 +167,20 @@ class Teacher:
         scene = world or self.world.detect()
         missing = [o for o in ground.args if o not in scene.state.objects]
         if missing:
-            raise ExecutionError(0, f"landmark missing: {missing} not detected; seen {sorted(scene.state.objects)}. "
-                                 "Put the object back on the table and detect again, or bind a detected object")
+            raise ExecutionError(
+                0,
+                f"landmark missing: {missing} not detected; seen {sorted(scene.state.objects)}. "
+                "Put the object back on the table and detect again, or bind a detected object",
+            )
         if check_preconditions:
             unmet = ground.unmet(scene.state)
             if unmet:
-                raise ExecutionError(0, f"{ground} cannot run now; these conditions do not hold: "
-                                     + "; ".join(l.english() for l in unmet) + ". Detect the scene again or bind other objects")
+                raise ExecutionError(
+                    0,
+                    f"{ground} cannot run now; these conditions do not hold: "
+                    + "; ".join(l.english() for l in unmet)
+                    + ". Detect the scene again or bind other objects",
+                )
         self.executor.run(taught.program, scene.landmarks, dict(binding), on_step)
         return scene
 

@@ -69,14 +69,17 @@ def task_planner(mem_mb: Optional[int] = None) -> TaskPlanner:
     return Planner() if mem_mb is None else Planner(mem_mb)
 
 
-def reach_aware_planner(planner: TaskPlanner, io: RobotIO, library: Union[Library, Callable[[], Library]],
-                        landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
-                        approach: float = APPROACH) -> ReachAwarePlanner:
+def reach_aware_planner(
+    planner: TaskPlanner,
+    io: RobotIO,
+    library: Union[Library, Callable[[], Library]],
+    landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
+    approach: float = APPROACH,
+) -> ReachAwarePlanner:
     """``planner`` with reach facts: the programs of ``library``'s actions (or of the library a
     callable gives, e.g. this thread's) checked with ``io``'s IK at ``landmarks()`` (the latest
     detection; None: plan as ``planner`` does)."""
-    return ReachAwarePlanner(planner, ReachChecker(io.solve_ik, approach=approach), programs_of(library),
-                             landmarks)
+    return ReachAwarePlanner(planner, ReachChecker(io.solve_ik, approach=approach), programs_of(library), landmarks)
 
 
 def program_executor(io: RobotIO) -> ProgramExecutor:
@@ -84,20 +87,37 @@ def program_executor(io: RobotIO) -> ProgramExecutor:
     return ProgramExecutor(io)
 
 
-def plan_executor(domain: Domain, programs: Programs, *, detect: Detect, runner: ProgramExecutor,
-                  planner: Optional[TaskPlanner], mode: str = "auto", timeout: float = 10.0,
-                  decide: Optional[Callable[[Failure], Decision]] = None,
-                  confirm: Optional[Callable[[int, int, str], bool]] = None,
-                  progress: Optional[Callable[[int, int, str], None]] = None,
-                  stop_robot: Optional[Callable[[], None]] = None) -> PlanExecutor:
+def plan_executor(
+    domain: Domain,
+    programs: Programs,
+    *,
+    detect: Detect,
+    runner: ProgramExecutor,
+    planner: Optional[TaskPlanner],
+    mode: str = "auto",
+    timeout: float = 10.0,
+    decide: Optional[Callable[[Failure], Decision]] = None,
+    confirm: Optional[Callable[[int, int, str], bool]] = None,
+    progress: Optional[Callable[[int, int, str], None]] = None,
+    stop_robot: Optional[Callable[[], None]] = None,
+) -> PlanExecutor:
     """A closed-loop executor of plans in ``domain``: programs run on ``runner``, replans go to
     ``planner`` (with ``mode`` and ``timeout``; None: no replanning), a cancel halts ``runner``
     (or calls ``stop_robot``). ``programs`` is action name → program, or the taught actions."""
     progs = dict(programs) if isinstance(programs, Mapping) else action_programs(programs)
     plan = None if planner is None else (lambda d, p: planner.plan(d, p, mode, timeout))
     kw: dict[str, Any] = {} if decide is None else {"decide": decide}
-    return PlanExecutor(domain, progs, detect, runner.run, plan=plan, confirm=confirm, progress=progress,
-                        stop_robot=stop_robot or runner.stop, **kw)
+    return PlanExecutor(
+        domain,
+        progs,
+        detect,
+        runner.run,
+        plan=plan,
+        confirm=confirm,
+        progress=progress,
+        stop_robot=stop_robot or runner.stop,
+        **kw,
+    )
 
 
 def ros_robot_io(enable: bool = True) -> RosRobotIO:
@@ -136,12 +156,28 @@ class Stack:
     def detect(self) -> Perceived:
         return self.world.detect()
 
-    def plan_executor(self, domain: Domain, programs: Programs, *, mode: str = "auto", timeout: float = 10.0,
-                      detect: Optional[Detect] = None, **callbacks: Any) -> PlanExecutor:
+    def plan_executor(
+        self,
+        domain: Domain,
+        programs: Programs,
+        *,
+        mode: str = "auto",
+        timeout: float = 10.0,
+        detect: Optional[Detect] = None,
+        **callbacks: Any,
+    ) -> PlanExecutor:
         """:func:`plan_executor` on this stack's world, program executor and planner; ``callbacks``:
         ``decide``, ``confirm``, ``progress``, ``stop_robot``."""
-        return plan_executor(domain, programs, detect=detect or self.world.detect, runner=self.programs,
-                             planner=self.planner, mode=mode, timeout=timeout, **callbacks)
+        return plan_executor(
+            domain,
+            programs,
+            detect=detect or self.world.detect,
+            runner=self.programs,
+            planner=self.planner,
+            mode=mode,
+            timeout=timeout,
+            **callbacks,
+        )
 
     def stop(self) -> None:
         """STOP: halt the running program (the arm holds) and cancel a running search."""
@@ -153,8 +189,9 @@ class Stack:
         self.planner.close()
 
 
-def build_stack(library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None,
-                reach: bool = True) -> Stack:
+def build_stack(
+    library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None, reach: bool = True
+) -> Stack:
     """Compose given parts: one program executor shared by the Teacher and plan execution; a new
     planner unless one is given, reach-aware (at the world's latest detection) unless ``reach``
     is False."""
@@ -162,15 +199,30 @@ def build_stack(library: Library, io: RobotIO, world: WorldSource, planner: Opti
     if reach:
         remembering = RememberingWorld(world)
         world = remembering
-        planner = reach_aware_planner(planner if planner is not None else task_planner(), io, library,
-                                      remembering.landmarks, programs.approach)
-    return Stack(library, io, world, planner if planner is not None else task_planner(), programs,
-                 Teacher(library, io, world, programs))
+        planner = reach_aware_planner(
+            planner if planner is not None else task_planner(), io, library, remembering.landmarks, programs.approach
+        )
+    return Stack(
+        library,
+        io,
+        world,
+        planner if planner is not None else task_planner(),
+        programs,
+        Teacher(library, io, world, programs),
+    )
 
 
-def ros_stack(library: Union[Library, Any, str, Path], *, world: Optional[WorldSource] = None,
-              detect: Optional[Detect] = None, enable: bool = True, detect_timeout: float = DETECT_TIMEOUT,
-              io: Optional[RobotIO] = None, planner: Optional[TaskPlanner] = None, reach: bool = True) -> Stack:
+def ros_stack(
+    library: Union[Library, Any, str, Path],
+    *,
+    world: Optional[WorldSource] = None,
+    detect: Optional[Detect] = None,
+    enable: bool = True,
+    detect_timeout: float = DETECT_TIMEOUT,
+    io: Optional[RobotIO] = None,
+    planner: Optional[TaskPlanner] = None,
+    reach: bool = True,
+) -> Stack:
     """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), perception behind
     a clear-view move (or the injected ``world``; ``detect`` replaces only the perception call),
     a planner. ``library`` is a path or a library object (e.g. the GUI's per-thread proxy).
@@ -181,5 +233,16 @@ def ros_stack(library: Union[Library, Any, str, Path], *, world: Optional[WorldS
     return build_stack(lib, io, world, planner, reach)
 
 
-__all__ = ["DETECT_TIMEOUT", "Stack", "build_stack", "ros_stack", "open_library", "task_planner", "reach_aware_planner",
-           "program_executor", "plan_executor", "ros_robot_io", "perception_world"]
+__all__ = [
+    "DETECT_TIMEOUT",
+    "Stack",
+    "build_stack",
+    "ros_stack",
+    "open_library",
+    "task_planner",
+    "reach_aware_planner",
+    "program_executor",
+    "plan_executor",
+    "ros_robot_io",
+    "perception_world",
+]

@@ -26,23 +26,38 @@ def disturbed_cell(r: dict, limit: int = 200) -> str:
 
 
 def _table(results: list[dict]) -> str:
-    rows = ["| scenario | seed | result | plan length | planning (s) | exec sim (s) | exec wall (s) | disturbed | "
-            "failed checks |",
-            "|---|---|---|---|---|---|---|---|---|"]
+    rows = [
+        "| scenario | seed | result | plan length | planning (s) | exec sim (s) | exec wall (s) | disturbed | "
+        "failed checks |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in results:
         failed = [f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"]]
         if r.get("error"):
             failed.insert(0, r["error"])
-        rows.append("| {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {} |".format(
-            r["scenario"], r["seed"], "PASS" if r["ok"] else "FAIL",
-            ",".join(str(n) for n in r.get("plan_lengths", [])) or "-",
-            ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
-            r.get("execution_sim_s", 0.0), r.get("execution_wall_s", 0.0), disturbed_cell(r),
-            "; ".join(failed)[:300].replace("|", "/") or "-"))
-    details = [f"- {r['scenario']} seed {r['seed']}: " + "\n  ".join(
-                   ([r["error"]] if r.get("error") else []) + [f"{c['what']}: {c['detail']}" for c in r.get("checks", [])
-                                                            if not c["ok"]])
-               + f"\n  logs: {r.get('workdir', '?')}" for r in results if not r["ok"]]
+        rows.append(
+            "| {} | {} | {} | {} | {} | {:.1f} | {:.1f} | {} | {} |".format(
+                r["scenario"],
+                r["seed"],
+                "PASS" if r["ok"] else "FAIL",
+                ",".join(str(n) for n in r.get("plan_lengths", [])) or "-",
+                ",".join(f"{t:.2f}" for t in r.get("planning_s", [])) or "-",
+                r.get("execution_sim_s", 0.0),
+                r.get("execution_wall_s", 0.0),
+                disturbed_cell(r),
+                "; ".join(failed)[:300].replace("|", "/") or "-",
+            )
+        )
+    details = [
+        f"- {r['scenario']} seed {r['seed']}: "
+        + "\n  ".join(
+            ([r["error"]] if r.get("error") else [])
+            + [f"{c['what']}: {c['detail']}" for c in r.get("checks", []) if not c["ok"]]
+        )
+        + f"\n  logs: {r.get('workdir', '?')}"
+        for r in results
+        if not r["ok"]
+    ]
     if details:  # the table cell is cut short; here is every failed check in full
         rows += ["", "Failed checks in full:"] + details
     return "\n".join(rows)
@@ -111,8 +126,12 @@ def main(argv: list[str] | None = None) -> int:
             seed = (s.seed if args.seed is None else args.seed) + k
             print(f"iropro: running {s.name} (seed {seed}) ...", file=sys.stderr, flush=True)
             r = run_scenario(p, seed=seed, realtime=args.realtime)
-            print(f"iropro: {s.name} seed {seed}: {'PASS' if r['ok'] else 'FAIL'} in {r['wall_s']:.0f} s"
-                  f" (logs: {r['workdir']})", file=sys.stderr, flush=True)
+            print(
+                f"iropro: {s.name} seed {seed}: {'PASS' if r['ok'] else 'FAIL'} in {r['wall_s']:.0f} s"
+                f" (logs: {r['workdir']})",
+                file=sys.stderr,
+                flush=True,
+            )
             results.append(r)
     print(json.dumps(results, indent=1) if args.json else _table(results))
     return 0 if all(r["ok"] for r in results) else 1

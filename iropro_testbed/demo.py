@@ -26,8 +26,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     home = Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "iropro_demo"
     with PrivateMaster(home, args.port or None) as master:
-        cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}"] + \
-            ([f"scene:={args.scene}"] if args.scene else [])
+        cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}"] + (
+            [f"scene:={args.scene}"] if args.scene else []
+        )
         stack = Proc(cmd, master.env, home / "demo.log")
         master.export()
         import rospy
@@ -36,8 +37,11 @@ def main(argv: list[str] | None = None) -> int:
         rospy.init_node("iropro_demo", anonymous=True, disable_signals=True)
         try:
             print(f"demo: starting the simulated Baxter (log: {home / 'demo.log'}) ...", flush=True)
-            wait_until(lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not stack.alive(),
-                       90.0, "the simulator")
+            wait_until(
+                lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not stack.alive(),
+                90.0,
+                "the simulator",
+            )
             if not stack.alive():
                 print(stack.output()[-3000:], file=sys.stderr)
                 return 1
@@ -57,8 +61,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"demo: open {url[0]} in a browser", flush=True)
             except TimeoutError:
                 print(f"demo: the GUI did not report its URL; see {home / 'demo.log'}", file=sys.stderr)
-            print(f"demo: running. In another shell:\n  source env.sh && export ROS_MASTER_URI={uri}\n"
-                  "  rostopic echo -n1 /robot/state\n(Ctrl-C to stop)", flush=True)
+            print(
+                f"demo: running. In another shell:\n  source env.sh && export ROS_MASTER_URI={uri}\n"
+                "  rostopic echo -n1 /robot/state\n(Ctrl-C to stop)",
+                flush=True,
+            )
             deadline = time.monotonic() + args.seconds if args.seconds > 0 else None
             signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
             while stack.alive() and (deadline is None or time.monotonic() < deadline):

@@ -21,8 +21,12 @@ DEFAULT_POSITIONS: dict[str, tuple[float, float]] = tabletop.position_xy()
 TABLE_Z = tabletop.TABLE.top_z
 
 
-def perceived_from_truth(truth: Mapping[str, Any], positions: Mapping[str, Sequence[float]] = DEFAULT_POSITIONS,
-                         table_z: float = TABLE_Z, radius: float = tabletop.ON_RADIUS) -> Perceived:
+def perceived_from_truth(
+    truth: Mapping[str, Any],
+    positions: Mapping[str, Sequence[float]] = DEFAULT_POSITIONS,
+    table_z: float = TABLE_Z,
+    radius: float = tabletop.ON_RADIUS,
+) -> Perceived:
     """Build a Perceived (state + landmarks) from a ground-truth dictionary of baxter_sim.
 
     Positions are landmarks on the table top of the tabletop's mark size, as perception reports them.
@@ -37,8 +41,13 @@ def perceived_from_truth(truth: Mapping[str, Any], positions: Mapping[str, Seque
     for name, o in sorted(truth["objects"].items()):
         t = str(o["type"]).lower()
         objects[name] = t
-        landmarks[name] = Landmark(name, t, tuple(map(float, o["position"])),  # type: ignore[arg-type]
-                                   tuple(map(float, o["orientation"])), tuple(map(float, o["dims"])))
+        landmarks[name] = Landmark(
+            name,
+            t,
+            tuple(map(float, o["position"])),  # type: ignore[arg-type]
+            tuple(map(float, o["orientation"])),
+            tuple(map(float, o["dims"])),
+        )
         bodies[name] = Body(landmarks[name].position, landmarks[name].dims[2])
     atoms = on_clear_atoms(bodies, positions, table_z, held, on_radius=radius)
     stamp = float(truth.get("time", 0.0))

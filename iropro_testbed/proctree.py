@@ -16,8 +16,8 @@ from pathlib import Path
 def _stat(pid: int) -> tuple[str, int]:
     """(command name, parent pid) of ``pid``."""
     raw = Path(f"/proc/{pid}/stat").read_text()
-    name = raw[raw.index("(") + 1:raw.rindex(")")]
-    ppid = int(raw[raw.rindex(")") + 2:].split()[1])
+    name = raw[raw.index("(") + 1 : raw.rindex(")")]
+    ppid = int(raw[raw.rindex(")") + 2 :].split()[1])
     return name, ppid
 
 

@@ -45,8 +45,10 @@ def ros_env(port: int, home: Path) -> dict[str, str]:
         ROS_HOSTNAME="127.0.0.1",
         ROS_HOME=str(home),
         ROS_LOG_DIR=str(home / "log"),
-        ROS_PACKAGE_PATH=f"{ROOT}:{ROOT / 'msgs'}" + (":" + env["ROS_PACKAGE_PATH"] if env.get("ROS_PACKAGE_PATH") else ""),
-        PYTHONPATH=f"{ROOT / 'build' / 'ros_py'}:{ROOT}:{ROOT / 'gui'}" + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
+        ROS_PACKAGE_PATH=f"{ROOT}:{ROOT / 'msgs'}"
+        + (":" + env["ROS_PACKAGE_PATH"] if env.get("ROS_PACKAGE_PATH") else ""),
+        PYTHONPATH=f"{ROOT / 'build' / 'ros_py'}:{ROOT}:{ROOT / 'gui'}"
+        + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
         PATH=f"{ROOT / '.venv' / 'bin'}:{env.get('PATH', '')}",
         PYTHONUNBUFFERED="1",
     )
@@ -60,8 +62,7 @@ class Proc:
     def __init__(self, args: list[str], env: dict[str, str], log: Path) -> None:
         self.log_path = log
         self._log = open(log, "wb")
-        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-                                  start_new_session=True)
+        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
 
     def alive(self) -> bool:
         return self.p.poll() is None
@@ -113,7 +114,7 @@ class PrivateMaster:
         self.env = ros_env(self.port, home)
         self.proc: Proc | None = None
 
-    def __enter__(self) -> "PrivateMaster":
+    def __enter__(self) -> PrivateMaster:
         import rosgraph
 
         self.proc = Proc(["roscore", "-p", str(self.port)], self.env, self.home / "roscore.log")

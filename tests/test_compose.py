@@ -83,8 +83,14 @@ def test_a_plan_executor_runs_taught_actions_closed_loop_with_the_callbacks_give
         decided.append(f.kind)
         return Decision.RETRY
 
-    ex = compose.plan_executor(DOMAIN, [TaughtAction(DOMAIN.actions[0], PROGRAM)], detect=world.detect,
-                               runner=Runner(), planner=None, decide=decide)  # type: ignore[arg-type]
+    ex = compose.plan_executor(
+        DOMAIN,
+        [TaughtAction(DOMAIN.actions[0], PROGRAM)],
+        detect=world.detect,
+        runner=Runner(),
+        planner=None,
+        decide=decide,
+    )  # type: ignore[arg-type]
     assert ex.plan is None  # no planner: no replanning
     goal = frozenset({Literal(Atom("on", ("a", "posB")))})
     report = ex.execute(Problem("p", world.detect().state, goal), [PlanStep("move", ("a", "posA", "posB"))])

@@ -32,7 +32,8 @@ def test_module_docstrings_cite_existing_files() -> None:
         for f in sorted((ROOT / base).rglob("*.py")):
             doc = ast.get_docstring(ast.parse(f.read_text())) or ""
             for ref in cited_paths(doc):
-                if not any(p.exists() for p in (ROOT / ref, f.parent / ref, ROOT / "gui" / ref,
-                                                 ROOT / "iropro_baxter" / ref)):
+                if not any(
+                    p.exists() for p in (ROOT / ref, f.parent / ref, ROOT / "gui" / ref, ROOT / "iropro_baxter" / ref)
+                ):
                     missing.append(f"{f.relative_to(ROOT)} cites {ref}")
     assert not missing, "module docstrings cite files that do not exist:\n" + "\n".join(missing)

@@ -23,14 +23,22 @@ def _clean_env(cwd: Path) -> dict[str, str]:
 def test_pip_install_into_fresh_venv(tmp_path: Path) -> None:
     venv = tmp_path / "venv"
     subprocess.run(["/usr/bin/python3", "-m", "venv", "--system-site-packages", str(venv)], check=True)
-    pip = subprocess.run([str(venv / "bin/pip"), "install", "-q", "--no-deps", "--disable-pip-version-check",
-                          str(ROOT)], capture_output=True, text=True, cwd=tmp_path, env=_clean_env(tmp_path))
+    pip = subprocess.run(
+        [str(venv / "bin/pip"), "install", "-q", "--no-deps", "--disable-pip-version-check", str(ROOT)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=_clean_env(tmp_path),
+    )
     assert pip.returncode == 0, pip.stderr[-3000:]
-    code = ("import baxter_core_msgs.msg as m, iropro_baxter.core.baxter, iropro_gui, iropro_baxter.robot.limb, "
-            "importlib.util as u; print(m.JointCommand._md5sum); "
-            "print([n for n in ('gui', 'launch', 'tests') if u.find_spec(n)])")
-    out = subprocess.run([str(venv / "bin/python"), "-c", code], capture_output=True, text=True, cwd=tmp_path,
-                         env=_clean_env(tmp_path))
+    code = (
+        "import baxter_core_msgs.msg as m, iropro_baxter.core.baxter, iropro_gui, iropro_baxter.robot.limb, "
+        "importlib.util as u; print(m.JointCommand._md5sum); "
+        "print([n for n in ('gui', 'launch', 'tests') if u.find_spec(n)])"
+    )
+    out = subprocess.run(
+        [str(venv / "bin/python"), "-c", code], capture_output=True, text=True, cwd=tmp_path, env=_clean_env(tmp_path)
+    )
     assert out.returncode == 0, out.stderr[-3000:]
     md5, toplevel = out.stdout.split("\n")[:2]
     assert md5.endswith("19bfec8434dd568ab3c633d187c36f2e")
@@ -46,11 +54,22 @@ def test_catkin_make_workspace(tmp_path: Path) -> None:
     for pkg in (ROOT / "msgs").iterdir():
         if (pkg / "package.xml").exists():
             (src / pkg.name).symlink_to(pkg)
-    out = subprocess.run(["catkin_make", "-DPYTHON_EXECUTABLE=/usr/bin/python3"], cwd=tmp_path / "ws",
-                         capture_output=True, text=True, timeout=900, env=_clean_env(tmp_path / "ws"))
+    out = subprocess.run(
+        ["catkin_make", "-DPYTHON_EXECUTABLE=/usr/bin/python3"],
+        cwd=tmp_path / "ws",
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=_clean_env(tmp_path / "ws"),
+    )
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    md5 = subprocess.run(["bash", "-c", "source devel/setup.bash && rosmsg md5 baxter_core_msgs/JointCommand"],
-                         cwd=tmp_path / "ws", capture_output=True, text=True, env=_clean_env(tmp_path / "ws"))
+    md5 = subprocess.run(
+        ["bash", "-c", "source devel/setup.bash && rosmsg md5 baxter_core_msgs/JointCommand"],
+        cwd=tmp_path / "ws",
+        capture_output=True,
+        text=True,
+        env=_clean_env(tmp_path / "ws"),
+    )
     assert md5.stdout.strip() == "19bfec8434dd568ab3c633d187c36f2e"
 
 
@@ -63,7 +82,13 @@ def test_checkout_is_an_editable_install_with_console_scripts() -> None:
     assert list(site.glob("__editable__*iropro_baxter*")), "the checkout is not pip-installed in editable mode"
     script = (venv / "bin" / "iropro").read_text()
     assert "iropro_testbed.cli" in script and script.startswith("#!")
-    out = subprocess.run([str(venv / "bin" / "iropro"), "check", str(ROOT / "scenarios" / "study1_move_base.yaml")],
-                         capture_output=True, text=True, cwd="/", env=_clean_env(Path("/")), timeout=120)
+    out = subprocess.run(
+        [str(venv / "bin" / "iropro"), "check", str(ROOT / "scenarios" / "study1_move_base.yaml")],
+        capture_output=True,
+        text=True,
+        cwd="/",
+        env=_clean_env(Path("/")),
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     assert "ok (" in out.stdout

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import os
 import shutil
 import sys
 from pathlib import Path
@@ -43,8 +42,9 @@ def _expand_actions(pkgs: list[Path], tmp: Path) -> dict[str, Path]:
         dest = tmp / pkg.name
         dest.mkdir(parents=True, exist_ok=True)
         for a in actions:
-            subprocess.run(["/usr/bin/python3", str(GENACTION), str(a), "-o", str(dest)], check=True,
-                           stdout=subprocess.DEVNULL)
+            subprocess.run(
+                ["/usr/bin/python3", str(GENACTION), str(a), "-o", str(dest)], check=True, stdout=subprocess.DEVNULL
+            )
         out[pkg.name] = dest
     return out
 
@@ -91,8 +91,10 @@ def build(out: Path, force: bool = False) -> bool:
     action_dirs = _expand_actions(pkgs, out / "_actions")
     search = _search_path(pkgs, action_dirs)
     for pkg in pkgs:
-        for kind, gen, ext in (("msg", genpy.generator.MsgGenerator(), ".msg"),
-                               ("srv", genpy.generator.SrvGenerator(), ".srv")):
+        for kind, gen, ext in (
+            ("msg", genpy.generator.MsgGenerator(), ".msg"),
+            ("srv", genpy.generator.SrvGenerator(), ".srv"),
+        ):
             files = sorted(str(f) for f in (pkg / kind).glob(f"*{ext}")) if (pkg / kind).is_dir() else []
             if kind == "msg" and pkg.name in action_dirs:
                 files += sorted(str(f) for f in action_dirs[pkg.name].glob("*.msg"))
@@ -119,8 +121,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         changed = build(args.out, args.force)
     except ImportError as e:
-        print(f"build_msgs: {e}. Install Debian's python3-genpy (make setup) and run with /usr/bin/python3.",
-              file=sys.stderr)
+        print(
+            f"build_msgs: {e}. Install Debian's python3-genpy (make setup) and run with /usr/bin/python3.",
+            file=sys.stderr,
+        )
         return 1
     print(f"build_msgs: {'generated' if changed else 'up to date'}: {args.out}")
     return 0

@@ -37,10 +37,17 @@ def releases(rows: list[dict], arm: str) -> list[dict]:
                 # let go at row i-1: follow the object for 3 s
                 rest = next((r for r in rows[i:] if r["t"] >= b["t"] + 3.0), rows[-1])
                 moved = math.dist(oa[:2], rest["objects"][n][:2])
-                out.append({"object": n, "carried_from": carried_since, "let_go": a["t"],
-                            "let_go_at": [round(v, 4) for v in oa], "rest": [round(v, 4) for v in rest["objects"][n]],
-                            "moved_after_mm": round(1000 * moved, 1),
-                            "dropped_mm": round(1000 * (oa[2] - rest["objects"][n][2]), 1)})
+                out.append(
+                    {
+                        "object": n,
+                        "carried_from": carried_since,
+                        "let_go": a["t"],
+                        "let_go_at": [round(v, 4) for v in oa],
+                        "rest": [round(v, 4) for v in rest["objects"][n]],
+                        "moved_after_mm": round(1000 * moved, 1),
+                        "dropped_mm": round(1000 * (oa[2] - rest["objects"][n][2]), 1),
+                    }
+                )
                 carried_since = None
     return sorted(out, key=lambda r: r["let_go"])
 
@@ -54,8 +61,10 @@ def main() -> int:
     print("| object | carried from (s) | let go (s) | let go at | rest | moved after (mm) | dropped (mm) |")
     print("|---|---|---|---|---|---|---|")
     for r in releases(rows, a.arm):
-        print(f"| {r['object']} | {r['carried_from']:.1f} | {r['let_go']:.1f} | {r['let_go_at']} | {r['rest']} | "
-              f"{r['moved_after_mm']} | {r['dropped_mm']} |")
+        print(
+            f"| {r['object']} | {r['carried_from']:.1f} | {r['let_go']:.1f} | {r['let_go_at']} | {r['rest']} | "
+            f"{r['moved_after_mm']} | {r['dropped_mm']} |"
+        )
     return 0
 
 

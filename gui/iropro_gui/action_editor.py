@@ -28,7 +28,7 @@ WHERES = ("precondition", "effect")
 class ActionEditor:
     """One open action (``name``) or one demonstration in progress, and its undo stack."""
 
-    def __init__(self, ctl: "Controller") -> None:
+    def __init__(self, ctl: Controller) -> None:
         self.ctl = ctl
         self.name: Optional[str] = None
         self.undo_stack: list[TaughtAction] = []
@@ -75,8 +75,11 @@ class ActionEditor:
             self.arm = arm
             self.ctl.detected = before
             objs = ", ".join(f"{n} ({t})" for n, t in sorted(before.state.objects.items()))
-            self.ctl.say("demo", f"Recording '{name}' with the {arm} arm. Detected: {objs}. Move the gripper "
-                         "(drag the gizmo), save poses and open/close the gripper, then press Finish.")
+            self.ctl.say(
+                "demo",
+                f"Recording '{name}' with the {arm} arm. Detected: {objs}. Move the gripper "
+                "(drag the gizmo), save poses and open/close the gripper, then press Finish.",
+            )
             self.ctl.emit(Topic.DETECTED, Topic.DEMO)
             return True
         self.ctl.emit(Topic.DEMO)
@@ -160,8 +163,10 @@ class ActionEditor:
         with self.ctl.guard("demo", locked=False):
             action = self.ctl.teacher.finish()
             self.name, self.undo_stack = action.name, []
-            self.ctl.say("demo", f"Robot learned the action {action.schema.signature()}. "
-                         "Check its conditions in '3. Conditions'.")
+            self.ctl.say(
+                "demo",
+                f"Robot learned the action {action.schema.signature()}. Check its conditions in '3. Conditions'.",
+            )
             self.ctl.emit(Topic.DEMO, Topic.ACTIONS, Topic.EDITOR)
             return True
         self.ctl.emit(Topic.DEMO)
@@ -211,8 +216,11 @@ class ActionEditor:
 
     def change_type(self, param: str, new_type: str) -> bool:
         types, preds = self._domain_model()
-        return self._edit("editor", lambda a: edits.change_type(a, param, new_type, types, preds),
-                          f"{param} is now a {new_type.upper()}")
+        return self._edit(
+            "editor",
+            lambda a: edits.change_type(a, param, new_type, types, preds),
+            f"{param} is now a {new_type.upper()}",
+        )
 
     def rename(self, new: str) -> bool:
         existing = [a.name for a in self.ctl.actions() if a.name != self.name]
@@ -220,8 +228,11 @@ class ActionEditor:
 
     def rename_parameter(self, old: str, new: str) -> bool:
         types, preds = self._domain_model()
-        return self._edit("editor", lambda a: edits.rename_parameter(a, old, new.strip(), types, preds),
-                          f"Parameter {old} is now {new}")
+        return self._edit(
+            "editor",
+            lambda a: edits.rename_parameter(a, old, new.strip(), types, preds),
+            f"Parameter {old} is now {new}",
+        )
 
     def conditions(self, where: str) -> list[Literal]:
         a = self.action()
@@ -244,8 +255,9 @@ class ActionEditor:
         except edits.EditError as e:
             self.ctl.say("conditions", str(e))
             return False
-        return self._edit("conditions", lambda x: edits.add_literal(x, where, lit, types, preds),
-                          f"Added {where}: {lit.english()}")
+        return self._edit(
+            "conditions", lambda x: edits.add_literal(x, where, lit, types, preds), f"Added {where}: {lit.english()}"
+        )
 
     def remove_condition(self, where: str, index: int) -> bool:
         lits = self.conditions(where)
@@ -254,8 +266,11 @@ class ActionEditor:
             return False
         lit = lits[index]
         types, preds = self._domain_model()
-        return self._edit("conditions", lambda x: edits.remove_literal(x, where, lit, types, preds),
-                          f"Removed {where}: {lit.english()}")
+        return self._edit(
+            "conditions",
+            lambda x: edits.remove_literal(x, where, lit, types, preds),
+            f"Removed {where}: {lit.english()}",
+        )
 
     def undo(self) -> bool:
         """Put back the version before the last edit (also undoes a rename)."""

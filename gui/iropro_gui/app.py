@@ -52,8 +52,11 @@ class GuiApp:
 
         self.cfg = cfg
         if cfg.host not in ("127.0.0.1", "localhost", "::1"):
-            print(f"WARNING: the GUI is reachable from other machines on {cfg.host}:{cfg.port}; anyone who can "
-                  "reach it can move the robot. Use --host 127.0.0.1 unless you mean it.", file=sys.stderr)
+            print(
+                f"WARNING: the GUI is reachable from other machines on {cfg.host}:{cfg.port}; anyone who can "
+                "reach it can move the robot. Use --host 127.0.0.1 unless you mean it.",
+                file=sys.stderr,
+            )
         self.server = viser.ViserServer(host=cfg.host, port=cfg.port, verbose=False)
         self.port = self.server.get_port()
         self.server.scene.set_up_direction("+z")
@@ -61,8 +64,12 @@ class GuiApp:
         self.server.initial_camera.look_at = (0.6, 0.0, -0.15)
         self.server.scene.world_axes.visible = False
         self.jobs = JobRunner()
-        self.scene = SceneView(self.server, robot_urdf(cfg) if with_robot_model else None, table_top_z=cfg.table_top_z,
-                               robot_meshes=cfg.robot_meshes)
+        self.scene = SceneView(
+            self.server,
+            robot_urdf(cfg) if with_robot_model else None,
+            table_top_z=cfg.table_top_z,
+            robot_meshes=cfg.robot_meshes,
+        )
         self.scene.set_landmarks(landmarks_from_positions(DEFAULT_POSITIONS, cfg.table_top_z))
         self.stop_handlers: list[Callable[[], None]] = []
         self.robot_status = "no robot yet"
@@ -102,8 +109,9 @@ class GuiApp:
         self.progress.value = 100.0 * job.progress
         if job.state in ("failed", "done") and job.state == "failed":
             for client in self.server.get_clients().values():
-                client.add_notification(title=f"{job.title} failed", body=job.error, color="red",
-                                        auto_close_seconds=8.0)
+                client.add_notification(
+                    title=f"{job.title} failed", body=job.error, color="red", auto_close_seconds=8.0
+                )
 
     def stop(self) -> None:
         """The STOP button: cancel jobs, then every registered stop handler (e.g. hold the arms)."""
@@ -136,7 +144,7 @@ class GuiApp:
         self.server.stop()
 
 
-def attach_panels(app: GuiApp, ctl: "object") -> dict[str, object]:
+def attach_panels(app: GuiApp, ctl: object) -> dict[str, object]:
     """Build every panel on ``app`` for controller ``ctl``; detections are drawn in the scene."""
     from .panels.actions import ActionsPanel
     from .panels.debug import DebugPanel
@@ -158,7 +166,7 @@ def attach_panels(app: GuiApp, ctl: "object") -> dict[str, object]:
     return panels
 
 
-def build_controller(library_path: str | Path) -> "object":
+def build_controller(library_path: str | Path) -> object:
     """The real wiring (needs ``rospy.init_node``): the library file behind a per-thread proxy, and
     the robot, perception (behind a clear-view move), planner and executors from the composition
     root. The GUI plans and executes in its own process: it needs the planner's full diagnosis
@@ -186,15 +194,21 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--host", default=None)
     ap.add_argument("--port", type=int, default=None)
     ap.add_argument("--library", default=None, help="library file (default ~/.ros/iropro/library.db)")
-    ap.add_argument("--robot-meshes", default=None, choices=("light", "full"),
-                    help="light: collision meshes, fast without a GPU (default); full: visual meshes")
+    ap.add_argument(
+        "--robot-meshes",
+        default=None,
+        choices=("light", "full"),
+        help="light: collision meshes, fast without a GPU (default); full: visual meshes",
+    )
     args, _ = ap.parse_known_args(rospy.myargv(argv)[1:])
     rospy.init_node("iropro_gui")
-    cfg = GuiConfig(host=args.host or rospy.get_param("~host", "127.0.0.1"),
-                    port=args.port if args.port is not None else int(rospy.get_param("~port", 8080)),
-                    left_gripper=rospy.get_param("~left_gripper", "electric"),
-                    right_gripper=rospy.get_param("~right_gripper", "suction"),
-                    robot_meshes=args.robot_meshes or rospy.get_param("~robot_meshes", "light"))
+    cfg = GuiConfig(
+        host=args.host or rospy.get_param("~host", "127.0.0.1"),
+        port=args.port if args.port is not None else int(rospy.get_param("~port", 8080)),
+        left_gripper=rospy.get_param("~left_gripper", "electric"),
+        right_gripper=rospy.get_param("~right_gripper", "suction"),
+        robot_meshes=args.robot_meshes or rospy.get_param("~robot_meshes", "light"),
+    )
     app = GuiApp(cfg)
     link = RosLink(app)
     ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"))

@@ -45,8 +45,13 @@ class Topic(StrEnum):
 
 
 #: The predicate choices of the row editor, as iRoPro words them ("is clear/thin/flat/on/stackable").
-PREDICATE_LABELS: dict[str, str] = {"on": "is on", "clear": "is clear", "stackable": "is stackable on",
-                                    "flat": "is flat", "thin": "is thin"}
+PREDICATE_LABELS: dict[str, str] = {
+    "on": "is on",
+    "clear": "is clear",
+    "stackable": "is stackable on",
+    "flat": "is flat",
+    "thin": "is thin",
+}
 
 
 def next_name(prefix: str, existing: list[str]) -> str:
@@ -61,8 +66,13 @@ def next_name(prefix: str, existing: list[str]) -> str:
 class Controller:
     """App state plus domain/action-list operations; editors live in :attr:`actions_ed` / :attr:`problems_ed`."""
 
-    def __init__(self, library: Library, teacher: Teacher, planner: object = None,
-                 detect: Optional[Callable[[], Perceived]] = None) -> None:
+    def __init__(
+        self,
+        library: Library,
+        teacher: Teacher,
+        planner: object = None,
+        detect: Optional[Callable[[], Perceived]] = None,
+    ) -> None:
         from .action_editor import ActionEditor
         from .problem_editor import ProblemEditor
 

@@ -81,10 +81,19 @@ def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bo
         ch = ed.pause.ask(f"Paused at {f.english()}. What now?", FAILURE_CHOICES, job, changed)
         return {"Retry": Decision.RETRY, "Replan": Decision.REPLAN, "Skip": Decision.SKIP}.get(ch, Decision.ABORT)
 
-    executor = compose.plan_executor(domain, programs, detect=ctl.detect, runner=teacher.executor,
-                                     planner=ctl.planner, mode=mode, timeout=20.0,  # type: ignore[arg-type]
-                                     decide=decide, confirm=ask_confirm if confirm else None, progress=progress,
-                                     stop_robot=teacher.stop)
+    executor = compose.plan_executor(
+        domain,
+        programs,
+        detect=ctl.detect,
+        runner=teacher.executor,
+        planner=ctl.planner,
+        mode=mode,
+        timeout=20.0,  # type: ignore[arg-type]
+        decide=decide,
+        confirm=ask_confirm if confirm else None,
+        progress=progress,
+        stop_robot=teacher.stop,
+    )
     ed.executor = executor
     ed.set_exec("running", 1)
     try:

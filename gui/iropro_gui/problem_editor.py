@@ -176,7 +176,9 @@ class ProblemEditor:
         def fn(d: Draft) -> None:
             lit = self._literal(element1, negated, predicate, element2)
             if not lit.positive:
-                raise edits.EditError("The initial state lists what is true: untick 'not' (what is not listed is false)")
+                raise edits.EditError(
+                    "The initial state lists what is true: untick 'not' (what is not listed is false)"
+                )
             if lit.atom in d.atoms:
                 raise edits.EditError(f"This initial_state exists already: {lit.english()}")
             d.atoms.add(lit.atom)
@@ -304,8 +306,11 @@ class ProblemEditor:
         s = sim.steps[self.sim_index]
         after = describe_state(s.state_after) if s.state_after is not None else []
         goals = "\n".join(f"{'✔' if ok else '✘'} {t}" for t, ok in sim.goals)
-        return (f"{s.english()}\n\nAfter this step:\n" + "\n".join(f"  {t}" for t in after)
-                + (f"\n\nGoals at the end:\n{goals}" if self.sim_index == len(sim.steps) - 1 else ""))
+        return (
+            f"{s.english()}\n\nAfter this step:\n"
+            + "\n".join(f"  {t}" for t in after)
+            + (f"\n\nGoals at the end:\n{goals}" if self.sim_index == len(sim.steps) - 1 else "")
+        )
 
     # ------------------------------------------------------------ execution
     def release_waits(self) -> None:

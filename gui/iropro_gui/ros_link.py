@@ -42,14 +42,18 @@ class RosLink:
         app.stop_handlers.append(self.hold_arms)
         self._robot: object = None
         self.enable_button = app.server.gui.add_button(
-            "Enable robot", order=2.5, color="green", visible=False,
-            hint="Reset and enable Baxter's motors (after a restart or a stop)")
+            "Enable robot",
+            order=2.5,
+            color="green",
+            visible=False,
+            hint="Reset and enable Baxter's motors (after a restart or a stop)",
+        )
         self.enable_button.on_click(lambda _: app.jobs.submit("Enabling the robot", lambda job: self.enable()))
 
     def _on_joints(self, msg: JointState) -> None:
         self.app.scene.set_joints(msg.name, msg.position)
 
-    def _on_landmarks(self, msg: "object") -> None:
+    def _on_landmarks(self, msg: object) -> None:
         from iropro_baxter.robot.perception import landmark_from_msg
 
         self.app.scene.set_landmarks([landmark_from_msg(m) for m in msg.landmarks])  # type: ignore[attr-defined]
@@ -64,8 +68,10 @@ class RosLink:
         if s is None:
             return "waiting for the robot (no /robot/state yet)"
         if age > STATE_TIMEOUT:
-            return (f"<span style='color:#b00'>disconnected</span> (no state for {age:.0f} s: is the simulator "
-                    "or the robot running? The GUI reconnects by itself)")
+            return (
+                f"<span style='color:#b00'>disconnected</span> (no state for {age:.0f} s: is the simulator "
+                "or the robot running? The GUI reconnects by itself)"
+            )
         if s.stopped:
             return "connected, <span style='color:#b00'>stopped</span> (press Enable robot to reset and enable)"
         return "connected, enabled" if s.enabled else "connected, disabled (press Enable robot)"

@@ -21,17 +21,27 @@ from iropro_baxter.core.world import Landmark
 
 #: Box colours per type (RGB 0-255); anything else is grey.
 TYPE_COLORS: dict[str, tuple[int, int, int]] = {
-    "base": (40, 110, 230), "cube": (230, 160, 30), "roof": (200, 50, 50),
-    "position": (245, 245, 245), "unknown": (130, 130, 130),
+    "base": (40, 110, 230),
+    "cube": (230, 160, 30),
+    "roof": (200, 50, 50),
+    "position": (245, 245, 245),
+    "unknown": (130, 130, 130),
 }
 
 
 class SceneView:
     """Owns the viser scene nodes under ``/world``; thread-safe setters, one render thread."""
 
-    def __init__(self, server: "object", urdf_path: Path | None, *, table_top_z: float = TABLE.top_z,
-                 table_size: tuple[float, float] = TABLE.size, table_center_xy: tuple[float, float] = TABLE.center_xy,
-                 robot_meshes: str = "light") -> None:
+    def __init__(
+        self,
+        server: object,
+        urdf_path: Path | None,
+        *,
+        table_top_z: float = TABLE.top_z,
+        table_size: tuple[float, float] = TABLE.size,
+        table_center_xy: tuple[float, float] = TABLE.center_xy,
+        robot_meshes: str = "light",
+    ) -> None:
         """The table defaults to the tabletop model's (:mod:`iropro_baxter.core.tabletop`).
 
         ``robot_meshes``: "light" draws Baxter with its collision meshes (~19 k triangles,
@@ -51,8 +61,12 @@ class SceneView:
         scene = server.scene  # type: ignore[attr-defined]
         scene.add_frame("/world", show_axes=False)
         thickness = 0.02
-        self.table = scene.add_box("/world/table", color=(150, 120, 90), dimensions=(*table_size, thickness),
-                                   position=(*table_center_xy, table_top_z - thickness / 2))
+        self.table = scene.add_box(
+            "/world/table",
+            color=(150, 120, 90),
+            dimensions=(*table_size, thickness),
+            position=(*table_center_xy, table_top_z - thickness / 2),
+        )
         self.urdf = None
         self._actuated: list[str] = []
         if urdf_path is not None:
@@ -60,8 +74,14 @@ class SceneView:
 
             scene.add_frame("/world/baxter", show_axes=False)
             light = robot_meshes == "light"
-            self.urdf = ViserUrdf(server, Path(urdf_path), root_node_name="/world/baxter", load_meshes=not light,
-                                  load_collision_meshes=light, collision_mesh_color_override=(0.62, 0.64, 0.68, 1.0))
+            self.urdf = ViserUrdf(
+                server,
+                Path(urdf_path),
+                root_node_name="/world/baxter",
+                load_meshes=not light,
+                load_collision_meshes=light,
+                collision_mesh_color_override=(0.62, 0.64, 0.68, 1.0),
+            )
             self._actuated = list(self.urdf.get_actuated_joint_names())
         self.cloud_handle = None
 
@@ -107,7 +127,8 @@ class SceneView:
             if cloud is not None:
                 pts, cols = cloud
                 self.cloud_handle = self.server.scene.add_point_cloud(  # type: ignore[attr-defined]
-                    "/world/cloud", points=pts, colors=cols, point_size=0.004, visible=cloud_visible)
+                    "/world/cloud", points=pts, colors=cols, point_size=0.004, visible=cloud_visible
+                )
         return True
 
     def _render_landmarks(self, landmarks: Sequence[Landmark]) -> None:
@@ -124,11 +145,20 @@ class SceneView:
         for lm in landmarks:
             color = TYPE_COLORS.get(lm.type, TYPE_COLORS["unknown"])
             dims = tuple(max(d, 0.003) for d in lm.dims)
-            box = scene.add_box(f"/world/objects/{lm.name}", color=color, dimensions=dims,
-                                position=lm.position, wxyz=xyzw_to_wxyz(lm.orientation),
-                                opacity=0.5 if lm.type == "position" else 0.9)
-            scene.add_label(f"/world/objects/{lm.name}/label", f"{lm.name} ({lm.type})",
-                            position=(0.0, 0.0, dims[2] / 2 + 0.02), anchor="bottom-center")
+            box = scene.add_box(
+                f"/world/objects/{lm.name}",
+                color=color,
+                dimensions=dims,
+                position=lm.position,
+                wxyz=xyzw_to_wxyz(lm.orientation),
+                opacity=0.5 if lm.type == "position" else 0.9,
+            )
+            scene.add_label(
+                f"/world/objects/{lm.name}/label",
+                f"{lm.name} ({lm.type})",
+                position=(0.0, 0.0, dims[2] / 2 + 0.02),
+                anchor="bottom-center",
+            )
             self._shown[lm.name] = box
 
     def shown_objects(self) -> list[str]:
@@ -139,5 +169,7 @@ class SceneView:
 def landmarks_from_positions(positions: Mapping[str, tuple[float, float]], table_top_z: float) -> list[Landmark]:
     """Marked table positions as flat landmarks of the tabletop's mark size, lying on the table
     (drawn before the first detection)."""
-    return [Landmark(n, "position", (x, y, table_top_z + MARK_DIMS[2] / 2), dims=MARK_DIMS)
-            for n, (x, y) in positions.items()]
+    return [
+        Landmark(n, "position", (x, y, table_top_z + MARK_DIMS[2] / 2), dims=MARK_DIMS)
+        for n, (x, y) in positions.items()
+    ]

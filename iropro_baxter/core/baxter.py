@@ -94,8 +94,14 @@ class RobotConfig:
         return self.left if side == "left" else self.right
 
 
-_RENAMES_SUFFIX = ("_hand_link", "_hand_camera_link", "_hand_camera_axis_link", "_hand_range_link",
-                   "_hand_accelerometer_link", "_gripper_base_link")
+_RENAMES_SUFFIX = (
+    "_hand_link",
+    "_hand_camera_link",
+    "_hand_camera_axis_link",
+    "_hand_range_link",
+    "_hand_accelerometer_link",
+    "_gripper_base_link",
+)
 
 
 def _real_name(link: str) -> str:
@@ -152,8 +158,11 @@ def _shift_finger_slots(root: ET.Element, side: str, offset: float) -> None:
                 origin.set("xyz", f"{x} {y + sign * offset:.6f} {z}")
 
 
-def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "file"] = "path",
-               finger_slot_offset: float = FINGER_SLOT_OFFSET) -> str:
+def build_urdf(
+    config: RobotConfig = RobotConfig(),
+    mesh_uri: Literal["path", "file"] = "path",
+    finger_slot_offset: float = FINGER_SLOT_OFFSET,
+) -> str:
     """Return the Baxter URDF text for ``config``.
 
     Args:
@@ -173,7 +182,7 @@ def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "f
             fn = el.get("filename", "")
             prefix = "package://example-robot-data/robots/baxter_description/"
             if fn.startswith(prefix):
-                path = ddir / fn[len(prefix):]
+                path = ddir / fn[len(prefix) :]
                 el.set("filename", str(path) if mesh_uri == "path" else f"file://{path}")
     for side in SIDES:
         kind = config.gripper(side)
@@ -182,8 +191,11 @@ def build_urdf(config: RobotConfig = RobotConfig(), mesh_uri: Literal["path", "f
             continue
         _strip_fingers(root, side)
         _set_gripper_base_geometry(root, side, kind)
-        endpoint = next(j for j in root.iter("joint") if j.find("child") is not None
-                        and j.find("child").get("link") == f"{side}_gripper")
+        endpoint = next(
+            j
+            for j in root.iter("joint")
+            if j.find("child") is not None and j.find("child").get("link") == f"{side}_gripper"
+        )
         endpoint.find("origin").set("xyz", f"0 0 {ENDPOINT_OFFSET[kind] - 0.025:.4f}")
     for link in root.iter("link"):  # massless frames: a tiny inertia keeps pybullet from warning
         if link.find("inertial") is None:

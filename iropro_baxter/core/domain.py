@@ -7,8 +7,7 @@ from typing import Mapping
 
 from .actions.schema import ActionSchema
 from .names import check_name
-from .world import (DEFAULT_PREDICATES, Literal, PredicateSig, State, TypeHierarchy, WorldError,
-                    check_atom)
+from .world import DEFAULT_PREDICATES, Literal, PredicateSig, State, TypeHierarchy, WorldError, check_atom
 
 
 @dataclass(frozen=True)

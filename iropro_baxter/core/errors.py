@@ -67,5 +67,14 @@ def user_message(e: BaseException) -> str:
     return internal_error_text(e)
 
 
-__all__ = ["IroproError", "IroproInputError", "IroproPlanningError", "IroproPerceptionError", "IroproRobotError",
-           "IroproExecutionError", "Cancelled", "internal_error_text", "user_message"]
+__all__ = [
+    "IroproError",
+    "IroproInputError",
+    "IroproPlanningError",
+    "IroproPerceptionError",
+    "IroproRobotError",
+    "IroproExecutionError",
+    "Cancelled",
+    "internal_error_text",
+    "user_message",
+]

@@ -50,8 +50,14 @@ def gripper_kind(io: RobotIO, arm: str) -> Optional[str]:
     return None if kind is None else kind(arm)
 
 
-def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Sequence[float],
-              linear_steps: int = 0, timeout: float = 15.0) -> None:
+def teleop_to(
+    io: RobotIO,
+    arm: str,
+    position: Sequence[float],
+    orientation: Sequence[float],
+    linear_steps: int = 0,
+    timeout: float = 15.0,
+) -> None:
     """Simulator teleoperation: drive the endpoint to a pose (straight line with ``linear_steps`` > 0).
 
     This is how a scripted "user" (and the GUI's gizmo) moves the simulated arm; the recorder
@@ -60,10 +66,15 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
     unreachable target.
     """
     target = tuple(position) + tuple(orientation)
-    if len(tuple(position)) != 3 or len(tuple(orientation)) != 4 or not all(
-            isinstance(c, (int, float)) and math.isfinite(c) for c in target):
-        raise ProgramError(f"teleoperation: the target pose must be 3 + 4 finite numbers, got {target}; "
-                           "drag the gizmo back over the table")
+    if (
+        len(tuple(position)) != 3
+        or len(tuple(orientation)) != 4
+        or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in target)
+    ):
+        raise ProgramError(
+            f"teleoperation: the target pose must be 3 + 4 finite numbers, got {target}; "
+            "drag the gizmo back over the table"
+        )
     start = io.endpoint_pose(arm)[0]
     n = max(1, linear_steps)
     seed = io.joint_angles(arm)
@@ -72,9 +83,11 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
         p = tuple(s + (e - s) * t for s, e in zip(start, position))
         sol = io.solve_ik(arm, (p, tuple(orientation)), seed)  # type: ignore[arg-type]
         if sol is None:
-            raise ProgramError(f"teleoperation: no IK solution for the {arm} arm at "
-                               f"{tuple(round(c, 3) for c in p)}; the pose is out of reach: move the target "
-                               "closer to the robot or use the other arm")
+            raise ProgramError(
+                f"teleoperation: no IK solution for the {arm} arm at "
+                f"{tuple(round(c, 3) for c in p)}; the pose is out of reach: move the target "
+                "closer to the robot or use the other arm"
+            )
         io.move_joints(arm, sol, timeout, 0.004 if k == n else 0.01)
         seed = sol
 

@@ -15,11 +15,37 @@ from .errors import IroproInputError
 #: final newline, which let ``house\n`` pass beside ``house``.
 NAME_RE = re.compile(r"\A[A-Za-z][A-Za-z0-9_-]{0,47}\Z")
 #: Words with a meaning in PDDL (and ``object``, PDDL's built-in root type).
-RESERVED = frozenset({
-    "define", "domain", "problem", "requirements", "types", "constants", "predicates", "action",
-    "parameters", "precondition", "effect", "objects", "init", "goal", "and", "or", "not", "imply",
-    "exists", "forall", "when", "either", "object", "number", "either", "increase", "decrease",
-})
+RESERVED = frozenset(
+    {
+        "define",
+        "domain",
+        "problem",
+        "requirements",
+        "types",
+        "constants",
+        "predicates",
+        "action",
+        "parameters",
+        "precondition",
+        "effect",
+        "objects",
+        "init",
+        "goal",
+        "and",
+        "or",
+        "not",
+        "imply",
+        "exists",
+        "forall",
+        "when",
+        "either",
+        "object",
+        "number",
+        "either",
+        "increase",
+        "decrease",
+    }
+)
 
 
 class NameError_(IroproInputError, ValueError):

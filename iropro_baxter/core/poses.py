@@ -48,8 +48,7 @@ def frame_pose(reference: str, landmarks: Mapping[str, Landmark]) -> Pose:
         return ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
     lm = landmarks.get(reference)
     if lm is None:
-        raise ProgramError(f"landmark {reference!r} is not in the scene; "
-                           f"seen: {sorted(landmarks) or 'nothing'}")
+        raise ProgramError(f"landmark {reference!r} is not in the scene; seen: {sorted(landmarks) or 'nothing'}")
     return landmark_pose(lm)
 
 
@@ -63,8 +62,9 @@ def absolute_pose(step: PoseKeyframe, landmarks: Mapping[str, Landmark]) -> Pose
     return compose(frame_pose(step.reference, landmarks), step.pose)
 
 
-def nearest_landmark(position: Sequence[float], landmarks: Mapping[str, Landmark],
-                     cutoff: float = NEAREST_CUTOFF) -> Optional[str]:
+def nearest_landmark(
+    position: Sequence[float], landmarks: Mapping[str, Landmark], cutoff: float = NEAREST_CUTOFF
+) -> Optional[str]:
     """The landmark whose origin is closest (3D) to ``position`` if within ``cutoff``, else None.
 
     Ties go to the name that sorts first so recording is deterministic.
@@ -77,8 +77,13 @@ def nearest_landmark(position: Sequence[float], landmarks: Mapping[str, Landmark
     return best[1] if best else None
 
 
-def make_pose_keyframe(T_base_ee: Pose, joints: Mapping[str, float], landmarks: Mapping[str, Landmark],
-                       reference: Optional[str] = None, cutoff: float = NEAREST_CUTOFF) -> PoseKeyframe:
+def make_pose_keyframe(
+    T_base_ee: Pose,
+    joints: Mapping[str, float],
+    landmarks: Mapping[str, Landmark],
+    reference: Optional[str] = None,
+    cutoff: float = NEAREST_CUTOFF,
+) -> PoseKeyframe:
     """A keyframe for the current gripper pose.
 
     ``reference`` None picks the nearest landmark within ``cutoff`` (else the base), as iRoPro
@@ -95,8 +100,12 @@ def rereference(step: PoseKeyframe, new_reference: str, landmarks: Mapping[str, 
     ``landmarks`` must be the scene the keyframe was recorded in (both frames' poses then).
     """
     height = landmarks[new_reference].dims[2] if new_reference in landmarks else 0.0
-    return replace(step, reference=new_reference, ref_height=height,
-                   pose=relative_pose(absolute_pose(step, landmarks), new_reference, landmarks))
+    return replace(
+        step,
+        reference=new_reference,
+        ref_height=height,
+        pose=relative_pose(absolute_pose(step, landmarks), new_reference, landmarks),
+    )
 
 
 # ------------------------------------------------------------------ target poses
@@ -124,8 +133,9 @@ def target_pose(steps: Sequence[Step], index: int, landmarks: Mapping[str, Landm
     if held is not None:
         lm = landmarks.get(held)
         if lm is None:
-            raise ProgramError(f"landmark {held!r} (the held object) is not in the scene; "
-                               f"seen: {sorted(landmarks) or 'nothing'}")
+            raise ProgramError(
+                f"landmark {held!r} (the held object) is not in the scene; seen: {sorted(landmarks) or 'nothing'}"
+            )
         z += lm.dims[2]
     return ((x, y, z), q)
 
@@ -257,8 +267,31 @@ def joint_substeps(a: Mapping[str, float], b: Mapping[str, float], max_step: flo
     return [{j: v + (b[j] - v) * i / n for j, v in a.items() if j in b} for i in range(1, n + 1)]
 
 
-__all__ = ["NEAREST_CUTOFF", "landmark_pose", "frame_pose", "relative_pose", "absolute_pose", "nearest_landmark",
-           "make_pose_keyframe", "rereference", "carry_anchor", "target_pose", "raised", "approach_pose",
-           "retreat_pose", "SYMMETRY", "HALF_TURN", "grip_turns", "pivot_of", "turned_about", "heading_match",
-           "is_vertical", "upright", "grip_candidates", "line_waypoints", "midpoint", "largest_joint_step",
-           "joint_substeps"]
+__all__ = [
+    "NEAREST_CUTOFF",
+    "landmark_pose",
+    "frame_pose",
+    "relative_pose",
+    "absolute_pose",
+    "nearest_landmark",
+    "make_pose_keyframe",
+    "rereference",
+    "carry_anchor",
+    "target_pose",
+    "raised",
+    "approach_pose",
+    "retreat_pose",
+    "SYMMETRY",
+    "HALF_TURN",
+    "grip_turns",
+    "pivot_of",
+    "turned_about",
+    "heading_match",
+    "is_vertical",
+    "upright",
+    "grip_candidates",
+    "line_waypoints",
+    "midpoint",
+    "largest_joint_step",
+    "joint_substeps",
+]

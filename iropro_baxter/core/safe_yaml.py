@@ -37,8 +37,12 @@ class InputFileError(IroproInputError, ValueError):
 
 
 def _kind(mode: int) -> str:
-    for test, name in ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
-                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+    for test, name in (
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
         if test(mode):
             return name
     return "not a regular file"
@@ -72,8 +76,10 @@ def read_text(path: Path, max_bytes: int, what: str = "file", missing_hint: str 
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         line = data[: e.start].count(b"\n") + 1
-        raise InputFileError(f"{path}: byte 0x{data[e.start]:02x} at line {line} is not UTF-8; save the file as "
-                             "UTF-8 (or write the character as plain ASCII)") from None
+        raise InputFileError(
+            f"{path}: byte 0x{data[e.start]:02x} at line {line} is not UTF-8; save the file as "
+            "UTF-8 (or write the character as plain ASCII)"
+        ) from None
     return text[1:] if text.startswith("\ufeff") else text
 
 
@@ -93,13 +99,22 @@ class _BoundedLoader(yaml.SafeLoader):
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
             sign = "*" if isinstance(event, yaml.AliasEvent) else "&"
-            raise _Refused(None, None, f"YAML anchors and aliases ({sign}{str(event.anchor)[:20]}) are not allowed; "
-                           "write each value out in full", event.start_mark)
+            raise _Refused(
+                None,
+                None,
+                f"YAML anchors and aliases ({sign}{str(event.anchor)[:20]}) are not allowed; "
+                "write each value out in full",
+                event.start_mark,
+            )
         self._depth += 1
         self._nodes += 1
         if self._depth > MAX_DEPTH:
-            raise _Refused(None, None, f"nested more than {MAX_DEPTH} levels deep; a scenario or scene needs far "
-                           "fewer", event.start_mark)
+            raise _Refused(
+                None,
+                None,
+                f"nested more than {MAX_DEPTH} levels deep; a scenario or scene needs far fewer",
+                event.start_mark,
+            )
         if self._nodes > MAX_NODES:
             raise _Refused(None, None, f"more than {MAX_NODES} values; split the file", event.start_mark)
         try:
@@ -111,8 +126,9 @@ class _BoundedLoader(yaml.SafeLoader):
         try:
             return self.construct_yaml_int(node)
         except ValueError:  # more digits than int() converts (sys.get_int_max_str_digits)
-            raise yaml.constructor.ConstructorError(None, None, f"the number {str(node.value)[:20]}... has too many "
-                                                    "digits", node.start_mark) from None
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the number {str(node.value)[:20]}... has too many digits", node.start_mark
+            ) from None
 
 
 _BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_bounded_int)

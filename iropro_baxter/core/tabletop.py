@@ -78,8 +78,10 @@ TABLE = Table()
 
 #: iRoPro's world_positions (reference B.2), in the order the simulator and perception list them.
 DEFAULT_POSITIONS: tuple[Position, ...] = (
-    Position("posC", 0.656, 0.25), Position("posM", 0.656, -0.02),
-    Position("posA", 0.656, -0.33), Position("posB", 0.76, -0.01),
+    Position("posC", 0.656, 0.25),
+    Position("posM", 0.656, -0.02),
+    Position("posA", 0.656, -0.33),
+    Position("posB", 0.76, -0.01),
 )
 
 #: The size of a marked position (x, y, z): the 5 cm square, 5 mm thick marker perception reports
@@ -89,12 +91,21 @@ MARK_DIMS: tuple[float, float, float] = (0.05, 0.05, 0.005)
 #: Reference B.3 dims; B.5 properties (flat: base and cube; thin: roof; cube and roof stack on
 #: anything but a roof; base only on a base or a position).
 OBJECT_TYPES: dict[str, ObjectType] = {
-    "BASE": ObjectType("BASE", (0.04, 0.11, 0.04), "box", 0.06, (0.9, 0.2, 0.2, 1.0),
-                       stackable_on=("base", "position")),
-    "CUBE": ObjectType("CUBE", (0.066, 0.066, 0.05), "box", 0.08, (0.2, 0.4, 0.9, 1.0),
-                       stackable_on=("base", "cube", "position")),
-    "ROOF": ObjectType("ROOF", (0.04, 0.067, 0.05), "roof", 0.05, (0.2, 0.8, 0.3, 1.0), thin=True,
-                       stackable_on=("base", "cube", "position")),
+    "BASE": ObjectType(
+        "BASE", (0.04, 0.11, 0.04), "box", 0.06, (0.9, 0.2, 0.2, 1.0), stackable_on=("base", "position")
+    ),
+    "CUBE": ObjectType(
+        "CUBE", (0.066, 0.066, 0.05), "box", 0.08, (0.2, 0.4, 0.9, 1.0), stackable_on=("base", "cube", "position")
+    ),
+    "ROOF": ObjectType(
+        "ROOF",
+        (0.04, 0.067, 0.05),
+        "roof",
+        0.05,
+        (0.2, 0.8, 0.3, 1.0),
+        thin=True,
+        stackable_on=("base", "cube", "position"),
+    ),
 }
 
 #: How far (m) an object's bottom face may be from the surface below it and still rest on it.
@@ -134,8 +145,15 @@ class Body:
         return self.center[2] + self.height / 2
 
 
-def support(name: str, bodies: Mapping[str, Body], positions: Mapping[str, Sequence[float]], table_z: float,
-            *, on_radius: float = ON_RADIUS, rest_tolerance: float = REST_TOLERANCE) -> Optional[str]:
+def support(
+    name: str,
+    bodies: Mapping[str, Body],
+    positions: Mapping[str, Sequence[float]],
+    table_z: float,
+    *,
+    on_radius: float = ON_RADIUS,
+    rest_tolerance: float = REST_TOLERANCE,
+) -> Optional[str]:
     """What object ``name`` rests on: an object, a position, or None (in the air, or on the table
     away from every position).
 
@@ -147,8 +165,11 @@ def support(name: str, bodies: Mapping[str, Body], positions: Mapping[str, Seque
     """
     me = bodies[name]
     x, y = me.center[0], me.center[1]
-    below = sorted((math.hypot(x - b.center[0], y - b.center[1]), n) for n, b in bodies.items()
-                   if n != name and abs(me.bottom - b.top) <= rest_tolerance)
+    below = sorted(
+        (math.hypot(x - b.center[0], y - b.center[1]), n)
+        for n, b in bodies.items()
+        if n != name and abs(me.bottom - b.top) <= rest_tolerance
+    )
     if below and below[0][0] <= on_radius:
         return below[0][1]
     if abs(me.bottom - table_z) > rest_tolerance or not positions:
@@ -157,9 +178,15 @@ def support(name: str, bodies: Mapping[str, Body], positions: Mapping[str, Seque
     return pos if d <= on_radius else None
 
 
-def on_clear_atoms(bodies: Mapping[str, Body], positions: Mapping[str, Sequence[float]], table_z: float,
-                   held: Collection[str] = (), *, on_radius: float = ON_RADIUS,
-                   rest_tolerance: float = REST_TOLERANCE) -> frozenset[Atom]:
+def on_clear_atoms(
+    bodies: Mapping[str, Body],
+    positions: Mapping[str, Sequence[float]],
+    table_z: float,
+    held: Collection[str] = (),
+    *,
+    on_radius: float = ON_RADIUS,
+    rest_tolerance: float = REST_TOLERANCE,
+) -> frozenset[Atom]:
     """The ``on`` and ``clear`` atoms of a tabletop, from object poses (the ground-truth rules).
 
     ``on(a, s)`` for every object a not in ``held`` with a :func:`support` s (a held object is on

@@ -17,8 +17,14 @@ from .errors import IroproInputError
 from .names import RESERVED, check_name, check_type_name
 
 ROOT_TYPE = "element"
-DEFAULT_TYPES: dict[str, str | None] = {"element": None, "position": "element", "object": "element",
-                                        "base": "object", "cube": "object", "roof": "object"}
+DEFAULT_TYPES: dict[str, str | None] = {
+    "element": None,
+    "position": "element",
+    "object": "element",
+    "base": "object",
+    "cube": "object",
+    "roof": "object",
+}
 
 
 class WorldError(IroproInputError, ValueError):
@@ -38,7 +44,9 @@ class TypeHierarchy:
         for t, p in self.parents.items():
             check_type_name(t, f"types[{t!r}]")
             if p is not None and p not in self.parents:
-                raise WorldError(f"types[{t!r}]: parent {p!r} is not a type; add it or use one of {sorted(self.parents)}")
+                raise WorldError(
+                    f"types[{t!r}]: parent {p!r} is not a type; add it or use one of {sorted(self.parents)}"
+                )
         for start in self.parents:  # no cycles
             seen: set[str] = set()
             cur: str | None = start
@@ -160,8 +168,9 @@ def _literal_words(tokens: list[str]) -> tuple[bool, list[str]] | None:
     return positive, tokens
 
 
-def parse_literal(text: object, field_name: str = "literal",
-                  predicates: Mapping[str, PredicateSig] | None = None) -> Literal:
+def parse_literal(
+    text: object, field_name: str = "literal", predicates: Mapping[str, PredicateSig] | None = None
+) -> Literal:
     """The one reader of a literal written as text, for every place that takes one (scenario
     files, ROS goals, tests): ``on c2 c1``, ``not clear ?to``, or PDDL's ``(on c2 c1)`` and
     ``(not (clear ?to))``.
@@ -172,13 +181,19 @@ def parse_literal(text: object, field_name: str = "literal",
     :func:`check_atom`. Raises :class:`WorldError` (or :class:`~iropro_baxter.core.names.NameError_`
     for a bad argument name) whose message starts with ``field_name`` and says how to write it.
     """
-    example = ("write 'PREDICATE ARG [ARG]' with 'not ' in front for a negation, e.g. 'on obj1 posA' or "
-               "'not clear posB', or in PDDL: (on obj1 posA), (not (clear posB))")
+    example = (
+        "write 'PREDICATE ARG [ARG]' with 'not ' in front for a negation, e.g. 'on obj1 posA' or "
+        "'not clear posB', or in PDDL: (on obj1 posA), (not (clear posB))"
+    )
     if not isinstance(text, str):
         raise WorldError(f"{field_name}: write a condition as text, got {type(text).__name__}; {example}")
     parsed = _literal_words(text.replace("(", " ( ").replace(")", " ) ").split())
-    if (parsed is None or not _PREDICATE_RE.match(parsed[1][0]) or parsed[1][0].lower() in RESERVED
-            or not all(_ARGUMENT_RE.match(a) for a in parsed[1][1:])):
+    if (
+        parsed is None
+        or not _PREDICATE_RE.match(parsed[1][0])
+        or parsed[1][0].lower() in RESERVED
+        or not all(_ARGUMENT_RE.match(a) for a in parsed[1][1:])
+    ):
         raise WorldError(f"{field_name}: {text!r} is not a condition; {example}")
     positive, (predicate, *args) = parsed
     if predicates is not None:
@@ -212,8 +227,13 @@ class State:
         return {Literal(a) for a in self.atoms}
 
 
-def check_atom(atom: Atom, objects: Mapping[str, str], types: TypeHierarchy,
-               predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES, field_name: str = "atom") -> Atom:
+def check_atom(
+    atom: Atom,
+    objects: Mapping[str, str],
+    types: TypeHierarchy,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+    field_name: str = "atom",
+) -> Atom:
     """Validate an atom over ``objects`` (name → type): known predicate, arity, argument types."""
     sig = predicates.get(atom.predicate)
     if sig is None:
@@ -222,11 +242,11 @@ def check_atom(atom: Atom, objects: Mapping[str, str], types: TypeHierarchy,
         raise WorldError(f"{field_name}: {atom.predicate} takes {sig.arity} argument(s), got {len(atom.args)}")
     for i, (arg, want) in enumerate(zip(atom.args, sig.arg_types)):
         if arg not in objects:
-            raise WorldError(f"{field_name}: argument {i + 1} {arg!r} is not a known object; "
-                             f"known: {sorted(objects)}")
+            raise WorldError(f"{field_name}: argument {i + 1} {arg!r} is not a known object; known: {sorted(objects)}")
         if not types.is_a(objects[arg], want):
-            raise WorldError(f"{field_name}: {atom.predicate} needs argument {i + 1} to be a {want}, "
-                             f"but {arg!r} is a {objects[arg]}")
+            raise WorldError(
+                f"{field_name}: {atom.predicate} needs argument {i + 1} to be a {want}, but {arg!r} is a {objects[arg]}"
+            )
     return atom
 
 

@@ -154,11 +154,20 @@ class PlanExecutor:
     :meth:`ProgramExecutor.stop`, which makes the arm hold at the next motion boundary).
     """
 
-    def __init__(self, domain: Domain, programs: Mapping[str, Program], detect: Detect, run_program: RunProgram,
-                 plan: Optional[PlanFn] = None, decide: Callable[[Failure], Decision] = _never,
-                 confirm: Optional[Callable[[int, int, str], bool]] = None,
-                 progress: Optional[Callable[[int, int, str], None]] = None,
-                 stop_robot: Callable[[], None] = lambda: None, max_attempts: int = 3, max_replans: int = 3) -> None:
+    def __init__(
+        self,
+        domain: Domain,
+        programs: Mapping[str, Program],
+        detect: Detect,
+        run_program: RunProgram,
+        plan: Optional[PlanFn] = None,
+        decide: Callable[[Failure], Decision] = _never,
+        confirm: Optional[Callable[[int, int, str], bool]] = None,
+        progress: Optional[Callable[[int, int, str], None]] = None,
+        stop_robot: Callable[[], None] = lambda: None,
+        max_attempts: int = 3,
+        max_replans: int = 3,
+    ) -> None:
         self.domain, self.detect, self.run_program = domain, detect, run_program
         self.programs = {k.lower(): v for k, v in programs.items()}
         self.plan, self.decide, self.confirm = plan, decide, confirm
@@ -205,15 +214,27 @@ class PlanExecutor:
         try:
             g = ground_step(self.domain, Problem("now", state, frozenset()), step)
         except WorldError as e:
-            return Failure(index, label, FailureKind.PRECONDITION, f"cannot bind the step to what is seen now: {e}",
-                           perceived=before), state
+            return Failure(
+                index,
+                label,
+                FailureKind.PRECONDITION,
+                f"cannot bind the step to what is seen now: {e}",
+                perceived=before,
+            ), state
         unmet = g.unmet(state)
         if unmet:
-            return Failure(index, label, FailureKind.PRECONDITION, "cannot start: "
-                           + "; ".join(l.negate().english() for l in unmet) + " (as perceived now)", perceived=before), state
+            return Failure(
+                index,
+                label,
+                FailureKind.PRECONDITION,
+                "cannot start: " + "; ".join(l.negate().english() for l in unmet) + " (as perceived now)",
+                perceived=before,
+            ), state
         program = self.programs.get(step.action.lower())
         if program is None:
-            return Failure(index, label, FailureKind.EXECUTION, f"the action {step.action!r} has no taught program"), state
+            return Failure(
+                index, label, FailureKind.EXECUTION, f"the action {step.action!r} has no taught program"
+            ), state
         schema = self.domain.action(step.action)
         binding = {p.name: a for p, a in zip(schema.parameters, step.args)}
         if self.confirm is not None and not self.confirm(index, total, label):
@@ -232,19 +253,27 @@ class PlanExecutor:
             if robot_lost(e):
                 return Failure(index, label, FailureKind.ROBOT, f"the robot was lost: {e}"), state
             after = self._safe_detect(init)
-            return Failure(index, label, FailureKind.EXECUTION, f"the robot could not do it: {e}",
-                           perceived=after[0] if after else None), after[1] if after else state
+            return Failure(
+                index,
+                label,
+                FailureKind.EXECUTION,
+                f"the robot could not do it: {e}",
+                perceived=after[0] if after else None,
+            ), after[1] if after else state
         self._say(index, total, f"checking the effects of {label}")
         try:
             after_p, after = self._perceive(init)
         except Exception as e:
             if self._cancel.is_set():
                 raise Cancelled(0, "stopped by the user") from e
-            return Failure(index, label, FailureKind.PERCEPTION, f"the scene could not be detected after the step: {e}"), state
+            return Failure(
+                index, label, FailureKind.PERCEPTION, f"the scene could not be detected after the step: {e}"
+            ), state
         chk = check_effects(g.apply(state), after, effect_literals(g))
         if not chk.ok:
-            return Failure(index, label, FailureKind.EFFECTS, f"the step did not have its effect: {chk.text}", chk,
-                           after_p), after
+            return Failure(
+                index, label, FailureKind.EFFECTS, f"the step did not have its effect: {chk.text}", chk, after_p
+            ), after
         return None, after
 
     def _safe_detect(self, init: State) -> Optional[tuple[Perceived, State]]:
@@ -324,5 +353,14 @@ def action_programs(actions: Sequence[object]) -> dict[str, Program]:
     return {a.name: a.program for a in actions}  # type: ignore[attr-defined]
 
 
-__all__ = ["PlanExecutor", "ExecutionReport", "Failure", "FailureKind", "Decision", "with_statics", "effect_literals",
-           "action_programs", "robot_lost"]
+__all__ = [
+    "PlanExecutor",
+    "ExecutionReport",
+    "Failure",
+    "FailureKind",
+    "Decision",
+    "with_statics",
+    "effect_literals",
+    "action_programs",
+    "robot_lost",
+]

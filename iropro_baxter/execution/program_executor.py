@@ -108,8 +108,9 @@ class _Target:
 class ProgramExecutor:
     """Runs programs on one :class:`RobotIO`; one program at a time."""
 
-    def __init__(self, io: RobotIO, approach: float = APPROACH_HEIGHT, linear_steps: int = 5,
-                 timeout: float = 15.0) -> None:
+    def __init__(
+        self, io: RobotIO, approach: float = APPROACH_HEIGHT, linear_steps: int = 5, timeout: float = 15.0
+    ) -> None:
         self.io, self.approach, self.linear_steps, self.timeout = io, approach, linear_steps, timeout
         self._stop = threading.Event()
 
@@ -122,8 +123,9 @@ class ProgramExecutor:
             halt_arm(self.io, arm)
 
     # ---------------------------------------------------------------- planning
-    def resolve(self, program: Program, landmarks: Mapping[str, Landmark],
-                binding: Optional[Mapping[str, str]] = None) -> dict[str, Landmark]:
+    def resolve(
+        self, program: Program, landmarks: Mapping[str, Landmark], binding: Optional[Mapping[str, str]] = None
+    ) -> dict[str, Landmark]:
         """Program reference → landmark; ``binding`` maps references (parameters) to landmark names."""
         binding = binding or {}
         out: dict[str, Landmark] = {}
@@ -133,9 +135,13 @@ class ProgramExecutor:
             name = binding.get(s.reference, s.reference)
             lm = landmarks.get(name)
             if lm is None:
-                raise ExecutionError(i + 1, f"landmark missing: {s.reference!r} is bound to {name!r}, which is "
-                                     f"not in the scene (seen: {sorted(landmarks) or 'nothing'}); detect the "
-                                     "scene again or bind another landmark", s.describe())
+                raise ExecutionError(
+                    i + 1,
+                    f"landmark missing: {s.reference!r} is bound to {name!r}, which is "
+                    f"not in the scene (seen: {sorted(landmarks) or 'nothing'}); detect the "
+                    "scene again or bind another landmark",
+                    s.describe(),
+                )
             out[s.reference] = lm
         return out
 
@@ -151,12 +157,22 @@ class ProgramExecutor:
                 pose = target_pose(steps, i, frames)
             except ProgramError as e:
                 raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
-            best = self._solve_pose(program.arm, pose, s.seed or None, reference,
-                                    grip_turns(steps, i, frames), pivot_of(s.reference, frames))
+            best = self._solve_pose(
+                program.arm,
+                pose,
+                s.seed or None,
+                reference,
+                grip_turns(steps, i, frames),
+                pivot_of(s.reference, frames),
+            )
             if best is None:
-                raise ExecutionError(i + 1, f"no IK solution: the {program.arm} arm cannot reach "
-                                     f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
-                                     "robot or teach the pose again", s.describe())
+                raise ExecutionError(
+                    i + 1,
+                    f"no IK solution: the {program.arm} arm cannot reach "
+                    f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
+                    "robot or teach the pose again",
+                    s.describe(),
+                )
             pose, sol = best
             reference = sol
             above = None
@@ -167,15 +183,25 @@ class ProgramExecutor:
                 up = approach_pose(pose, self.approach, closes=steps[i + 1].close)  # type: ignore[union-attr]
                 usol = self.io.solve_ik(program.arm, up, sol)
                 if usol is None:
-                    raise ExecutionError(i + 1, f"no IK solution for the approach point {self.approach:.2f} m above "
-                                         f"{tuple(round(c, 3) for c in pose[0])}", s.describe())
+                    raise ExecutionError(
+                        i + 1,
+                        f"no IK solution for the approach point {self.approach:.2f} m above "
+                        f"{tuple(round(c, 3) for c in pose[0])}",
+                        s.describe(),
+                    )
                 above = (up, usol)
             targets[i] = _Target(pose, sol, above)
         return targets
 
-    def _solve_pose(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]],
-                    reference: Mapping[str, float], turns: tuple[float, ...],
-                    pivot: tuple[float, float]) -> Optional[tuple[Pose, dict[str, float]]]:
+    def _solve_pose(
+        self,
+        arm: str,
+        pose: Pose,
+        seed: Optional[Mapping[str, float]],
+        reference: Mapping[str, float],
+        turns: tuple[float, ...],
+        pivot: tuple[float, float],
+    ) -> Optional[tuple[Pose, dict[str, float]]]:
         """IK for ``pose`` turned about the vertical through ``pivot`` by each of ``turns``, keeping
         the solution that moves the joints least from ``reference``.
 
@@ -199,8 +225,13 @@ class ProgramExecutor:
         return None if best is None else (best[1], best[2])
 
     # --------------------------------------------------------------- execution
-    def run(self, program: Program, landmarks: Mapping[str, Landmark], binding: Optional[Mapping[str, str]] = None,
-            on_step: Optional[Callable[[int, str], None]] = None) -> None:
+    def run(
+        self,
+        program: Program,
+        landmarks: Mapping[str, Landmark],
+        binding: Optional[Mapping[str, str]] = None,
+        on_step: Optional[Callable[[int, str], None]] = None,
+    ) -> None:
         """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
         self._stop.clear()
         self._arm = program.arm
@@ -240,8 +271,12 @@ class ProgramExecutor:
                     holding = self._press_for_suction(arm, k, retreat)
                     self._holding = holding
                 if s.close and not holding:
-                    raise ExecutionError(k, "the gripper missed: nothing is held after closing (is the object "
-                                         "where perception saw it, and does this gripper suit it?)", s.describe())
+                    raise ExecutionError(
+                        k,
+                        "the gripper missed: nothing is held after closing (is the object "
+                        "where perception saw it, and does this gripper suit it?)",
+                        s.describe(),
+                    )
         if retreat is not None:
             self._retreat(arm, retreat)
         if targets:  # poses were visited: a side grasp may have left the gripper tilted
@@ -278,8 +313,16 @@ class ProgramExecutor:
                 raise ExecutionError(k, str(e), what) from e
             raise ExecutionError(k, f"the arm did not arrive: {e}", what) from None
 
-    def _linear(self, arm: str, k: int, what: str, start: Pose, end: Pose, seed: Mapping[str, float],
-                raise_on_jump: bool = False) -> None:
+    def _linear(
+        self,
+        arm: str,
+        k: int,
+        what: str,
+        start: Pose,
+        end: Pose,
+        seed: Mapping[str, float],
+        raise_on_jump: bool = False,
+    ) -> None:
         """Move the endpoint along the straight line ``start`` → ``end`` in ``linear_steps``
         waypoints, each solved from the previous solution and checked for continuity; a jump that
         halving does not remove is crossed in small joint steps, or (``raise_on_jump``) raises
@@ -297,9 +340,18 @@ class ProgramExecutor:
                 self._move(arm, k, what, sol, threshold=0.004 if j == len(waypoints) else 0.012)
             prev = p
 
-    def _continuous(self, arm: str, k: int, what: str, a: tuple[float, ...], b: tuple[float, ...],
-                    q: tuple[float, float, float, float], sol: Mapping[str, float], depth: int,
-                    raise_on_jump: bool = False) -> list[dict[str, float]]:
+    def _continuous(
+        self,
+        arm: str,
+        k: int,
+        what: str,
+        a: tuple[float, ...],
+        b: tuple[float, ...],
+        q: tuple[float, float, float, float],
+        sol: Mapping[str, float],
+        depth: int,
+        raise_on_jump: bool = False,
+    ) -> list[dict[str, float]]:
         """Joint targets from ``a`` to ``b`` with no joint jumping more than MAX_JOINT_JUMP between
         consecutive ones: the segment is halved up to MAX_SPLITS times, then a remaining jump is
         crossed in JOINT_SUBSTEP steps (or raises :class:`_Discontinuous`). No IK at ``b``:
@@ -356,8 +408,9 @@ class ProgramExecutor:
             return
         self._across_then_down(arm, k, what, above, top)
 
-    def _across_then_down(self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]],
-                          height: float) -> None:
+    def _across_then_down(
+        self, arm: str, k: int, what: str, above: tuple[Pose, dict[str, float]], height: float
+    ) -> None:
         """Joint move to above the approach point at ``height``, then straight down to it; a plain
         joint move to the approach point when it is not lower than ``height`` or IK fails there."""
         (ax, ay, az), q = above[0]
@@ -390,8 +443,9 @@ class ProgramExecutor:
         # put down (the wrist turns between waypoints and the fingertips leave the line by cm)
         high = max(z, TRAVEL_Z) + 0.05
         self._linear(arm, k, "rise", ((x, y, z), q), ((x, y, high), q), self.io.joint_angles(arm))
-        self._linear(arm, k, "turn the gripper down", ((x, y, high), q), ((x, y, high), upright(q)),
-                     self.io.joint_angles(arm))
+        self._linear(
+            arm, k, "turn the gripper down", ((x, y, high), q), ((x, y, high), upright(q)), self.io.joint_angles(arm)
+        )
 
     def _retreat(self, arm: str, retreat: tuple[int, Pose, dict[str, float]]) -> None:
         """Leave a grasp point: straight up with the object, back along the tool axis without."""

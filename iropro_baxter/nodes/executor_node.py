@@ -71,8 +71,9 @@ class ExecutorNode:
         self.world = RememberingWorld(world if world is not None else compose.perception_world(self.io))
         self.detect = self.world.detect
         self.programs = compose.program_executor(self.io)
-        self.planner = compose.reach_aware_planner(compose.task_planner(), self.io, lambda: self.library,
-                                                   self.world.landmarks, self.programs.approach)
+        self.planner = compose.reach_aware_planner(
+            compose.task_planner(), self.io, lambda: self.library, self.world.landmarks, self.programs.approach
+        )
         self._confirm = threading.Event()
         self._confirm_answer = False
         self._current: Optional[PlanExecutor] = None
@@ -86,8 +87,7 @@ class ExecutorNode:
         self.plan_server = actionlib.SimpleActionServer("~execute_plan", ExecutePlanAction, self.on_plan, False)
         self.plan_server.register_preempt_callback(self._cancel)
         self.plan_server.start()
-        self.action_server = actionlib.SimpleActionServer("~execute_action", ExecuteActionAction, self.on_action,
-                                                          False)
+        self.action_server = actionlib.SimpleActionServer("~execute_action", ExecuteActionAction, self.on_action, False)
         self.action_server.register_preempt_callback(self._cancel)
         self.action_server.start()
         rospy.loginfo("executor: ready (~execute_plan, ~execute_action, ~confirm)")
@@ -151,8 +151,11 @@ class ExecutorNode:
             goals = set(base.goals) if base else set()
             goals |= {parse_literal(g, "goal") for g in goal.goals}
             now = self.detect()
-            init = now.state.with_atoms(now.state.atoms | (base.init.atoms if base else frozenset())) if base \
+            init = (
+                now.state.with_atoms(now.state.atoms | (base.init.atoms if base else frozenset()))
+                if base
                 else now.state
+            )
             problem = Problem(goal.problem or "task", init, frozenset(goals))  # "goal" is reserved in PDDL
             mode = goal.planner or self.mode
             steps = [parse_step(s) for s in goal.steps]
@@ -176,10 +179,19 @@ class ExecutorNode:
             self._confirm.wait()
             return self._confirm_answer
 
-        ex = compose.plan_executor(domain, actions, detect=self.detect, runner=self.programs, planner=self.planner,
-                                   mode=mode, timeout=self.planner_timeout, decide=lambda f: policy,
-                                   confirm=confirm if goal.confirm_each_step else None, progress=progress,
-                                   stop_robot=self._halt)
+        ex = compose.plan_executor(
+            domain,
+            actions,
+            detect=self.detect,
+            runner=self.programs,
+            planner=self.planner,
+            mode=mode,
+            timeout=self.planner_timeout,
+            decide=lambda f: policy,
+            confirm=confirm if goal.confirm_each_step else None,
+            progress=progress,
+            stop_robot=self._halt,
+        )
         if self.plan_server.is_preempt_requested():  # cancelled while planning: nothing moved
             result.cancelled, result.message = True, "cancelled before the first step"
             self.plan_server.set_preempted(result, result.message)
@@ -218,9 +230,12 @@ class ExecutorNode:
             unmet = g.unmet(scene.state) if goal.check_preconditions else []
             if unmet:
                 raise ExecutionError(0, f"{g} cannot run now: " + "; ".join(l.negate().english() for l in unmet))
-            self.programs.run(taught.program, scene.landmarks, binding,
-                              lambda k, m: self.action_server.publish_feedback(
-                                  ExecuteActionFeedback(keyframe=k, message=m)))
+            self.programs.run(
+                taught.program,
+                scene.landmarks,
+                binding,
+                lambda k, m: self.action_server.publish_feedback(ExecuteActionFeedback(keyframe=k, message=m)),
+            )
         except Cancelled as e:
             result.message = str(e)
             self.action_server.set_preempted(result, result.message)
@@ -253,9 +268,11 @@ def main() -> None:
     rospy.init_node("executor")
     kind = rospy.get_param("~world", "perception")
     if kind != "perception":
-        raise SystemExit(f"executor: ~world:={kind!r} is not a world this node has; it detects with perception. "
-                         "The simulator's ground truth is the test bed's: roslaunch iropro_baxter executor.launch "
-                         "world:=ground_truth (runs iropro_testbed/executor.py)")
+        raise SystemExit(
+            f"executor: ~world:={kind!r} is not a world this node has; it detects with perception. "
+            "The simulator's ground truth is the test bed's: roslaunch iropro_baxter executor.launch "
+            "world:=ground_truth (runs iropro_testbed/executor.py)"
+        )
     run()
 
 

@@ -71,8 +71,13 @@ class PerceptionNode:
         self._busy = threading.Lock()
         self._rejected = ""  # why the last refused cloud was refused (for the timeout message)
         self._last: tuple[Any, Perceived] | None = None  # the last cloud processed and its result
-        rospy.Subscriber(rospy.get_param("~cloud_topic", "/camera/depth_registered/points"), PointCloud2,
-                         self._on_cloud, queue_size=1, buff_size=2 ** 25)
+        rospy.Subscriber(
+            rospy.get_param("~cloud_topic", "/camera/depth_registered/points"),
+            PointCloud2,
+            self._on_cloud,
+            queue_size=1,
+            buff_size=2**25,
+        )
         self.pub_lm = rospy.Publisher("/iropro/landmarks", Landmarks, queue_size=1, latch=True)
         self.pub_markers = rospy.Publisher("/iropro/landmark_markers", MarkerArray, queue_size=1, latch=True)
         rospy.Service(DETECT_SERVICE, DetectWorld, self._on_detect)
@@ -106,8 +111,10 @@ class PerceptionNode:
                     c = self._cloud
                     have = "none yet" if c is None else f"last stamped {c.header.stamp.to_sec():.3f}"
                     why = f"; the last {self._rejected}" if self._rejected else ""
-                    raise PerceptionError(f"no point cloud newer than the request within {timeout:.1f} s ({have}"
-                                          f"{why}); is the camera publishing on the cloud topic?")
+                    raise PerceptionError(
+                        f"no point cloud newer than the request within {timeout:.1f} s ({have}"
+                        f"{why}); is the camera publishing on the cloud topic?"
+                    )
                 self._cond.wait(min(left, 0.05))
 
     def _request_render(self, after: rospy.Time, deadline: float) -> None:
@@ -180,9 +187,13 @@ class PerceptionNode:
         if after is not None:
             threading.Thread(target=self._request_render, args=(after, deadline), daemon=True).start()
         if not self._busy.acquire(timeout=max(0.0, deadline - time.monotonic())):
-            return DetectWorldResponse(success=False, message=(
-                f"perception is busy: earlier requests were still being served after this one's {timeout:.1f} s "
-                "timeout; retry, or give a longer timeout"))
+            return DetectWorldResponse(
+                success=False,
+                message=(
+                    f"perception is busy: earlier requests were still being served after this one's {timeout:.1f} s "
+                    "timeout; retry, or give a longer timeout"
+                ),
+            )
         try:
             p = self.detect(after, deadline, timeout, req.forget_names)
         except PerceptionError as e:
@@ -203,11 +214,25 @@ class PerceptionNode:
         arr = MarkerArray(markers=[Marker(header=header, ns="iropro_landmarks", action=Marker.DELETEALL)])
         for i, lm in enumerate(lms):
             r, g, b, a = COLOURS.get(lm.type, (0.1, 0.8, 0.2, 0.5))
-            m = Marker(header=header, ns="iropro_landmarks", id=2 * i + 1, type=Marker.CUBE, action=Marker.ADD,
-                       pose=lm.pose, scale=lm.dims)
+            m = Marker(
+                header=header,
+                ns="iropro_landmarks",
+                id=2 * i + 1,
+                type=Marker.CUBE,
+                action=Marker.ADD,
+                pose=lm.pose,
+                scale=lm.dims,
+            )
             m.color.r, m.color.g, m.color.b, m.color.a = r, g, b, a
-            t = Marker(header=header, ns="iropro_landmarks", id=2 * i + 2, type=Marker.TEXT_VIEW_FACING,
-                       action=Marker.ADD, pose=lm.pose, text=f"{lm.name} ({lm.type})")
+            t = Marker(
+                header=header,
+                ns="iropro_landmarks",
+                id=2 * i + 2,
+                type=Marker.TEXT_VIEW_FACING,
+                action=Marker.ADD,
+                pose=lm.pose,
+                text=f"{lm.name} ({lm.type})",
+            )
             t.pose.position.z += 0.05
             t.scale.z, t.color.r, t.color.g, t.color.b, t.color.a = 0.02, 1.0, 1.0, 1.0, 1.0
             arr.markers += [m, t]

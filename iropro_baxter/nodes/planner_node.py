@@ -40,8 +40,10 @@ def jsk_domain_text(d: Any) -> str:
         out.append(f"(:constants {' '.join(d.constants)})")
     out.append(f"(:predicates {' '.join(d.predicates)})")
     for a in d.actions:
-        out.append(f"(:action {a.name} :parameters {a.parameters or '()'} "
-                   f":precondition {a.precondition or '(and)'} :effect {a.effect or '(and)'})")
+        out.append(
+            f"(:action {a.name} :parameters {a.parameters or '()'} "
+            f":precondition {a.precondition or '(and)'} :effect {a.effect or '(and)'})"
+        )
     return "\n".join(x for x in out if x) + ")\n"
 
 
@@ -51,8 +53,10 @@ def jsk_problem_text(p: Any) -> str:
     for o in p.objects:
         groups.setdefault(o.type, []).append(o.name.strip())
     objs = " ".join(" ".join(v) + (f" - {t}" if t else "") for t, v in groups.items())
-    return (f"(define (problem {p.name}) (:domain {p.domain}) (:objects {objs})\n"
-            f"(:init {' '.join(p.initial)})\n(:goal {p.goal or '(and)'}))\n")
+    return (
+        f"(define (problem {p.name}) (:domain {p.domain}) (:objects {objs})\n"
+        f"(:init {' '.join(p.initial)})\n(:goal {p.goal or '(and)'}))\n"
+    )
 
 
 def result_summary(res: PlanResult) -> list[str]:
@@ -62,8 +66,9 @@ def result_summary(res: PlanResult) -> list[str]:
         lines.append(res.diagnosis.english())
     if res.ok:
         lines.append(format_ff(res.steps))
-    lines.append(f"search: {res.search} translate {res.translate_s:.3f}s search {res.search_s:.3f}s "
-                 f"total {res.total_s:.3f}s")
+    lines.append(
+        f"search: {res.search} translate {res.translate_s:.3f}s search {res.search_s:.3f}s total {res.total_s:.3f}s"
+    )
     return lines
 
 
@@ -81,8 +86,12 @@ class PlannerNode:
         self.planner.worker.resize(int(rospy.get_param("~workers", default_size())))
         self.planner.worker.start()  # warm before advertising: the first calls are fast too
         self.srv = rospy.Service("~plan", Plan, self.on_plan)
-        self.server = actionlib.SimpleActionServer(str(rospy.get_param("~action_name", "/pddl_planner")),
-                                                   PDDLPlannerAction, execute_cb=self.on_goal, auto_start=False)
+        self.server = actionlib.SimpleActionServer(
+            str(rospy.get_param("~action_name", "/pddl_planner")),
+            PDDLPlannerAction,
+            execute_cb=self.on_goal,
+            auto_start=False,
+        )
         self.server.start()
         rospy.on_shutdown(self.planner.close)
         rospy.loginfo("planner ready (mode %s, %d workers)", self.mode, self.planner.worker.size)
@@ -91,8 +100,9 @@ class PlannerNode:
         """0 (the field left empty) means ``~default_timeout``; the planner checks the rest."""
         return self.default_timeout if t == 0 else t
 
-    def _plan(self, domain: str, problem: str, mode: str, timeout: float,
-              cancel: threading.Event | None = None) -> PlanResult:
+    def _plan(
+        self, domain: str, problem: str, mode: str, timeout: float, cancel: threading.Event | None = None
+    ) -> PlanResult:
         """One request; a bug is an ``error`` outcome with its traceback logged, never a dead call."""
         try:
             res: PlanResult = self.planner.plan_text(domain, problem, mode, timeout, cancel=cancel)
@@ -106,10 +116,18 @@ class PlannerNode:
 
         res = self._plan(req.domain_pddl, req.problem_pddl, req.planner or self.mode, self._timeout(req.timeout))
         d = res.diagnosis
-        return PlanResponse(outcome=res.outcome.value, success=res.ok, steps=[str(s) for s in res.steps],
-                            message=res.message, diagnosis=d.english() if d else "",
-                            diagnosis_json=json.dumps(d.to_dict()) if d else "", search=res.search,
-                            translate_time=res.translate_s, search_time=res.search_s, total_time=res.total_s)
+        return PlanResponse(
+            outcome=res.outcome.value,
+            success=res.ok,
+            steps=[str(s) for s in res.steps],
+            message=res.message,
+            diagnosis=d.english() if d else "",
+            diagnosis_json=json.dumps(d.to_dict()) if d else "",
+            search=res.search,
+            translate_time=res.translate_s,
+            search_time=res.search_s,
+            total_time=res.total_s,
+        )
 
     def on_goal(self, goal: Any) -> None:
         from pddl_msgs.msg import PDDLPlannerResult, PDDLStep
@@ -119,8 +137,9 @@ class PlannerNode:
         cancel = threading.Event()  # this goal's search only: service calls go on
 
         def run() -> None:
-            box["r"] = self._plan(jsk_domain_text(goal.domain), jsk_problem_text(goal.problem), self.mode, timeout,
-                                  cancel)
+            box["r"] = self._plan(
+                jsk_domain_text(goal.domain), jsk_problem_text(goal.problem), self.mode, timeout, cancel
+            )
 
         t = threading.Thread(target=run, daemon=True)
         t.start()
@@ -132,8 +151,11 @@ class PlannerNode:
                 return
             t.join(0.05)
         res = box["r"]
-        out = PDDLPlannerResult(data=result_summary(res), use_durative_action=False,
-                                sequence=[PDDLStep(action=s.action, args=list(s.args)) for s in res.steps])
+        out = PDDLPlannerResult(
+            data=result_summary(res),
+            use_durative_action=False,
+            sequence=[PDDLStep(action=s.action, args=list(s.args)) for s in res.steps],
+        )
         if res.ok:
             self.server.set_succeeded(out, res.outcome.value)
         else:

@@ -37,8 +37,7 @@ def clear_view(io: RobotIO, arms: tuple[str, ...] = SIDES) -> list[str]:
             teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
         except Exception:
             pass  # no straight way up (e.g. at the top of the workspace): go to neutral directly
-        io.move_joints(arm, {f"{arm}_{j}": v for j, v in zip(ARM_SUFFIXES, NEUTRAL)},
-                       15.0, 0.02)
+        io.move_joints(arm, {f"{arm}_{j}": v for j, v in zip(ARM_SUFFIXES, NEUTRAL)}, 15.0, 0.02)
         moved.append(arm)
     return moved
 

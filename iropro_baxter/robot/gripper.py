@@ -18,9 +18,11 @@ from ..core.baxter import SIDES
 from ..core.errors import IroproRobotError
 from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
 
-UI_TYPES = {EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
-            EndEffectorProperties.ELECTRIC_GRIPPER: "electric",
-            EndEffectorProperties.PASSIVE_GRIPPER: "custom"}
+UI_TYPES = {
+    EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
+    EndEffectorProperties.ELECTRIC_GRIPPER: "electric",
+    EndEffectorProperties.PASSIVE_GRIPPER: "custom",
+}
 ELECTRIC_DEFAULTS = {"velocity": 50.0, "moving_force": 40.0, "holding_force": 30.0, "dead_zone": 5.0}
 SUCTION_DEFAULTS = {"vacuum_sensor_threshold": 18.0, "blow_off_seconds": 0.4}
 
@@ -43,8 +45,10 @@ class Gripper:
         self._seq = 0
         self.heartbeat = Heartbeat(f"{ns}/state", lost_after)
         self._pub = rospy.Publisher(f"{ns}/command", EndEffectorCommand, queue_size=10, tcp_nodelay=True)
-        self._subs = [rospy.Subscriber(f"{ns}/state", EndEffectorState, self._on_state, queue_size=1),
-                      rospy.Subscriber(f"{ns}/properties", EndEffectorProperties, self._on_props, queue_size=1)]
+        self._subs = [
+            rospy.Subscriber(f"{ns}/state", EndEffectorState, self._on_state, queue_size=1),
+            rospy.Subscriber(f"{ns}/properties", EndEffectorProperties, self._on_props, queue_size=1),
+        ]
         wait_for(lambda: self._state is not None, timeout, f"{ns}/state")
         wait_for(lambda: self._props is not None, timeout, f"{ns}/properties")
         if self.type() is None:
@@ -74,16 +78,27 @@ class Gripper:
         return UI_TYPES.get(self.properties().ui_type)
 
     # ------------------------------------------------------------- protocol
-    def command(self, cmd: str, args: Optional[dict] = None, block: bool = False, timeout: float = 5.0,
-                test: Optional[Callable[[], bool]] = None) -> bool:
+    def command(
+        self,
+        cmd: str,
+        args: Optional[dict] = None,
+        block: bool = False,
+        timeout: float = 5.0,
+        test: Optional[Callable[[], bool]] = None,
+    ) -> bool:
         """Send one command; with ``block``, wait for the echo and then for ``test``.
 
         Returns True when the command was acknowledged and its test held, False on timeout.
         Raises :class:`~iropro_baxter.robot.wait.RobotLost` when the gripper state falls silent.
         """
         self._seq += 1
-        msg = EndEffectorCommand(id=self.state().id, command=cmd, args=json.dumps(args) if args else "",
-                                 sender=f"{rospy.get_name()}_{cmd}", sequence=self._seq)
+        msg = EndEffectorCommand(
+            id=self.state().id,
+            command=cmd,
+            args=json.dumps(args) if args else "",
+            sender=f"{rospy.get_name()}_{cmd}",
+            sequence=self._seq,
+        )
         self._pub.publish(msg)
         if not block:
             return True
@@ -94,8 +109,13 @@ class Gripper:
             return s.command_sender == msg.sender and s.command_sequence in (msg.sequence, 0)
 
         try:
-            wait_for(acked, timeout, f"{self.side} gripper to acknowledge '{cmd}'", body=lambda: self._pub.publish(msg),
-                     heartbeat=self.heartbeat)
+            wait_for(
+                acked,
+                timeout,
+                f"{self.side} gripper to acknowledge '{cmd}'",
+                body=lambda: self._pub.publish(msg),
+                heartbeat=self.heartbeat,
+            )
             if test is not None:
                 remaining = min(timeout, max(0.5, timeout - (rospy.get_time() - start)))
                 wait_for(test, remaining, f"{self.side} gripper to finish '{cmd}'", heartbeat=self.heartbeat)
@@ -122,13 +142,25 @@ class Gripper:
             return True
         s = self.state()
         if s.calibrated == 1:
-            self.command(EndEffectorCommand.CMD_CLEAR_CALIBRATION, block=True, timeout=2.0,
-                         test=lambda: self.state().calibrated == 0 and self.state().ready == 1)
+            self.command(
+                EndEffectorCommand.CMD_CLEAR_CALIBRATION,
+                block=True,
+                timeout=2.0,
+                test=lambda: self.state().calibrated == 0 and self.state().ready == 1,
+            )
         if s.error == 1:
-            self.command(EndEffectorCommand.CMD_RESET, block=True, timeout=2.0,
-                         test=lambda: self.state().error == 0 and self.state().ready == 1)
-        return self.command(EndEffectorCommand.CMD_CALIBRATE, block=True, timeout=timeout,
-                            test=lambda: self.state().calibrated == 1 and self.state().ready == 1)
+            self.command(
+                EndEffectorCommand.CMD_RESET,
+                block=True,
+                timeout=2.0,
+                test=lambda: self.state().error == 0 and self.state().ready == 1,
+            )
+        return self.command(
+            EndEffectorCommand.CMD_CALIBRATE,
+            block=True,
+            timeout=timeout,
+            test=lambda: self.state().calibrated == 1 and self.state().ready == 1,
+        )
 
     def command_position(self, position: float, block: bool = False, timeout: float = 5.0) -> bool:
         """Electric: fingers to ``position`` % (0 closed, 100 open); blocking waits for arrival or grip."""
@@ -138,19 +170,29 @@ class Gripper:
             raise GripperError(f"{self.side} gripper is not calibrated: call calibrate() first")
         p = min(max(float(position), 0.0), 100.0)
         dead_zone = self._params.get("dead_zone", 5.0)
-        return self.command(EndEffectorCommand.CMD_GO, {"position": p}, block, timeout,
-                            test=lambda: abs(self.state().position - p) < dead_zone or self.state().gripping == 1)
+        return self.command(
+            EndEffectorCommand.CMD_GO,
+            {"position": p},
+            block,
+            timeout,
+            test=lambda: abs(self.state().position - p) < dead_zone or self.state().gripping == 1,
+        )
 
     def open(self, block: bool = False, timeout: float = 5.0) -> bool:
         if self.type() == "suction":
-            return self.command(EndEffectorCommand.CMD_RELEASE, block=block, timeout=max(timeout, 5.0),
-                                test=lambda: not self.sucking() and not self.blowing())
+            return self.command(
+                EndEffectorCommand.CMD_RELEASE,
+                block=block,
+                timeout=max(timeout, 5.0),
+                test=lambda: not self.sucking() and not self.blowing(),
+            )
         return self.command_position(100.0, block, timeout)
 
     def close(self, block: bool = False, timeout: float = 5.0) -> bool:
         if self.type() == "suction":
-            return self.command(EndEffectorCommand.CMD_GO, {"grip_attempt_seconds": timeout}, block, timeout,
-                                test=self.vacuum)
+            return self.command(
+                EndEffectorCommand.CMD_GO, {"grip_attempt_seconds": timeout}, block, timeout, test=self.vacuum
+            )
         return self.command_position(0.0, block, timeout)
 
     def settled_grip(self, timeout: float = 1.0, still_for: float = 0.1) -> bool:

@@ -31,13 +31,21 @@ class IK:
             try:
                 rospy.wait_for_service(name, timeout=self._timeout)
             except rospy.ROSException as e:
-                raise ServiceLost(f"robot lost: the IK service {name} is not available after {self._timeout:.1f} s "
-                                  f"({e}); is the robot or baxter_sim running?") from None
+                raise ServiceLost(
+                    f"robot lost: the IK service {name} is not available after {self._timeout:.1f} s "
+                    f"({e}); is the robot or baxter_sim running?"
+                ) from None
             self._proxies[side] = rospy.ServiceProxy(name, SolvePositionIK, persistent=True)
         return self._proxies[side]
 
-    def solve(self, side: str, position: Sequence[float], orientation_xyzw: Sequence[float],
-              seed: Optional[Mapping[str, float]] = None, seed_mode: int = SEED_AUTO) -> Optional[dict[str, float]]:
+    def solve(
+        self,
+        side: str,
+        position: Sequence[float],
+        orientation_xyzw: Sequence[float],
+        seed: Optional[Mapping[str, float]] = None,
+        seed_mode: int = SEED_AUTO,
+    ) -> Optional[dict[str, float]]:
         """Joint angles reaching the pose, or None when the robot reports no valid solution."""
         req = SolvePositionIKRequest()
         ps = PoseStamped()

@@ -65,8 +65,9 @@ class RosRobotIO:
     def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
         return self.ik.solve(arm, pose[0], pose[1], seed=dict(seed) if seed else self.joint_angles(arm))
 
-    def move_joints(self, arm: str, joints: Mapping[str, float], timeout: float = 15.0,
-                    threshold: float = 0.008) -> None:
+    def move_joints(
+        self, arm: str, joints: Mapping[str, float], timeout: float = 15.0, threshold: float = 0.008
+    ) -> None:
         self.limb(arm).move_to_joint_positions(dict(joints), timeout=timeout, threshold=threshold)
 
     def settle(self, arm: str) -> bool:

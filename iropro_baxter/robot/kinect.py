@@ -24,12 +24,19 @@ DEPTH_TOPIC = "/camera/depth_registered/image_raw"
 class Kinect:
     """Keeps the last message of each topic; conversions happen when asked (clouds are large)."""
 
-    def __init__(self, cloud_topic: str = CLOUD_TOPIC, rgb_topic: str = RGB_TOPIC, depth_topic: str = DEPTH_TOPIC) -> None:
+    def __init__(
+        self, cloud_topic: str = CLOUD_TOPIC, rgb_topic: str = RGB_TOPIC, depth_topic: str = DEPTH_TOPIC
+    ) -> None:
         self._lock = threading.Lock()
         self._last: dict[str, Any] = {}
-        self._subs = [rospy.Subscriber(t, typ, self._store, callback_args=k, queue_size=1, buff_size=2 ** 25)
-                      for k, t, typ in (("cloud", cloud_topic, PointCloud2), ("rgb", rgb_topic, Image),
-                                        ("depth", depth_topic, Image))]
+        self._subs = [
+            rospy.Subscriber(t, typ, self._store, callback_args=k, queue_size=1, buff_size=2**25)
+            for k, t, typ in (
+                ("cloud", cloud_topic, PointCloud2),
+                ("rgb", rgb_topic, Image),
+                ("depth", depth_topic, Image),
+            )
+        ]
 
     def _store(self, msg: Any, key: str) -> None:
         with self._lock:
@@ -57,7 +64,7 @@ class Kinect:
     def image(self, timeout: float = 5.0) -> np.ndarray:
         """The colour image, (H, W, 3) uint8 RGB."""
         m = self._wait("rgb", timeout)
-        a = np.frombuffer(m.data, dtype=np.uint8).reshape(m.height, m.step)[:, :3 * m.width]
+        a = np.frombuffer(m.data, dtype=np.uint8).reshape(m.height, m.step)[:, : 3 * m.width]
         img = a.reshape(m.height, m.width, 3)
         return img[:, :, ::-1].copy() if m.encoding == "bgr8" else img.copy()
 

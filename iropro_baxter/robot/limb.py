@@ -60,10 +60,10 @@ class Limb:
         self._pub_cmd = rospy.Publisher(f"{ns}/joint_command", JointCommand, queue_size=1, tcp_nodelay=True)
         self._pub_speed = rospy.Publisher(f"{ns}/set_speed_ratio", Float64, queue_size=1, latch=True)
         self._pub_timeout = rospy.Publisher(f"{ns}/joint_command_timeout", Float64, queue_size=1, latch=True)
-        self._subs = [rospy.Subscriber("/robot/joint_states", JointState, self._on_joints, queue_size=1,
-                                       tcp_nodelay=True),
-                      rospy.Subscriber(f"{ns}/endpoint_state", EndpointState, self._on_endpoint, queue_size=1,
-                                       tcp_nodelay=True)]
+        self._subs = [
+            rospy.Subscriber("/robot/joint_states", JointState, self._on_joints, queue_size=1, tcp_nodelay=True),
+            rospy.Subscriber(f"{ns}/endpoint_state", EndpointState, self._on_endpoint, queue_size=1, tcp_nodelay=True),
+        ]
         wait_for(lambda: len(self._pos) == 7, timeout, f"{side} arm joint states on /robot/joint_states")
         wait_for(lambda: self._endpoint is not None, timeout, f"{ns}/endpoint_state")
 
@@ -146,8 +146,13 @@ class Limb:
         self.set_command_timeout(timeout)
         self.set_joint_positions(self.joint_angles())
 
-    def move_to_joint_positions(self, positions: Mapping[str, float], timeout: float = 15.0,
-                                threshold: float = ARRIVAL_THRESHOLD, raise_on_timeout: bool = True) -> bool:
+    def move_to_joint_positions(
+        self,
+        positions: Mapping[str, float],
+        timeout: float = 15.0,
+        threshold: float = ARRIVAL_THRESHOLD,
+        raise_on_timeout: bool = True,
+    ) -> bool:
         """Stream the target at 100 Hz until every named joint is within ``threshold`` rad.
 
         Returns True on arrival. On timeout raises :class:`MotionTimeout` (or returns False when
@@ -168,15 +173,23 @@ class Limb:
             self.set_joint_positions(target)
 
         try:
-            wait_for(lambda: max(errors().values()) < threshold, timeout,
-                     f"the {self.side} arm to reach its target", body=command, heartbeat=self.heartbeat)
+            wait_for(
+                lambda: max(errors().values()) < threshold,
+                timeout,
+                f"the {self.side} arm to reach its target",
+                body=command,
+                heartbeat=self.heartbeat,
+            )
         except (MotionHalted, RobotLost):
             raise
         except RobotTimeout as e:
             if raise_on_timeout:
-                raise MotionTimeout(f"{e}; remaining error {max(errors().values()):.4f} rad "
-                                    "(is the robot enabled, the target within joint limits, and the arm free: not pressing on "
-                                    "an object or the table?)", errors()) from None
+                raise MotionTimeout(
+                    f"{e}; remaining error {max(errors().values()):.4f} rad "
+                    "(is the robot enabled, the target within joint limits, and the arm free: not pressing on "
+                    "an object or the table?)",
+                    errors(),
+                ) from None
             return False
         return True
 
@@ -185,8 +198,12 @@ class Limb:
         ``timeout`` s); True when settled. Why: arrival is a position threshold, passed while the
         arm is still swinging by a few mm, and a gripper opened then places the object that far off."""
         try:
-            wait_for(lambda: max(map(abs, self.joint_velocities().values()), default=0.0) < speed, timeout,
-                     f"the {self.side} arm to settle", heartbeat=self.heartbeat)
+            wait_for(
+                lambda: max(map(abs, self.joint_velocities().values()), default=0.0) < speed,
+                timeout,
+                f"the {self.side} arm to settle",
+                heartbeat=self.heartbeat,
+            )
         except RobotTimeout:
             return False
         return True

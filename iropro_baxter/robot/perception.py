@@ -26,9 +26,12 @@ class PerceptionFailed(IroproPerceptionError, RuntimeError):
 
 
 def landmark_to_msg(lm: Landmark) -> LandmarkMsg:
-    return LandmarkMsg(name=lm.name, type=lm.type,
-                       pose=Pose(position=Point(*lm.position), orientation=Quaternion(*lm.orientation)),
-                       dims=Vector3(*lm.dims))
+    return LandmarkMsg(
+        name=lm.name,
+        type=lm.type,
+        pose=Pose(position=Point(*lm.position), orientation=Quaternion(*lm.orientation)),
+        dims=Vector3(*lm.dims),
+    )
 
 
 def landmark_from_msg(m: Any) -> Landmark:
@@ -48,21 +51,26 @@ def to_msg(p: Perceived, frame_id: str = "base") -> WorldState:
 
 
 def from_msg(msg: Any) -> Perceived:
-    state = State(dict(zip(msg.object_names, msg.object_types)),
-                  frozenset(Atom(a.predicate, tuple(a.args)) for a in msg.atoms))
+    state = State(
+        dict(zip(msg.object_names, msg.object_types)), frozenset(Atom(a.predicate, tuple(a.args)) for a in msg.atoms)
+    )
     lms = {m.name: landmark_from_msg(m) for m in msg.landmarks}
     return Perceived(state, lms, msg.header.stamp.to_sec())
 
 
-def detect_world(timeout: float = 10.0, allow_cached: bool = False, forget_names: bool = False,
-                 service: str = DETECT_SERVICE) -> Perceived:
+def detect_world(
+    timeout: float = 10.0, allow_cached: bool = False, forget_names: bool = False, service: str = DETECT_SERVICE
+) -> Perceived:
     """Ask the perception node for a fresh world state; raises :class:`PerceptionFailed` with its reason."""
     try:
         rospy.wait_for_service(service, timeout=timeout)
     except rospy.ROSException as e:
-        raise PerceptionFailed(f"{service} is not available after {timeout:.1f} s: is perception.launch running?") from e
-    resp = rospy.ServiceProxy(service, DetectWorld)(timeout=timeout, allow_cached=allow_cached,
-                                                      forget_names=forget_names)
+        raise PerceptionFailed(
+            f"{service} is not available after {timeout:.1f} s: is perception.launch running?"
+        ) from e
+    resp = rospy.ServiceProxy(service, DetectWorld)(
+        timeout=timeout, allow_cached=allow_cached, forget_names=forget_names
+    )
     if not resp.success:
         raise PerceptionFailed(f"{service}: {resp.message}")
     return from_msg(resp.state)

@@ -26,14 +26,18 @@ class Robot:
         self._pub_enable = rospy.Publisher("/robot/set_super_enable", Bool, queue_size=10)
         self._pub_reset = rospy.Publisher("/robot/set_super_reset", Empty, queue_size=10)
         self._pub_stop = rospy.Publisher("/robot/set_super_stop", Empty, queue_size=10)
-        wait_for(lambda: self._state is not None, timeout,
-                 "/robot/state (is the robot or baxter_sim running, and ROS_MASTER_URI right?)")
+        wait_for(
+            lambda: self._state is not None,
+            timeout,
+            "/robot/state (is the robot or baxter_sim running, and ROS_MASTER_URI right?)",
+        )
         if versioned:
             version = str(rospy.get_param("/rethink/software_version", ""))
             m = re.match(r"^([0-9]+)\.([0-9]+)\.([0-9]+)", version)
             if not m or m.group(0) not in SUPPORTED_VERSIONS:
-                raise RuntimeError(f"robot software version {version!r} is not supported "
-                                   f"(supported: {', '.join(SUPPORTED_VERSIONS)})")
+                raise RuntimeError(
+                    f"robot software version {version!r} is not supported (supported: {', '.join(SUPPORTED_VERSIONS)})"
+                )
 
     def _on_state(self, msg: AssemblyState) -> None:
         self.heartbeat.beat()
@@ -62,12 +66,21 @@ class Robot:
         """Enable the motors (resets first if the robot is stopped)."""
         if self.state().stopped:
             self.reset()
-        wait_for(lambda: self.state().enabled, timeout, "the robot to enable",
-                 body=lambda: self._pub_enable.publish(True), heartbeat=self.heartbeat)
+        wait_for(
+            lambda: self.state().enabled,
+            timeout,
+            "the robot to enable",
+            body=lambda: self._pub_enable.publish(True),
+            heartbeat=self.heartbeat,
+        )
 
     def disable(self, timeout: float = 5.0) -> None:
-        wait_for(lambda: not self.state().enabled, timeout, "the robot to disable",
-                 body=lambda: self._pub_enable.publish(False))
+        wait_for(
+            lambda: not self.state().enabled,
+            timeout,
+            "the robot to disable",
+            body=lambda: self._pub_enable.publish(False),
+        )
 
     def reset(self, timeout: float = 3.0) -> None:
         """Clear errors and a software stop; the robot ends disabled."""

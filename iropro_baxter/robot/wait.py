@@ -38,8 +38,10 @@ class RobotLost(RobotTimeout):
     """
 
     def __init__(self, topic: str, silent_s: float) -> None:
-        super().__init__(f"robot lost: no {topic} for {silent_s:.1f} s (is the robot or baxter_sim running, "
-                         "and the network up? start it again, then retry)")
+        super().__init__(
+            f"robot lost: no {topic} for {silent_s:.1f} s (is the robot or baxter_sim running, "
+            "and the network up? start it again, then retry)"
+        )
         self.topic, self.silent_s = topic, silent_s
 
     #: Marker read by the ROS-free plan executor (it cannot import this module).
@@ -77,8 +79,14 @@ class Heartbeat:
             raise RobotLost(self.topic, silent)
 
 
-def wait_for(test: Callable[[], bool], timeout: float, what: str, rate: float = 100.0,
-             body: Optional[Callable[[], None]] = None, heartbeat: Optional[Heartbeat] = None) -> None:
+def wait_for(
+    test: Callable[[], bool],
+    timeout: float,
+    what: str,
+    rate: float = 100.0,
+    body: Optional[Callable[[], None]] = None,
+    heartbeat: Optional[Heartbeat] = None,
+) -> None:
     """Poll ``test`` at ``rate`` Hz (wall clock, running ``body`` each time) until it holds, else raise.
 
     Raises:

@@ -26,8 +26,9 @@ class Recorder:
     scene; with one detection per demonstration this is O1).
     """
 
-    def __init__(self, io: RobotIO, arm: str, landmarks: Mapping[str, Landmark],
-                 cutoff: float = NEAREST_CUTOFF) -> None:
+    def __init__(
+        self, io: RobotIO, arm: str, landmarks: Mapping[str, Landmark], cutoff: float = NEAREST_CUTOFF
+    ) -> None:
         self.io, self.arm, self.landmarks, self.cutoff = io, arm, dict(landmarks), cutoff
         self.program = Program(arm)
         self.program.validate()
@@ -38,10 +39,12 @@ class Recorder:
         None → nearest landmark within the cutoff, else the robot base; ``'base'`` → the base.
         """
         if reference not in (None, BASE) and reference not in self.landmarks:
-            raise ProgramError(f"reference {reference!r} is not a detected landmark; choose 'base' or one of "
-                               f"{sorted(self.landmarks)}")
-        step = make_pose_keyframe(self.io.endpoint_pose(self.arm), self.io.joint_angles(self.arm),
-                                  self.landmarks, reference, self.cutoff)
+            raise ProgramError(
+                f"reference {reference!r} is not a detected landmark; choose 'base' or one of {sorted(self.landmarks)}"
+            )
+        step = make_pose_keyframe(
+            self.io.endpoint_pose(self.arm), self.io.joint_angles(self.arm), self.landmarks, reference, self.cutoff
+        )
         self.program = self.program.append(step)
         return step
 
@@ -60,8 +63,10 @@ class Recorder:
         """Re-express keyframe ``index`` (0-based) relative to another landmark or the base."""
         step = self._pose_step(index)
         if reference != BASE and reference not in self.landmarks:
-            raise ProgramError(f"keyframe {index + 1}: {reference!r} is not a detected landmark; choose 'base' "
-                               f"or one of {sorted(self.landmarks)}")
+            raise ProgramError(
+                f"keyframe {index + 1}: {reference!r} is not a detected landmark; choose 'base' "
+                f"or one of {sorted(self.landmarks)}"
+            )
         new = rereference(step, reference, self.landmarks)
         steps = list(self.program.steps)
         steps[index] = new

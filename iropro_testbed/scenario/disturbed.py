@@ -61,10 +61,14 @@ class Frame:
     @classmethod
     def from_truth(cls, truth: Mapping[str, Any]) -> Frame:
         """From ``/baxter_sim/ground_truth``'s dictionary (see :func:`iropro_testbed.sim_tools.ground_truth`)."""
-        objects = {name: ObjectPose(tuple(map(float, o["position"])),  # type: ignore[arg-type]
-                                    tuple(map(float, o["orientation"])),  # type: ignore[arg-type]
-                                    float(o["dims"][2]))
-                   for name, o in truth["objects"].items()}
+        objects = {
+            name: ObjectPose(
+                tuple(map(float, o["position"])),  # type: ignore[arg-type]
+                tuple(map(float, o["orientation"])),  # type: ignore[arg-type]
+                float(o["dims"][2]),
+            )
+            for name, o in truth["objects"].items()
+        }
         held = frozenset(o for o in (truth.get("grasped") or {}).values() if o)
         return cls(objects, held)
 
@@ -74,11 +78,11 @@ class Disturbance:
     """An object that a step did not move but that moved, tilted or fell to the floor."""
 
     object: str
-    during: str                    # e.g. "during step 2 (move-claw c1 posA posB)", "before demonstration m"
-    moved_mm: float                # how far it moved (relative to ``relative_to`` when set)
+    during: str  # e.g. "during step 2 (move-claw c1 posA posB)", "before demonstration m"
+    moved_mm: float  # how far it moved (relative to ``relative_to`` when set)
     dxy_mm: float
     dz_mm: float
-    tilt_deg: float                # its tilt from upright afterwards
+    tilt_deg: float  # its tilt from upright afterwards
     on_floor: bool = False
     relative_to: Optional[str] = None  # the support a rider was compared to
 
@@ -135,9 +139,17 @@ def _relative(o: ObjectPose, s: ObjectPose) -> Vec3:
     return rotate(quat_conjugate(s.orientation), d)
 
 
-def compare(before: Frame, after: Frame, moved: Iterable[str], *, during: str, table_z: float = TABLE.top_z,
-            tolerance_xy: float = TOLERANCE_XY, tolerance_z: float = TOLERANCE_Z,
-            max_tilt_deg: float = MAX_TILT_DEG) -> list[Disturbance]:
+def compare(
+    before: Frame,
+    after: Frame,
+    moved: Iterable[str],
+    *,
+    during: str,
+    table_z: float = TABLE.top_z,
+    tolerance_xy: float = TOLERANCE_XY,
+    tolerance_z: float = TOLERANCE_Z,
+    max_tilt_deg: float = MAX_TILT_DEG,
+) -> list[Disturbance]:
     """What the step between ``before`` and ``after`` disturbed, besides ``moved`` and its riders.
 
     A condition already true before (an object on the floor, or tilted, since an earlier step)
@@ -170,19 +182,31 @@ def compare(before: Frame, after: Frame, moved: Iterable[str], *, during: str, t
     return out
 
 
-def _finding(name: str, during: str, rb: Sequence[float], ra: Sequence[float], a: ObjectPose, floor: bool,
-             sup: Optional[str]) -> Disturbance:
+def _finding(
+    name: str, during: str, rb: Sequence[float], ra: Sequence[float], a: ObjectPose, floor: bool, sup: Optional[str]
+) -> Disturbance:
     d = [x - y for x, y in zip(ra, rb)]
-    return Disturbance(name, during, 1000 * math.sqrt(sum(c * c for c in d)), 1000 * math.hypot(d[0], d[1]),
-                       1000 * d[2], tilt_deg(a.orientation), floor, sup)
+    return Disturbance(
+        name,
+        during,
+        1000 * math.sqrt(sum(c * c for c in d)),
+        1000 * math.hypot(d[0], d[1]),
+        1000 * d[2],
+        tilt_deg(a.orientation),
+        floor,
+        sup,
+    )
 
 
-def faults(frame: Frame, *, during: str, table_z: float = TABLE.top_z,
-           max_tilt_deg: float = MAX_TILT_DEG) -> list[Disturbance]:
+def faults(
+    frame: Frame, *, during: str, table_z: float = TABLE.top_z, max_tilt_deg: float = MAX_TILT_DEG
+) -> list[Disturbance]:
     """Objects already on the floor or tilted in ``frame`` (the scene as it starts)."""
-    return [Disturbance(n, during, 0.0, 0.0, 0.0, tilt_deg(o.orientation), o.position[2] < table_z)
-            for n, o in sorted(frame.objects.items())
-            if o.position[2] < table_z or tilt_deg(o.orientation) >= max_tilt_deg]
+    return [
+        Disturbance(n, during, 0.0, 0.0, 0.0, tilt_deg(o.orientation), o.position[2] < table_z)
+        for n, o in sorted(frame.objects.items())
+        if o.position[2] < table_z or tilt_deg(o.orientation) >= max_tilt_deg
+    ]
 
 
 def nearest_object(frame: Frame, xyz: Sequence[float], within: float = MATCH_RADIUS) -> Optional[str]:
@@ -206,7 +230,7 @@ class DisturbanceWatch:
     disturbance is never missed, only attributed to "before <the next step>".
     """
 
-    read: Callable[[], Mapping[str, Any]]   # the simulator's ground truth
+    read: Callable[[], Mapping[str, Any]]  # the simulator's ground truth
     table_z: float = TABLE.top_z
     found: list[Disturbance] = field(default_factory=list)
     #: every window checked, as "label: moved objects" (the run's JSON keeps it, for diagnosis)
@@ -253,5 +277,18 @@ class DisturbanceWatch:
         return [d.text for d in self.found]
 
 
-__all__ = ["Frame", "ObjectPose", "Disturbance", "DisturbanceWatch", "compare", "riders", "faults", "tilt_deg",
-           "nearest_object", "relocated_parameters", "TOLERANCE_XY", "TOLERANCE_Z", "MAX_TILT_DEG"]
+__all__ = [
+    "Frame",
+    "ObjectPose",
+    "Disturbance",
+    "DisturbanceWatch",
+    "compare",
+    "riders",
+    "faults",
+    "tilt_deg",
+    "nearest_object",
+    "relocated_parameters",
+    "TOLERANCE_XY",
+    "TOLERANCE_Z",
+    "MAX_TILT_DEG",
+]

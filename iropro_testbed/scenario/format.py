@@ -27,7 +27,7 @@ from iropro_baxter.core.world import parse_literal as read_literal
 
 MAX_FILE_BYTES = 256 * 1024
 #: Largest seed: seeds reach ROS parameters (XML-RPC integers are 32-bit signed).
-MAX_SEED = 2 ** 31 - 1
+MAX_SEED = 2**31 - 1
 #: Largest pose offset from its landmark along each axis (m): Baxter reaches about 1.2 m.
 MAX_OFFSET_M = 2.0
 MAX_YAW = 6.2832  # rad (2 pi)
@@ -50,10 +50,10 @@ class LiteralSpec:
 
 @dataclass(frozen=True)
 class PoseStep:
-    relative_to: str                      # a landmark name (object or position) or "base"
-    offset: tuple[float, float, float]    # gripper endpoint relative to the landmark's top centre (m)
-    yaw: float = 0.0                      # rotation of the top-down gripper about the vertical (rad)
-    pitch: float = 0.0                    # tool axis tilted from pointing down towards +x (π/2: side grasp)
+    relative_to: str  # a landmark name (object or position) or "base"
+    offset: tuple[float, float, float]  # gripper endpoint relative to the landmark's top centre (m)
+    yaw: float = 0.0  # rotation of the top-down gripper about the vertical (rad)
+    pitch: float = 0.0  # tool axis tilted from pointing down towards +x (π/2: side grasp)
 
 
 @dataclass(frozen=True)
@@ -95,9 +95,9 @@ class SolveProblem:
     name: str
     goals: tuple[LiteralSpec, ...]
     planner: str = "auto"
-    execute: str = "autonomous"            # autonomous | none
+    execute: str = "autonomous"  # autonomous | none
     expect_plan: bool = True
-    expect_length: int | None = None       # exact plan length, when given
+    expect_length: int | None = None  # exact plan length, when given
     max_length: int | None = None
 
 
@@ -106,18 +106,18 @@ Operation = Demonstrate | EditConditions | ChangeType | CopyAction | SolveProble
 
 @dataclass(frozen=True)
 class Expectations:
-    goal_perceived: bool = True      # the final perceived world contains every executed goal
-    goal_ground_truth: bool = True   # and the simulator's ground truth agrees
+    goal_perceived: bool = True  # the final perceived world contains every executed goal
+    goal_ground_truth: bool = True  # and the simulator's ground truth agrees
     demonstrations: int | None = None
     edits: int | None = None
-    nothing_disturbed: bool = True   # no object a step did not move moved, tilted or fell (scenario/disturbed.py)
+    nothing_disturbed: bool = True  # no object a step did not move moved, tilted or fell (scenario/disturbed.py)
 
 
 @dataclass(frozen=True)
 class Scenario:
     name: str
     description: str
-    scene: Mapping[str, Any]          # a baxter_sim scene (see baxter_sim/scene.py), validated there
+    scene: Mapping[str, Any]  # a baxter_sim scene (see baxter_sim/scene.py), validated there
     operations: tuple[Operation, ...]
     expect: Expectations = field(default_factory=Expectations)
     noise: bool = True  # Kinect-like depth noise, seeded by the run's seed
@@ -134,7 +134,7 @@ class Scenario:
 
 def _show(value: Any, limit: int = 60) -> str:
     """``repr`` of a user's value cut short, so that a message stays one readable line."""
-    text = repr(value) if not isinstance(value, int) or abs(value) < 10 ** 30 else f"a {len(str(value))}-digit number"
+    text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else f"a {len(str(value))}-digit number"
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -148,14 +148,17 @@ def _map(value: Any, path: str, allowed: set[str], required: frozenset[str] | se
         raise ScenarioError(f"{_at(path)}expected a mapping (key: value){where}, got {type(value).__name__}")
     for k in value:
         if isinstance(k, bool):
-            raise ScenarioError(f"{_at(path)}key {k!r}: YAML reads a bare yes/no/on/off/true/false as a boolean; "
-                                f"quote the key or use one of {sorted(allowed)}")
+            raise ScenarioError(
+                f"{_at(path)}key {k!r}: YAML reads a bare yes/no/on/off/true/false as a boolean; "
+                f"quote the key or use one of {sorted(allowed)}"
+            )
         if not isinstance(k, str):
             raise ScenarioError(f"{_at(path)}key {_show(k)} is not a name; use one of {sorted(allowed)}")
     unknown = sorted(set(value) - allowed)
     if unknown:
-        raise ScenarioError(f"{_at(path)}unknown key(s) {[_show(k, 30)[1:-1] for k in unknown[:5]]}; allowed: "
-                            f"{sorted(allowed)}")
+        raise ScenarioError(
+            f"{_at(path)}unknown key(s) {[_show(k, 30)[1:-1] for k in unknown[:5]]}; allowed: {sorted(allowed)}"
+        )
     missing = sorted(required - set(value))
     if missing:
         raise ScenarioError(f"{_at(path)}missing {missing}")
@@ -239,16 +242,23 @@ def _demo(d: Any, path: str) -> Demonstrate:
                 raise ScenarioError(f"{sp}.pose.offset: expected [x, y, z] in metres")
             ref = p["relative_to"] if p["relative_to"] == "base" else _name(p["relative_to"], f"{sp}.pose.relative_to")
             offset = tuple(_number(v, f"{sp}.pose.offset", MAX_OFFSET_M, " m") for v in off)
-            steps.append(PoseStep(ref, offset, _number(p.get("yaw", 0.0), f"{sp}.pose.yaw", MAX_YAW, " rad"),  # type: ignore[arg-type]
-                                  _pitch(p.get("pitch", 0.0), f"{sp}.pose.pitch")))
+            steps.append(
+                PoseStep(
+                    ref,
+                    offset,
+                    _number(p.get("yaw", 0.0), f"{sp}.pose.yaw", MAX_YAW, " rad"),  # type: ignore[arg-type]
+                    _pitch(p.get("pitch", 0.0), f"{sp}.pose.pitch"),
+                )
+            )
     return Demonstrate(_name(d["name"], f"{path}.name"), d["arm"], tuple(steps))
 
 
 def _pitch(v: Any, path: str) -> float:
     x = _number(v, path)
     if not 0.0 <= x <= 1.75:
-        raise ScenarioError(f"{path}: {x} rad is not a gripper tilt; use 0 (pointing down) to 1.5708 "
-                            "(horizontal, a side grasp)")
+        raise ScenarioError(
+            f"{path}: {x} rad is not a gripper tilt; use 0 (pointing down) to 1.5708 (horizontal, a side grasp)"
+        )
     return x
 
 
@@ -266,8 +276,9 @@ def _operation(op: Any, path: str) -> Operation:
         b = _map(body, p, {"action", *changes}, {"action"})
         edit = EditConditions(_name(b["action"], f"{p}.action"), *(_literals(b.get(k), f"{p}.{k}") for k in changes))
         if not any((edit.add_preconditions, edit.remove_preconditions, edit.add_effects, edit.remove_effects)):
-            raise ScenarioError(f"{p}: changes nothing; give at least one of {', '.join(changes)} "
-                                "(e.g. add_preconditions: [clear ?to])")
+            raise ScenarioError(
+                f"{p}: changes nothing; give at least one of {', '.join(changes)} (e.g. add_preconditions: [clear ?to])"
+            )
         return edit
     if kind == "change_type":
         b = _map(body, p, {"action", "parameter", "type"}, {"action", "parameter", "type"})
@@ -278,8 +289,12 @@ def _operation(op: Any, path: str) -> Operation:
     if kind == "copy":
         b = _map(body, p, {"action", "as"}, {"action", "as"})
         return CopyAction(_name(b["action"], f"{p}.action"), _name(b["as"], f"{p}.as"))
-    b = _map(body, p, {"name", "goals", "planner", "execute", "expect_plan", "expect_length", "max_length"},
-             {"name", "goals"})
+    b = _map(
+        body,
+        p,
+        {"name", "goals", "planner", "execute", "expect_plan", "expect_length", "max_length"},
+        {"name", "goals"},
+    )
     goals = _literals(b["goals"], f"{p}.goals")
     if not goals:
         raise ScenarioError(f"{p}.goals: give at least one goal, e.g. 'on obj1 posB'")
@@ -290,9 +305,15 @@ def _operation(op: Any, path: str) -> Operation:
     for k in ("expect_length", "max_length"):
         if k in b and (not isinstance(b[k], int) or isinstance(b[k], bool) or b[k] < 0):
             raise ScenarioError(f"{p}.{k}: expected a non-negative whole number")
-    return SolveProblem(_name(b["name"], f"{p}.name"), goals, b.get("planner", "auto"), b.get("execute", "autonomous"),
-                        _bool(b.get("expect_plan", True), f"{p}.expect_plan"), b.get("expect_length"),
-                        b.get("max_length"))
+    return SolveProblem(
+        _name(b["name"], f"{p}.name"),
+        goals,
+        b.get("planner", "auto"),
+        b.get("execute", "autonomous"),
+        _bool(b.get("expect_plan", True), f"{p}.expect_plan"),
+        b.get("expect_length"),
+        b.get("max_length"),
+    )
 
 
 def _check_scene(scene: Mapping[str, Any]) -> None:
@@ -320,8 +341,11 @@ def parse_scenario(data: Any, source: str = "") -> Scenario:
     ops = d["operations"]
     if not isinstance(ops, list) or not ops:
         raise ScenarioError("operations: expected a non-empty list of operations")
-    e = _map(d.get("expect", {}), "expect", {"goal_perceived", "goal_ground_truth", "demonstrations", "edits",
-                                               "nothing_disturbed"})
+    e = _map(
+        d.get("expect", {}),
+        "expect",
+        {"goal_perceived", "goal_ground_truth", "demonstrations", "edits", "nothing_disturbed"},
+    )
     for k in ("demonstrations", "edits"):
         v = e.get(k)
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
@@ -329,13 +353,21 @@ def parse_scenario(data: Any, source: str = "") -> Scenario:
     seed = w.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
         raise ScenarioError(f"world.seed: expected a non-negative whole number up to {MAX_SEED}, got {_show(seed)}")
-    return Scenario(_name(d["name"], "name"), _text(d.get("description", ""), "description"), dict(w["scene"]),
-                    tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
-                    Expectations(_bool(e.get("goal_perceived", True), "expect.goal_perceived"),
-                                 _bool(e.get("goal_ground_truth", True), "expect.goal_ground_truth"),
-                                 e.get("demonstrations"), e.get("edits"),
-                                 _bool(e.get("nothing_disturbed", True), "expect.nothing_disturbed")),
-                    _bool(w.get("noise", True), "world.noise"), seed)
+    return Scenario(
+        _name(d["name"], "name"),
+        _text(d.get("description", ""), "description"),
+        dict(w["scene"]),
+        tuple(_operation(o, f"operations[{i}]") for i, o in enumerate(ops)),
+        Expectations(
+            _bool(e.get("goal_perceived", True), "expect.goal_perceived"),
+            _bool(e.get("goal_ground_truth", True), "expect.goal_ground_truth"),
+            e.get("demonstrations"),
+            e.get("edits"),
+            _bool(e.get("nothing_disturbed", True), "expect.nothing_disturbed"),
+        ),
+        _bool(w.get("noise", True), "world.noise"),
+        seed,
+    )
 
 
 def load_scenario(path: Path) -> Scenario:

@@ -50,12 +50,25 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
 
     def detect_logged():  # type: ignore[no-untyped-def]
         p = detect_world(timeout=30.0)
-        log.write(json.dumps({"t": rospy.get_time(), "atoms": sorted(map(str, p.state.atoms)),
-                              "landmarks": {n: [l.type, [round(c, 3) for c in l.position]]
-                                            for n, l in p.landmarks.items() if l.type != "position"},
-                              # the simulator's poses, logged for diagnosis only (never used)
-                              "truth": {n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
-                                        for n, o in ground_truth()["objects"].items()}}) + "\n")
+        log.write(
+            json.dumps(
+                {
+                    "t": rospy.get_time(),
+                    "atoms": sorted(map(str, p.state.atoms)),
+                    "landmarks": {
+                        n: [l.type, [round(c, 3) for c in l.position]]
+                        for n, l in p.landmarks.items()
+                        if l.type != "position"
+                    },
+                    # the simulator's poses, logged for diagnosis only (never used)
+                    "truth": {
+                        n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
+                        for n, o in ground_truth()["objects"].items()
+                    },
+                }
+            )
+            + "\n"
+        )
         log.flush()
         return p
 
@@ -64,9 +77,14 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
     stack = compose.ros_stack(library_path, io=io, detect=detect_logged)
     try:
-        session = Session(scenario, stack=stack,
-                          truth=lambda: perceived_from_truth(ground_truth(), **truth_kw), truth_raw=ground_truth,
-                          now=rospy.get_time, seed=seed)
+        session = Session(
+            scenario,
+            stack=stack,
+            truth=lambda: perceived_from_truth(ground_truth(), **truth_kw),
+            truth_raw=ground_truth,
+            now=rospy.get_time,
+            seed=seed,
+        )
         return session.run().to_dict()
     finally:
         stack.close()
@@ -122,8 +140,9 @@ def scene_positions(scenario: Scenario) -> dict[str, tuple[float, float]] | None
     return {p["name"]: (float(p["x"]), float(p["y"])) for p in positions} if positions else None
 
 
-def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, keep: bool = False,
-                 log: Any = None) -> dict[str, Any]:
+def run_scenario(
+    path: Path, seed: int | None = None, realtime: bool = False, keep: bool = False, log: Any = None
+) -> dict[str, Any]:
     """One run with its own master and stack; returns the child's result (or an error result)."""
     scenario = load_scenario(path)
     seed = scenario.seed if seed is None else seed
@@ -131,31 +150,72 @@ def run_scenario(path: Path, seed: int | None = None, realtime: bool = False, ke
     t0 = time.monotonic()
     with PrivateMaster(work / "ros") as master:
         scene = _scene_file(scenario, seed, work / "scene.yaml")
-        sim = Proc(["roslaunch", "iropro_baxter", "sim.launch", f"scene:={scene}", f"sim_time:={str(not realtime).lower()}",
-                    "tf:=false", "kinect_rate:=0", f"kinect_noise:={str(scenario.noise).lower()}",
-                    f"kinect_seed:={seed}"], master.env, work / "sim.log")
+        sim = Proc(
+            [
+                "roslaunch",
+                "iropro_baxter",
+                "sim.launch",
+                f"scene:={scene}",
+                f"sim_time:={str(not realtime).lower()}",
+                "tf:=false",
+                "kinect_rate:=0",
+                f"kinect_noise:={str(scenario.noise).lower()}",
+                f"kinect_seed:={seed}",
+            ],
+            master.env,
+            work / "sim.log",
+        )
         perc: Proc | None = None
         try:
             # one roslaunch at a time: two starting together on a fresh master race on /run_id
             _wait_for(master, sim, "/ExternalTools/left/PositionKinematicsNode/IKService", "the simulator")
-            perc = Proc(["roslaunch", "iropro_baxter", "perception.launch",
-                         f"config:={_perception_config(scenario, work / 'perception.yaml')}"], master.env,
-                        work / "perception.log")
+            perc = Proc(
+                [
+                    "roslaunch",
+                    "iropro_baxter",
+                    "perception.launch",
+                    f"config:={_perception_config(scenario, work / 'perception.yaml')}",
+                ],
+                master.env,
+                work / "perception.log",
+            )
             _wait_for(master, perc, "/iropro/detect", "perception")
             env = dict(master.env)
-            out = subprocess.run([sys.executable, "-m", "iropro_testbed.scenario.runner", "--child", str(path),
-                                  str(seed), str(work / "library.db")], env=env, capture_output=True, text=True,
-                                 timeout=CHILD_TIMEOUT)
+            out = subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "iropro_testbed.scenario.runner",
+                    "--child",
+                    str(path),
+                    str(seed),
+                    str(work / "library.db"),
+                ],
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=CHILD_TIMEOUT,
+            )
             (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis
             lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
             if lines:
                 result = json.loads(lines[-1])
             else:
-                result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [],
-                          "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}"}
+                result = {
+                    "scenario": scenario.name,
+                    "seed": seed,
+                    "ok": False,
+                    "checks": [],
+                    "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}",
+                }
         except subprocess.TimeoutExpired:
-            result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [],
-                      "error": f"timed out after {CHILD_TIMEOUT:.0f} s"}
+            result = {
+                "scenario": scenario.name,
+                "seed": seed,
+                "ok": False,
+                "checks": [],
+                "error": f"timed out after {CHILD_TIMEOUT:.0f} s",
+            }
         except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
             result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
         finally:

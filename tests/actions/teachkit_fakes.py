@@ -13,23 +13,30 @@ from typing import Mapping, Optional
 
 from iropro_baxter.core.geometry import Pose, top_down
 from iropro_baxter.core.tabletop import OBJECT_TYPES
-from iropro_testbed.ground_truth_world import TABLE_Z, perceived_from_truth
 from iropro_baxter.core.world import Perceived
+from iropro_testbed.ground_truth_world import TABLE_Z, perceived_from_truth
 
 DIMS = {t.perception_type: t.dims for t in OBJECT_TYPES.values()}
 KEYS = ("x", "y", "z", "qx", "qy", "qz", "qw")
 
 
 class FakeRobotWorld:
-    def __init__(self, objects: Mapping[str, tuple[str, tuple[float, float]]], reach: float = 1.0,
-                 sticky: bool = True) -> None:
+    def __init__(
+        self, objects: Mapping[str, tuple[str, tuple[float, float]]], reach: float = 1.0, sticky: bool = True
+    ) -> None:
         self.objects: dict[str, dict] = {}
         for name, (typ, (x, y)) in objects.items():
             d = DIMS[typ]
-            self.objects[name] = {"type": typ.upper(), "position": [x, y, TABLE_Z + d[2] / 2],
-                                  "orientation": [0.0, 0.0, 0.0, 1.0], "dims": list(d)}
+            self.objects[name] = {
+                "type": typ.upper(),
+                "position": [x, y, TABLE_Z + d[2] / 2],
+                "orientation": [0.0, 0.0, 0.0, 1.0],
+                "dims": list(d),
+            }
         self.reach, self.sticky = reach, sticky
-        self.pose: dict[str, Pose] = {a: ((0.6, 0.0 if a == "right" else 0.3, 0.1), top_down()) for a in ("left", "right")}
+        self.pose: dict[str, Pose] = {
+            a: ((0.6, 0.0 if a == "right" else 0.3, 0.1), top_down()) for a in ("left", "right")
+        }
         self.held: dict[str, Optional[str]] = {"left": None, "right": None}
         self.moves: list[tuple[str, tuple[float, float, float]]] = []
         self.gripper_log: list[bool] = []
@@ -49,7 +56,9 @@ class FakeRobotWorld:
             return None
         return {f"{arm}_{k}": float(v) for k, v in zip(KEYS, (*pose[0], *pose[1]))}
 
-    def move_joints(self, arm: str, joints: Mapping[str, float], timeout: float = 15.0, threshold: float = 0.01) -> None:
+    def move_joints(
+        self, arm: str, joints: Mapping[str, float], timeout: float = 15.0, threshold: float = 0.01
+    ) -> None:
         v = [joints[f"{arm}_{k}"] for k in KEYS]
         old = self.pose[arm][0]
         self.pose[arm] = ((v[0], v[1], v[2]), (v[3], v[4], v[5], v[6]))

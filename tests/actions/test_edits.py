@@ -14,8 +14,15 @@ Q = (1.0, 0.0, 0.0, 0.0)
 OBJS = {"base1": "base", "posA": "position", "posB": "position", "posM": "position"}
 O1 = State(OBJS, frozenset({Atom("on", ("base1", "posA")), Atom("clear", ("posB",))}))
 O2 = State(OBJS, frozenset({Atom("on", ("base1", "posB")), Atom("clear", ("posA",))}))
-PROG = Program("right", (PoseKeyframe("base1", ((0, 0, 0.02), Q)), GripperStep(True),
-                         PoseKeyframe("posB", ((0, 0, 0.05), Q)), GripperStep(False)))
+PROG = Program(
+    "right",
+    (
+        PoseKeyframe("base1", ((0, 0, 0.02), Q)),
+        GripperStep(True),
+        PoseKeyframe("posB", ((0, 0, 0.05), Q)),
+        GripperStep(False),
+    ),
+)
 
 
 @pytest.fixture
@@ -69,8 +76,10 @@ def test_iropro_validation_messages(move: TaughtAction) -> None:
     g = E.change_type(move, "to", "object", T)
     g = E.remove_literal(g, pre, L("clear", "to"), T)
     refused(lambda: E.add_literal(g, pre, L("on", "to", "from"), T), "You can't place two objects on one position")
-    refused(lambda: E.add_literal(move, pre, L("clear", "from"), T),
-            "It is not possible to be clear and to have something on it at the same time")
+    refused(
+        lambda: E.add_literal(move, pre, L("clear", "from"), T),
+        "It is not possible to be clear and to have something on it at the same time",
+    )
     refused(lambda: E.add_literal(move, pre, L("clear", "to", positive=False), T), "contradict each other")
     refused(lambda: E.add_literal(move, "effect", L("clear", "from", positive=False), T), "already says the opposite")
     refused(lambda: E.add_literal(move, "goal", L("flat", "obj"), T), "use 'precondition' or 'effect'")

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import pytest
+from teachkit_fakes import FakeRobotWorld
 
 from iropro_baxter.core.actions.inference import InferenceError, infer_action, infer_schema
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.world import Atom, Literal, State, TypeHierarchy
 from iropro_testbed.ground_truth_world import perceived_from_truth
-from teachkit_fakes import FakeRobotWorld
 
 T = TypeHierarchy()
 
@@ -22,10 +22,14 @@ def atoms(*xs: tuple[str, ...]) -> frozenset[Atom]:
 
 
 OBJS = {"base1": "base", "cube1": "cube", "posA": "position", "posB": "position", "posM": "position"}
-O1 = State(OBJS, atoms(("on", "base1", "posA"), ("on", "cube1", "posM"), ("clear", "base1"),
-                       ("clear", "cube1"), ("clear", "posB")))
-O2 = State(OBJS, atoms(("on", "base1", "posB"), ("on", "cube1", "posM"), ("clear", "base1"),
-                       ("clear", "cube1"), ("clear", "posA")))
+O1 = State(
+    OBJS,
+    atoms(("on", "base1", "posA"), ("on", "cube1", "posM"), ("clear", "base1"), ("clear", "cube1"), ("clear", "posB")),
+)
+O2 = State(
+    OBJS,
+    atoms(("on", "base1", "posB"), ("on", "cube1", "posM"), ("clear", "base1"), ("clear", "cube1"), ("clear", "posA")),
+)
 
 
 def test_move_gives_full_strips_schema_with_friendly_parameters() -> None:
@@ -47,8 +51,12 @@ def test_implied_clear_literals_when_perception_reports_no_clear() -> None:
 
 
 def test_stacking_on_an_object() -> None:
-    b = State(OBJS, atoms(("on", "base1", "cube1"), ("on", "cube1", "posM"), ("clear", "base1"),
-                          ("clear", "posA"), ("clear", "posB")))
+    b = State(
+        OBJS,
+        atoms(
+            ("on", "base1", "cube1"), ("on", "cube1", "posM"), ("clear", "base1"), ("clear", "posA"), ("clear", "posB")
+        ),
+    )
     s, alias = infer_schema("stack", O1, b, T)
     assert alias["cube1"] == "to"
     assert s.add_effects == atoms(("on", "?obj", "?to"), ("clear", "?from"))
@@ -56,9 +64,16 @@ def test_stacking_on_an_object() -> None:
 
 
 def test_landmark_constants_become_parameters_and_the_program_uses_them() -> None:
-    prog = Program("right", (PoseKeyframe("base1", ((0, 0, 0.02), (1, 0, 0, 0))), GripperStep(True),
-                             PoseKeyframe("posB", ((0, 0, 0.05), (1, 0, 0, 0))), GripperStep(False),
-                             PoseKeyframe("cube1", ((0, 0, 0.3), (1, 0, 0, 0)))))
+    prog = Program(
+        "right",
+        (
+            PoseKeyframe("base1", ((0, 0, 0.02), (1, 0, 0, 0))),
+            GripperStep(True),
+            PoseKeyframe("posB", ((0, 0, 0.05), (1, 0, 0, 0))),
+            GripperStep(False),
+            PoseKeyframe("cube1", ((0, 0, 0.3), (1, 0, 0, 0))),
+        ),
+    )
     a = infer_action("move", O1, O2, T, prog)
     assert a.program.references() == ["obj", "to", "cube1"]
     assert [p.name for p in a.schema.parameters][-1] == "cube1"
@@ -73,8 +88,12 @@ def test_no_change_is_refused_with_advice() -> None:
 
 def test_ground_truth_world_on_clear_and_stacks() -> None:
     w = FakeRobotWorld({"base1": ("base", (0.656, -0.33)), "cube1": ("cube", (0.70, 0.10))})
-    w.objects["roof1"] = {"type": "ROOF", "position": [0.66, -0.33, -0.18 + 0.025],
-                          "orientation": [0, 0, 0, 1], "dims": [0.04, 0.067, 0.05]}
+    w.objects["roof1"] = {
+        "type": "ROOF",
+        "position": [0.66, -0.33, -0.18 + 0.025],
+        "orientation": [0, 0, 0, 1],
+        "dims": [0.04, 0.067, 0.05],
+    }
     st = perceived_from_truth(w.truth()).state
     assert Atom("on", ("base1", "posA")) in st.atoms and Atom("on", ("roof1", "base1")) in st.atoms
     assert not any(a.predicate == "on" and a.args[0] == "cube1" for a in st.atoms)  # between positions

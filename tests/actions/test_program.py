@@ -11,14 +11,17 @@ from iropro_baxter.core.geometry import quat_from_euler, top_down
 from iropro_baxter.core.poses import absolute_pose, make_pose_keyframe, nearest_landmark, rereference
 from iropro_baxter.core.world import Landmark
 
-LMS = {"posA": Landmark("posA", "position", (0.656, -0.33, -0.22)),
-       "obj1": Landmark("obj1", "base", (0.7, 0.1, -0.2), quat_from_euler(0, 0, 0.5))}
+LMS = {
+    "posA": Landmark("posA", "position", (0.656, -0.33, -0.22)),
+    "obj1": Landmark("obj1", "base", (0.7, 0.1, -0.2), quat_from_euler(0, 0, 0.5)),
+}
 
 
 def close_pose(a, b) -> None:  # type: ignore[no-untyped-def]
     assert a[0] == pytest.approx(b[0], abs=1e-9)
-    assert sum(x * y for x, y in zip(a[1], b[1])) == pytest.approx(1.0, abs=1e-9) or \
-        sum(x * y for x, y in zip(a[1], b[1])) == pytest.approx(-1.0, abs=1e-9)
+    assert sum(x * y for x, y in zip(a[1], b[1])) == pytest.approx(1.0, abs=1e-9) or sum(
+        x * y for x, y in zip(a[1], b[1])
+    ) == pytest.approx(-1.0, abs=1e-9)
 
 
 def test_pose_is_stored_relative_to_the_nearest_landmark_and_maps_back() -> None:
@@ -38,8 +41,8 @@ def test_far_from_everything_falls_back_to_base_and_cutoff_is_respected() -> Non
     assert nearest_landmark(T[0], LMS) is None
     k = make_pose_keyframe(T, {}, LMS)
     assert k.reference == BASE and k.pose[0] == pytest.approx(T[0])
-    assert nearest_landmark((0.656, -0.33, 0.17), LMS) == "posA"        # 0.39 m
-    assert nearest_landmark((0.656, -0.33, 0.19), LMS) is None          # 0.41 m
+    assert nearest_landmark((0.656, -0.33, 0.17), LMS) == "posA"  # 0.39 m
+    assert nearest_landmark((0.656, -0.33, 0.19), LMS) is None  # 0.41 m
     assert make_pose_keyframe(((0.7, 0.1, -0.15), top_down()), {}, LMS, reference="posA").reference == "posA"
 
 

@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import pytest
+from teachkit_fakes import FakeRobotWorld
 
 from iropro_baxter.api import Teacher, TeachingError
 from iropro_baxter.core.actions.program import BASE, GripperStep, PoseKeyframe
@@ -14,7 +15,6 @@ from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom
 from iropro_baxter.execution.program_executor import Cancelled, ExecutionError
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
-from teachkit_fakes import FakeRobotWorld
 
 
 @pytest.fixture
@@ -31,7 +31,7 @@ def demo_move(w: FakeRobotWorld, t: Teacher, src: str, dst: str, name: str = "mo
     t.gripper(close=False)
     x, y = DEFAULT_POSITIONS[src]
     w.teleop("right", (x, y, -0.10))
-    w.teleop("right", (x, y, -0.18))           # on the BASE's top face
+    w.teleop("right", (x, y, -0.18))  # on the BASE's top face
     t.save_pose()
     assert t.gripper(close=True)
     w.teleop("right", (x, y, -0.05))

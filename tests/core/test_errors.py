@@ -25,8 +25,11 @@ def _error_classes() -> list[type[BaseException]]:
     for pkg in (iropro_baxter, iropro_gui, iropro_testbed):
         for info in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."):
             mod = importlib.import_module(info.name)
-            out += [c for c in vars(mod).values() if inspect.isclass(c) and issubclass(c, BaseException)
-                    and c.__module__ == mod.__name__]
+            out += [
+                c
+                for c in vars(mod).values()
+                if inspect.isclass(c) and issubclass(c, BaseException) and c.__module__ == mod.__name__
+            ]
     return out
 
 
@@ -37,21 +40,24 @@ def test_every_project_error_class_derives_from_iropro_error() -> None:
     assert not outside, f"derive these from iropro_baxter.core.errors.IroproError (or a subclass): {outside}"
 
 
-@pytest.mark.parametrize("path,builtin,family", [
-    ("iropro_baxter.core.world.WorldError", ValueError, errors.IroproInputError),
-    ("iropro_baxter.core.actions.edits.EditError", ValueError, errors.IroproInputError),
-    ("iropro_baxter.core.names.NameError_", ValueError, errors.IroproInputError),
-    ("iropro_baxter.core.pddl.reader.PddlReadError", ValueError, errors.IroproInputError),
-    ("iropro_baxter.core.library.store.LibraryError", RuntimeError, errors.IroproInputError),
-    ("iropro_baxter.api.TeachingError", RuntimeError, errors.IroproInputError),
-    ("iropro_baxter.core.planning.backends.PlannerUnavailable", RuntimeError, errors.IroproPlanningError),
-    ("iropro_baxter.core.perception.cloud.PerceptionError", ValueError, errors.IroproPerceptionError),
-    ("iropro_baxter.robot.perception.PerceptionFailed", RuntimeError, errors.IroproPerceptionError),
-    ("iropro_baxter.robot.wait.RobotLost", TimeoutError, errors.IroproRobotError),
-    ("iropro_baxter.robot.motion.NoIKSolution", RuntimeError, errors.IroproRobotError),
-    ("iropro_baxter.execution.program_executor.ExecutionError", RuntimeError, errors.IroproExecutionError),
-    ("iropro_testbed.scenario.format.ScenarioError", ValueError, errors.IroproInputError),
-])
+@pytest.mark.parametrize(
+    "path,builtin,family",
+    [
+        ("iropro_baxter.core.world.WorldError", ValueError, errors.IroproInputError),
+        ("iropro_baxter.core.actions.edits.EditError", ValueError, errors.IroproInputError),
+        ("iropro_baxter.core.names.NameError_", ValueError, errors.IroproInputError),
+        ("iropro_baxter.core.pddl.reader.PddlReadError", ValueError, errors.IroproInputError),
+        ("iropro_baxter.core.library.store.LibraryError", RuntimeError, errors.IroproInputError),
+        ("iropro_baxter.api.TeachingError", RuntimeError, errors.IroproInputError),
+        ("iropro_baxter.core.planning.backends.PlannerUnavailable", RuntimeError, errors.IroproPlanningError),
+        ("iropro_baxter.core.perception.cloud.PerceptionError", ValueError, errors.IroproPerceptionError),
+        ("iropro_baxter.robot.perception.PerceptionFailed", RuntimeError, errors.IroproPerceptionError),
+        ("iropro_baxter.robot.wait.RobotLost", TimeoutError, errors.IroproRobotError),
+        ("iropro_baxter.robot.motion.NoIKSolution", RuntimeError, errors.IroproRobotError),
+        ("iropro_baxter.execution.program_executor.ExecutionError", RuntimeError, errors.IroproExecutionError),
+        ("iropro_testbed.scenario.format.ScenarioError", ValueError, errors.IroproInputError),
+    ],
+)
 def test_errors_keep_their_builtin_base_and_say_their_family(path: str, builtin: type, family: type) -> None:
     """``except ValueError`` (etc.) sites that catch these on purpose keep working."""
     mod, name = path.rsplit(".", 1)

@@ -81,11 +81,14 @@ def test_teleop_moves_on_a_straight_line_and_arrives_precisely() -> None:
     assert arm.moves[-1] == pytest.approx((0.6, 0.2, 0.0)) and len(arm.moves) == 5
 
 
-@pytest.mark.parametrize("position,orientation,words", [
-    ((0.5, 0.0), top_down(), r"3 \+ 4 finite numbers"),
-    ((0.5, float("nan"), 0.0), top_down(), "finite"),
-    ((1.2, 0.0, 0.0), top_down(), "out of reach"),
-])
+@pytest.mark.parametrize(
+    "position,orientation,words",
+    [
+        ((0.5, 0.0), top_down(), r"3 \+ 4 finite numbers"),
+        ((0.5, float("nan"), 0.0), top_down(), "finite"),
+        ((1.2, 0.0, 0.0), top_down(), "out of reach"),
+    ],
+)
 def test_a_bad_or_unreachable_target_is_refused_before_moving(position, orientation, words) -> None:  # type: ignore[no-untyped-def]
     arm = PlainArm()
     with pytest.raises(ProgramError, match=words):

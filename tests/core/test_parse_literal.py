@@ -13,16 +13,19 @@ def L(p: str, *args: str, positive: bool = True) -> Literal:
     return Literal(Atom(p, args), positive)
 
 
-@pytest.mark.parametrize("text,want", [
-    ("on c2 c1", L("on", "c2", "c1")),
-    ("not clear ?to", L("clear", "?to", positive=False)),
-    ("(on c2 c1)", L("on", "c2", "c1")),
-    ("(not (clear ?to))", L("clear", "?to", positive=False)),
-    ("  ( on   base1 posB )  ", L("on", "base1", "posB")),
-    ("(not(on a b))", L("on", "a", "b", positive=False)),
-    ("not (clear posA)", L("clear", "posA", positive=False)),
-    ("thin roof1", L("thin", "roof1")),
-])
+@pytest.mark.parametrize(
+    "text,want",
+    [
+        ("on c2 c1", L("on", "c2", "c1")),
+        ("not clear ?to", L("clear", "?to", positive=False)),
+        ("(on c2 c1)", L("on", "c2", "c1")),
+        ("(not (clear ?to))", L("clear", "?to", positive=False)),
+        ("  ( on   base1 posB )  ", L("on", "base1", "posB")),
+        ("(not(on a b))", L("on", "a", "b", positive=False)),
+        ("not (clear posA)", L("clear", "posA", positive=False)),
+        ("thin roof1", L("thin", "roof1")),
+    ],
+)
 def test_valid_forms(text: str, want: Literal) -> None:
     assert parse_literal(text, "goal", DEFAULT_PREDICATES) == want
 
@@ -39,9 +42,25 @@ def test_without_predicates_only_the_syntax_is_checked() -> None:
     assert parse_literal("(holds robot1 cube1)") == L("holds", "robot1", "cube1")
 
 
-@pytest.mark.parametrize("text", ["", "   ", "not", "(on a b", "on a b)", "on base1 (posB)", "((on a b))",
-                                  "(not clear a)", "(not (on a b) x)", "on b1 pos/B", "on ?a? b", "1on a b",
-                                  "(on a (b))", "not not on a b"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "",
+        "   ",
+        "not",
+        "(on a b",
+        "on a b)",
+        "on base1 (posB)",
+        "((on a b))",
+        "(not clear a)",
+        "(not (on a b) x)",
+        "on b1 pos/B",
+        "on ?a? b",
+        "1on a b",
+        "(on a (b))",
+        "not not on a b",
+    ],
+)
 def test_malformed_text_says_how_to_write_it(text: str) -> None:
     with pytest.raises(WorldError) as e:
         parse_literal(text, "operations[1].solve.goals[0]", DEFAULT_PREDICATES)
@@ -51,8 +70,11 @@ def test_malformed_text_says_how_to_write_it(text: str) -> None:
 
 
 def test_unknown_predicate_and_wrong_arity_name_the_choices() -> None:
-    with pytest.raises(WorldError, match=r"^goals\[0\]: unknown predicate 'onn'; use one of \['clear', 'flat', "
-                                         r"'on', 'stackable', 'thin'\]$"):
+    with pytest.raises(
+        WorldError,
+        match=r"^goals\[0\]: unknown predicate 'onn'; use one of \['clear', 'flat', "
+        r"'on', 'stackable', 'thin'\]$",
+    ):
         parse_literal("onn b1 posB", "goals[0]", DEFAULT_PREDICATES)
     with pytest.raises(WorldError, match=r"^goals\[0\]: on takes 2 argument\(s\), got 1 in 'on b1'$"):
         parse_literal("on b1", "goals[0]", DEFAULT_PREDICATES)

@@ -64,12 +64,18 @@ def test_a_grasp_point_is_left_upwards_with_an_object_and_back_along_the_tool_wi
 
 
 def test_the_turns_follow_the_gripped_object_for_a_pick_and_the_held_one_for_a_place() -> None:
-    steps = (GripperStep(False), PoseKeyframe("obj", ((0, 0, 0), top_down())), GripperStep(True),
-             PoseKeyframe("to", ((0, 0, 0.01), top_down())), GripperStep(False), PoseKeyframe(BASE, ((0.5, 0, 0), top_down())))
+    steps = (
+        GripperStep(False),
+        PoseKeyframe("obj", ((0, 0, 0), top_down())),
+        GripperStep(True),
+        PoseKeyframe("to", ((0, 0, 0.01), top_down())),
+        GripperStep(False),
+        PoseKeyframe(BASE, ((0.5, 0, 0), top_down())),
+    )
     frames = {"obj": CUBE, "to": BOX}
-    assert grip_turns(steps, 1, frames) == SYMMETRY["cube"]          # the CUBE itself
-    assert grip_turns(steps, 3, frames) == SYMMETRY["cube"]          # placing the held CUBE on a BASE
-    assert grip_turns(steps, 5, frames) == (0.0,)                    # a pose in the base frame: no turn
+    assert grip_turns(steps, 1, frames) == SYMMETRY["cube"]  # the CUBE itself
+    assert grip_turns(steps, 3, frames) == SYMMETRY["cube"]  # placing the held CUBE on a BASE
+    assert grip_turns(steps, 5, frames) == (0.0,)  # a pose in the base frame: no turn
     assert grip_turns(steps, 1, {"obj": BOX, "to": SPOT}) == HALF_TURN
     assert pivot_of("obj", frames) == (0.65, 0.05) and pivot_of("gone", frames) == (0.0, 0.0)
 
@@ -78,7 +84,7 @@ def test_a_top_grasp_may_use_every_turn_about_the_object() -> None:
     pose = ((0.70, 0.05, -0.1), top_down(0.0))
     cands = grip_candidates(pose, SYMMETRY["cube"], (0.65, 0.05))
     assert len(cands) == 4
-    assert cands[1][0] == pytest.approx((0.65, 0.10, -0.1))         # a quarter turn about the pivot
+    assert cands[1][0] == pytest.approx((0.65, 0.10, -0.1))  # a quarter turn about the pivot
     assert angle_between(cands[1][1], top_down(math.pi / 2)) < 1e-6
     assert all(math.dist(c[0][:2], (0.65, 0.05)) == pytest.approx(0.05) for c in cands)
 
@@ -90,7 +96,7 @@ def test_a_side_grasp_keeps_only_the_turn_that_comes_from_the_robot(frame_yaw: f
     pose = ((0.62, 0.05, -0.18), turned_about_vertical(SIDE, frame_yaw))
     (only,) = grip_candidates(pose, SYMMETRY["cube"], (0.65, 0.05))
     ax = tool_axis(only[1])
-    assert ax[0] > 0.9 * math.hypot(ax[0], ax[1])                      # pointing away from the robot
+    assert ax[0] > 0.9 * math.hypot(ax[0], ax[1])  # pointing away from the robot
 
 
 def test_upright_keeps_the_heading_and_points_down() -> None:
@@ -99,18 +105,18 @@ def test_upright_keeps_the_heading_and_points_down() -> None:
     a, b = tool_axis(q), tool_axis(upright(q))
     assert b[2] == pytest.approx(-1.0)
     assert heading_match(q, (math.cos(0.7), math.sin(0.7))) == pytest.approx(1.0)
-    assert heading_match(top_down(), (1.0, 0.0)) == 0.0               # no horizontal heading
+    assert heading_match(top_down(), (1.0, 0.0)) == 0.0  # no horizontal heading
     assert math.atan2(a[1], a[0]) == pytest.approx(0.7)
 
 
 def test_a_line_is_split_by_spacing_and_spreads_the_wrist_turn() -> None:
     start, end = ((0.6, 0.0, 0.0), top_down(0.0)), ((0.6, 0.3, 0.0), top_down(1.0))
     pts = line_waypoints(start, end, min_steps=5, spacing=0.04)
-    assert len(pts) == 8                                                # 0.30 m / 0.04 m, more than 5
+    assert len(pts) == 8  # 0.30 m / 0.04 m, more than 5
     assert pts[-1][0] == pytest.approx(end[0]) and angle_between(pts[-1][1], end[1]) < 1e-9
     turns = [angle_between(a[1], b[1]) for a, b in zip([start] + pts, pts)]
     assert max(turns) == pytest.approx(1.0 / 8, abs=1e-6)
-    assert len(line_waypoints(start, start, 0, 0.04)) == 1              # at least the end itself
+    assert len(line_waypoints(start, start, 0, 0.04)) == 1  # at least the end itself
 
 
 def test_a_configuration_change_is_crossed_in_small_synchronous_joint_steps() -> None:
@@ -124,4 +130,4 @@ def test_a_configuration_change_is_crossed_in_small_synchronous_joint_steps() ->
         assert set(s) == {"s0", "w2"}
         assert largest_joint_step(prev, s)[1] <= 0.1 + 1e-9
         prev = s
-    assert len(joint_substeps({"j": 0.0}, {"j": 0.01}, 0.1)) == 2      # never a single jump
+    assert len(joint_substeps({"j": 0.0}, {"j": 0.01}, 0.1)) == 2  # never a single jump

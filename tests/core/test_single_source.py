@@ -36,16 +36,24 @@ LITERALS: list[tuple[str, str, str, str]] = [
 
 #: (file, what) -> why it may stay. Keep it short; every entry says why.
 ALLOWED: dict[tuple[str, str], str] = {
-    ("iropro_baxter/core/baxter.py", "CUBE side"):
-        "a comment giving the reason for the claw's finger slot offset (open aperture = CUBE + 12 mm)",
-    ("iropro_baxter/api.py", "the two arms"):
-        "PENDING: owned by the Teacher API helper in this round (do not touch); use baxter.SIDES there",
+    (
+        "iropro_baxter/core/baxter.py",
+        "CUBE side",
+    ): "a comment giving the reason for the claw's finger slot offset (open aperture = CUBE + 12 mm)",
+    (
+        "iropro_baxter/api.py",
+        "the two arms",
+    ): "PENDING: owned by the Teacher API helper in this round (do not touch); use baxter.SIDES there",
 }
 
 
 def _sources() -> list[Path]:
-    return sorted(p for t in TREES for p in (ROOT / t).rglob("*")
-                  if p.suffix in SUFFIXES and p.is_file() and "__pycache__" not in p.parts)
+    return sorted(
+        p
+        for t in TREES
+        for p in (ROOT / t).rglob("*")
+        if p.suffix in SUFFIXES and p.is_file() and "__pycache__" not in p.parts
+    )
 
 
 def _hits() -> list[tuple[str, int, str, str, str]]:
@@ -63,7 +71,8 @@ def _hits() -> list[tuple[str, int, str, str, str]]:
 def test_facts_are_written_once() -> None:
     bad = _hits()
     assert not bad, "world facts restated outside core/tabletop.py / core/baxter.py:\n" + "\n".join(
-        f"{f}:{n}: {what} ({text!r}); import {instead}" for f, n, what, text, instead in bad)
+        f"{f}:{n}: {what} ({text!r}); import {instead}" for f, n, what, text, instead in bad
+    )
 
 
 def test_each_fact_is_in_its_owner() -> None:
@@ -74,11 +83,17 @@ def test_each_fact_is_in_its_owner() -> None:
         assert re.search(rx, (ROOT / owner).read_text()), f"{what}: {rx!r} does not occur in {owner}"
 
 
-@pytest.mark.parametrize("text,what", [
-    ("TABLE_Z = -0.22", "table top z"), ("  - {name: posB, x: 0.76, y: -0.01}", "posB"),
-    ("for s in ('left', 'right'):", "the two arms"), ('NAV = ["left", "right", "torso"]', "the two arms"),
-    ("dims=(0.05, 0.05, 0.005)", "position mark dims"), ("q = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)", "NEUTRAL"),
-])
+@pytest.mark.parametrize(
+    "text,what",
+    [
+        ("TABLE_Z = -0.22", "table top z"),
+        ("  - {name: posB, x: 0.76, y: -0.01}", "posB"),
+        ("for s in ('left', 'right'):", "the two arms"),
+        ('NAV = ["left", "right", "torso"]', "the two arms"),
+        ("dims=(0.05, 0.05, 0.005)", "position mark dims"),
+        ("q = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)", "NEUTRAL"),
+    ],
+)
 def test_patterns_catch_the_old_forms(text: str, what: str) -> None:
     rx = next(r for w, r, _, _ in LITERALS if w == what)
     assert re.search(rx, text)
@@ -93,5 +108,6 @@ def test_allow_list_entries_are_still_needed() -> None:
         path = ROOT / rel
         if why.startswith("PENDING") and not path.is_file():
             continue
-        assert path.is_file() and re.search(rx, path.read_text()), \
+        assert path.is_file() and re.search(rx, path.read_text()), (
             f"{rel}: no {what} literal any more; remove its ALLOWED entry"
+        )

@@ -38,9 +38,17 @@ def resting(x: float, y: float, h: float = 0.04, gap: float = 0.0, below: float 
 
 def test_reference_numbers() -> None:
     """iRoPro's B.2 positions and B.3 dims: a change here changes every world, so it is deliberate."""
-    assert position_xy() == {"posC": (0.656, 0.25), "posM": (0.656, -0.02), "posA": (0.656, -0.33), "posB": (0.76, -0.01)}
+    assert position_xy() == {
+        "posC": (0.656, 0.25),
+        "posM": (0.656, -0.02),
+        "posA": (0.656, -0.33),
+        "posB": (0.76, -0.01),
+    }
     assert {n: t.dims for n, t in OBJECT_TYPES.items()} == {
-        "BASE": (0.04, 0.11, 0.04), "CUBE": (0.066, 0.066, 0.05), "ROOF": (0.04, 0.067, 0.05)}
+        "BASE": (0.04, 0.11, 0.04),
+        "CUBE": (0.066, 0.066, 0.05),
+        "ROOF": (0.04, 0.067, 0.05),
+    }
     assert [n for n, t in OBJECT_TYPES.items() if t.flat_top] == ["BASE", "CUBE"]
     assert [n for n, t in OBJECT_TYPES.items() if t.thin] == ["ROOF"]
     assert (TABLE.top_z, TABLE.size, TABLE.center_xy) == (-0.22, (0.7, 1.5), (0.75, 0.0))

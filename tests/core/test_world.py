@@ -11,10 +11,12 @@ from iropro_baxter.core.world import Atom, Literal, State, TypeHierarchy, WorldE
 
 T = TypeHierarchy()
 MOVE = ActionSchema(
-    "move", (Parameter("obj", "object"), Parameter("from", "position"), Parameter("to", "position")),
+    "move",
+    (Parameter("obj", "object"), Parameter("from", "position"), Parameter("to", "position")),
     frozenset({Literal(Atom("on", ("?obj", "?from"))), Literal(Atom("clear", ("?to",)))}),
     frozenset({Atom("on", ("?obj", "?to")), Atom("clear", ("?from",))}),
-    frozenset({Atom("on", ("?obj", "?from")), Atom("clear", ("?to",))}))
+    frozenset({Atom("on", ("?obj", "?from")), Atom("clear", ("?to",))}),
+)
 
 
 def test_hierarchy() -> None:
@@ -39,8 +41,10 @@ def test_check_atom_messages() -> None:
 
 
 def test_ground_apply_strips() -> None:
-    s0 = State({"obj1": "cube", "posA": "position", "posB": "position"},
-               frozenset({Atom("on", ("obj1", "posA")), Atom("clear", ("posB",))}))
+    s0 = State(
+        {"obj1": "cube", "posA": "position", "posB": "position"},
+        frozenset({Atom("on", ("obj1", "posA")), Atom("clear", ("posB",))}),
+    )
     g = MOVE.ground({"obj": "obj1", "from": "posA", "to": "posB"})
     assert g.applicable(s0)
     s1 = g.apply(s0)
@@ -59,9 +63,19 @@ def test_domain_and_problem_validation() -> None:
         p.validate(d)
 
 
-@pytest.mark.parametrize("bad,why", [("", "empty"), ("1abc", "start with a letter"), ("a b", "' '"),
-                                     ("a/b", "'/'"), ("x" * 49, "at most 48"), ("define", "reserved"),
-                                     ("(and", "start with a letter"), ("Object", "reserved")])
+@pytest.mark.parametrize(
+    "bad,why",
+    [
+        ("", "empty"),
+        ("1abc", "start with a letter"),
+        ("a b", "' '"),
+        ("a/b", "'/'"),
+        ("x" * 49, "at most 48"),
+        ("define", "reserved"),
+        ("(and", "start with a letter"),
+        ("Object", "reserved"),
+    ],
+)
 def test_names_rejected_with_reason(bad: str, why: str) -> None:
     with pytest.raises(NameError_, match=why):
         check_name(bad, "action name")

@@ -26,10 +26,13 @@ def v(*a: str) -> Atom:
     return Atom(a[0], tuple("?" + x for x in a[1:]))
 
 
-MOVE = ActionSchema("move", (Parameter("obj", "object"), Parameter("from", "element"), Parameter("to", "element")),
-                    frozenset({Literal(v("on", "obj", "from")), Literal(v("clear", "obj")), Literal(v("clear", "to"))}),
-                    frozenset({v("on", "obj", "to"), v("clear", "from")}),
-                    frozenset({v("on", "obj", "from"), v("clear", "to")}))
+MOVE = ActionSchema(
+    "move",
+    (Parameter("obj", "object"), Parameter("from", "element"), Parameter("to", "element")),
+    frozenset({Literal(v("on", "obj", "from")), Literal(v("clear", "obj")), Literal(v("clear", "to"))}),
+    frozenset({v("on", "obj", "to"), v("clear", "from")}),
+    frozenset({v("on", "obj", "from"), v("clear", "to")}),
+)
 DOMAIN = Domain("house", actions=(MOVE,))
 PROGRAM = Program("right", (GripperStep(False), GripperStep(True), GripperStep(False)))
 
@@ -79,8 +82,14 @@ def cancelled(_: dict[str, str]) -> None:
 def bfs_plan(domain: Domain, problem: Problem) -> PlanResult:
     """Breadth-first search over ground moves: the shortest plan, enough for a few cubes."""
     objs = problem.init.objects
-    cands = [PlanStep("move", (o, f, t)) for o in objs if objs[o] != "position" for f in objs for t in objs
-             if len({o, f, t}) == 3]
+    cands = [
+        PlanStep("move", (o, f, t))
+        for o in objs
+        if objs[o] != "position"
+        for f in objs
+        for t in objs
+        if len({o, f, t}) == 3
+    ]
     start = problem.init
     seen, queue = {start.atoms}, deque([(start, [])])
     while queue:

@@ -4,11 +4,11 @@ error raised by a halted arm while a cancel is pending counts as the cancel."""
 
 from __future__ import annotations
 
+from test_plan_executor import PLAN, setup
+
 from iropro_baxter.execution.plan_executor import Decision, robot_lost
 from iropro_baxter.execution.program_executor import ExecutionError
 from iropro_baxter.robot.wait import RobotLost, ServiceLost
-
-from test_plan_executor import PLAN, setup
 
 
 def _lost_in_move(_: dict[str, str]) -> None:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from exec_fakes import DOMAIN, PROGRAM, FakeWorld, bfs_plan, cancelled, goal, missed_grasp
+
 from iropro_baxter.core.domain import Problem
 from iropro_baxter.core.pddl.plans import PlanStep
 from iropro_baxter.core.world import Atom
 from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecutor, with_statics
-
-from exec_fakes import DOMAIN, PROGRAM, FakeWorld, bfs_plan, cancelled, goal, missed_grasp
 
 GOAL = goal(("on", "c1", "posB"), ("on", "c2", "posA"))  # swap-like: c1 A→B... c2 C→A
 
@@ -20,9 +20,17 @@ def setup(**kw):  # type: ignore[no-untyped-def]
         calls["decide"].append(f)
         return kw.get("decisions", [Decision.ABORT]).pop(0)
 
-    ex = PlanExecutor(DOMAIN, {"move": PROGRAM}, world.detect, world.run, plan=bfs_plan, decide=decide,
-                      progress=lambda i, n, m: calls["progress"].append((i, n, m)),
-                      stop_robot=lambda: calls["stop"].append(1), confirm=kw.get("confirm"))
+    ex = PlanExecutor(
+        DOMAIN,
+        {"move": PROGRAM},
+        world.detect,
+        world.run,
+        plan=bfs_plan,
+        decide=decide,
+        progress=lambda i, n, m: calls["progress"].append((i, n, m)),
+        stop_robot=lambda: calls["stop"].append(1),
+        confirm=kw.get("confirm"),
+    )
     problem = Problem("p", world.detect().state, GOAL)
     return world, ex, problem, calls
 

@@ -13,10 +13,9 @@ from typing import Mapping, Optional
 import pytest
 
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
-from iropro_baxter.core.geometry import (Pose, angle_between, gripper_down_tilted, quat_from_euler, tool_axis,
-                                         top_down)
-from iropro_baxter.core.world import Landmark
+from iropro_baxter.core.geometry import Pose, angle_between, gripper_down_tilted, quat_from_euler, tool_axis, top_down
 from iropro_baxter.core.poses import turned_about
+from iropro_baxter.core.world import Landmark
 from iropro_baxter.execution import program_executor as pe
 
 W2_LIMIT = 3.05
@@ -133,8 +132,16 @@ def test_a_configuration_jump_on_a_line_is_taken_in_small_joint_steps() -> None:
 
 def test_a_side_grasp_is_approached_along_the_tool_axis_and_a_release_from_above() -> None:
     q = gripper_down_tilted(0.0, 1.2)
-    prog = Program("left", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, -0.012), q)), GripperStep(True),
-                            PoseKeyframe("to", ((0.0, 0.0, 0.041), q)), GripperStep(False)))
+    prog = Program(
+        "left",
+        (
+            GripperStep(False),
+            PoseKeyframe("obj", ((0.0, 0.0, -0.012), q)),
+            GripperStep(True),
+            PoseKeyframe("to", ((0.0, 0.0, 0.041), q)),
+            GripperStep(False),
+        ),
+    )
     frames = {"obj": _cube(0.0), "to": Landmark("to", "position", (0.65, -0.16, -0.22))}
     targets = pe.ProgramExecutor(WristArm(), approach=0.1).plan(prog, frames)
     pick, place = targets[1], targets[3]

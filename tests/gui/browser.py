@@ -9,11 +9,22 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-CHROME_CANDIDATES = ["/usr/bin/chromium-headless-shell", "/usr/lib/chromium/chromium-headless-shell",
-                     "/usr/bin/chromium"]
-CHROME_ARGS = ["--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox", "--disable-gpu",
-               "--disable-background-networking", "--disable-component-update", "--disable-sync",
-               "--no-first-run", "--disable-quic"]
+CHROME_CANDIDATES = [
+    "/usr/bin/chromium-headless-shell",
+    "/usr/lib/chromium/chromium-headless-shell",
+    "/usr/bin/chromium",
+]
+CHROME_ARGS = [
+    "--use-gl=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
 
 
 def chrome_path() -> str | None:
@@ -49,6 +60,8 @@ _PROJECT_JS = """([name, pts]) => {
   return pts.map(p => { const v = obj.localToWorld(new V(p[0], p[1], p[2])).project(cam);
     return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height]; });
 }"""
+
+
 def project(page, node: str, points_local) -> list[tuple[float, float]]:  # type: ignore[no-untyped-def]
     """Page pixels of ``points_local`` (in ``node``'s frame) as the browser's camera sees them."""
     out = page.evaluate(_PROJECT_JS, [node, [list(map(float, p)) for p in points_local]])
@@ -64,8 +77,15 @@ def aim_camera(client, target, offset=(0.3, -0.4, 0.25)) -> None:  # type: ignor
     client.camera.look_at = tuple(target)
 
 
-def drag_gizmo_axis(page, node: str, axis: int, distance: float, scale: float, grab: float = 0.9,  # type: ignore[no-untyped-def]
-                    steps: int = 5) -> None:
+def drag_gizmo_axis(
+    page,
+    node: str,
+    axis: int,
+    distance: float,
+    scale: float,
+    grab: float = 0.9,  # type: ignore[no-untyped-def]
+    steps: int = 5,
+) -> None:
     """A real mouse drag of the gizmo's ``axis`` arrow (0=x, 1=y, 2=z of its own frame) by ``distance`` m.
 
     The mouse presses on the arrow at ``grab`` × its length and is released over where that point
@@ -94,9 +114,13 @@ def drag_gizmo_world(page, node: str, wxyz, delta, scale: float) -> int:  # type
     import numpy as np
 
     w, x, y, z = (float(c) for c in wxyz)
-    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    rot = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     local = rot.T @ np.asarray(delta, float)
     drags = 0
     for i, d in enumerate(local):

@@ -37,7 +37,6 @@ def world() -> FakeRobotWorld:
 @pytest.fixture
 def ctl(tmp_path: Path, world: FakeRobotWorld, planner: object):  # type: ignore[no-untyped-def]
     from iropro_baxter.api import Teacher
-
     from iropro_gui.controller import Controller
     from iropro_gui.library_proxy import ThreadLocalLibrary
 

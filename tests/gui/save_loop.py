@@ -17,9 +17,9 @@ sys.path[:0] = [str(HERE.parent / "actions"), str(HERE.parents[1] / "gui"), str(
 from teachkit_fakes import FakeRobotWorld  # noqa: E402
 
 from iropro_baxter.api import Teacher  # noqa: E402
-from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
 from iropro_gui.controller import Controller  # noqa: E402
 from iropro_gui.library_proxy import ThreadLocalLibrary  # noqa: E402
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS  # noqa: E402
 
 USER = "saver"
 GOALS = (("base1", "posM"), ("cube1", "posB"))

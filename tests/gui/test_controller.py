@@ -11,9 +11,8 @@ from iropro_baxter.core.errors import Cancelled
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.planning import FixKind
 from iropro_baxter.core.world import Atom, Literal, parse_literal
-from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
-
 from iropro_gui.jobs import JobRunner, JobState
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 Q = top_down()
 
@@ -82,12 +81,14 @@ def test_conditions_validation_messages_and_undo(ctl) -> None:  # type: ignore[n
     teach_move(ctl)
     ed = ctl.actions_ed
     n_pre = len(ed.conditions("precondition"))
-    cases = [(("from", False, "on", "obj"), "A position can't be on something else"),
-             (("obj", False, "on", "obj"), "An element can't be set on himself"),
-             (("obj", False, "on", ""), "Complete your new predicate before adding it"),
-             (("obj", False, "clear", ""), "This precondition exists already"),
-             (("obj", False, "on", "to"), "One object can't be on two positions"),
-             (("from", False, "clear", ""), "It is not possible to be clear and to have something on it")]
+    cases = [
+        (("from", False, "on", "obj"), "A position can't be on something else"),
+        (("obj", False, "on", "obj"), "An element can't be set on himself"),
+        (("obj", False, "on", ""), "Complete your new predicate before adding it"),
+        (("obj", False, "clear", ""), "This precondition exists already"),
+        (("obj", False, "on", "to"), "One object can't be on two positions"),
+        (("from", False, "clear", ""), "It is not possible to be clear and to have something on it"),
+    ]
     for row, text in cases:
         assert not ed.add_condition("precondition", *row)
         assert text in ctl.message("conditions"), (row, ctl.message("conditions"))
@@ -201,7 +202,9 @@ def test_job_bug_shows_internal_error_and_logs_the_traceback(caplog) -> None:  #
     runner = JobRunner()
     job = runner.submit("Solving", buggy)
     assert job.wait(5) and job.state is JobState.FAILED
-    assert job.error == "internal error: ValueError: invalid literal for int() with base 10: 'three' (details in the log)"
+    assert (
+        job.error == "internal error: ValueError: invalid literal for int() with base 10: 'three' (details in the log)"
+    )
     logged = [r for r in caplog.records if r.name == "iropro_gui" and r.exc_info]
     assert logged and "Solving" in logged[0].getMessage() and logged[0].exc_info[0] is ValueError
     runner.shutdown()
@@ -214,7 +217,9 @@ def test_job_user_error_shows_its_message(caplog) -> None:  # type: ignore[no-un
     runner = JobRunner()
     job = runner.submit("Adding", refused)
     stop = runner.submit("Stopping", lambda job: (_ for _ in ()).throw(Cancelled("Stopping: stopped by the user")))
-    assert job.wait(5) and job.state is JobState.FAILED and job.error == "This precondition exists already: obj is clear"
+    assert (
+        job.wait(5) and job.state is JobState.FAILED and job.error == "This precondition exists already: obj is clear"
+    )
     assert stop.wait(5) and stop.state is JobState.CANCELLED and stop.error == "Stopping: stopped by the user"
     assert not [r for r in caplog.records if r.name == "iropro_gui"]  # nothing for the developer: not a bug
     runner.shutdown()

@@ -6,22 +6,18 @@ Screenshots: tmp_path on every run; docs/gui.png is refreshed only with IROPRO_U
 from __future__ import annotations
 
 import os
-
 import shutil
 from pathlib import Path
 
 import pytest
+from browser import chrome_path, open_page, wait_for
 
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.world import Atom
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
-from browser import chrome_path, open_page, wait_for
-
 pytestmark = pytest.mark.browser
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "gui.png"
-
-
 
 
 def _click(page, name: str) -> None:  # type: ignore[no-untyped-def]
@@ -30,8 +26,12 @@ def _click(page, name: str) -> None:  # type: ignore[no-untyped-def]
 
 def _input(page, label: str):  # type: ignore[no-untyped-def]
     """viser's text input next to ``label`` (its <label for> does not match the input's id)."""
-    return page.locator("label", has_text=label).first.locator(
-        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]").locator("input").first
+    return (
+        page.locator("label", has_text=label)
+        .first.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+        .locator("input")
+        .first
+    )
 
 
 def _tab(page, name: str) -> None:  # type: ignore[no-untyped-def]

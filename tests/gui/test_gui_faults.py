@@ -22,10 +22,9 @@ import time
 from pathlib import Path
 
 import pytest
+from browser import chrome_path, open_page
 
 from iropro_testbed.rosproc import wait_until
-
-from browser import chrome_path, open_page
 
 HERE = Path(__file__).resolve().parent
 
@@ -57,8 +56,11 @@ def _simfixtures():  # type: ignore[no-untyped-def]
 @pytest.mark.ros
 @pytest.mark.browser
 @pytest.mark.timeout(600)
-def test_sim_sigkill_shows_disconnected_and_recovers(ros_node: str, ros_master: dict[str, str],  # type: ignore[no-untyped-def]
-                                                     tmp_path: Path) -> None:
+def test_sim_sigkill_shows_disconnected_and_recovers(
+    ros_node: str,
+    ros_master: dict[str, str],  # type: ignore[no-untyped-def]
+    tmp_path: Path,
+) -> None:
     pw = pytest.importorskip("playwright.sync_api")
     if chrome_path() is None:
         pytest.skip("chromium-headless-shell not installed (make setup)")
@@ -90,7 +92,9 @@ def test_sim_sigkill_shows_disconnected_and_recovers(ros_node: str, ros_master: 
                 assert move.wait(60), "the move job hangs after the simulator died"
                 assert move.state == "failed", (move.state, move.error)
                 assert "no IK solution" not in move.error, move.error  # it failed because the robot went away
-                page.get_by_text("Moving the arm failed").first.wait_for(timeout=20_000)  # said on the page (notification and status)
+                page.get_by_text("Moving the arm failed").first.wait_for(
+                    timeout=20_000
+                )  # said on the page (notification and status)
                 page.get_by_role("button", name="STOP").click()  # the page still answers
                 # ------------------------------------------------ the simulator comes back
                 sim.stop()  # roslaunch ends by itself (the node was required); make sure
@@ -133,8 +137,13 @@ def test_sigkill_during_a_save_keeps_the_last_committed_state(tmp_path: Path) ->
     rng = random.Random(7)
     reported: dict[str, int] = {}  # problem -> goals, as the killed processes reported them committed
     for round_ in range(4):  # kill at a few different moments
-        proc = subprocess.Popen([sys.executable, str(HERE / "save_loop.py"), str(db)], stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True, bufsize=1)
+        proc = subprocess.Popen(
+            [sys.executable, str(HERE / "save_loop.py"), str(db)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            bufsize=1,
+        )
         try:
             seen = _committed(proc, 10)
             time.sleep(rng.uniform(0.0, 0.05))  # land somewhere inside the next commits

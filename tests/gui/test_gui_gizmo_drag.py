@@ -14,13 +14,10 @@ import math
 
 import numpy as np
 import pytest
-
 from browser import aim_camera, chrome_path, drag_gizmo_axis, drag_gizmo_world, open_page, wait_for
 
 pytestmark = pytest.mark.browser
 GIZMO = "/world/teleop"
-
-
 
 
 def _idle(app) -> bool:  # type: ignore[no-untyped-def]
@@ -78,7 +75,11 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
 def _axis(wxyz, i: int) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Column ``i`` of the rotation of quaternion ``wxyz`` (the gizmo's i-th arrow in the world)."""
     w, x, y, z = (float(c) for c in wxyz)
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     return r[:, i]

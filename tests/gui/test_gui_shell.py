@@ -6,11 +6,10 @@ import time
 from pathlib import Path
 
 import pytest
+from browser import chrome_path, open_page, scene_nodes
 
 from iropro_gui.app import GuiApp, GuiConfig
-from iropro_gui.jobs import Cancelled, JobRunner
-
-from browser import chrome_path, open_page, scene_nodes
+from iropro_gui.jobs import JobRunner
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +74,11 @@ def test_page_shows_robot_table_positions_and_stop(app, tmp_path: Path) -> None:
         browser, page = open_page(p, f"http://127.0.0.1:{app.port}")
         try:
             page.get_by_role("button", name="STOP").wait_for(timeout=20_000)
-            page.wait_for_function("() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
-                                   ".some(n => n.endsWith('/left_gripper'))", timeout=30_000)
+            page.wait_for_function(
+                "() => Object.keys((window.__viserMutable||{}).nodeRefFromName||{})"
+                ".some(n => n.endsWith('/left_gripper'))",
+                timeout=30_000,
+            )
             nodes = scene_nodes(page)
             assert "/world/table" in nodes
             assert {f"/world/objects/{p}" for p in ("posA", "posB", "posC", "posM")} <= set(nodes)

@@ -33,12 +33,11 @@ from typing import Any, Iterator
 
 import numpy as np
 import pytest
+from browser import aim_camera, choose, chrome_path, click, drag_gizmo_world, field, open_page, tab
 
-from iropro_testbed.rosproc import Proc, wait_until
 from iropro_baxter.core.tabletop import TABLE
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
-
-from browser import aim_camera, chrome_path, choose, click, drag_gizmo_world, field, open_page, tab
+from iropro_testbed.rosproc import Proc, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(2400)]
 HERE = Path(__file__).resolve().parent
@@ -60,8 +59,11 @@ def stack(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.Te
     sim = simfixtures.launch_sim(ros_master, logs / "sim.log", scene=str(SCENE))
     per = Proc(["roslaunch", "--wait", "iropro_baxter", "perception.launch"], ros_master, logs / "perception.log")
     try:
-        wait_until(lambda: "/iropro/detect" in set(rosservice.get_service_list() or []) or not per.alive(), 60.0,
-                   "/iropro/detect")
+        wait_until(
+            lambda: "/iropro/detect" in set(rosservice.get_service_list() or []) or not per.alive(),
+            60.0,
+            "/iropro/detect",
+        )
         yield None
     finally:
         per.stop()
@@ -85,7 +87,7 @@ class Walk:
         """Wait for the job queue to drain (the status line's progress bar disappears)."""
         wait_until(lambda: not self.app.jobs.busy(), timeout, "the GUI's jobs")
 
-    def text(self, text: "str | re.Pattern[str]", timeout: float = 60_000) -> None:
+    def text(self, text: str | re.Pattern[str], timeout: float = 60_000) -> None:
         self.page.get_by_text(text).first.wait_for(timeout=timeout)
 
     def move_gizmo_to(self, target: tuple[float, float, float], tol: float = 0.002) -> None:

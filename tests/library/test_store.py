@@ -15,8 +15,7 @@ from iropro_baxter.core.actions import edits as E
 from iropro_baxter.core.actions.inference import infer_action
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.domain import Problem
-from iropro_baxter.core.library import store
-from iropro_baxter.core.library import Library, LibraryError
+from iropro_baxter.core.library import Library, LibraryError, store
 from iropro_baxter.core.world import Atom, Literal, State, TypeHierarchy
 
 T = TypeHierarchy()
@@ -24,8 +23,15 @@ Q = (1.0, 0.0, 0.0, 0.0)
 OBJS = {"base1": "base", "posA": "position", "posB": "position"}
 O1 = State(OBJS, frozenset({Atom("on", ("base1", "posA")), Atom("clear", ("posB",))}))
 O2 = State(OBJS, frozenset({Atom("on", ("base1", "posB")), Atom("clear", ("posA",))}))
-PROG = Program("right", (PoseKeyframe("base1", ((0, 0, 0.02), Q), {"right_s0": 0.3}), GripperStep(True),
-                         PoseKeyframe("posB", ((0, 0, 0.05), Q)), GripperStep(False)))
+PROG = Program(
+    "right",
+    (
+        PoseKeyframe("base1", ((0, 0, 0.02), Q), {"right_s0": 0.3}),
+        GripperStep(True),
+        PoseKeyframe("posB", ((0, 0, 0.05), Q)),
+        GripperStep(False),
+    ),
+)
 MOVE = infer_action("move", O1, O2, T, PROG)
 
 
@@ -155,15 +161,18 @@ def test_export_import_json_and_pddl(lib: Library) -> None:
     assert "(:action move" in pddl and "?obj" in pddl
 
 
-@pytest.mark.parametrize("mutate, match", [
-    (lambda d: d.update(format="other"), "is not an exported iRoPro domain"),
-    (lambda d: d.update(version=7), "newer than this program"),
-    (lambda d: d["actions"][0]["schema"].pop("parameters"), "actions\\[0\\].schema.parameters: missing"),
-    (lambda d: d["actions"][0]["program"]["steps"][0].update(position=[0, "x", 0]), "steps\\[0\\].position"),
-    (lambda d: d["actions"][0]["schema"]["parameters"][0].update(type="position"), "A position can't be on"),
-    (lambda d: d["actions"].append(d["actions"][0]), "move already exists"),
-    (lambda d: d.update(name="bad name"), "contains ' '"),
-])
+@pytest.mark.parametrize(
+    "mutate, match",
+    [
+        (lambda d: d.update(format="other"), "is not an exported iRoPro domain"),
+        (lambda d: d.update(version=7), "newer than this program"),
+        (lambda d: d["actions"][0]["schema"].pop("parameters"), "actions\\[0\\].schema.parameters: missing"),
+        (lambda d: d["actions"][0]["program"]["steps"][0].update(position=[0, "x", 0]), "steps\\[0\\].position"),
+        (lambda d: d["actions"][0]["schema"]["parameters"][0].update(type="position"), "A position can't be on"),
+        (lambda d: d["actions"].append(d["actions"][0]), "move already exists"),
+        (lambda d: d.update(name="bad name"), "contains ' '"),
+    ],
+)
 def test_bad_imports_change_nothing(lib: Library, mutate, match: str) -> None:  # type: ignore[no-untyped-def]
     doc = lib.export_json("house")
     doc["name"] = "other"

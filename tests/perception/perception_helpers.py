@@ -12,8 +12,9 @@ from iropro_baxter.core.world import Perceived, State
 OPTICAL = "camera_rgb_optical_frame"
 
 
-def perceive(scene: dict[str, Any], noise: bool = False, seed: int = 0,
-             perceiver: Perceiver | None = None) -> tuple[Perceived, State, Any]:
+def perceive(
+    scene: dict[str, Any], noise: bool = False, seed: int = 0, perceiver: Perceiver | None = None
+) -> tuple[Perceived, State, Any]:
     """Render ``scene`` in-process and perceive it; returns (perceived, truth renamed to perceived names, world)."""
     w = make_world(scene)
     frame = KinectCamera(noise=NoiseModel(enabled=noise, seed=seed)).render(w)

@@ -57,14 +57,23 @@ def test_a_synthetic_bare_table_too() -> None:
     assert sorted(p.state.objects.values()) == ["position"] * 4  # type: ignore[attr-defined]
 
 
-@pytest.mark.parametrize("pts,words", [
-    pytest.param(np.zeros((0, 3)), "empty point cloud", id="zero-points"),
-    pytest.param(np.full((50, 3), np.nan), "all are NaN", id="all-nan"),
-    pytest.param(np.array([[0.6, 0.0, -0.2]]), "no table found", id="one-point"),
-    pytest.param(np.c_[np.random.default_rng(1).uniform(0.4, 0.9, (20000, 2)),
-                       np.random.default_rng(2).uniform(-0.1, 0.3, 20000)], "no table found", id="no-table-points"),
-    pytest.param(np.full((20000, 3), [5.0, 5.0, 5.0]), "no table found", id="all-outside-crop"),
-])
+@pytest.mark.parametrize(
+    "pts,words",
+    [
+        pytest.param(np.zeros((0, 3)), "empty point cloud", id="zero-points"),
+        pytest.param(np.full((50, 3), np.nan), "all are NaN", id="all-nan"),
+        pytest.param(np.array([[0.6, 0.0, -0.2]]), "no table found", id="one-point"),
+        pytest.param(
+            np.c_[
+                np.random.default_rng(1).uniform(0.4, 0.9, (20000, 2)),
+                np.random.default_rng(2).uniform(-0.1, 0.3, 20000),
+            ],
+            "no table found",
+            id="no-table-points",
+        ),
+        pytest.param(np.full((20000, 3), [5.0, 5.0, 5.0]), "no table found", id="all-outside-crop"),
+    ],
+)
 def test_degenerate_clouds_are_errors_in_words(pts: np.ndarray, words: str) -> None:
     with pytest.raises(PerceptionError, match=words) as e:
         _detect(pts)
@@ -78,8 +87,11 @@ def test_zero_points_given_directly_is_an_error_in_words() -> None:
 
 def test_a_camera_transform_with_nan_is_an_error_in_words() -> None:
     with pytest.raises(PerceptionError, match="camera transform .* not finite"):
-        Perceiver().detect_points(_table(100, np.random.default_rng(0)), np.zeros((100, 3), np.uint8),
-                                  ((0.0, math.nan, 0.0), (0.0, 0.0, 0.0, 1.0)))
+        Perceiver().detect_points(
+            _table(100, np.random.default_rng(0)),
+            np.zeros((100, 3), np.uint8),
+            ((0.0, math.nan, 0.0), (0.0, 0.0, 0.0, 1.0)),
+        )
 
 
 def test_thin_keeps_at_most_max_points_at_a_regular_stride() -> None:
@@ -126,8 +138,14 @@ def test_too_many_separate_things_above_the_table_are_refused() -> None:
     rng = np.random.default_rng(3)
     g = MAX_CLUSTERS + 5
     side = math.ceil(math.sqrt(g))
-    blobs = [np.c_[np.array([0.45 + 0.45 * (i % side) / side, -0.45 + 0.9 * (i // side) / side])
-                   + rng.uniform(-0.004, 0.004, (150, 2)), rng.uniform(-0.18, -0.15, 150)] for i in range(g)]
+    blobs = [
+        np.c_[
+            np.array([0.45 + 0.45 * (i % side) / side, -0.45 + 0.9 * (i // side) / side])
+            + rng.uniform(-0.004, 0.004, (150, 2)),
+            rng.uniform(-0.18, -0.15, 150),
+        ]
+        for i in range(g)
+    ]
     with pytest.raises(PerceptionError, match=f"{g} separate things above the table, at most {MAX_CLUSTERS}"):
         _detect(np.vstack([_table(60000, rng), *blobs]))
 
@@ -137,17 +155,29 @@ def test_max_points_is_a_config_field() -> None:
     assert PerceptionConfig.from_dict({"max_points": 1000}).max_points == 1000
 
 
-@pytest.mark.parametrize("value,expect", [
-    pytest.param(0.0, 5.0, id="zero-is-default"), pytest.param(2.5, 2.5, id="as-given"),
-    pytest.param(45.0, MAX_TIMEOUT_S, id="capped"), pytest.param(math.inf, MAX_TIMEOUT_S, id="inf-capped"),
-    pytest.param(1e9, MAX_TIMEOUT_S, id="1e9-capped")])
+@pytest.mark.parametrize(
+    "value,expect",
+    [
+        pytest.param(0.0, 5.0, id="zero-is-default"),
+        pytest.param(2.5, 2.5, id="as-given"),
+        pytest.param(45.0, MAX_TIMEOUT_S, id="capped"),
+        pytest.param(math.inf, MAX_TIMEOUT_S, id="inf-capped"),
+        pytest.param(1e9, MAX_TIMEOUT_S, id="1e9-capped"),
+    ],
+)
 def test_request_timeout_default_and_cap(value: float, expect: float) -> None:
     assert request_timeout(value, 5.0) == expect
 
 
-@pytest.mark.parametrize("value,words", [
-    pytest.param(math.nan, "got nan", id="timeout-nan"), pytest.param(-1.0, "got -1.0", id="timeout-negative"),
-    pytest.param("soon", "got 'soon'", id="timeout-text"), pytest.param(None, "got None", id="timeout-none")])
+@pytest.mark.parametrize(
+    "value,words",
+    [
+        pytest.param(math.nan, "got nan", id="timeout-nan"),
+        pytest.param(-1.0, "got -1.0", id="timeout-negative"),
+        pytest.param("soon", "got 'soon'", id="timeout-text"),
+        pytest.param(None, "got None", id="timeout-none"),
+    ],
+)
 def test_request_timeout_refuses_nan_negative_and_non_numbers(value: object, words: str) -> None:
     with pytest.raises(PerceptionError, match="timeout must be") as e:
         request_timeout(value, 5.0)

@@ -17,8 +17,9 @@ OPTICAL = "camera_rgb_optical_frame"
 @pytest.mark.parametrize("carrier", ["BASE", "CUBE"])
 @pytest.mark.parametrize("seed", [6, 7])
 def test_carrier_under_an_offcentre_roof_keeps_its_type(carrier: str, seed: int) -> None:
-    w = make_world({"objects": [{"name": "b1", "type": carrier, "xy": [0.76, -0.009]},
-                                {"name": "r1", "type": "ROOF", "on": "b1"}]})
+    w = make_world(
+        {"objects": [{"name": "b1", "type": carrier, "xy": [0.76, -0.009]}, {"name": "r1", "type": "ROOF", "on": "b1"}]}
+    )
     try:
         z = w.pb.getBasePositionAndOrientation(w.bodies["r1"])[0][2]
         w.pb.resetBasePositionAndOrientation(w.bodies["r1"], [0.753, -0.006, z], quat_from_euler(0, 0, 0))
@@ -36,8 +37,9 @@ def test_carrier_under_an_offcentre_roof_keeps_its_type(carrier: str, seed: int)
 def test_base_under_an_object_placed_a_centimetre_off_centre_is_a_base(top: str, dx: float, dy: float) -> None:
     """Before the visible-walls rule, 9 of these 10 BASEs measured between BASE's and CUBE's
     height and were typed unknown (all but the ROOF at dy = -1 cm)."""
-    w = make_world({"objects": [{"name": "b1", "type": "BASE", "xy": [0.76, -0.01]},
-                                {"name": "t1", "type": top, "on": "b1"}]})
+    w = make_world(
+        {"objects": [{"name": "b1", "type": "BASE", "xy": [0.76, -0.01]}, {"name": "t1", "type": top, "on": "b1"}]}
+    )
     try:
         z = w.pb.getBasePositionAndOrientation(w.bodies["t1"])[0][2]
         w.pb.resetBasePositionAndOrientation(w.bodies["t1"], [0.76 + dx, -0.01 + dy, z], quat_from_euler(0, 0, 0))

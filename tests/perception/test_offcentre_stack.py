@@ -29,11 +29,11 @@ def _perceive(objects: list[dict], placed: tuple[str, list[float], float]) -> Pe
         w.pb.disconnect()
 
 
-@pytest.mark.parametrize("dx,dy,yaw", [(-0.011, 0.014, -0.18), (0.015, -0.01, 0.1), (0.0, 0.018, 0.0),
-                                       (-0.018, 0.0, 0.25)])
+@pytest.mark.parametrize(
+    "dx,dy,yaw", [(-0.011, 0.014, -0.18), (0.015, -0.01, 0.1), (0.0, 0.018, 0.0), (-0.018, 0.0, 0.25)]
+)
 def test_offcentre_cube_on_cube(dx: float, dy: float, yaw: float) -> None:
-    p = _perceive([{"name": "c1", "type": "CUBE", "at": "posC"}],
-                  ("c2", [0.656 + dx, 0.25 + dy, -0.145], yaw))
+    p = _perceive([{"name": "c1", "type": "CUBE", "at": "posC"}], ("c2", [0.656 + dx, 0.25 + dy, -0.145], yaw))
     objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
     assert sorted(lm.type for lm in objs.values()) == ["cube", "cube"]
     bottom, top = sorted(objs, key=lambda n: objs[n].position[2])
@@ -43,7 +43,9 @@ def test_offcentre_cube_on_cube(dx: float, dy: float, yaw: float) -> None:
 
 def test_roof_on_cube_is_a_cube_carrying_a_roof() -> None:
     """The ROOF hides most of the CUBE's top; the carrier must still be a CUBE (a roof carries nothing)."""
-    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "at": "posB"}, {"name": "r1", "type": "ROOF", "on": "c1"}]})
+    w = make_world(
+        {"objects": [{"name": "c1", "type": "CUBE", "at": "posB"}, {"name": "r1", "type": "ROOF", "on": "c1"}]}
+    )
     try:
         frame = KinectCamera().render(w)
         p = Perceiver().detect(make_cloud(frame.xyz, frame.rgb, OPTICAL), {OPTICAL: optical_pose()})
@@ -58,8 +60,10 @@ def test_roof_on_cube_is_a_cube_carrying_a_roof() -> None:
 def test_three_cube_tower_with_offcentre_top_keeps_three_cubes(dx: float) -> None:
     """Seen in `iropro run table1_task1_tower3` (seed 13): the top CUBE of a 3-CUBE tower placed
     ~2 cm off-centre inflated the bottom layer's footprint until it passed for a BASE."""
-    p = _perceive([{"name": "c1", "type": "CUBE", "at": "posC"}, {"name": "c2", "type": "CUBE", "on": "c1"}],
-                  ("c3", [0.656 + dx, 0.25, -0.095], 0.0))
+    p = _perceive(
+        [{"name": "c1", "type": "CUBE", "at": "posC"}, {"name": "c2", "type": "CUBE", "on": "c1"}],
+        ("c3", [0.656 + dx, 0.25, -0.095], 0.0),
+    )
     objs = {n: lm for n, lm in p.landmarks.items() if lm.type != "position"}
     assert sorted(lm.type for lm in objs.values()) == ["cube", "cube", "cube"]
     b, m, t = sorted(objs, key=lambda n: objs[n].position[2])
@@ -67,18 +71,22 @@ def test_three_cube_tower_with_offcentre_top_keeps_three_cubes(dx: float) -> Non
     assert on == {f"(on {b} posC)", f"(on {m} {b})", f"(on {t} {m})"}
 
 
-def _tower(base: tuple[float, float], offsets: list[tuple[float, float, float]], noise_seed: int | None) -> tuple[Perceived, list]:
+def _tower(
+    base: tuple[float, float], offsets: list[tuple[float, float, float]], noise_seed: int | None
+) -> tuple[Perceived, list]:
     """A CUBE tower at ``base`` with each layer put by hand at (dx, dy, yaw) off it; perceived + true centres."""
     from baxter_sim.camera import NoiseModel
 
     objs = [{"name": "c0", "type": "CUBE", "xy": list(base)}] + [
-        {"name": f"c{i}", "type": "CUBE", "on": f"c{i - 1}"} for i in range(1, len(offsets))]
+        {"name": f"c{i}", "type": "CUBE", "on": f"c{i - 1}"} for i in range(1, len(offsets))
+    ]
     w = make_world({"objects": objs})
     try:
         z0 = w.pb.getBasePositionAndOrientation(w.bodies["c0"])[0][2]
         for i, (dx, dy, yaw) in enumerate(offsets):
-            w.pb.resetBasePositionAndOrientation(w.bodies[f"c{i}"], [base[0] + dx, base[1] + dy, z0 + 0.05 * i],
-                                                 quat_from_euler(0, 0, yaw))
+            w.pb.resetBasePositionAndOrientation(
+                w.bodies[f"c{i}"], [base[0] + dx, base[1] + dy, z0 + 0.05 * i], quat_from_euler(0, 0, yaw)
+            )
         for _ in range(60):
             w.step()
         truth = [w.pb.getBasePositionAndOrientation(w.bodies[f"c{i}"])[0] for i in range(len(offsets))]

@@ -8,8 +8,15 @@ from perception_helpers import OPTICAL, perceive
 
 from baxter_sim.kinect_scenes import random_scene
 from iropro_baxter.core.geometry import quat_from_euler
-from iropro_baxter.core.perception import (CloudData, Field, PerceptionConfig, PerceptionError, Perceiver,
-                                           make_cloud, unpack_xyzrgb)
+from iropro_baxter.core.perception import (
+    CloudData,
+    Field,
+    Perceiver,
+    PerceptionConfig,
+    PerceptionError,
+    make_cloud,
+    unpack_xyzrgb,
+)
 from iropro_baxter.core.world import Atom
 
 IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
@@ -19,13 +26,20 @@ IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 def test_random_scene_predicates_equal_truth(seed: int, noise: bool) -> None:
     p, truth, _ = perceive(random_scene(seed), noise=noise, seed=seed)
     assert dict(p.state.objects) == dict(truth.objects)
-    assert p.state.atoms == truth.atoms, (sorted(map(str, truth.atoms - p.state.atoms)),
-                                          sorted(map(str, p.state.atoms - truth.atoms)))
+    assert p.state.atoms == truth.atoms, (
+        sorted(map(str, truth.atoms - p.state.atoms)),
+        sorted(map(str, p.state.atoms - truth.atoms)),
+    )
 
 
 def test_stack_is_perceived_as_separate_objects() -> None:
-    scene = {"objects": [{"name": "a", "type": "CUBE", "at": "posM"}, {"name": "b", "type": "CUBE", "on": "a"},
-                         {"name": "c", "type": "ROOF", "on": "b"}]}
+    scene = {
+        "objects": [
+            {"name": "a", "type": "CUBE", "at": "posM"},
+            {"name": "b", "type": "CUBE", "on": "a"},
+            {"name": "c", "type": "ROOF", "on": "b"},
+        ]
+    }
     p, _, m = perceive(scene)
     inv = {t: n for n, t in m.items()}
     assert {p.state.objects[inv[k]] for k in "abc"} == {"cube", "roof"}
@@ -34,8 +48,10 @@ def test_stack_is_perceived_as_separate_objects() -> None:
 
 
 def test_unknown_object_is_unknown() -> None:
-    scene = {"object_types": {"BIG": {"dims": [0.1, 0.1, 0.03], "color": [0.9, 0.9, 0.1]}},
-             "objects": [{"name": "x", "type": "BIG", "at": "posM"}, {"name": "y", "type": "BASE", "at": "posA"}]}
+    scene = {
+        "object_types": {"BIG": {"dims": [0.1, 0.1, 0.03], "color": [0.9, 0.9, 0.1]}},
+        "objects": [{"name": "x", "type": "BIG", "at": "posM"}, {"name": "y", "type": "BASE", "at": "posA"}],
+    }
     p, _, m = perceive(scene)
     inv = {t: n for n, t in m.items()}
     assert p.state.objects[inv["x"]] == "unknown" and p.state.objects[inv["y"]] == "base"

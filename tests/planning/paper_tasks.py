@@ -27,32 +27,49 @@ def move(name: str = "move", obj: str = "object", stackable: bool = False, clear
         pre.add(L("clear", "?to"))
     if stackable:
         pre.add(L("stackable", "?obj", "?to"))
-    return ActionSchema(name, (Parameter("obj", obj), Parameter("from", "element"), Parameter("to", "element")),
-                        frozenset(pre), frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
-                        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}))
+    return ActionSchema(
+        name,
+        (Parameter("obj", obj), Parameter("from", "element"), Parameter("to", "element")),
+        frozenset(pre),
+        frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
+        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}),
+    )
 
 
 def move_pile() -> ActionSchema:
     """Moves ?obj with everything on it to a free table position."""
-    return ActionSchema("move_pile", (Parameter("obj", "object"), Parameter("from", "element"),
-                                      Parameter("to", "position")),
-                        frozenset({L("on", "?obj", "?from"), L("clear", "?to")}),
-                        frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
-                        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}))
+    return ActionSchema(
+        "move_pile",
+        (Parameter("obj", "object"), Parameter("from", "element"), Parameter("to", "position")),
+        frozenset({L("on", "?obj", "?from"), L("clear", "?to")}),
+        frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
+        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}),
+    )
 
 
 def typed_actions() -> tuple[ActionSchema, ActionSchema]:
-    place = ActionSchema("place", (Parameter("obj", "object"), Parameter("from", "element"),
-                                   Parameter("to", "position")),
-                         frozenset({L("on", "?obj", "?from"), L("clear", "?obj"), L("clear", "?to")}),
-                         frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
-                         frozenset({A("on", "?obj", "?from"), A("clear", "?to")}))
-    stack = ActionSchema("stack", (Parameter("obj", "object"), Parameter("from", "element"),
-                                   Parameter("to", "object")),
-                         frozenset({L("on", "?obj", "?from"), L("clear", "?obj"), L("clear", "?to"),
-                                    L("flat", "?to"), L("stackable", "?obj", "?to")}),
-                         frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
-                         frozenset({A("on", "?obj", "?from"), A("clear", "?to")}))
+    place = ActionSchema(
+        "place",
+        (Parameter("obj", "object"), Parameter("from", "element"), Parameter("to", "position")),
+        frozenset({L("on", "?obj", "?from"), L("clear", "?obj"), L("clear", "?to")}),
+        frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
+        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}),
+    )
+    stack = ActionSchema(
+        "stack",
+        (Parameter("obj", "object"), Parameter("from", "element"), Parameter("to", "object")),
+        frozenset(
+            {
+                L("on", "?obj", "?from"),
+                L("clear", "?obj"),
+                L("clear", "?to"),
+                L("flat", "?to"),
+                L("stackable", "?obj", "?to"),
+            }
+        ),
+        frozenset({A("on", "?obj", "?to"), A("clear", "?from")}),
+        frozenset({A("on", "?obj", "?from"), A("clear", "?to")}),
+    )
     return place, stack
 
 
@@ -112,12 +129,26 @@ def paper_tasks() -> dict[str, tuple[Domain, Problem, int]]:
     """name → (domain, problem, optimal length) for the paper-style tasks of planners.md §1."""
     t: dict[str, tuple[Domain, Problem, int]] = {}
     t["trivial1"] = (MOVE, Problem("trivial1", scene(POS4, {"pA": cubes("c1")}), frozenset({L("on", "c1", "pB")})), 1)
-    t["swap2"] = (MOVE, Problem("swap2", scene(POS4[:3], {"pA": cubes("obj1"), "pB": cubes("obj2")}),
-                                frozenset({L("on", "obj1", "pB"), L("on", "obj2", "pA")})), 3)
+    t["swap2"] = (
+        MOVE,
+        Problem(
+            "swap2",
+            scene(POS4[:3], {"pA": cubes("obj1"), "pB": cubes("obj2")}),
+            frozenset({L("on", "obj1", "pB"), L("on", "obj2", "pA")}),
+        ),
+        3,
+    )
     full = scene(POS4, {p: cubes(f"c{i + 1}") for i, p in enumerate(POS4)})
     t["swap_full4"] = (MOVE, Problem("swap_full4", full, frozenset({L("on", "c1", "pB"), L("on", "c2", "pA")})), 3)
-    t["tower3"] = (MOVE, Problem("tower3", scene(POS4, {"pA": cubes("c1"), "pB": cubes("c2"), "pC": cubes("c3")}),
-                                 tower_goal("pD", ["c1", "c2", "c3"])), 3)
+    t["tower3"] = (
+        MOVE,
+        Problem(
+            "tower3",
+            scene(POS4, {"pA": cubes("c1"), "pB": cubes("c2"), "pC": cubes("c3")}),
+            tower_goal("pD", ["c1", "c2", "c3"]),
+        ),
+        3,
+    )
     t["tower4"] = (MOVE, Problem("tower4", full, tower_goal("pA", ["c4", "c3", "c2", "c1"])), 6)
     t3 = scene(POS4, {"pA": cubes("c1", "c2", "c3")})
     t["rebuild3"] = (MOVE, Problem("rebuild3", t3, tower_goal("pB", ["c1", "c2", "c3"])), 5)
@@ -130,9 +161,11 @@ def paper_tasks() -> dict[str, tuple[Domain, Problem, int]]:
     t["house_hanoi4"] = (d, p, 5)
     parts = {"pA": [("base1", "base")], "pB": [("cube1", "cube")], "pC": [("roof1", "roof")]}
     extra = {A("flat", "base1"), A("flat", "cube1"), A("stackable", "cube1", "base1"), A("stackable", "roof1", "cube1")}
-    t["house_build_typed"] = (Domain("house", actions=typed_actions()),
-                              Problem("house_build_typed", scene(POS4, parts, extra),
-                                      tower_goal("pD", ["base1", "cube1", "roof1"])), 3)
+    t["house_build_typed"] = (
+        Domain("house", actions=typed_actions()),
+        Problem("house_build_typed", scene(POS4, parts, extra), tower_goal("pD", ["base1", "cube1", "roof1"])),
+        3,
+    )
     return t
 
 

@@ -24,19 +24,29 @@ def v(*a: str) -> Atom:
 
 def move_schema(name: str, obj_type: str, to_type: str = "position") -> ActionSchema:
     """``name(obj, from, to)``: what inference makes of a pick-and-place between two positions."""
-    return ActionSchema(name, (Parameter("obj", obj_type), Parameter("from", "position"), Parameter("to", to_type)),
-                        frozenset({Literal(v("on", "obj", "from")), Literal(v("clear", "obj")),
-                                   Literal(v("clear", "to"))}),
-                        frozenset({v("on", "obj", "to"), v("clear", "from")}),
-                        frozenset({v("on", "obj", "from"), v("clear", "to")}))
+    return ActionSchema(
+        name,
+        (Parameter("obj", obj_type), Parameter("from", "position"), Parameter("to", to_type)),
+        frozenset({Literal(v("on", "obj", "from")), Literal(v("clear", "obj")), Literal(v("clear", "to"))}),
+        frozenset({v("on", "obj", "to"), v("clear", "from")}),
+        frozenset({v("on", "obj", "from"), v("clear", "to")}),
+    )
 
 
 def move_program(arm: str, pick_z: float, place_z: float, yaw: float = 0.0) -> Program:
     """Open, grasp ``pick_z`` from the object's top, close, release ``place_z`` above ``to`` (as
     stored: without the held object's height, which execution adds back), open."""
     q = top_down(yaw)
-    return Program(arm, (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, pick_z), q)), GripperStep(True),
-                         PoseKeyframe("to", ((0.0, 0.0, place_z), q)), GripperStep(False)))
+    return Program(
+        arm,
+        (
+            GripperStep(False),
+            PoseKeyframe("obj", ((0.0, 0.0, pick_z), q)),
+            GripperStep(True),
+            PoseKeyframe("to", ((0.0, 0.0, place_z), q)),
+            GripperStep(False),
+        ),
+    )
 
 
 def scene(objects: Mapping[str, tuple[str, str]]) -> Perceived:
@@ -45,8 +55,12 @@ def scene(objects: Mapping[str, tuple[str, str]]) -> Perceived:
     for n, (t, at) in objects.items():
         x, y = DEFAULT_POSITIONS[at]
         d = DIMS[t]
-        truth["objects"][n] = {"type": t.upper(), "position": [x, y, TABLE_Z + d[2] / 2],
-                               "orientation": [0.0, 0.0, 0.0, 1.0], "dims": list(d)}
+        truth["objects"][n] = {
+            "type": t.upper(),
+            "position": [x, y, TABLE_Z + d[2] / 2],
+            "orientation": [0.0, 0.0, 0.0, 1.0],
+            "dims": list(d),
+        }
     return perceived_from_truth(truth)
 
 

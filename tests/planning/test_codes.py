@@ -23,8 +23,13 @@ def _upstream_returncodes() -> dict[str, int]:
         pytest.skip("up-fast-downward is not installed")
     path = Path(list(spec.submodule_search_locations)[0]) / "downward" / "driver" / "returncodes.py"
     tree = ast.parse(path.read_text())
-    return {t.id: n.value.value for n in tree.body if isinstance(n, ast.Assign) and isinstance(n.value, ast.Constant)
-            and isinstance(n.value.value, int) for t in n.targets if isinstance(t, ast.Name)}
+    return {
+        t.id: n.value.value
+        for n in tree.body
+        if isinstance(n, ast.Assign) and isinstance(n.value, ast.Constant) and isinstance(n.value.value, int)
+        for t in n.targets
+        if isinstance(t, ast.Name)
+    }
 
 
 def test_exit_codes_are_fast_downwards_own() -> None:
@@ -33,25 +38,29 @@ def test_exit_codes_are_fast_downwards_own() -> None:
     assert {c.name: c.value for c in FDExitCode} == upstream
 
 
-@pytest.mark.parametrize("code,plan_written,status", [
-    (None, False, WorkerStatus.TIMEOUT),  # killed on its deadline
-    (0, True, WorkerStatus.PLAN),
-    (0, False, WorkerStatus.ERROR),  # success without a plan file: not a plan
-    (10, False, WorkerStatus.UNSOLVABLE),
-    (11, False, WorkerStatus.UNSOLVABLE),
-    (12, False, WorkerStatus.INCOMPLETE),
-    (13, False, WorkerStatus.ERROR),
-    (20, False, WorkerStatus.MEMORY),
-    (22, False, WorkerStatus.MEMORY),
-    (21, False, WorkerStatus.TIMEOUT),
-    (23, False, WorkerStatus.TIMEOUT),
-    (24, False, WorkerStatus.TIMEOUT),
-    (32, False, WorkerStatus.ERROR),
-    (33, False, WorkerStatus.ERROR),
-    (-9, False, WorkerStatus.ERROR),  # killed by a signal
-])
-def test_phase_status_from_exit_code(tmp_path: Path, code: int | None, plan_written: bool,
-                                     status: WorkerStatus) -> None:
+@pytest.mark.parametrize(
+    "code,plan_written,status",
+    [
+        (None, False, WorkerStatus.TIMEOUT),  # killed on its deadline
+        (0, True, WorkerStatus.PLAN),
+        (0, False, WorkerStatus.ERROR),  # success without a plan file: not a plan
+        (10, False, WorkerStatus.UNSOLVABLE),
+        (11, False, WorkerStatus.UNSOLVABLE),
+        (12, False, WorkerStatus.INCOMPLETE),
+        (13, False, WorkerStatus.ERROR),
+        (20, False, WorkerStatus.MEMORY),
+        (22, False, WorkerStatus.MEMORY),
+        (21, False, WorkerStatus.TIMEOUT),
+        (23, False, WorkerStatus.TIMEOUT),
+        (24, False, WorkerStatus.TIMEOUT),
+        (32, False, WorkerStatus.ERROR),
+        (33, False, WorkerStatus.ERROR),
+        (-9, False, WorkerStatus.ERROR),  # killed by a signal
+    ],
+)
+def test_phase_status_from_exit_code(
+    tmp_path: Path, code: int | None, plan_written: bool, status: WorkerStatus
+) -> None:
     plan = tmp_path / "plan_ff"
     if plan_written:
         plan.write_text("(move a b c)\n; cost = 1 (unit cost)\n")
@@ -65,13 +74,29 @@ def test_code_groups_use_the_upstream_names() -> None:
 
 def test_serialized_forms_are_the_old_words() -> None:
     """JSON lines between worker and client, the ROS ``outcome`` field and diagnosis_json."""
-    assert json.dumps({"status": WorkerStatus.PLAN, "code": FDExitCode.SEARCH_UNSOLVABLE}) == \
-        '{"status": "plan", "code": 11}'
-    assert [o.value for o in Outcome] == ["plan", "goal_already_true", "unsolvable", "timeout", "pddl_error",
-                                          "invalid_plan", "cancelled", "error"]
+    assert (
+        json.dumps({"status": WorkerStatus.PLAN, "code": FDExitCode.SEARCH_UNSOLVABLE})
+        == '{"status": "plan", "code": 11}'
+    )
+    assert [o.value for o in Outcome] == [
+        "plan",
+        "goal_already_true",
+        "unsolvable",
+        "timeout",
+        "pddl_error",
+        "invalid_plan",
+        "cancelled",
+        "error",
+    ]
     assert f"{Outcome.GOAL_TRUE}" == "goal_already_true" and Outcome("timeout") is Outcome.TIMEOUT
-    assert {k.value for k in FixKind} == {"add_precondition", "remove_precondition", "change_parameter_type",
-                                          "add_fact", "teach_action", "remove_goal"}
+    assert {k.value for k in FixKind} == {
+        "add_precondition",
+        "remove_precondition",
+        "change_parameter_type",
+        "add_fact",
+        "teach_action",
+        "remove_goal",
+    }
     assert FindingCode("blocked_precondition") is FindingCode.BLOCKED_PRECONDITION
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from paper_tasks import L, MOVE, POS4, move, paper_tasks, scene, unsolvable_house
+from paper_tasks import MOVE, POS4, L, move, paper_tasks, scene, unsolvable_house
 
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.pddl.plans import PlanStep
@@ -34,15 +34,19 @@ def test_no_achiever_and_impossible_goal() -> None:
     p = Problem("p", scene(POS4, {"pA": [("c1", "cube")]}), frozenset({L("flat", "c1")}))
     diag = diagnose(MOVE, p)
     assert "static_false" in diag.codes() or "no_achiever" in diag.codes()
-    q = Problem("q", scene(POS4, {"pA": [("c1", "cube")], "pB": [("c2", "cube")]}),
-                frozenset({L("on", "c1", "pC"), L("on", "c2", "pC")}))
+    q = Problem(
+        "q",
+        scene(POS4, {"pA": [("c1", "cube")], "pB": [("c2", "cube")]}),
+        frozenset({L("on", "c1", "pC"), L("on", "c2", "pC")}),
+    )
     assert "goal_impossible" in diagnose(MOVE, q).codes()
 
 
 def test_unusable_action_named() -> None:
     never = move(name="slide")
-    never = type(never)(never.name, never.parameters, never.preconditions | {L("thin", "?obj")},
-                        never.add_effects, never.del_effects)
+    never = type(never)(
+        never.name, never.parameters, never.preconditions | {L("thin", "?obj")}, never.add_effects, never.del_effects
+    )
     p = Problem("p", scene(POS4, {"pA": [("c1", "cube")]}), frozenset({L("on", "c1", "pB")}))
     diag = diagnose(Domain("d", actions=(never,)), p)
     assert any(x.code == "action_unusable" and "obj is thin" in x.text for x in diag.findings)
@@ -57,8 +61,15 @@ def test_simulation_step_by_step() -> None:
     assert "obj1 is on pB" in sim.steps[0].added
     assert any("2 objects are on pB" in x for x in sim.steps[0].problems)
     assert "Step 1: (move obj1 pA pB)  (NOT POSSIBLE)" in sim.english()
-    good = simulate(d, p, [PlanStep("move", ("obj1", "pA", "pC")), PlanStep("move", ("obj2", "pB", "pA")),
-                           PlanStep("move", ("obj1", "pC", "pB"))])
+    good = simulate(
+        d,
+        p,
+        [
+            PlanStep("move", ("obj1", "pA", "pC")),
+            PlanStep("move", ("obj2", "pB", "pA")),
+            PlanStep("move", ("obj1", "pC", "pB")),
+        ],
+    )
     assert good.ok and all(ok for _, ok in good.goals)
 
 

@@ -4,7 +4,7 @@ independent re-parse with the maintained ``pddl`` parser."""
 from __future__ import annotations
 
 import pytest
-from paper_tasks import L, MOVE, paper_tasks, scene
+from paper_tasks import MOVE, L, paper_tasks, scene
 
 from iropro_baxter.core.actions.schema import ActionSchema, Parameter
 from iropro_baxter.core.domain import Domain, Problem
@@ -40,8 +40,9 @@ def test_reader_roundtrip(name: str) -> None:
 
 
 def test_negative_preconditions_only_when_used() -> None:
-    neg = ActionSchema("touch", (Parameter("x", "cube"),), frozenset({L("flat", "?x", positive=False)}),
-                       frozenset(), frozenset())
+    neg = ActionSchema(
+        "touch", (Parameter("x", "cube"),), frozenset({L("flat", "?x", positive=False)}), frozenset(), frozenset()
+    )
     d = Domain("neg", actions=(neg,))
     p = Problem("p", scene(["pA"], {"pA": [("c1", "cube")]}), frozenset({L("on", "c1", "pA")}))
     t = to_pddl(d, p)
@@ -68,8 +69,14 @@ def test_iropro_literal_hierarchy_is_read() -> None:
     reparse(t.domain_text, t.problem_text)
 
 
-@pytest.mark.parametrize("bad", ["move)", "(define (domain d) (:action a :parameters (?x) :precondition (or (p ?x) (q ?x)) :effect (p ?x)))",
-                                 "(define (domain d) (:durative-action a))"])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        "move)",
+        "(define (domain d) (:action a :parameters (?x) :precondition (or (p ?x) (q ?x)) :effect (p ?x)))",
+        "(define (domain d) (:durative-action a))",
+    ],
+)
 def test_reader_refuses_unsupported(bad: str) -> None:
     with pytest.raises(PddlReadError):
         read_domain(bad)

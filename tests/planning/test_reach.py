@@ -44,6 +44,7 @@ def unreachable_near(*names: str, calls: Optional[list] = None) -> Callable:  # 
             calls.append((arm, pose[0]))
         x, y, _ = pose[0]
         return None if any(math.hypot(x - bx, y - by) < 0.04 for bx, by in bad) else {f"{arm}_s0": 0.0}
+
     return reach
 
 
@@ -82,6 +83,7 @@ def test_the_approach_point_counts_and_a_collision_with_the_landmark_itself_does
 
     def low_only(arm, pose, seed):  # type: ignore[no-untyped-def]
         return None if pose[0][2] > -0.1 else {"j": pose[0][2]}  # 10 cm above the place: no solution
+
     to = facts_of(ReachChecker(low_only), p)[("move-suction", "to")]
     assert {n for n, _ in to.unreachable} == {"posA", "posB", "posC", "posM"}
     assert "no IK solution for the approach point" in to.unreachable[0][1]
@@ -93,6 +95,7 @@ def test_the_approach_point_counts_and_a_collision_with_the_landmark_itself_does
 
     def ik(arm, pose, seed):  # type: ignore[no-untyped-def]
         return {"y": pose[0][1]}
+
     to = facts_of(ReachChecker(ik, collides=collides), p)[("move-suction", "to")]
     assert [n for n, _ in to.unreachable] == ["posB"] and "the arm would hit table" in to.unreachable[0][1]
 
@@ -121,6 +124,7 @@ def test_every_held_height_is_checked_for_a_place_pose() -> None:
         x, y, z = pose[0]
         near_b = math.hypot(x - DEFAULT_POSITIONS["posB"][0], y - DEFAULT_POSITIONS["posB"][1]) < 0.04
         return None if near_b and -0.18 < z < -0.16 else {"j": z}
+
     program = move_program("right", 0.0, 0.01)
     facts = facts_of(ReachChecker(ik), p, {"move-any": program}, domain(move_schema("move-any", "object")))
     to = facts[("move-any", "to")]
@@ -142,7 +146,10 @@ def test_the_static_fact_is_in_the_generated_task_only_and_names_are_pddl_safe()
     reach_atoms = {a.args[0] for a in p2.init.atoms if a.predicate == "reachable-move-suction-to"}
     assert reach_atoms == {"posA", "posB", "posM"}
     text = to_pddl(d2, p2)
-    assert "(reachable-move-suction-to ?to)" in text.domain_text and "(reachable-move-suction-to posa)" in text.problem_text
+    assert (
+        "(reachable-move-suction-to ?to)" in text.domain_text
+        and "(reachable-move-suction-to posa)" in text.problem_text
+    )
     assert with_reach(DOMAIN, prob, []) == (DOMAIN, prob)  # nothing ruled out: the same task
     assert predicate_name("a" * 40, "param", set()) == "reachable-1"  # 58 characters: too long for a name
     assert predicate_name("m", "to", {"reachable-m-to", "reachable-1"}) == "reachable-2"
@@ -174,8 +181,9 @@ def test_a_goal_only_reachable_through_an_unreachable_position_is_diagnosed_in_p
     f = next(f for f in res.diagnosis.findings if f.code is FindingCode.OUT_OF_REACH)
     assert f.text == POS_C
     assert [x.kind for x in f.fixes] == [FixKind.TEACH_ACTION] and "left arm" in f.fixes[0].text
-    assert not any("reachable" in f.text or any("reachable" in x.text for x in f.fixes)
-                   for f in res.diagnosis.findings)  # the user never sees the generated fact
+    assert not any(
+        "reachable" in f.text or any("reachable" in x.text for x in f.fixes) for f in res.diagnosis.findings
+    )  # the user never sees the generated fact
 
 
 def test_a_swap_whose_only_free_buffer_is_out_of_reach_says_which_position(planner) -> None:  # type: ignore[no-untyped-def]
@@ -199,8 +207,10 @@ def test_an_object_out_of_reach_and_an_action_with_nothing_in_reach_are_worded_t
     diag = diagnose(d3, p3)
     assert all(f.code is not FindingCode.ACTION_UNUSABLE for f in diag.findings)
     assert "move-suction can use no BASE as ?obj: every one is out of reach of the right arm" in diag.english()
-    assert "posB, posC and posM are out of reach of the right arm: move-suction cannot put anything there" \
-        in diag.english()  # the rest, once
+    assert (
+        "posB, posC and posM are out of reach of the right arm: move-suction cannot put anything there"
+        in diag.english()
+    )  # the rest, once
     assert sum(len(f.fixes) for f in diag.findings if f.code is FindingCode.OUT_OF_REACH) <= 3
 
 
@@ -236,6 +246,7 @@ def test_the_wrapper_plans_at_the_latest_detection_and_without_one_as_before(pla
 
     def broken(arm, pose, seed):  # type: ignore[no-untyped-def]
         raise TimeoutError("IK service did not answer")
+
     failing = ReachAwarePlanner(rec, ReachChecker(broken), lambda d: PROGRAMS, world.landmarks)
     res = failing.plan(DOMAIN, prob, "ff", 20.0)
     assert res.ok and "reach not checked: IK service did not answer" in res.message

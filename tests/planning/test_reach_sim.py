@@ -44,8 +44,7 @@ def checker() -> Iterator[ReachChecker]:
 
 
 @pytest.mark.parametrize("arm", sorted(ARMS))
-def test_the_arm_never_binds_the_default_position_it_cannot_reach(arm: str, checker: ReachChecker,
-                                                                  planner) -> None:  # type: ignore[no-untyped-def]
+def test_the_arm_never_binds_the_default_position_it_cannot_reach(arm: str, checker: ReachChecker, planner) -> None:  # type: ignore[no-untyped-def]
     name, kind, pick_z, place_z, far = ARMS[arm]
     dom = domain(move_schema(name, kind))
     programs = {name: move_program(arm, pick_z, place_z)}

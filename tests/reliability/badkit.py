@@ -20,12 +20,28 @@ from iropro_baxter.core.world import Atom, Literal, State, TypeHierarchy
 T = TypeHierarchy()
 Q = (1.0, 0.0, 0.0, 0.0)
 OBJS = {"base1": "base", "posA": "position", "posB": "position", "posM": "position"}
-O1 = State(OBJS, frozenset({Atom("on", ("base1", "posA")), Atom("clear", ("posB",)), Atom("clear", ("posM",)),
-                            Atom("clear", ("base1",))}))
-O2 = State(OBJS, frozenset({Atom("on", ("base1", "posB")), Atom("clear", ("posA",)), Atom("clear", ("posM",)),
-                            Atom("clear", ("base1",))}))
-PROG = Program("right", (GripperStep(False), PoseKeyframe("base1", ((0, 0, 0.0), Q), {"right_s0": 0.3}),
-                         GripperStep(True), PoseKeyframe("posB", ((0, 0, 0.04), Q)), GripperStep(False)))
+O1 = State(
+    OBJS,
+    frozenset(
+        {Atom("on", ("base1", "posA")), Atom("clear", ("posB",)), Atom("clear", ("posM",)), Atom("clear", ("base1",))}
+    ),
+)
+O2 = State(
+    OBJS,
+    frozenset(
+        {Atom("on", ("base1", "posB")), Atom("clear", ("posA",)), Atom("clear", ("posM",)), Atom("clear", ("base1",))}
+    ),
+)
+PROG = Program(
+    "right",
+    (
+        GripperStep(False),
+        PoseKeyframe("base1", ((0, 0, 0.0), Q), {"right_s0": 0.3}),
+        GripperStep(True),
+        PoseKeyframe("posB", ((0, 0, 0.04), Q)),
+        GripperStep(False),
+    ),
+)
 #: A taught suction pick-and-place of a BASE (parameters obj, from, to), as inference names them.
 MOVE: TaughtAction = infer_action("move-base", O1, O2, T, PROG)
 PROBLEM = Problem("to-posm", O1, frozenset({Literal(Atom("on", ("base1", "posM")))}))

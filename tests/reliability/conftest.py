@@ -19,9 +19,21 @@ from hypothesis.database import DirectoryBasedExampleDatabase
 HOME = Path(__file__).resolve().parents[2] / "build" / "hypothesis"
 set_hypothesis_home_dir(str(HOME))
 _SLOW_OK = [HealthCheck.too_slow, HealthCheck.data_too_large]
-settings.register_profile("ci", max_examples=40, deadline=None, derandomize=True, database=None,
-                          suppress_health_check=_SLOW_OK, print_blob=True)
-settings.register_profile("deep", max_examples=3000, deadline=None, suppress_health_check=_SLOW_OK,
-                          database=DirectoryBasedExampleDatabase(str(HOME / "examples")),
-                          print_blob=True)
+settings.register_profile(
+    "ci",
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=_SLOW_OK,
+    print_blob=True,
+)
+settings.register_profile(
+    "deep",
+    max_examples=3000,
+    deadline=None,
+    suppress_health_check=_SLOW_OK,
+    database=DirectoryBasedExampleDatabase(str(HOME / "examples")),
+    print_blob=True,
+)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

@@ -61,11 +61,16 @@ def with_program(**kw: Any) -> Callable[[Library], Any]:
         steps[1] = replace(steps[1], **kw)
         act = replace(K.MOVE, schema=replace(K.MOVE.schema, name="move2"), program=Program(arm, tuple(steps)))
         return lib.save_action("house", act)
+
     return go
 
 
-def problem(objects: dict[str, str] | None = None, atoms: set[Atom] | None = None,
-            goals: set[Literal] | None = None, name: str = "p2") -> Callable[[Library], Any]:
+def problem(
+    objects: dict[str, str] | None = None,
+    atoms: set[Atom] | None = None,
+    goals: set[Literal] | None = None,
+    name: str = "p2",
+) -> Callable[[Library], Any]:
     objs = dict(K.OBJS) if objects is None else objects
     st = State(objs, frozenset(K.O1.atoms if atoms is None else atoms))
     g = {lit("on base1 posB")} if goals is None else goals
@@ -74,6 +79,7 @@ def problem(objects: dict[str, str] | None = None, atoms: set[Atom] | None = Non
 
 def doc_with(**changes: Any) -> Callable[[Library], Any]:
     """Import a copy of house's export under the name h2, with fields changed."""
+
     def go(lib: Library) -> Any:
         doc = lib.export_json("house")
         doc["name"] = "h2"
@@ -84,6 +90,7 @@ def doc_with(**changes: Any) -> Callable[[Library], Any]:
             else:
                 doc[k] = v
         return lib.import_json(json.dumps(doc))
+
     return go
 
 
@@ -92,6 +99,7 @@ def action_doc(mutate: Callable[[dict], None]) -> Callable[[dict], list]:
         acts = json.loads(json.dumps(doc["actions"]))
         mutate(acts[0])
         return acts
+
     return go
 
 
@@ -138,74 +146,151 @@ def test_bad_domain_name(lib: Library, name: Any, words: list[str]) -> None:
 
 LIBRARY_ROWS = [
     # edits of a taught action (core/actions/edits.py through Library.edit_action)
-    pytest.param(edit(lambda a: E.rename_action(a, "move base", ["move-base-copy"])),
-                 ["action name", "' '", "use only letters"], id="rename-action-space"),
-    pytest.param(edit(lambda a: E.rename_action(a, "MOVE-BASE-COPY", ["move-base-copy"])),
-                 ["already exists", "choose a different name"], id="rename-action-duplicate"),
-    pytest.param(edit(lambda a: E.rename_parameter(a, "from", "to", T)),
-                 ["to already exists", "choose a different name"], id="rename-parameter-duplicate"),
-    pytest.param(edit(lambda a: E.rename_parameter(a, "from", "x)", T)),
-                 ["parameter name", "')'", "use only letters"], id="rename-parameter-pddl-syntax"),
-    pytest.param(edit(lambda a: E.change_type(a, "obj", "cylinder", T)),
-                 ["'cylinder' is not a type", "choose one of", "base"], id="change-type-unknown-type"),
-    pytest.param(edit(lambda a: E.change_type(a, "thing", "object", T)),
-                 ["'thing' is not a parameter", "use one of", "obj"], id="change-type-unknown-parameter"),
-    pytest.param(edit(lambda a: E.change_type(a, "obj", "position", T)),
-                 ["obj can't be a position", "change the type"], id="change-type-mismatch"),
-    pytest.param(mk("above", ["obj", "to"]), ["'above' is not a predicate", "choose one of", "clear"],
-                 id="literal-unknown-predicate"),
+    pytest.param(
+        edit(lambda a: E.rename_action(a, "move base", ["move-base-copy"])),
+        ["action name", "' '", "use only letters"],
+        id="rename-action-space",
+    ),
+    pytest.param(
+        edit(lambda a: E.rename_action(a, "MOVE-BASE-COPY", ["move-base-copy"])),
+        ["already exists", "choose a different name"],
+        id="rename-action-duplicate",
+    ),
+    pytest.param(
+        edit(lambda a: E.rename_parameter(a, "from", "to", T)),
+        ["to already exists", "choose a different name"],
+        id="rename-parameter-duplicate",
+    ),
+    pytest.param(
+        edit(lambda a: E.rename_parameter(a, "from", "x)", T)),
+        ["parameter name", "')'", "use only letters"],
+        id="rename-parameter-pddl-syntax",
+    ),
+    pytest.param(
+        edit(lambda a: E.change_type(a, "obj", "cylinder", T)),
+        ["'cylinder' is not a type", "choose one of", "base"],
+        id="change-type-unknown-type",
+    ),
+    pytest.param(
+        edit(lambda a: E.change_type(a, "thing", "object", T)),
+        ["'thing' is not a parameter", "use one of", "obj"],
+        id="change-type-unknown-parameter",
+    ),
+    pytest.param(
+        edit(lambda a: E.change_type(a, "obj", "position", T)),
+        ["obj can't be a position", "change the type"],
+        id="change-type-mismatch",
+    ),
+    pytest.param(
+        mk("above", ["obj", "to"]),
+        ["'above' is not a predicate", "choose one of", "clear"],
+        id="literal-unknown-predicate",
+    ),
     pytest.param(mk("on", ["obj", ""]), ["'on' needs 2 element(s), 1 given", "complete"], id="literal-wrong-arity"),
-    pytest.param(mk("on", ["obj", "elsewhere"]), ["'elsewhere' is not a parameter", "use one of"],
-                 id="literal-unknown-parameter"),
-    pytest.param(mk("stackable", ["from", "obj"]), ["argument 1", "object", "'?from' is a position"],
-                 id="literal-type-mismatch"),
-    pytest.param(mk("clear", ["obj"], positive=False), ["contradict", "remove one of them"],
-                 id="literal-contradicts-precondition"),
-    pytest.param(mk("clear", ["obj"]), ["precondition exists already", "obj is clear"],
-                 id="literal-duplicate-precondition"),
+    pytest.param(
+        mk("on", ["obj", "elsewhere"]), ["'elsewhere' is not a parameter", "use one of"], id="literal-unknown-parameter"
+    ),
+    pytest.param(
+        mk("stackable", ["from", "obj"]), ["argument 1", "object", "'?from' is a position"], id="literal-type-mismatch"
+    ),
+    pytest.param(
+        mk("clear", ["obj"], positive=False),
+        ["contradict", "remove one of them"],
+        id="literal-contradicts-precondition",
+    ),
+    pytest.param(
+        mk("clear", ["obj"]), ["precondition exists already", "obj is clear"], id="literal-duplicate-precondition"
+    ),
     pytest.param(mk("on", ["obj", "obj"]), ["on himself", "choose two different elements"], id="literal-on-itself"),
-    pytest.param(mk("on", ["obj", "to"]), ["one object can't be on two positions", "remove one"],
-                 id="literal-on-two-positions"),
-    pytest.param(mk("clear", ["from"]), ["clear and to have something on it", "remove one"],
-                 id="literal-clear-and-occupied"),
-    pytest.param(edit(lambda a: E.add_literal(a, "effect", lit("on ?obj ?to", False), T)),
-                 ["already says the opposite", "remove it before adding"], id="effect-opposite-exists"),
-    pytest.param(edit(lambda a: E.add_literal(a, "postcondition", lit("clear ?obj"), T)),
-                 ["where", "'postcondition'", "use 'precondition' or 'effect'"], id="literal-unknown-where"),
-    pytest.param(edit(lambda a: E.remove_literal(a, "precondition", lit("thin ?obj"), T)),
-                 ["obj is thin", "not a precondition", "nothing to remove"], id="remove-missing-literal"),
+    pytest.param(
+        mk("on", ["obj", "to"]), ["one object can't be on two positions", "remove one"], id="literal-on-two-positions"
+    ),
+    pytest.param(
+        mk("clear", ["from"]), ["clear and to have something on it", "remove one"], id="literal-clear-and-occupied"
+    ),
+    pytest.param(
+        edit(lambda a: E.add_literal(a, "effect", lit("on ?obj ?to", False), T)),
+        ["already says the opposite", "remove it before adding"],
+        id="effect-opposite-exists",
+    ),
+    pytest.param(
+        edit(lambda a: E.add_literal(a, "postcondition", lit("clear ?obj"), T)),
+        ["where", "'postcondition'", "use 'precondition' or 'effect'"],
+        id="literal-unknown-where",
+    ),
+    pytest.param(
+        edit(lambda a: E.remove_literal(a, "precondition", lit("thin ?obj"), T)),
+        ["obj is thin", "not a precondition", "nothing to remove"],
+        id="remove-missing-literal",
+    ),
     # actions and their programs (Library.save_action)
-    pytest.param(lambda lib: lib.save_action("garden", K.MOVE), ["no domain 'garden'", "domains: ['house']"],
-                 id="save-action-unknown-domain"),
-    pytest.param(lambda lib: lib.save_action("house", K.MOVE), ["move-base already exists", "different name"],
-                 id="save-action-duplicate"),
-    pytest.param(with_program(pose=((math.nan, 0.0, 0.0), K.Q)), ["keyframe 2", "finite number"],
-                 id="program-nan-pose"),
-    pytest.param(with_program(pose=((0.0, math.inf, 0.0), K.Q)), ["keyframe 2", "finite number"],
-                 id="program-inf-pose"),
-    pytest.param(with_program(pose=((0.0, 0.0, 0.0), (1.0, 1.0, 0.0, 0.0))), ["keyframe 2", "unit quaternion"],
-                 id="program-non-unit-quaternion"),
-    pytest.param(with_program(arm="middle"), ["program arm", "'middle'", "use 'left' or 'right'"],
-                 id="program-unknown-arm"),
-    pytest.param(with_program(reference="elsewhere"), ["'elsewhere'", "not a parameter", "re-save that pose"],
-                 id="program-landmark-not-a-parameter"),
+    pytest.param(
+        lambda lib: lib.save_action("garden", K.MOVE),
+        ["no domain 'garden'", "domains: ['house']"],
+        id="save-action-unknown-domain",
+    ),
+    pytest.param(
+        lambda lib: lib.save_action("house", K.MOVE),
+        ["move-base already exists", "different name"],
+        id="save-action-duplicate",
+    ),
+    pytest.param(
+        with_program(pose=((math.nan, 0.0, 0.0), K.Q)), ["keyframe 2", "finite number"], id="program-nan-pose"
+    ),
+    pytest.param(
+        with_program(pose=((0.0, math.inf, 0.0), K.Q)), ["keyframe 2", "finite number"], id="program-inf-pose"
+    ),
+    pytest.param(
+        with_program(pose=((0.0, 0.0, 0.0), (1.0, 1.0, 0.0, 0.0))),
+        ["keyframe 2", "unit quaternion"],
+        id="program-non-unit-quaternion",
+    ),
+    pytest.param(
+        with_program(arm="middle"), ["program arm", "'middle'", "use 'left' or 'right'"], id="program-unknown-arm"
+    ),
+    pytest.param(
+        with_program(reference="elsewhere"),
+        ["'elsewhere'", "not a parameter", "re-save that pose"],
+        id="program-landmark-not-a-parameter",
+    ),
     # problems and plans (Library.save_problem / add_plan)
     pytest.param(problem(goals=set()), ["goals", "add at least one goal"], id="problem-empty-goal"),
-    pytest.param(problem(goals={lit("on ghost posB")}), ["goal", "'ghost' is not a known object", "known:"],
-                 id="problem-goal-unknown-object"),
-    pytest.param(problem(goals={lit("floats base1")}), ["unknown predicate 'floats'", "use one of"],
-                 id="problem-goal-unknown-predicate"),
-    pytest.param(problem(objects={**K.OBJS, "obj 1": "cube"}), ["objects['obj 1']", "use only letters"],
-                 id="problem-object-name-space"),
-    pytest.param(problem(objects={**K.OBJS, "cup1": "cup"}), ["objects['cup1'].type", "not a type", "use one of"],
-                 id="problem-object-unknown-type"),
-    pytest.param(problem(atoms={Atom("on", ("posA", "base1"))}), ["initial state", "argument 1 to be a object"],
-                 id="problem-init-type-mismatch"),
+    pytest.param(
+        problem(goals={lit("on ghost posB")}),
+        ["goal", "'ghost' is not a known object", "known:"],
+        id="problem-goal-unknown-object",
+    ),
+    pytest.param(
+        problem(goals={lit("floats base1")}),
+        ["unknown predicate 'floats'", "use one of"],
+        id="problem-goal-unknown-predicate",
+    ),
+    pytest.param(
+        problem(objects={**K.OBJS, "obj 1": "cube"}),
+        ["objects['obj 1']", "use only letters"],
+        id="problem-object-name-space",
+    ),
+    pytest.param(
+        problem(objects={**K.OBJS, "cup1": "cup"}),
+        ["objects['cup1'].type", "not a type", "use one of"],
+        id="problem-object-unknown-type",
+    ),
+    pytest.param(
+        problem(atoms={Atom("on", ("posA", "base1"))}),
+        ["initial state", "argument 1 to be a object"],
+        id="problem-init-type-mismatch",
+    ),
     pytest.param(problem(name="to posB"), ["problem name", "' '", "use only letters"], id="problem-name-space"),
-    pytest.param(lambda lib: lib.add_plan("house", "to-posm", [("move-base", "base1")]),
-                 ["plan steps must be text", "(move obj1 posA posB)"], id="plan-steps-not-text"),
-    pytest.param(lambda lib: lib.add_plan("house", "nowhere", ["(move-base base1 posa posb)"]),
-                 ["no problem 'nowhere'"], id="plan-unknown-problem"),
+    pytest.param(
+        lambda lib: lib.add_plan("house", "to-posm", [("move-base", "base1")]),
+        ["plan steps must be text", "(move obj1 posA posB)"],
+        id="plan-steps-not-text",
+    ),
+    pytest.param(
+        lambda lib: lib.add_plan("house", "nowhere", ["(move-base base1 posa posb)"]),
+        ["no problem 'nowhere'"],
+        id="plan-unknown-problem",
+    ),
 ]
 
 
@@ -217,41 +302,73 @@ def test_bad_library_request(lib: Library, call: Callable[[Library], Any], words
 
 
 IMPORT_ROWS = [
-    pytest.param(lambda lib: lib.import_json(" " * (S.MAX_IMPORT_BYTES + 1)),
-                 ["import refused", "bytes is larger than", "limit"], id="import-oversized"),
-    pytest.param(lambda lib: lib.import_json("{'format': 'iropro-domain'"), ["import refused", "not valid JSON"],
-                 id="import-not-json"),
-    pytest.param(lambda lib: lib.import_json("[" * 200_000 + "]" * 200_000),
-                 ["import refused", "nested", "deeply"], id="import-nesting-bomb"),
-    pytest.param(lambda lib: lib.import_json(b"\xff\xfe\x00{"), ["import refused", "not valid JSON"],
-                 id="import-not-utf8"),
-    pytest.param(lambda lib: lib.import_json("[1, 2]"), ["import refused", "expected an object"],
-                 id="import-not-an-object"),
+    pytest.param(
+        lambda lib: lib.import_json(" " * (S.MAX_IMPORT_BYTES + 1)),
+        ["import refused", "bytes is larger than", "limit"],
+        id="import-oversized",
+    ),
+    pytest.param(
+        lambda lib: lib.import_json("{'format': 'iropro-domain'"),
+        ["import refused", "not valid JSON"],
+        id="import-not-json",
+    ),
+    pytest.param(
+        lambda lib: lib.import_json("[" * 200_000 + "]" * 200_000),
+        ["import refused", "nested", "deeply"],
+        id="import-nesting-bomb",
+    ),
+    pytest.param(
+        lambda lib: lib.import_json(b"\xff\xfe\x00{"), ["import refused", "not valid JSON"], id="import-not-utf8"
+    ),
+    pytest.param(
+        lambda lib: lib.import_json("[1, 2]"), ["import refused", "expected an object"], id="import-not-an-object"
+    ),
     pytest.param(doc_with(format="pddl"), ["format", "not an exported iRoPro domain"], id="import-foreign-format"),
     pytest.param(doc_with(version=99), ["version: 99", "upgrade iropro_baxter"], id="import-newer-version"),
     pytest.param(doc_with(version=True), ["version", "expected int"], id="import-version-not-int"),
     pytest.param(doc_with(actions=None), ["actions: missing"], id="import-missing-field"),
-    pytest.param(doc_with(actions=action_doc(_set_param_type)), ["actions[0].schema.parameters", "expected list"],
-                 id="import-wrong-field-type"),
-    pytest.param(doc_with(actions=action_doc(_bad_kind)), ["steps[0].kind", "use pose, gripper or joints"],
-                 id="import-unknown-step-kind"),
+    pytest.param(
+        doc_with(actions=action_doc(_set_param_type)),
+        ["actions[0].schema.parameters", "expected list"],
+        id="import-wrong-field-type",
+    ),
+    pytest.param(
+        doc_with(actions=action_doc(_bad_kind)),
+        ["steps[0].kind", "use pose, gripper or joints"],
+        id="import-unknown-step-kind",
+    ),
     pytest.param(_nan_import, ["import refused", "actions[0]", "finite number"], id="import-nan-pose"),
-    pytest.param(doc_with(name="HOUSE"), ["import refused", "already exists", "different name"],
-                 id="import-name-collision"),
-    pytest.param(doc_with(name="../house"), ["import refused", "domain name", "must start with a letter"],
-                 id="import-name-path"),
-    pytest.param(doc_with(predicates=lambda d: {**d["predicates"], "on)": ["element"]}), ["import refused", "predicates", "use only letters"],
-                 id="import-predicate-pddl-injection"),
-    pytest.param(doc_with(predicates=lambda d: {**d["predicates"], "above": ["cylinder"]}), ["import refused", "predicates['above']",
-                                                                 "'cylinder' is not a type"],
-                 id="import-predicate-unknown-type"),
-    pytest.param(doc_with(types={"element": None, "a": "b", "b": "a"}), ["import refused", "types", "cycle"],
-                 id="import-type-cycle"),
-    pytest.param(doc_with(types={"element": None, "big box": "element"}), ["import refused", "types['big box']",
-                                                                          "use only letters"],
-                 id="import-type-name-space"),
-    pytest.param(doc_with(actions=_broken_second), ["import refused", "nothing was changed", "actions[1]",
-                                                    "unknown predicate 'above'"], id="import-second-action-invalid"),
+    pytest.param(
+        doc_with(name="HOUSE"), ["import refused", "already exists", "different name"], id="import-name-collision"
+    ),
+    pytest.param(
+        doc_with(name="../house"), ["import refused", "domain name", "must start with a letter"], id="import-name-path"
+    ),
+    pytest.param(
+        doc_with(predicates=lambda d: {**d["predicates"], "on)": ["element"]}),
+        ["import refused", "predicates", "use only letters"],
+        id="import-predicate-pddl-injection",
+    ),
+    pytest.param(
+        doc_with(predicates=lambda d: {**d["predicates"], "above": ["cylinder"]}),
+        ["import refused", "predicates['above']", "'cylinder' is not a type"],
+        id="import-predicate-unknown-type",
+    ),
+    pytest.param(
+        doc_with(types={"element": None, "a": "b", "b": "a"}),
+        ["import refused", "types", "cycle"],
+        id="import-type-cycle",
+    ),
+    pytest.param(
+        doc_with(types={"element": None, "big box": "element"}),
+        ["import refused", "types['big box']", "use only letters"],
+        id="import-type-name-space",
+    ),
+    pytest.param(
+        doc_with(actions=_broken_second),
+        ["import refused", "nothing was changed", "actions[1]", "unknown predicate 'above'"],
+        id="import-second-action-invalid",
+    ),
 ]
 
 
@@ -279,8 +396,11 @@ def _newer(p: Path) -> None:
 
 FILE_ROWS = [
     pytest.param(_corrupt, ["not a readable SQLite database", "choose another file"], id="sqlite-corrupt-file"),
-    pytest.param(lambda p: p.write_text("name,type\nbase1,base\n"), ["not a readable SQLite database",
-                                                                     "choose another file"], id="sqlite-text-file"),
+    pytest.param(
+        lambda p: p.write_text("name,type\nbase1,base\n"),
+        ["not a readable SQLite database", "choose another file"],
+        id="sqlite-text-file",
+    ),
     pytest.param(_foreign, ["not an iRoPro library", "songs", "choose another file"], id="sqlite-foreign-database"),
     pytest.param(_newer, ["newer iropro_baxter", "upgrade iropro_baxter"], id="sqlite-newer-schema"),
     pytest.param(lambda p: p.mkdir(), ["cannot open the library", "a file you can write"], id="library-path-directory"),

@@ -10,14 +10,14 @@ from __future__ import annotations
 import math
 from typing import Any, Callable
 
+import badkit as K
 import numpy as np
 import pytest
 
-import badkit as K
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.pddl import PddlReadError, read_domain, read_problem
 from iropro_baxter.core.pddl.plans import PlanParseError, PlanStep, parse_plan
-from iropro_baxter.core.perception import PerceptionError, Perceiver
+from iropro_baxter.core.perception import Perceiver, PerceptionError
 from iropro_baxter.core.perception.cloud import CloudData, Field, make_cloud, unpack_xyzrgb
 from iropro_baxter.core.planning.planner import Outcome, Planner
 from iropro_baxter.core.planning.validate import validate_plan
@@ -28,19 +28,32 @@ ACTIONS = {"move-base": "move-base"}
 OBJECTS = {o.lower(): o for o in K.OBJS}
 
 PLAN_OUTPUT_ROWS = [
-    pytest.param("Segmentation fault (core dumped)\n", ["planner output", "'segmentation fault (core dumped)'",
-                                                         "not executed", "another planner mode"],
-                 id="plan-output-garbage-line"),
-    pytest.param("(move-base base1 posa posm\n", ["planner output", "not executed", "another planner mode"],
-                 id="plan-output-unclosed-step"),
-    pytest.param("()\n; cost = 1\n", ["planner output", "empty step", "another planner mode"],
-                 id="plan-output-empty-step"),
-    pytest.param("(fly base1 posa posm)\n", ["unknown action 'fly'", "not executed", "another planner mode"],
-                 id="plan-output-unknown-action"),
-    pytest.param("(move-base ghost posa posm)\n", ["unknown object 'ghost'", "not executed"],
-                 id="plan-output-unknown-object"),
-    pytest.param("ff: found legal plan as follows\nstep    0: \n", ["planner output", "empty step"],
-                 id="plan-output-ff-empty-step"),
+    pytest.param(
+        "Segmentation fault (core dumped)\n",
+        ["planner output", "'segmentation fault (core dumped)'", "not executed", "another planner mode"],
+        id="plan-output-garbage-line",
+    ),
+    pytest.param(
+        "(move-base base1 posa posm\n",
+        ["planner output", "not executed", "another planner mode"],
+        id="plan-output-unclosed-step",
+    ),
+    pytest.param(
+        "()\n; cost = 1\n", ["planner output", "empty step", "another planner mode"], id="plan-output-empty-step"
+    ),
+    pytest.param(
+        "(fly base1 posa posm)\n",
+        ["unknown action 'fly'", "not executed", "another planner mode"],
+        id="plan-output-unknown-action",
+    ),
+    pytest.param(
+        "(move-base ghost posa posm)\n", ["unknown object 'ghost'", "not executed"], id="plan-output-unknown-object"
+    ),
+    pytest.param(
+        "ff: found legal plan as follows\nstep    0: \n",
+        ["planner output", "empty step"],
+        id="plan-output-ff-empty-step",
+    ),
 ]
 
 
@@ -50,14 +63,19 @@ def test_planner_output_garbage(text: str, words: list[str]) -> None:
 
 
 PLAN_CHECK_ROWS = [
-    pytest.param([PlanStep("move-base", ("base1", "posA"))], ["step 1", "takes 3 arguments", "gives 2"],
-                 id="plan-wrong-arity"),
-    pytest.param([PlanStep("move-base", ("posA", "base1", "posM"))], ["step 1", "?obj must be a base",
-                                                                       "posA is a position"],
-                 id="plan-argument-type-mismatch"),
-    pytest.param([PlanStep("move-base", ("base1", "posB", "posM"))], ["step 1", "not possible because",
-                                                                       "base1 is on posB"],
-                 id="plan-precondition-unmet"),
+    pytest.param(
+        [PlanStep("move-base", ("base1", "posA"))], ["step 1", "takes 3 arguments", "gives 2"], id="plan-wrong-arity"
+    ),
+    pytest.param(
+        [PlanStep("move-base", ("posA", "base1", "posM"))],
+        ["step 1", "?obj must be a base", "posA is a position"],
+        id="plan-argument-type-mismatch",
+    ),
+    pytest.param(
+        [PlanStep("move-base", ("base1", "posB", "posM"))],
+        ["step 1", "not possible because", "base1 is on posB"],
+        id="plan-precondition-unmet",
+    ),
 ]
 
 
@@ -74,16 +92,31 @@ def _prob(goals: set[Literal], objects: dict[str, str] | None = None) -> Problem
 
 GOAL = Literal(Atom("on", ("base1", "posM")))
 PLANNER_ROWS = [
-    pytest.param(K.PROBLEM, "fastest", Outcome.ERROR, ["planner mode 'fastest'", "use one of", "auto"],
-                 id="planner-unknown-mode"),
-    pytest.param(_prob(set()), "auto", Outcome.PDDL_ERROR, ["goals", "add at least one goal"],
-                 id="planner-empty-goal"),
-    pytest.param(_prob({Literal(Atom("on", ("ghost", "posM")))}), "auto", Outcome.PDDL_ERROR,
-                 ["goal", "'ghost' is not a known object", "known:"], id="planner-goal-unknown-object"),
-    pytest.param(_prob({GOAL, GOAL.negate()}), "auto", Outcome.UNSOLVABLE, ["can never hold together"],
-                 id="planner-contradictory-goals"),
-    pytest.param(_prob({GOAL}, {**K.OBJS, "Base1": "base"}), "auto", Outcome.PDDL_ERROR,
-                 ["objects", "differ only in upper/lower case", "rename one"], id="planner-names-differ-by-case"),
+    pytest.param(
+        K.PROBLEM, "fastest", Outcome.ERROR, ["planner mode 'fastest'", "use one of", "auto"], id="planner-unknown-mode"
+    ),
+    pytest.param(_prob(set()), "auto", Outcome.PDDL_ERROR, ["goals", "add at least one goal"], id="planner-empty-goal"),
+    pytest.param(
+        _prob({Literal(Atom("on", ("ghost", "posM")))}),
+        "auto",
+        Outcome.PDDL_ERROR,
+        ["goal", "'ghost' is not a known object", "known:"],
+        id="planner-goal-unknown-object",
+    ),
+    pytest.param(
+        _prob({GOAL, GOAL.negate()}),
+        "auto",
+        Outcome.UNSOLVABLE,
+        ["can never hold together"],
+        id="planner-contradictory-goals",
+    ),
+    pytest.param(
+        _prob({GOAL}, {**K.OBJS, "Base1": "base"}),
+        "auto",
+        Outcome.PDDL_ERROR,
+        ["objects", "differ only in upper/lower case", "rename one"],
+        id="planner-names-differ-by-case",
+    ),
 ]
 
 
@@ -105,17 +138,36 @@ DOMAIN_TEXT = """(define (domain d) (:requirements :strips :typing) (:types box 
   (:action stack :parameters (?a - box ?b - box) :precondition (and) :effect (on ?a ?b)))"""
 PDDL_ROWS = [
     pytest.param(DOMAIN_TEXT[:-2], None, ["unclosed '('"], id="pddl-unbalanced-parentheses"),
-    pytest.param(DOMAIN_TEXT.replace(":action stack", ":durative-action stack"), None,
-                 [":durative-action", "not supported", "strips"], id="pddl-durative-action"),
-    pytest.param(DOMAIN_TEXT.replace("(and)", "(or (on ?a ?b) (on ?b ?a))"), None,
-                 ["'or' is not supported", "conjunction of literals"], id="pddl-disjunction"),
-    pytest.param(DOMAIN_TEXT.replace("(domain d)", "(domain define)"), None,
-                 ["domain name", "reserved", "choose another name"], id="pddl-reserved-domain-name"),
-    pytest.param(DOMAIN_TEXT, "(define (problem p) (:domain d) (:objects a b - box) (:init (under a b)) "
-                 "(:goal (on a b)))", ["initial state", "unknown predicate 'under'", "use one of"],
-                 id="pddl-problem-unknown-predicate"),
-    pytest.param(DOMAIN_TEXT, "(define (problem p) (:domain d) (:objects a - box) (:init) (:goal (on a zz)))",
-                 ["goal", "'zz' is not a known object"], id="pddl-problem-goal-unknown-object"),
+    pytest.param(
+        DOMAIN_TEXT.replace(":action stack", ":durative-action stack"),
+        None,
+        [":durative-action", "not supported", "strips"],
+        id="pddl-durative-action",
+    ),
+    pytest.param(
+        DOMAIN_TEXT.replace("(and)", "(or (on ?a ?b) (on ?b ?a))"),
+        None,
+        ["'or' is not supported", "conjunction of literals"],
+        id="pddl-disjunction",
+    ),
+    pytest.param(
+        DOMAIN_TEXT.replace("(domain d)", "(domain define)"),
+        None,
+        ["domain name", "reserved", "choose another name"],
+        id="pddl-reserved-domain-name",
+    ),
+    pytest.param(
+        DOMAIN_TEXT,
+        "(define (problem p) (:domain d) (:objects a b - box) (:init (under a b)) (:goal (on a b)))",
+        ["initial state", "unknown predicate 'under'", "use one of"],
+        id="pddl-problem-unknown-predicate",
+    ),
+    pytest.param(
+        DOMAIN_TEXT,
+        "(define (problem p) (:domain d) (:objects a - box) (:init) (:goal (on a zz)))",
+        ["goal", "'zz' is not a known object"],
+        id="pddl-problem-goal-unknown-object",
+    ),
 ]
 
 
@@ -141,6 +193,7 @@ def _replace(**kw: Any) -> Callable[[], CloudData]:
         for k, v in kw.items():
             setattr(c, k, v)
         return c
+
     return go
 
 
@@ -148,16 +201,27 @@ CLOUD_ROWS = [
     pytest.param(_replace(width=0, data=b""), ["empty point cloud", "check the cloud topic"], id="cloud-empty"),
     pytest.param(_replace(fields=XYZ[:2]), ["no field(s) ['z']", "need an xyz(rgb) cloud"], id="cloud-missing-z"),
     pytest.param(_replace(data=b"\0" * 20), ["data is 20 bytes", "too short", "row_step"], id="cloud-data-too-short"),
-    pytest.param(_replace(fields=[Field("x", 0, 11), *XYZ[1:]]), ["field 'x'", "unknown datatype 11", "1..8"],
-                 id="cloud-unknown-datatype"),
-    pytest.param(_replace(point_step=4, row_step=16), ["point_step 4", "field 'y'", "ends at byte 8"],
-                 id="cloud-point-step-too-small"),
-    pytest.param(_replace(width=-4, height=-1), ["width", "height", "must not be negative"],
-                 id="cloud-negative-size"),
-    pytest.param(lambda: make_cloud(np.full((8, 3), np.nan), np.zeros((8, 3)), "base"),
-                 ["all are nan/inf", "sensor covered"], id="cloud-all-nan"),
-    pytest.param(_replace(frame_id="kinect_optical"), ["unknown frame 'kinect_optical'", "camera tf published"],
-                 id="cloud-unknown-frame"),
+    pytest.param(
+        _replace(fields=[Field("x", 0, 11), *XYZ[1:]]),
+        ["field 'x'", "unknown datatype 11", "1..8"],
+        id="cloud-unknown-datatype",
+    ),
+    pytest.param(
+        _replace(point_step=4, row_step=16),
+        ["point_step 4", "field 'y'", "ends at byte 8"],
+        id="cloud-point-step-too-small",
+    ),
+    pytest.param(_replace(width=-4, height=-1), ["width", "height", "must not be negative"], id="cloud-negative-size"),
+    pytest.param(
+        lambda: make_cloud(np.full((8, 3), np.nan), np.zeros((8, 3)), "base"),
+        ["all are nan/inf", "sensor covered"],
+        id="cloud-all-nan",
+    ),
+    pytest.param(
+        _replace(frame_id="kinect_optical"),
+        ["unknown frame 'kinect_optical'", "camera tf published"],
+        id="cloud-unknown-frame",
+    ),
 ]
 
 

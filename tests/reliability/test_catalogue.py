@@ -28,8 +28,9 @@ ROW = re.compile(r"^\|\s*(\d+)\s*\|\s*([^|]+?)\s*\|.*\|\s*`([^`]+::[^`]+)`\s*\|\
 
 def catalogue() -> list[tuple[int, str, str]]:
     """(number, where, test id) of every table row."""
-    return [(int(m.group(1)), m.group(2), m.group(3)) for line in DOC.read_text().splitlines()
-            if (m := ROW.match(line))]
+    return [
+        (int(m.group(1)), m.group(2), m.group(3)) for line in DOC.read_text().splitlines() if (m := ROW.match(line))
+    ]
 
 
 def test_catalogue_rows_are_numbered_distinct_and_enough() -> None:
@@ -47,8 +48,13 @@ def test_catalogue_rows_are_numbered_distinct_and_enough() -> None:
 def test_every_listed_test_id_exists() -> None:
     ids = [t for _, _, t in catalogue()]
     files = sorted({t.split("::")[0] for t in ids})
-    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", *files],
-                       cwd=ROOT, capture_output=True, text=True, timeout=240)
+    r = subprocess.run(
+        [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", *files],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=240,
+    )
     collected = {line.strip() for line in r.stdout.splitlines() if "::" in line}
     assert collected, f"collection failed:\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
     missing = [t for t in ids if t not in collected]
@@ -74,8 +80,9 @@ def _sources() -> list[Path]:
         for p in sorted((ROOT / d).rglob("*")):
             if not p.is_file() or "__pycache__" in p.parts or p == Path(__file__).resolve():
                 continue
-            if p.suffix == ".py" or (d == "scripts" and p.read_bytes()[:64].startswith(b"#!") and b"python" in
-                                      p.read_bytes()[:64]):
+            if p.suffix == ".py" or (
+                d == "scripts" and p.read_bytes()[:64].startswith(b"#!") and b"python" in p.read_bytes()[:64]
+            ):
                 out.append(p)
     return out
 

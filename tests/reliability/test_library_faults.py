@@ -37,8 +37,9 @@ def test_a_stalled_writer_gives_library_busy_then_the_edit_works(tmp_path: Path)
     other.execute("BEGIN IMMEDIATE")  # another program in the middle of a long write
     lib = Library(path, busy_timeout=0.3)
     t0 = time.monotonic()
-    msg = K.raises_saying(LibraryError, lambda: lib.create_domain("garden"), "is busy", "nothing was changed",
-                          "try again")
+    msg = K.raises_saying(
+        LibraryError, lambda: lib.create_domain("garden"), "is busy", "nothing was changed", "try again"
+    )
     assert time.monotonic() - t0 < 3.0 and "\n" not in msg
     other.execute("ROLLBACK")
     assert K.snapshot(lib) == before
@@ -117,18 +118,25 @@ def test_a_full_disk_is_said_in_words_and_changes_nothing(tmp_path: Path) -> Non
         lib.import_json(dict(doc, name=f"c{i}"))  # usable again once there is room
 
 
-def test_a_read_only_file_is_said_in_words_and_keeps_every_byte(tmp_path: Path,
-                                                                monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_read_only_file_is_said_in_words_and_keeps_every_byte(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     path = tmp_path / "lib.db"
     _filled(path).close()
     data = path.read_bytes()
     real = sqlite3.connect
-    monkeypatch.setattr(store.sqlite3, "connect",
-                        lambda p, **kw: real(f"file:{p}?mode=ro", uri=True, **kw))  # as a read-only mount opens it
+    monkeypatch.setattr(
+        store.sqlite3, "connect", lambda p, **kw: real(f"file:{p}?mode=ro", uri=True, **kw)
+    )  # as a read-only mount opens it
     with Library(path) as lib:
         before = K.snapshot(lib)  # reading works
-        msg = K.raises_saying(LibraryError, lambda: lib.create_domain("garden"), "cannot be written",
-                              "nothing was changed", "copy the file to a folder you can write")
+        msg = K.raises_saying(
+            LibraryError,
+            lambda: lib.create_domain("garden"),
+            "cannot be written",
+            "nothing was changed",
+            "copy the file to a folder you can write",
+        )
         assert "not a readable sqlite" not in msg.lower()
         assert K.snapshot(lib) == before
     assert path.read_bytes() == data
@@ -144,23 +152,43 @@ def _sqlite_file(path: Path, *statements: str) -> Path:
 
 
 REFUSED = [
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES ('abc')"),
-                 ["schema_version", "'abc'", "instead of one version number", "choose another file"],
-                 id="schema-version-text"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (NULL)"),
-                 ["schema_version", "None", "choose another file"], id="schema-version-null"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (1.5)"),
-                 ["schema_version", "1.5"], id="schema-version-fraction"),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES ('abc')"),
+        ["schema_version", "'abc'", "instead of one version number", "choose another file"],
+        id="schema-version-text",
+    ),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (NULL)"),
+        ["schema_version", "None", "choose another file"],
+        id="schema-version-null",
+    ),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (1.5)"),
+        ["schema_version", "1.5"],
+        id="schema-version-fraction",
+    ),
     pytest.param(("CREATE TABLE schema_version (version)",), ["schema_version", "0 rows"], id="schema-version-empty"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (1), (1)"),
-                 ["schema_version", "2 rows"], id="schema-version-two-rows"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (0)"),
-                 ["no migration from library schema 0", "choose another file"], id="schema-version-zero"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (-3)"),
-                 ["schema_version", "-3"], id="schema-version-negative"),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (1), (1)"),
+        ["schema_version", "2 rows"],
+        id="schema-version-two-rows",
+    ),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (0)"),
+        ["no migration from library schema 0", "choose another file"],
+        id="schema-version-zero",
+    ),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (-3)"),
+        ["schema_version", "-3"],
+        id="schema-version-negative",
+    ),
     pytest.param(("CREATE TABLE songs (title)",), ["not an iropro library", "songs"], id="foreign-database"),
-    pytest.param(("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (99)"),
-                 ["newer iropro_baxter", "upgrade"], id="newer-schema"),
+    pytest.param(
+        ("CREATE TABLE schema_version (version)", "INSERT INTO schema_version VALUES (99)"),
+        ["newer iropro_baxter", "upgrade"],
+        id="newer-schema",
+    ),
 ]
 
 
@@ -201,17 +229,30 @@ except LibraryError as e:
 
 
 def test_real_full_and_read_only_file_systems(tmp_path: Path) -> None:
-    if shutil.which("unshare") is None or subprocess.run(
-            ["unshare", "-m", "sh", "-c", f"mount -t tmpfs -o size=64k tmpfs {tmp_path}"],
-            capture_output=True).returncode != 0:
+    if (
+        shutil.which("unshare") is None
+        or subprocess.run(
+            ["unshare", "-m", "sh", "-c", f"mount -t tmpfs -o size=64k tmpfs {tmp_path}"], capture_output=True
+        ).returncode
+        != 0
+    ):
         pytest.skip("needs a private mount namespace (unshare -m and mount, as root)")
     script = tmp_path / "faults.py"
     script.write_text(textwrap.dedent(_REAL_FS))
     fs = tmp_path / "fs"
     fs.mkdir()
-    r = subprocess.run(["unshare", "-m", "sh", "-c", f"mount -t tmpfs -o size=256k tmpfs {fs} && "
-                        f"exec {sys.executable} {script} {fs} {Path(__file__).parent}"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [
+            "unshare",
+            "-m",
+            "sh",
+            "-c",
+            f"mount -t tmpfs -o size=256k tmpfs {fs} && exec {sys.executable} {script} {fs} {Path(__file__).parent}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-2000:]
     full = next(line for line in out.splitlines() if line.startswith("FULL"))

@@ -35,19 +35,44 @@ T = TypeHierarchy()
 #: Text a user could type: valid, near-valid and invalid. The API takes names as ``str`` (a list
 #: there is a caller's bug, a TypeError); only the name checks of new names see other types.
 texts = st.one_of(
-    st.sampled_from(["house", "HOUSE", "garden", "move-base", "to-posm", "x", "house\n", "house ", "not", "define",
-                     "a" * 48, "a" * 49, "café", "a b)", "../x", "", "Move-Base", "object", "position", "base"]),
+    st.sampled_from(
+        [
+            "house",
+            "HOUSE",
+            "garden",
+            "move-base",
+            "to-posm",
+            "x",
+            "house\n",
+            "house ",
+            "not",
+            "define",
+            "a" * 48,
+            "a" * 49,
+            "café",
+            "a b)",
+            "../x",
+            "",
+            "Move-Base",
+            "object",
+            "position",
+            "base",
+        ]
+    ),
     st.from_regex(r"\A[a-z][a-z0-9_-]{0,10}\Z"),
-    st.text(max_size=12))
+    st.text(max_size=12),
+)
 names = st.one_of(texts, st.integers(), st.lists(st.text(max_size=3), max_size=2), st.none())
-numbers = st.one_of(st.floats(allow_nan=True), st.integers(-10 ** 400, 10 ** 400))
+numbers = st.one_of(st.floats(allow_nan=True), st.integers(-(10**400), 10**400))
 objects = st.sampled_from(sorted(K.OBJS) + ["ghost", "Base1"])
 predicates = st.sampled_from(["on", "clear", "flat", "thin", "stackable", "above"])
-literals = st.builds(lambda p, a, pos: Literal(Atom(p, tuple(a)), pos), predicates, st.lists(objects, max_size=3),
-                     st.booleans())
+literals = st.builds(
+    lambda p, a, pos: Literal(Atom(p, tuple(a)), pos), predicates, st.lists(objects, max_size=3), st.booleans()
+)
 #: An action literal as the GUI builds one (``make_literal`` checks predicate, arity, parameters).
-action_literals = st.tuples(predicates, st.lists(st.sampled_from(["obj", "from", "to", "?obj", "ghost", ""]),
-                                                 max_size=3), st.booleans())
+action_literals = st.tuples(
+    predicates, st.lists(st.sampled_from(["obj", "from", "to", "?obj", "ghost", ""]), max_size=3), st.booleans()
+)
 
 
 def _mutate_export(doc: dict[str, Any], path: list[Any], value: Any) -> str:
@@ -77,9 +102,11 @@ ops = st.one_of(
     st.tuples(st.just("delete_action"), texts),
     st.tuples(st.just("save_problem"), names, st.lists(literals, max_size=3)),
     st.tuples(st.just("add_plan"), texts, st.lists(st.text(max_size=10) | st.integers(), max_size=3)),
-    st.tuples(st.just("import"), st.lists(st.integers(0, 20) | st.sampled_from(["name", "actions", "version"]),
-                                          min_size=1, max_size=5),
-              st.one_of(names, numbers, st.just({}), st.just([]))),
+    st.tuples(
+        st.just("import"),
+        st.lists(st.integers(0, 20) | st.sampled_from(["name", "actions", "version"]), min_size=1, max_size=5),
+        st.one_of(names, numbers, st.just({}), st.just([])),
+    ),
     st.tuples(st.just("import_text"), st.text(max_size=40)),
 )
 
@@ -93,12 +120,16 @@ def _apply(lib: Library, op: tuple[Any, ...]) -> None:
         "rename_action": lambda: lib.edit_action("house", act, lambda x: edits.rename_action(x, a[0], [])),
         "rename_parameter": lambda: lib.edit_action("house", act, lambda x: edits.rename_parameter(x, a[0], a[1], T)),
         "change_type": lambda: lib.edit_action("house", act, lambda x: edits.change_type(x, a[0], a[1], T)),
-        "add_literal": lambda: lib.edit_action("house", act, lambda x: edits.add_literal(
-            x, a[0], edits.make_literal(a[1][0], a[1][1], a[1][2], x.schema), T)),
+        "add_literal": lambda: lib.edit_action(
+            "house",
+            act,
+            lambda x: edits.add_literal(x, a[0], edits.make_literal(a[1][0], a[1][1], a[1][2], x.schema), T),
+        ),
         "copy_action": lambda: lib.copy_action("house", a[0]),
         "delete_action": lambda: lib.delete_action("house", a[0]),
-        "save_problem": lambda: lib.save_problem("house", dataclasses.replace(K.PROBLEM, name=a[0],
-                                                                               goals=frozenset(a[1]))),
+        "save_problem": lambda: lib.save_problem(
+            "house", dataclasses.replace(K.PROBLEM, name=a[0], goals=frozenset(a[1]))
+        ),
         "add_plan": lambda: lib.add_plan("house", a[0], a[1]),
         "import": lambda: lib.import_json(_mutate_export(dict(lib.export_json("house"), name="imported"), a[0], a[1])),
         "import_text": lambda: lib.import_json(a[0]),

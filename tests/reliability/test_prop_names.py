@@ -20,10 +20,20 @@ from iropro_baxter.core.library import Library
 from iropro_baxter.core.names import RESERVED, NameError_, check_name, check_type_name, is_valid_name
 
 ALLOWED = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-")
-near_names = st.builds(lambda base, tail: base + tail, st.from_regex(r"\A[A-Za-z][A-Za-z0-9_-]{0,50}\Z"),
-                       st.sampled_from(["", "\n", "\r\n", " ", "\t", "\x00", ")", "(", "/", ".", "é", "\u2028"]))
-values = st.one_of(near_names, st.text(max_size=60), st.sampled_from(sorted(RESERVED)), st.integers(), st.none(),
-                   st.lists(st.text(max_size=3), max_size=2), st.binary(max_size=5))
+near_names = st.builds(
+    lambda base, tail: base + tail,
+    st.from_regex(r"\A[A-Za-z][A-Za-z0-9_-]{0,50}\Z"),
+    st.sampled_from(["", "\n", "\r\n", " ", "\t", "\x00", ")", "(", "/", ".", "é", "\u2028"]),
+)
+values = st.one_of(
+    near_names,
+    st.text(max_size=60),
+    st.sampled_from(sorted(RESERVED)),
+    st.integers(),
+    st.none(),
+    st.lists(st.text(max_size=3), max_size=2),
+    st.binary(max_size=5),
+)
 
 
 @given(values)
@@ -40,8 +50,10 @@ def test_an_accepted_name_is_one_pddl_token_of_allowed_characters(value: object)
     assert re.findall(r"\(|\)|[^\s()]+", f"(:action {name})") == ["(", ":action", name, ")"]
 
 
-@given(st.from_regex(r"\A[A-Za-z][A-Za-z0-9_-]{0,47}\Z"),
-       st.sampled_from(["\n", "\r\n", " ", "\t", "\x00", ")", "(", "/", ".", "é", "\u2028", "\x0b"]))
+@given(
+    st.from_regex(r"\A[A-Za-z][A-Za-z0-9_-]{0,47}\Z"),
+    st.sampled_from(["\n", "\r\n", " ", "\t", "\x00", ")", "(", "/", ".", "é", "\u2028", "\x0b"]),
+)
 def test_a_valid_name_with_anything_appended_is_refused(base: str, tail: str) -> None:
     if base.lower() in RESERVED:
         base += "1"
@@ -60,8 +72,9 @@ def test_type_names_follow_the_same_rule_except_object(value: object) -> None:
 
 @pytest.mark.parametrize("tail,shown", [("\n", "'\\n'"), ("\r\n", "'\\r'"), (" ", "' '"), ("\t", "'\\t'")])
 def test_a_trailing_newline_or_space_is_refused(tail: str, shown: str) -> None:
-    K.raises_saying(NameError_, lambda: check_name("house" + tail, "domain name"), "domain name", shown,
-                    "use only letters")
+    K.raises_saying(
+        NameError_, lambda: check_name("house" + tail, "domain name"), "domain name", shown, "use only letters"
+    )
 
 
 def test_house_newline_cannot_sit_beside_house(tmp_path: Path) -> None:
@@ -70,9 +83,13 @@ def test_house_newline_cannot_sit_beside_house(tmp_path: Path) -> None:
         before = K.snapshot(lib)
         K.raises_saying(ValueError, lambda: lib.create_domain("house\n"), "domain name", "'\\n'")
         lib.copy_action("house", "move-base")
-        K.raises_saying(ValueError, lambda: lib.edit_action("house", "move-base-copy",
-                                                             lambda a: E.rename_action(a, "move-base\n", [])),
-                        "action name", "'\\n'", "use only letters")
+        K.raises_saying(
+            ValueError,
+            lambda: lib.edit_action("house", "move-base-copy", lambda a: E.rename_action(a, "move-base\n", [])),
+            "action name",
+            "'\\n'",
+            "use only letters",
+        )
         assert lib.domains() == ["house"]
         assert len(re.findall(r"\(:action move-base\s", lib.export_pddl("house"))) == 1
         assert K.snapshot(lib) != before  # the copy was stored; the refused rename left it as it was

@@ -28,10 +28,51 @@ PROBLEM = """(define (problem p) (:domain house)
   (:init (on base1 posa) (clear base1) (clear posb) (not (clear posa)))
   (:goal (and (on base1 posb))))"""
 
-TOKENS = ["(", ")", "(", ")", "define", "domain", "problem", ":domain", ":types", ":predicates", ":action",
-          ":parameters", ":precondition", ":effect", ":objects", ":init", ":goal", ":requirements", ":constants",
-          "and", "not", "or", "=", "-", "?x", "?y", "object", "element", "position", "on", "clear", "house",
-          "base1", "posa", "either", "forall", ";c\n", "\n", "é", "1", "-x", "?", ":durative-action"]
+TOKENS = [
+    "(",
+    ")",
+    "(",
+    ")",
+    "define",
+    "domain",
+    "problem",
+    ":domain",
+    ":types",
+    ":predicates",
+    ":action",
+    ":parameters",
+    ":precondition",
+    ":effect",
+    ":objects",
+    ":init",
+    ":goal",
+    ":requirements",
+    ":constants",
+    "and",
+    "not",
+    "or",
+    "=",
+    "-",
+    "?x",
+    "?y",
+    "object",
+    "element",
+    "position",
+    "on",
+    "clear",
+    "house",
+    "base1",
+    "posa",
+    "either",
+    "forall",
+    ";c\n",
+    "\n",
+    "é",
+    "1",
+    "-x",
+    "?",
+    ":durative-action",
+]
 pddl_like = st.lists(st.sampled_from(TOKENS), max_size=60).map(" ".join)
 
 
@@ -43,15 +84,28 @@ def mutated(draw: st.DrawFn, base: str) -> str:
         i = draw(st.integers(0, len(text)))
         j = draw(st.integers(i, min(len(text), i + 40)))
         kind = draw(st.sampled_from(["delete", "dup", "token"]))
-        text = (text[:i] + text[j:] if kind == "delete" else text[:i] + text[i:j] * 2 + text[j:] if kind == "dup"
-                else text[:i] + " " + draw(st.sampled_from(TOKENS)) + " " + text[j:])
+        text = (
+            text[:i] + text[j:]
+            if kind == "delete"
+            else text[:i] + text[i:j] * 2 + text[j:]
+            if kind == "dup"
+            else text[:i] + " " + draw(st.sampled_from(TOKENS)) + " " + text[j:]
+        )
     return text
 
 
-texts = st.one_of(pddl_like, mutated(DOMAIN), st.text(max_size=200),
-                  st.builds(lambda n, w: "(define (domain d) (:action a :parameters () :precondition "
-                                         + w * n + "(clear ?x)" + ")" * n + "))",
-                            st.integers(1, 6000), st.sampled_from(["(not ", "(and ", "("])))
+texts = st.one_of(
+    pddl_like,
+    mutated(DOMAIN),
+    st.text(max_size=200),
+    st.builds(
+        lambda n, w: (
+            "(define (domain d) (:action a :parameters () :precondition " + w * n + "(clear ?x)" + ")" * n + "))"
+        ),
+        st.integers(1, 6000),
+        st.sampled_from(["(not ", "(and ", "("]),
+    ),
+)
 
 
 def _domain():
@@ -74,12 +128,18 @@ def test_read_problem_raises_only_its_own_error(text: str) -> None:
         assert "\n" not in str(e) and len(str(e)) < 2000, str(e)[:300]
 
 
-@pytest.mark.parametrize("wrapper", [pytest.param("(not ", id="pddl-not-nested-5000"),
-                                     pytest.param("(and ", id="pddl-and-nested-5000")])
+@pytest.mark.parametrize(
+    "wrapper", [pytest.param("(not ", id="pddl-not-nested-5000"), pytest.param("(and ", id="pddl-and-nested-5000")]
+)
 def test_deep_nesting_is_a_clear_error(wrapper: str) -> None:
     """5,000 nested ``(not`` raised RecursionError out of the reader (and of the planner node)."""
-    text = ("(define (domain d) (:predicates (clear ?x)) (:action a :parameters (?x) :precondition "
-            + wrapper * 5000 + "(clear ?x)" + ")" * 5000 + "))")
+    text = (
+        "(define (domain d) (:predicates (clear ?x)) (:action a :parameters (?x) :precondition "
+        + wrapper * 5000
+        + "(clear ?x)"
+        + ")" * 5000
+        + "))"
+    )
     msg = K.raises_saying(PddlReadError, lambda: read_domain(text), "nested", f"at most {MAX_DEPTH}")
     assert len(msg) < 300
 

@@ -25,7 +25,7 @@ coords = st.one_of(st.floats(-2.0, 2.0, width=32), st.sampled_from(SPECIAL))
 @st.composite
 def point_sets(draw: st.DrawFn) -> np.ndarray:
     kind = draw(st.sampled_from(["random", "table", "table+clutter", "huge-repeat", "one", "empty"]))
-    rng = np.random.default_rng(draw(st.integers(0, 2 ** 16)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**16)))
     if kind == "empty":
         return np.zeros((0, 3), np.float32)
     if kind == "one":
@@ -36,7 +36,8 @@ def point_sets(draw: st.DrawFn) -> np.ndarray:
     if kind == "huge-repeat":  # 2 million points, a few distinct ones: the stride must keep it cheap
         few = np.array(draw(st.lists(st.tuples(coords, coords, coords), min_size=1, max_size=5)))
         return np.tile(np.vstack([table[:2000], few]), (2_000_000 // (2000 + len(few)) + 1, 1))[:2_000_000].astype(
-            np.float32)
+            np.float32
+        )
     if kind == "table":
         return table.astype(np.float32)
     n = draw(st.integers(1, 3000))
@@ -67,14 +68,21 @@ def test_any_point_set_gives_a_world_or_a_perception_error(pts: np.ndarray, grey
 
 
 FIELD_NAMES = st.sampled_from(["x", "y", "z", "rgb", "rgba", "intensity", ""])
-fields = st.lists(st.builds(Field, FIELD_NAMES, st.integers(-8, 40), st.integers(0, 10), st.integers(0, 3)),
-                  max_size=6)
+fields = st.lists(st.builds(Field, FIELD_NAMES, st.integers(-8, 40), st.integers(0, 10), st.integers(0, 3)), max_size=6)
 
 
-@given(fields, st.integers(-2, 40), st.integers(-2, 40), st.integers(-4, 48), st.integers(-4, 400),
-       st.binary(max_size=2000), st.booleans(), st.sampled_from(["base", "/base", "camera", ""]))
+@given(
+    fields,
+    st.integers(-2, 40),
+    st.integers(-2, 40),
+    st.integers(-4, 48),
+    st.integers(-4, 400),
+    st.binary(max_size=2000),
+    st.booleans(),
+    st.sampled_from(["base", "/base", "camera", ""]),
+)
 def test_any_pointcloud2_header_gives_a_world_or_a_perception_error(
-        fs: list[Field], width: int, height: int, step: int, row_step: int, data: bytes, big: bool,
-        frame: str) -> None:
+    fs: list[Field], width: int, height: int, step: int, row_step: int, data: bytes, big: bool, frame: str
+) -> None:
     cloud = CloudData(data, width, height, step, row_step, fs, big, frame)
     _judge(lambda: Perceiver().detect(cloud, {"camera": ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))}))

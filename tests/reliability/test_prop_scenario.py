@@ -23,12 +23,39 @@ from test_bad_inputs_cli import VALID
 from baxter_sim.scene import SceneError, parse_scene
 from iropro_testbed.scenario.format import ScenarioError, load_scenario
 
-scalars = st.one_of(st.none(), st.booleans(), st.integers(-10 ** 400, 10 ** 400), st.integers(-5, 5),
-                    st.floats(allow_nan=True), st.text(max_size=12),
-                    st.sampled_from(["no", "false", "yes", "on", "1e308", "CUBE", "posA", "a b)", "house\n", "left",
-                                     "open", "on base1 posB", "base"]))
-yaml_values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=3) | st.dictionaries(
-    st.one_of(st.text(max_size=6), st.integers(-3, 3), st.booleans()), inner, max_size=3), max_leaves=6)
+scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**400), 10**400),
+    st.integers(-5, 5),
+    st.floats(allow_nan=True),
+    st.text(max_size=12),
+    st.sampled_from(
+        [
+            "no",
+            "false",
+            "yes",
+            "on",
+            "1e308",
+            "CUBE",
+            "posA",
+            "a b)",
+            "house\n",
+            "left",
+            "open",
+            "on base1 posB",
+            "base",
+        ]
+    ),
+)
+yaml_values = st.recursive(
+    scalars,
+    lambda inner: (
+        st.lists(inner, max_size=3)
+        | st.dictionaries(st.one_of(st.text(max_size=6), st.integers(-3, 3), st.booleans()), inner, max_size=3)
+    ),
+    max_leaves=6,
+)
 
 
 def _replace(doc: Any, path: list[int], value: Any) -> Any:
@@ -69,8 +96,34 @@ def test_a_value_replaced_anywhere_is_loaded_or_refused_in_one_line(path: list[i
     _check(yaml.safe_dump(_replace(VALID, path, value), allow_unicode=True).encode())
 
 
-SPLICES = ["[", "]", "{", "}", ": ", "- ", "&a ", "*a", "<<: *a", "!!python/name:os.system ", "!!binary ", "'", '"',
-           "\n  ", "\t", "\x00", "\x85", "é", "? ", "---\n", "%YAML 1.1\n", "|\n", "1e308", "0x", "~", "null"]
+SPLICES = [
+    "[",
+    "]",
+    "{",
+    "}",
+    ": ",
+    "- ",
+    "&a ",
+    "*a",
+    "<<: *a",
+    "!!python/name:os.system ",
+    "!!binary ",
+    "'",
+    '"',
+    "\n  ",
+    "\t",
+    "\x00",
+    "\x85",
+    "é",
+    "? ",
+    "---\n",
+    "%YAML 1.1\n",
+    "|\n",
+    "1e308",
+    "0x",
+    "~",
+    "null",
+]
 
 
 @st.composite
@@ -83,17 +136,28 @@ def spliced(draw: st.DrawFn) -> bytes:
     return text.encode("utf-8", "surrogatepass")
 
 
-@given(st.one_of(spliced(), st.text(max_size=300).map(lambda t: t.encode("utf-8", "surrogatepass")),
-                 st.binary(max_size=200)))
+@given(
+    st.one_of(
+        spliced(), st.text(max_size=300).map(lambda t: t.encode("utf-8", "surrogatepass")), st.binary(max_size=200)
+    )
+)
 def test_any_text_or_bytes_is_loaded_or_refused_in_one_line(data: bytes) -> None:
     _check(data)
 
 
-SCENE = {"positions": [{"name": "posA", "x": 0.6, "y": 0.2}, {"name": "posB", "x": 0.7, "y": -0.1}],
-         "object_types": {"CUBE": {"dims": [0.06, 0.06, 0.05], "mass": 0.1, "color": [1, 0, 0]}},
-         "objects": [{"name": "b1", "type": "BASE", "at": "posA"}, {"name": "c1", "type": "CUBE", "on": "b1"},
-                     {"name": "c2", "type": "CUBE", "xy": [0.7, 0.0], "yaw": 0.3}],
-         "table": {"size": [0.7, 1.5], "top_z": -0.22}, "seed": 1, "jitter": 0.01, "gravity": -9.81}
+SCENE = {
+    "positions": [{"name": "posA", "x": 0.6, "y": 0.2}, {"name": "posB", "x": 0.7, "y": -0.1}],
+    "object_types": {"CUBE": {"dims": [0.06, 0.06, 0.05], "mass": 0.1, "color": [1, 0, 0]}},
+    "objects": [
+        {"name": "b1", "type": "BASE", "at": "posA"},
+        {"name": "c1", "type": "CUBE", "on": "b1"},
+        {"name": "c2", "type": "CUBE", "xy": [0.7, 0.0], "yaw": 0.3},
+    ],
+    "table": {"size": [0.7, 1.5], "top_z": -0.22},
+    "seed": 1,
+    "jitter": 0.01,
+    "gravity": -9.81,
+}
 
 
 @given(st.lists(st.integers(0, 30), max_size=6), yaml_values)

@@ -37,17 +37,41 @@ from baxter_sim.gripper_protocol import GripperCommand, make_gripper_protocol
 from iropro_baxter.core.baxter import arm_joint_names
 
 KINDS = ("electric", "suction", "none")
-COMMANDS = ("go", "release", "stop", "configure", "calibrate", "clear_calibration", "reset", "reboot", "no_op",
-            "set", "prepare_to_grip", "grip")
-FIELDS = ("position", "velocity", "moving_force", "holding_force", "dead_zone", "grip_attempt_seconds",
-          "vacuum_sensor_threshold", "blow_off_seconds")
+COMMANDS = (
+    "go",
+    "release",
+    "stop",
+    "configure",
+    "calibrate",
+    "clear_calibration",
+    "reset",
+    "reboot",
+    "no_op",
+    "set",
+    "prepare_to_grip",
+    "grip",
+)
+FIELDS = (
+    "position",
+    "velocity",
+    "moving_force",
+    "holding_force",
+    "dead_zone",
+    "grip_attempt_seconds",
+    "vacuum_sensor_threshold",
+    "blow_off_seconds",
+)
 
-numbers = st.one_of(st.integers(min_value=-10 ** 600, max_value=10 ** 600), st.floats(allow_nan=True),
-                    st.floats(min_value=-200, max_value=200))
-json_values = st.recursive(st.none() | st.booleans() | numbers | st.text(max_size=12),
-                           lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6), inner,
-                                                                                        max_size=3),
-                           max_leaves=8)
+numbers = st.one_of(
+    st.integers(min_value=-(10**600), max_value=10**600),
+    st.floats(allow_nan=True),
+    st.floats(min_value=-200, max_value=200),
+)
+json_values = st.recursive(
+    st.none() | st.booleans() | numbers | st.text(max_size=12),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6), inner, max_size=3),
+    max_leaves=8,
+)
 
 
 def _nested(depth: int, brackets: str) -> str:
@@ -62,9 +86,13 @@ args_texts = st.one_of(
     st.builds(lambda d: '{"position": ' * d + "1" + "}" * d, st.integers(1, 2000)),
     st.just(""),
 )
-commands = st.tuples(st.sampled_from(COMMANDS) | st.text(max_size=12), args_texts,
-                     st.booleans(),  # True: the gripper's own id
-                     st.integers(-2 ** 31, 2 ** 32 - 1), st.integers(0, 2 ** 31 - 1))
+commands = st.tuples(
+    st.sampled_from(COMMANDS) | st.text(max_size=12),
+    args_texts,
+    st.booleans(),  # True: the gripper's own id
+    st.integers(-(2**31), 2**32 - 1),
+    st.integers(0, 2**31 - 1),
+)
 
 
 def _state_serialises(proto: Any) -> None:
@@ -101,16 +129,22 @@ class _Quiet:
 
 def _silence(module: Any, logs: list[str]) -> None:
     module.rospy.Publisher = module.rospy.Subscriber = _Quiet  # restored by the caller
-    for name in ("logwarn_throttle_identical", "logerr_throttle_identical", "logwarn_throttle", "logwarn",
-                 "logerr"):
+    for name in ("logwarn_throttle_identical", "logerr_throttle_identical", "logwarn_throttle", "logwarn", "logerr"):
         setattr(module.rospy, name, (lambda *a: logs.append(str(a[-1]))))
 
 
 class _Saved:
     """Save and restore rospy attributes (a function-scoped fixture cannot be used with @given)."""
 
-    NAMES = ("Publisher", "Subscriber", "logwarn_throttle_identical", "logerr_throttle_identical",
-             "logwarn_throttle", "logwarn", "logerr")
+    NAMES = (
+        "Publisher",
+        "Subscriber",
+        "logwarn_throttle_identical",
+        "logerr_throttle_identical",
+        "logwarn_throttle",
+        "logwarn",
+        "logerr",
+    )
 
     def __init__(self, rospy: Any) -> None:
         self.rospy, self.saved = rospy, {n: getattr(rospy, n) for n in self.NAMES}
@@ -166,14 +200,25 @@ class _FakeWorld:
 floats = st.floats(allow_nan=True, allow_infinity=True)
 joint_names = st.sampled_from(arm_joint_names("left") + arm_joint_names("right")) | st.text(max_size=10)
 messages = st.one_of(
-    st.builds(lambda m, n, c: ("joint_command", JointCommand(mode=m, names=n, command=c)),
-              st.integers(-128, 127), st.lists(joint_names, max_size=8), st.lists(floats, max_size=8)),
+    st.builds(
+        lambda m, n, c: ("joint_command", JointCommand(mode=m, names=n, command=c)),
+        st.integers(-128, 127),
+        st.lists(joint_names, max_size=8),
+        st.lists(floats, max_size=8),
+    ),
     st.builds(lambda x: ("set_speed_ratio", Float64(data=x)), floats),
     st.builds(lambda x: ("joint_command_timeout", Float64(data=x)), floats),
-    st.builds(lambda t, s, e: ("head_pan", HeadPanCommand(target=t, speed_ratio=s, enable_pan_request=e)),
-              floats, floats, st.integers(0, 255)),
-    st.builds(lambda n, v: ("digital_io", DigitalOutputCommand(name=n, value=v)),
-              st.sampled_from(ros_bridge.IO_OUTPUTS) | st.text(max_size=20), st.booleans()),
+    st.builds(
+        lambda t, s, e: ("head_pan", HeadPanCommand(target=t, speed_ratio=s, enable_pan_request=e)),
+        floats,
+        floats,
+        st.integers(0, 255),
+    ),
+    st.builds(
+        lambda n, v: ("digital_io", DigitalOutputCommand(name=n, value=v)),
+        st.sampled_from(ros_bridge.IO_OUTPUTS) | st.text(max_size=20),
+        st.booleans(),
+    ),
     st.builds(lambda x: ("rate", UInt16(data=x)), st.integers(0, 65535)),
     st.builds(lambda x: ("enable", Bool(data=x)), st.booleans()),
 )
@@ -190,15 +235,23 @@ def test_arm_head_io_handlers_never_raise(msgs: list[tuple[str, tuple[str, Any]]
         b = ros_bridge.SdkBridge(world)
         b.robot.enable(True)
         handlers = {
-            "joint_command": b._on_joint_command, "set_speed_ratio": b._on_speed_ratio,
+            "joint_command": b._on_joint_command,
+            "set_speed_ratio": b._on_speed_ratio,
             "joint_command_timeout": b._on_timeout,
         }
         for side, (what, msg) in msgs:
             if what in handlers:
                 b._receive(lambda m, s=side, h=handlers[what]: h(s, m), msg)
             else:
-                b._receive({"head_pan": b._on_head_pan, "digital_io": b._on_digital_output, "rate": b._on_rate,
-                            "enable": lambda m: b.robot.enable(bool(m.data))}[what], msg)
+                b._receive(
+                    {
+                        "head_pan": b._on_head_pan,
+                        "digital_io": b._on_digital_output,
+                        "rate": b._on_rate,
+                        "enable": lambda m: b.robot.enable(bool(m.data)),
+                    }[what],
+                    msg,
+                )
         b.apply_commands()
     finally:
         for n, v in saved.items():

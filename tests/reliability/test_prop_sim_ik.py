@@ -25,12 +25,16 @@ from baxter_sim.ik_worker import MAX_POSES, IKWorker
 from baxter_sim.ros_services import IKServer
 from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, RobotConfig, arm_joint_names, write_urdf
 
-floats = st.one_of(st.floats(-2.0, 2.0), st.floats(allow_nan=True, allow_infinity=True),
-                   st.sampled_from([0.0, 1e308, -1e308, 5e-324]))
+floats = st.one_of(
+    st.floats(-2.0, 2.0), st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, 1e308, -1e308, 5e-324])
+)
 frames = st.one_of(st.sampled_from(["base", "/base", "", "camera_link", "world"]), st.text(max_size=300))
 joint_names = st.one_of(st.sampled_from(arm_joint_names("left") + arm_joint_names("right")), st.text(max_size=10))
-seeds = st.builds(lambda names, pos: JointState(name=names, position=pos),
-                  st.lists(joint_names, max_size=9), st.lists(floats, max_size=9))
+seeds = st.builds(
+    lambda names, pos: JointState(name=names, position=pos),
+    st.lists(joint_names, max_size=9),
+    st.lists(floats, max_size=9),
+)
 
 
 @st.composite

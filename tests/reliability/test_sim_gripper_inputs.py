@@ -26,7 +26,7 @@ from baxter_sim.gripper_protocol import (
     SuctionGripperProtocol,
 )
 
-HUGE = 10 ** 400  # a 401-digit JSON integer: beyond float range
+HUGE = 10**400  # a 401-digit JSON integer: beyond float range
 
 
 def cmd(g: Any, command: str, args: str | dict, seq: int = 1) -> GripperCommand:
@@ -41,29 +41,68 @@ def publishable(g: Any) -> None:
 
 
 ROWS = [
-    pytest.param(ElectricGripperProtocol, "go", {"position": HUGE}, ["'position' must be a number"],
-                 id="sim-go-position-400-digits"),
-    pytest.param(ElectricGripperProtocol, "go", '{"position": NaN}', ["'position' must be a number"],
-                 id="sim-go-position-nan"),
-    pytest.param(ElectricGripperProtocol, "configure", {"moving_force": HUGE}, ["ignored parameters",
-                                                                                 "moving_force", "finite number"],
-                 id="sim-configure-moving-force-400-digits"),
-    pytest.param(ElectricGripperProtocol, "configure", {"holding_force": -HUGE}, ["ignored parameters",
-                                                                                   "holding_force"],
-                 id="sim-configure-holding-force-400-digits"),
-    pytest.param(SuctionGripperProtocol, "go", {"grip_attempt_seconds": HUGE},
-                 ["'grip_attempt_seconds' must be a finite number", "401-digit"], id="sim-suction-attempt-400-digits"),
-    pytest.param(SuctionGripperProtocol, "go", '{"grip_attempt_seconds": Infinity}',
-                 ["'grip_attempt_seconds' must be a finite number"], id="sim-suction-attempt-infinite"),
-    pytest.param(SuctionGripperProtocol, "configure", {"vacuum_sensor_threshold": HUGE},
-                 ["ignored parameters", "vacuum_sensor_threshold"], id="sim-suction-threshold-400-digits"),
-    pytest.param(ElectricGripperProtocol, "go", "[" * 2000 + "]" * 2000, ["nested 2000 levels deep", "flat"],
-                 id="sim-args-nested-2000-lists"),
-    pytest.param(SuctionGripperProtocol, "go", '{"a": ' * 3000 + "1" + "}" * 3000, ["characters long",
-                                                                                    f"at most {MAX_ARGS_CHARS}"],
-                 id="sim-args-too-long"),
-    pytest.param(NoGripperProtocol, "configure", '{"x": ' * 9 + "1" + "}" * 9, ["nested 9 levels"],
-                 id="sim-custom-args-nested"),
+    pytest.param(
+        ElectricGripperProtocol,
+        "go",
+        {"position": HUGE},
+        ["'position' must be a number"],
+        id="sim-go-position-400-digits",
+    ),
+    pytest.param(
+        ElectricGripperProtocol, "go", '{"position": NaN}', ["'position' must be a number"], id="sim-go-position-nan"
+    ),
+    pytest.param(
+        ElectricGripperProtocol,
+        "configure",
+        {"moving_force": HUGE},
+        ["ignored parameters", "moving_force", "finite number"],
+        id="sim-configure-moving-force-400-digits",
+    ),
+    pytest.param(
+        ElectricGripperProtocol,
+        "configure",
+        {"holding_force": -HUGE},
+        ["ignored parameters", "holding_force"],
+        id="sim-configure-holding-force-400-digits",
+    ),
+    pytest.param(
+        SuctionGripperProtocol,
+        "go",
+        {"grip_attempt_seconds": HUGE},
+        ["'grip_attempt_seconds' must be a finite number", "401-digit"],
+        id="sim-suction-attempt-400-digits",
+    ),
+    pytest.param(
+        SuctionGripperProtocol,
+        "go",
+        '{"grip_attempt_seconds": Infinity}',
+        ["'grip_attempt_seconds' must be a finite number"],
+        id="sim-suction-attempt-infinite",
+    ),
+    pytest.param(
+        SuctionGripperProtocol,
+        "configure",
+        {"vacuum_sensor_threshold": HUGE},
+        ["ignored parameters", "vacuum_sensor_threshold"],
+        id="sim-suction-threshold-400-digits",
+    ),
+    pytest.param(
+        ElectricGripperProtocol,
+        "go",
+        "[" * 2000 + "]" * 2000,
+        ["nested 2000 levels deep", "flat"],
+        id="sim-args-nested-2000-lists",
+    ),
+    pytest.param(
+        SuctionGripperProtocol,
+        "go",
+        '{"a": ' * 3000 + "1" + "}" * 3000,
+        ["characters long", f"at most {MAX_ARGS_CHARS}"],
+        id="sim-args-too-long",
+    ),
+    pytest.param(
+        NoGripperProtocol, "configure", '{"x": ' * 9 + "1" + "}" * 9, ["nested 9 levels"], id="sim-custom-args-nested"
+    ),
 ]
 
 
@@ -147,8 +186,7 @@ def test_bridge_logs_each_bad_command_and_keeps_serving(bridge: tuple[Any, list[
     assert left.target == 30.0 and not right.sucking
 
 
-def test_bridge_survives_a_handler_that_raises(bridge: tuple[Any, list[str]],
-                                              monkeypatch: pytest.MonkeyPatch) -> None:
+def test_bridge_survives_a_handler_that_raises(bridge: tuple[Any, list[str]], monkeypatch: pytest.MonkeyPatch) -> None:
     """The guard of the main loop: a failure nobody foresaw is logged, the next command runs."""
     b, logs = bridge
     left = b.protocols["left"]

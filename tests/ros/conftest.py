@@ -3,14 +3,14 @@ session's private master, reset to its scene before every test."""
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Iterator
 
 import pytest
-
-from iropro_testbed.sim_tools import reset_sim
-from iropro_testbed.rosproc import Proc
 from simfixtures import GRASP_SCENE, launch_sim  # noqa: F401  (re-exported for tests)
+
+from iropro_testbed.rosproc import Proc
+from iropro_testbed.sim_tools import reset_sim
+
 
 @pytest.fixture(scope="session")
 def sim(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pytest.TempPathFactory) -> Iterator[Proc]:

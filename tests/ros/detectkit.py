@@ -46,8 +46,15 @@ def _detect(timeout: float, allow_cached: bool = False) -> dict[str, Any]:
     r = rospy.ServiceProxy("/iropro/detect", DetectWorld)(timeout=timeout, allow_cached=allow_cached)
     objects = [t for t in r.state.object_types if t != "position"]
     atoms = sorted(f"{a.predicate} {' '.join(a.args)}" for a in r.state.atoms)
-    return {"success": r.success, "message": r.message, "latency": time.monotonic() - t0, "requested": t_req,
-            "stamp": r.state.header.stamp.to_sec(), "objects": objects, "atoms": atoms}
+    return {
+        "success": r.success,
+        "message": r.message,
+        "latency": time.monotonic() - t0,
+        "requested": t_req,
+        "stamp": r.state.header.stamp.to_sec(),
+        "objects": objects,
+        "atoms": atoms,
+    }
 
 
 def _future_cloud(stamp_ahead: float) -> Any:
@@ -62,9 +69,16 @@ def _future_cloud(stamp_ahead: float) -> Any:
     table = np.c_[rng.uniform([0.45, -0.5], [0.95, 0.5], (40000, 2)), np.full(40000, -0.2)]
     cube = np.c_[rng.uniform([0.66, -0.03], [0.72, 0.03], (3000, 2)), np.full(3000, -0.15)]
     c = make_cloud(np.vstack([table, cube]).astype(np.float32), np.full((43000, 3), 200), "base")
-    msg = PointCloud2(height=c.height, width=c.width, is_bigendian=False, point_step=c.point_step,
-                      row_step=c.row_step, data=c.data, is_dense=True,
-                      fields=[PointField(name=f.name, offset=f.offset, datatype=f.datatype, count=1) for f in c.fields])
+    msg = PointCloud2(
+        height=c.height,
+        width=c.width,
+        is_bigendian=False,
+        point_step=c.point_step,
+        row_step=c.row_step,
+        data=c.data,
+        is_dense=True,
+        fields=[PointField(name=f.name, offset=f.offset, datatype=f.datatype, count=1) for f in c.fields],
+    )
     msg.header.frame_id = "base"
     msg.header.stamp = rospy.Time.from_sec(rospy.Time.now().to_sec() + stamp_ahead)
     return msg
@@ -112,23 +126,30 @@ def run(work: Path) -> dict[str, Any]:
             th.join()
         out["concurrent"] = results
 
-        out["bad_timeouts"] = {k: _detect(v, allow_cached=True) for k, v in
-                               {"nan": math.nan, "negative": -1.0, "huge": 1e9}.items()}
+        out["bad_timeouts"] = {
+            k: _detect(v, allow_cached=True) for k, v in {"nan": math.nan, "negative": -1.0, "huge": 1e9}.items()
+        }
 
         pub = rospy.Publisher("/camera/depth_registered/points", PointCloud2, queue_size=1)
         wait_until(lambda: pub.get_num_connections() > 0, 10.0, "perception's cloud subscriber")
         pub.publish(_future_cloud(3600.0))
         rospy.sleep(1.0)
-        out["future"] = {"cached": _detect(5.0, allow_cached=True), "fresh": _detect(5.0),
-                         "now": rospy.Time.now().to_sec()}
+        out["future"] = {
+            "cached": _detect(5.0, allow_cached=True),
+            "fresh": _detect(5.0),
+            "now": rospy.Time.now().to_sec(),
+        }
         pub.unregister()
 
         stop = threading.Event()
         mover = threading.Thread(target=_move_arm, args=(stop,), daemon=True)
         mover.start()
         moving: list[float] = []
-        sub = rospy.Subscriber("/robot/joint_states", JointState,
-                               lambda m: moving.append(max(abs(v) for v in m.velocity[:7]) if m.velocity else 0.0))
+        sub = rospy.Subscriber(
+            "/robot/joint_states",
+            JointState,
+            lambda m: moving.append(max(abs(v) for v in m.velocity[:7]) if m.velocity else 0.0),
+        )
         try:
             wait_until(lambda: bool(moving) and max(moving[-20:]) > 0.2, 30.0, "the left arm to move")
             render = rospy.ServiceProxy("/camera/render", Trigger)

@@ -34,8 +34,16 @@ def move_action() -> Any:
     from iropro_baxter.core.geometry import top_down
 
     q = top_down(0.0)
-    program = Program("right", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, 0.0), q)), GripperStep(True),
-                                PoseKeyframe("to", ((0.0, 0.0, 0.005), q)), GripperStep(False)))
+    program = Program(
+        "right",
+        (
+            GripperStep(False),
+            PoseKeyframe("obj", ((0.0, 0.0, 0.0), q)),
+            GripperStep(True),
+            PoseKeyframe("to", ((0.0, 0.0, 0.005), q)),
+            GripperStep(False),
+        ),
+    )
     params = tuple(Parameter(p.name, "position") if p.name == "to" else p for p in MOVE.parameters)
     return TaughtAction(dataclasses.replace(MOVE, parameters=params), program)
 
@@ -49,8 +57,18 @@ def no_cloud() -> dict[str, Any]:
     from iropro_baxter.robot.perception import PerceptionFailed, detect_world
 
     rospy.init_node("fault_driver", disable_signals=True)
-    perc = Proc(["roslaunch", "iropro_baxter", "perception.launch", "cloud_topic:=/no/camera/points",
-                 "trigger_service:=", "timeout:=1.0"], dict(os.environ), Path(sys.argv[2]) / "perception.log")
+    perc = Proc(
+        [
+            "roslaunch",
+            "iropro_baxter",
+            "perception.launch",
+            "cloud_topic:=/no/camera/points",
+            "trigger_service:=",
+            "timeout:=1.0",
+        ],
+        dict(os.environ),
+        Path(sys.argv[2]) / "perception.log",
+    )
     try:
         wait_until(lambda: _has_service("/iropro/detect"), 60.0, "perception's /iropro/detect")
         t0 = time.monotonic()
@@ -80,10 +98,9 @@ def kill_sim(work: Path) -> dict[str, Any]:
     import rospy
     from iropro_msgs.msg import ExecutePlanAction, ExecutePlanGoal
     from sensor_msgs.msg import JointState
-
-    from iropro_baxter.core.domain import Domain
-    from iropro_baxter.core.library import Library
     from simfixtures import GRASP_SCENE, launch_sim
+
+    from iropro_baxter.core.library import Library
 
     rospy.init_node("fault_driver", disable_signals=True)  # wall clock: /use_sim_time is not set yet
     lib_path = work / "library.db"
@@ -93,8 +110,11 @@ def kill_sim(work: Path) -> dict[str, Any]:
     lib.close()
     sim_args = dict(scene=str(GRASP_SCENE), sim_time="true", rate_factor="4.0", kinect="false", tf="false")
     sim = launch_sim(dict(os.environ), work / "sim1.log", **sim_args)
-    executor = Proc(["roslaunch", "iropro_baxter", "executor.launch", f"library:={lib_path}", "world:=ground_truth"],
-                    dict(os.environ), work / "executor.log")
+    executor = Proc(
+        ["roslaunch", "iropro_baxter", "executor.launch", f"library:={lib_path}", "world:=ground_truth"],
+        dict(os.environ),
+        work / "executor.log",
+    )
     out: dict[str, Any] = {}
     try:
         client = actionlib.SimpleActionClient("/executor/execute_plan", ExecutePlanAction)
@@ -122,14 +142,24 @@ def kill_sim(work: Path) -> dict[str, Any]:
         finished = client.wait_for_result(rospy.Duration(60.0))
         out["lost_after_s"] = time.monotonic() - t_kill
         r = client.get_result()
-        out["first"] = {"finished": finished, "state": client.get_state(), "message": r.message if r else "",
-                        "success": bool(r and r.success), "failures": list(r.failures) if r else []}
+        out["first"] = {
+            "finished": finished,
+            "state": client.get_state(),
+            "message": r.message if r else "",
+            "success": bool(r and r.success),
+            "failures": list(r.failures) if r else [],
+        }
         sim = launch_sim(dict(os.environ), work / "sim2.log", **sim_args)
         client.send_goal(goal)
         finished = client.wait_for_result(rospy.Duration(180.0))
         r = client.get_result()
-        out["second"] = {"finished": finished, "state": client.get_state(), "message": r.message if r else "",
-                         "success": bool(r and r.success), "done": list(r.done) if r else []}
+        out["second"] = {
+            "finished": finished,
+            "state": client.get_state(),
+            "message": r.message if r else "",
+            "success": bool(r and r.success),
+            "done": list(r.done) if r else [],
+        }
         return out
     finally:
         out["executor_log"] = executor.output()[-3000:]

@@ -16,8 +16,11 @@ def launch_sim(env: dict[str, str], log: Path, **args: str) -> Proc:
     cmd = ["roslaunch", "--wait", "iropro_baxter", "sim.launch"] + [f"{k}:={v}" for k, v in args.items()]
     proc = Proc(cmd, env, log)
     try:
-        wait_until(lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not proc.alive(),
-                   60.0, "baxter_sim /robot/state")
+        wait_until(
+            lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not proc.alive(),
+            60.0,
+            "baxter_sim /robot/state",
+        )
     except TimeoutError:
         proc.stop()
         raise

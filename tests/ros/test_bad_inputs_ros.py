@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Log
 sys.path.insert(0, str(Path(__file__).parent.parent / "reliability"))
 
 import badkit as K  # noqa: E402
+
 from iropro_baxter.core.perception.cloud import make_cloud
 from iropro_testbed.rosproc import Proc, wait_until
 
@@ -37,6 +38,7 @@ def _logged(expect: str, publish: Callable[[], None], timeout: float = 8.0) -> s
     logs: list[str] = []
     sub = rospy.Subscriber("/rosout", Log, lambda m: logs.append(m.msg))
     try:
+
         def seen() -> bool:
             publish()
             rospy.sleep(0.1)
@@ -63,36 +65,65 @@ def _gripper_command(command: str, args: str, hw_id: int = LEFT_CLAW_ID) -> Call
     pub = rospy.Publisher("/robot/end_effector/left_gripper/command", EndEffectorCommand, queue_size=10)
     wait_until(lambda: pub.get_num_connections() > 0, 5.0, "gripper command subscriber")
     # a new sequence each time: the protocol counts identical repeats as one command
-    return lambda: pub.publish(EndEffectorCommand(id=hw_id, command=command, args=args, sender="reliability",
-                                                  sequence=next(_seq)))
+    return lambda: pub.publish(
+        EndEffectorCommand(id=hw_id, command=command, args=args, sender="reliability", sequence=next(_seq))
+    )
 
 
 SIM_LOG_ROWS = [
-    pytest.param(lambda: _joint_command(99), ["joint_command", "mode 99 is unknown", "use 1 position"],
-                 id="ros-joint-command-unknown-mode"),
-    pytest.param(lambda: _gripper_command("go", '{"position": 0.0}', hw_id=12345),
-                 ["left gripper", "id 12345 != gripper id 65538"], id="ros-end-effector-wrong-id"),
-    pytest.param(lambda: _gripper_command("go", "{position: 0"), ["left gripper", "args are not json"],
-                 id="ros-end-effector-args-not-json"),
-    pytest.param(lambda: _gripper_command("go", "[0.0]"), ["left gripper", "args must be a json object"],
-                 id="ros-end-effector-args-not-object"),
-    pytest.param(lambda: _gripper_command("go", '{"position": "closed"}'),
-                 ["left gripper", "'position' must be a number"], id="ros-end-effector-position-not-number"),
-    pytest.param(lambda: _gripper_command("squeeze", ""), ["left gripper", "unknown command 'squeeze'"],
-                 id="ros-end-effector-unknown-command"),
+    pytest.param(
+        lambda: _joint_command(99),
+        ["joint_command", "mode 99 is unknown", "use 1 position"],
+        id="ros-joint-command-unknown-mode",
+    ),
+    pytest.param(
+        lambda: _gripper_command("go", '{"position": 0.0}', hw_id=12345),
+        ["left gripper", "id 12345 != gripper id 65538"],
+        id="ros-end-effector-wrong-id",
+    ),
+    pytest.param(
+        lambda: _gripper_command("go", "{position: 0"),
+        ["left gripper", "args are not json"],
+        id="ros-end-effector-args-not-json",
+    ),
+    pytest.param(
+        lambda: _gripper_command("go", "[0.0]"),
+        ["left gripper", "args must be a json object"],
+        id="ros-end-effector-args-not-object",
+    ),
+    pytest.param(
+        lambda: _gripper_command("go", '{"position": "closed"}'),
+        ["left gripper", "'position' must be a number"],
+        id="ros-end-effector-position-not-number",
+    ),
+    pytest.param(
+        lambda: _gripper_command("squeeze", ""),
+        ["left gripper", "unknown command 'squeeze'"],
+        id="ros-end-effector-unknown-command",
+    ),
     # issue 17: each of these killed the simulator (OverflowError / RecursionError in its main loop)
-    pytest.param(lambda: _gripper_command("go", '{"position": ' + "9" * 400 + "}"),
-                 ["left gripper", "'position' must be a number", "400-digit"], id="ros-end-effector-position-400-digits"),
-    pytest.param(lambda: _gripper_command("configure", '{"moving_force": ' + "9" * 400 + "}"),
-                 ["left gripper", "ignored parameters", "moving_force"], id="ros-end-effector-force-400-digits"),
-    pytest.param(lambda: _gripper_command("go", "[" * 2000 + "]" * 2000), ["left gripper", "nested 2000 levels deep"],
-                 id="ros-end-effector-args-nested-2000"),
+    pytest.param(
+        lambda: _gripper_command("go", '{"position": ' + "9" * 400 + "}"),
+        ["left gripper", "'position' must be a number", "400-digit"],
+        id="ros-end-effector-position-400-digits",
+    ),
+    pytest.param(
+        lambda: _gripper_command("configure", '{"moving_force": ' + "9" * 400 + "}"),
+        ["left gripper", "ignored parameters", "moving_force"],
+        id="ros-end-effector-force-400-digits",
+    ),
+    pytest.param(
+        lambda: _gripper_command("go", "[" * 2000 + "]" * 2000),
+        ["left gripper", "nested 2000 levels deep"],
+        id="ros-end-effector-args-nested-2000",
+    ),
 ]
 
 
 @pytest.mark.parametrize("make,words", SIM_LOG_ROWS)
-def test_malformed_command_is_logged_and_ignored(fresh_sim: Proc, make: Callable[[], Callable[[], None]],
-                                                 words: list[str]) -> None:
+def test_malformed_command_is_logged_and_ignored(
+    fresh_sim: Proc, make: Callable[[], Callable[[], None]], words: list[str]
+) -> None:
     from iropro_baxter.robot import Gripper, Limb, Robot
 
     Robot().enable()
@@ -146,11 +177,24 @@ def perception(ros_node: str, ros_master: dict[str, str], tmp_path_factory: pyte
     import rosservice
 
     log = tmp_path_factory.mktemp("perception_bad") / "perception.log"
-    per = Proc(["roslaunch", "--wait", "iropro_baxter", "perception.launch", f"cloud_topic:={BAD_CLOUD_TOPIC}",
-                "trigger_service:="], ros_master, log)
+    per = Proc(
+        [
+            "roslaunch",
+            "--wait",
+            "iropro_baxter",
+            "perception.launch",
+            f"cloud_topic:={BAD_CLOUD_TOPIC}",
+            "trigger_service:=",
+        ],
+        ros_master,
+        log,
+    )
     try:
-        wait_until(lambda: "/iropro/detect" in set(rosservice.get_service_list() or []) or not per.alive(), 60.0,
-                   "/iropro/detect")
+        wait_until(
+            lambda: "/iropro/detect" in set(rosservice.get_service_list() or []) or not per.alive(),
+            60.0,
+            "/iropro/detect",
+        )
         assert per.alive(), per.output()[-3000:]
         yield per
     finally:
@@ -161,9 +205,16 @@ def _cloud(**changes: Any) -> Any:
     from sensor_msgs.msg import PointCloud2, PointField
 
     c = make_cloud(np.tile([0.6, 0.0, -0.2], (4, 1)), np.full((4, 3), 200), "base")
-    msg = PointCloud2(height=c.height, width=c.width, is_bigendian=False, point_step=c.point_step,
-                      row_step=c.row_step, data=c.data, is_dense=True,
-                      fields=[PointField(name=f.name, offset=f.offset, datatype=f.datatype, count=1) for f in c.fields])
+    msg = PointCloud2(
+        height=c.height,
+        width=c.width,
+        is_bigendian=False,
+        point_step=c.point_step,
+        row_step=c.row_step,
+        data=c.data,
+        is_dense=True,
+        fields=[PointField(name=f.name, offset=f.offset, datatype=f.datatype, count=1) for f in c.fields],
+    )
     msg.header.frame_id = "base"
     for k, v in changes.items():
         setattr(msg, k, v)
@@ -171,8 +222,11 @@ def _cloud(**changes: Any) -> Any:
 
 
 CLOUD_ROWS = [
-    pytest.param({"point_step": 4, "row_step": 16}, ["field 'y'", "beyond point_step 4"],
-                 id="ros-pointcloud2-field-beyond-point-step"),
+    pytest.param(
+        {"point_step": 4, "row_step": 16},
+        ["field 'y'", "beyond point_step 4"],
+        id="ros-pointcloud2-field-beyond-point-step",
+    ),
     pytest.param({"data": b"\0" * 10}, ["10 bytes", "too short"], id="ros-pointcloud2-truncated-data"),
     pytest.param({"fields": []}, ["no field(s) ['x', 'y', 'z']", "xyz(rgb) cloud"], id="ros-pointcloud2-no-fields"),
 ]

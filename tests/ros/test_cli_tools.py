@@ -16,22 +16,28 @@ def run(args: list[str], env: dict[str, str], timeout: float = 30.0) -> str:
 
 
 def test_rostopic_echo_and_type(sim, ros_master) -> None:
-    assert run(["rostopic", "type", "/robot/limb/left/endpoint_state"], ros_master).strip() == \
-        "baxter_core_msgs/EndpointState"
+    assert (
+        run(["rostopic", "type", "/robot/limb/left/endpoint_state"], ros_master).strip()
+        == "baxter_core_msgs/EndpointState"
+    )
     echo = run(["rostopic", "echo", "-n", "1", "/robot/state"], ros_master)
     assert "enabled:" in echo and "estop_source:" in echo
 
 
 def test_rosmsg_md5_of_shipped_package(ros_master) -> None:
-    assert run(["rosmsg", "md5", "baxter_core_msgs/JointCommand"], ros_master).strip() == \
-        "19bfec8434dd568ab3c633d187c36f2e"
+    assert (
+        run(["rosmsg", "md5", "baxter_core_msgs/JointCommand"], ros_master).strip()
+        == "19bfec8434dd568ab3c633d187c36f2e"
+    )
 
 
 def test_rosservice_ik_call(sim, ros_master) -> None:
     name = "/ExternalTools/left/PositionKinematicsNode/IKService"
     assert run(["rosservice", "type", name], ros_master).strip() == "baxter_core_msgs/SolvePositionIK"
-    req = ("{pose_stamp: [{header: {frame_id: base}, pose: {position: {x: 0.6, y: 0.35, z: 0.05}, "
-           "orientation: {x: 0.0, y: 1.0, z: 0.0, w: 0.0}}}], seed_mode: 0}")
+    req = (
+        "{pose_stamp: [{header: {frame_id: base}, pose: {position: {x: 0.6, y: 0.35, z: 0.05}, "
+        "orientation: {x: 0.0, y: 1.0, z: 0.0, w: 0.0}}}], seed_mode: 0}"
+    )
     out = run(["rosservice", "call", name, req], ros_master)
     assert "isValid: [True]" in out
 

@@ -28,8 +28,13 @@ POSITIONS = ("posA", "posB", "posC", "posM")
 def res(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     work = tmp_path_factory.mktemp("detect_bounds")
     with PrivateMaster(work / "ros") as master:
-        out = subprocess.run([sys.executable, str(HERE / "detectkit.py"), str(work)], env=master.env,
-                             capture_output=True, text=True, timeout=400)
+        out = subprocess.run(
+            [sys.executable, str(HERE / "detectkit.py"), str(work)],
+            env=master.env,
+            capture_output=True,
+            text=True,
+            timeout=400,
+        )
     lines = [line for line in out.stdout.splitlines() if line.startswith("RESULT ")]
     assert lines, (out.stdout + out.stderr)[-4000:]
     return dict(json.loads(lines[-1][7:]))

@@ -6,7 +6,6 @@ on posM) rather than a second sim.launch, whose node name would replace the sess
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Iterator
 
 import pytest
@@ -23,8 +22,11 @@ def perception(sim: Proc, ros_master: dict[str, str], tmp_path_factory: pytest.T
     log = tmp_path_factory.mktemp("perception") / "perception.log"
     per = Proc(["roslaunch", "--wait", "iropro_baxter", "perception.launch"], ros_master, log)
     try:
-        wait_until(lambda: {"/iropro/detect", "/camera/render"} <= set(rosservice.get_service_list() or [])
-                   or not per.alive(), 60.0, "/iropro/detect and /camera/render")
+        wait_until(
+            lambda: {"/iropro/detect", "/camera/render"} <= set(rosservice.get_service_list() or []) or not per.alive(),
+            60.0,
+            "/iropro/detect and /camera/render",
+        )
         assert per.alive(), per.output()[-3000:]
         yield per
     finally:
@@ -40,9 +42,14 @@ def test_detect_returns_objects_types_and_predicates(fresh_sim: Proc, perception
     assert sorted(objs.values()) == ["base", "cube", "roof"], objs
     by_type = {t: n for n, t in objs.items()}
     atoms = p.state.atoms
-    assert {Atom("on", (by_type["cube"], "posA")), Atom("on", (by_type["roof"], "posC")),
-            Atom("on", (by_type["base"], "posM")), Atom("clear", ("posB",)), Atom("thin", (by_type["roof"],)),
-            Atom("stackable", (by_type["roof"], by_type["cube"]))} <= atoms
+    assert {
+        Atom("on", (by_type["cube"], "posA")),
+        Atom("on", (by_type["roof"], "posC")),
+        Atom("on", (by_type["base"], "posM")),
+        Atom("clear", ("posB",)),
+        Atom("thin", (by_type["roof"],)),
+        Atom("stackable", (by_type["roof"], by_type["cube"])),
+    } <= atoms
     assert not {Atom("clear", (x,)) for x in ("posA", "posC", "posM")} & atoms
     assert {Atom("clear", (n,)) for n in objs} <= atoms
     again = detect_world(timeout=10.0)

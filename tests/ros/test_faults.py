@@ -24,8 +24,13 @@ HERE = Path(__file__).resolve().parent
 
 
 def _driver(master: PrivateMaster, *args: str, timeout: float) -> dict:
-    out = subprocess.run([sys.executable, str(HERE / "faultkit.py"), *args], env=master.env, capture_output=True,
-                         text=True, timeout=timeout)
+    out = subprocess.run(
+        [sys.executable, str(HERE / "faultkit.py"), *args],
+        env=master.env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     lines = [l for l in out.stdout.splitlines() if l.startswith("RESULT ")]
     assert lines, (out.stdout + out.stderr)[-4000:]
     return json.loads(lines[-1][7:])
@@ -91,13 +96,12 @@ def _miss_setup(decide):  # type: ignore[no-untyped-def]
     closes, cube1 is moved away by hand to posD (the sim's place_object test service)."""
     from faultkit import move_action
 
+    from iropro_baxter.core.domain import Domain
     from iropro_baxter.execution.plan_executor import PlanExecutor
     from iropro_baxter.execution.program_executor import ProgramExecutor
-    from iropro_testbed.sim_tools import place_object
-    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
     from iropro_baxter.robot.io import RosRobotIO
-
-    from iropro_baxter.core.domain import Domain
+    from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+    from iropro_testbed.sim_tools import place_object
 
     positions = {**DEFAULT_POSITIONS, "posD": (0.5, -0.24)}
     world = GroundTruthWorld(positions)
@@ -111,9 +115,15 @@ def _miss_setup(decide):  # type: ignore[no-untyped-def]
 
     action = move_action()
     planner = Planner()
-    ex = PlanExecutor(Domain("house", actions=(action.schema,)), {"move": action.program}, world.detect,
-                      lambda prog, lms, b: programs.run(prog, lms, b, on_step=before_step),
-                      plan=lambda d, p: planner.plan(d, p, "auto", 10.0), decide=decide, stop_robot=programs.stop)
+    ex = PlanExecutor(
+        Domain("house", actions=(action.schema,)),
+        {"move": action.program},
+        world.detect,
+        lambda prog, lms, b: programs.run(prog, lms, b, on_step=before_step),
+        plan=lambda d, p: planner.plan(d, p, "auto", 10.0),
+        decide=decide,
+        stop_robot=programs.stop,
+    )
     return ex, planner, world, positions, moved
 
 

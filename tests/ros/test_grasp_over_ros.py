@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from iropro_testbed.sim_tools import ground_truth
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.robot import IK, Gripper, Limb, Robot
 from iropro_baxter.robot.motion import linear_move, move_to_pose
+from iropro_testbed.sim_tools import ground_truth
 
 pytestmark = pytest.mark.ros
 

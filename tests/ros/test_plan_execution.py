@@ -22,15 +22,23 @@ from iropro_baxter.core.planning.planner import Planner
 from iropro_baxter.core.world import Atom, Literal, Perceived
 from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecutor
 from iropro_baxter.execution.program_executor import ProgramExecutor
-from iropro_testbed.sim_tools import ground_truth
-from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
 from iropro_baxter.robot.io import RosRobotIO
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, GroundTruthWorld
+from iropro_testbed.sim_tools import ground_truth
 
 pytestmark = pytest.mark.ros
 
 Q = top_down(0.0)
-PROGRAM = Program("right", (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, 0.0), Q)), GripperStep(True),
-                            PoseKeyframe("to", ((0.0, 0.0, 0.005), Q)), GripperStep(False)))
+PROGRAM = Program(
+    "right",
+    (
+        GripperStep(False),
+        PoseKeyframe("obj", ((0.0, 0.0, 0.0), Q)),
+        GripperStep(True),
+        PoseKeyframe("to", ((0.0, 0.0, 0.005), Q)),
+        GripperStep(False),
+    ),
+)
 
 
 def _domain() -> Domain:
@@ -56,9 +64,16 @@ def _executor(detect, decide, progress=None, domain=None):  # type: ignore[no-un
     io = RosRobotIO()
     programs = ProgramExecutor(io)
     planner = Planner()
-    ex = PlanExecutor(domain or _domain(), {"move": PROGRAM}, detect, programs.run,
-                      plan=lambda d, p: planner.plan(d, p, "auto", 10.0), decide=decide, progress=progress,
-                      stop_robot=programs.stop)
+    ex = PlanExecutor(
+        domain or _domain(),
+        {"move": PROGRAM},
+        detect,
+        programs.run,
+        plan=lambda d, p: planner.plan(d, p, "auto", 10.0),
+        decide=decide,
+        progress=progress,
+        stop_robot=programs.stop,
+    )
     return ex, planner
 
 
@@ -69,8 +84,9 @@ def test_two_step_plan_executed_closed_loop_reaches_the_goal(fresh_sim) -> None:
     problem = Problem("two", start.state, goal)
     seen: list[tuple[int, int, str]] = []
     decisions: list[Failure] = []
-    ex, planner = _executor(world.detect, lambda f: decisions.append(f) or Decision.ABORT,
-                            lambda i, n, m: seen.append((i, n, m)))
+    ex, planner = _executor(
+        world.detect, lambda f: decisions.append(f) or Decision.ABORT, lambda i, n, m: seen.append((i, n, m))
+    )
     try:
         res = planner.plan(ex.domain, problem, "auto", 10.0)
         assert res.ok and len(res.steps) == 2, res.message
@@ -94,7 +110,9 @@ def test_object_moved_since_detection_makes_the_grasp_miss_and_pauses_with_the_r
         p = world.detect()
         lm = p.landmarks["cube1"]
         x, y, z = lm.position
-        return dataclasses.replace(p, landmarks={**p.landmarks, "cube1": dataclasses.replace(lm, position=(x + 0.12, y, z))})
+        return dataclasses.replace(
+            p, landmarks={**p.landmarks, "cube1": dataclasses.replace(lm, position=(x + 0.12, y, z))}
+        )
 
     decisions: list[Failure] = []
     ex, planner = _executor(stale_detect, lambda f: decisions.append(f) or Decision.ABORT)
@@ -130,8 +148,9 @@ def test_object_moved_by_hand_mid_plan_is_detected_and_replanned_to_success(fres
             moved.append(True)
             place_object("cube1", *DEFAULT_POSITIONS["posM"])
 
-    ex, planner = _executor(world.detect, lambda f: decisions.append(f) or Decision.REPLAN, progress,
-                            _positions_only(_domain()))
+    ex, planner = _executor(
+        world.detect, lambda f: decisions.append(f) or Decision.REPLAN, progress, _positions_only(_domain())
+    )
     try:
         res = planner.plan(ex.domain, problem, "auto", 10.0)
         assert res.ok and len(res.steps) == 3, [str(s) for s in res.steps]

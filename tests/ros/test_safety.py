@@ -9,7 +9,6 @@ the executor node's actionlib preempt, the path of the GUI's and scripts' stop b
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Iterator
 
 import pytest
@@ -112,9 +111,8 @@ def test_torque_stream_times_out_to_a_hold(fresh_sim) -> None:
 def executor(sim, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Proc]:
     """The executor node (ground-truth world) with the suction 'move' action in its library."""
     import actionlib
-    from iropro_msgs.msg import ExecutePlanAction
-
     from faultkit import move_action
+    from iropro_msgs.msg import ExecutePlanAction
 
     from iropro_baxter.core.library import Library
 
@@ -125,8 +123,11 @@ def executor(sim, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Proc]:
     lib.close()
     import os
 
-    proc = Proc(["roslaunch", "iropro_baxter", "executor.launch", f"library:={work / 'library.db'}",
-                 "world:=ground_truth"], dict(os.environ), work / "executor.log")
+    proc = Proc(
+        ["roslaunch", "iropro_baxter", "executor.launch", f"library:={work / 'library.db'}", "world:=ground_truth"],
+        dict(os.environ),
+        work / "executor.log",
+    )
     client = actionlib.SimpleActionClient("/executor/execute_plan", ExecutePlanAction)
     assert client.wait_for_server(rospy.Duration(90.0)), proc.output()[-3000:]
     proc.client = client  # type: ignore[attr-defined]

@@ -25,8 +25,12 @@ pytestmark = pytest.mark.ros
 
 @pytest.mark.parametrize("name", CI_SCENARIOS)
 def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
-    out = subprocess.run([sys.executable, "-m", "iropro_testbed.cli", "run", str(ROOT / "scenarios" / f"{name}.yaml"),
-                          "--json"], capture_output=True, text=True, timeout=1200)
+    out = subprocess.run(
+        [sys.executable, "-m", "iropro_testbed.cli", "run", str(ROOT / "scenarios" / f"{name}.yaml"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
     assert out.stdout.strip(), out.stderr[-3000:]
     results = json.loads(out.stdout)
     r = results[0]
@@ -45,8 +49,12 @@ def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) ->
     s["operations"] = [s["operations"][0], {"solve": {"name": "p", "goals": ["on base1 base1"], "execute": "none"}}]
     f = tmp_path / "impossible.yaml"
     f.write_text(yaml.safe_dump(s))
-    out = subprocess.run([sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--json"], capture_output=True,
-                         text=True, timeout=1200)
+    out = subprocess.run(
+        [sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
     assert out.returncode == 1, out.stdout + out.stderr[-2000:]
     r = json.loads(out.stdout)[0]
     assert not r["ok"]
@@ -61,9 +69,12 @@ def test_sigterm_stops_the_whole_run(ros_master) -> None:
 
     from iropro_testbed.proctree import cmdline, descendants, is_zombie
 
-    proc = subprocess.Popen([sys.executable, "-m", "iropro_testbed.cli", "run",
-                             str(ROOT / "scenarios" / "study1_move_base.yaml")],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "iropro_testbed.cli", "run", str(ROOT / "scenarios" / "study1_move_base.yaml")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 120
         tree: list[int] = []

@@ -11,10 +11,10 @@ import time
 
 import pytest
 import rospy
-from baxter_core_msgs.msg import AssemblyState, EndEffectorProperties, JointCommand
+from baxter_core_msgs.msg import AssemblyState, JointCommand
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty
+from std_msgs.msg import Bool
 
 from iropro_baxter.robot import IK, Limb, Robot
 from iropro_baxter.robot.limb import NEUTRAL
@@ -141,11 +141,14 @@ def test_no_motion_while_disabled(fresh_sim) -> None:
     assert max(abs(after[n] - before[n]) for n in before) < 0.005
 
 
-@pytest.mark.parametrize("names,values,expect", [
-    (["left_s0", "left_nope"], [0.1, 0.2], "unknown joint"),
-    (["left_s0"], [float("nan")], "non-finite"),
-    (["left_s0", "left_s1"], [0.1], "names but"),
-])
+@pytest.mark.parametrize(
+    "names,values,expect",
+    [
+        (["left_s0", "left_nope"], [0.1, 0.2], "unknown joint"),
+        (["left_s0"], [float("nan")], "non-finite"),
+        (["left_s0", "left_s1"], [0.1], "names but"),
+    ],
+)
 def test_bad_joint_commands_are_logged_and_ignored(fresh_sim, names, values, expect) -> None:
     enabled_robot()
     left = Limb("left")

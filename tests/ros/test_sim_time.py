@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from iropro_testbed.rosproc import PrivateMaster, ROOT
+from iropro_testbed.rosproc import PrivateMaster
 
 pytestmark = pytest.mark.ros
 
@@ -31,10 +31,13 @@ print(f"RESULT {first} {t_first} {(c1 - c0) / (w1 - w0)} {rospy.get_param('/use_
 def test_clock_from_zero_and_faster_than_real_time(tmp_path: Path) -> None:
     with PrivateMaster(tmp_path) as master:
         t_launch = time.time()
-        sim = subprocess.Popen(["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false",
-                                "rate_factor:=3.0"],
-                               env=master.env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                               start_new_session=True)
+        sim = subprocess.Popen(
+            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "rate_factor:=3.0"],
+            env=master.env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
         try:
             env = dict(master.env)
             out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=120)

@@ -18,11 +18,11 @@ from iropro_baxter.api import Teacher
 from iropro_baxter.core.actions.program import PoseKeyframe
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.library import Library
-from iropro_baxter.core.world import Atom, Literal
-from iropro_testbed.sim_tools import ground_truth
-from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, TABLE_Z, GroundTruthWorld
 from iropro_baxter.core.moves import teleop_to
+from iropro_baxter.core.world import Atom, Literal
 from iropro_baxter.robot.io import RosRobotIO
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, TABLE_Z, GroundTruthWorld
+from iropro_testbed.sim_tools import ground_truth
 
 pytestmark = pytest.mark.ros
 Q = top_down(0.0)
@@ -32,8 +32,16 @@ def _lit(*a: str) -> Literal:
     return Literal(Atom(a[0], tuple("?" + x for x in a[1:])))
 
 
-def _demonstrate_move(t: Teacher, io: RosRobotIO, obj: str, dest: str, arm: str = "right", name: str = "move-base",
-                      grasp_dz: float | None = None, q: tuple = Q) -> None:
+def _demonstrate_move(
+    t: Teacher,
+    io: RosRobotIO,
+    obj: str,
+    dest: str,
+    arm: str = "right",
+    name: str = "move-base",
+    grasp_dz: float | None = None,
+    q: tuple = Q,
+) -> None:
     """The 'user': open, go above obj, down to the grasp, save, grip, lift, over dest, down, save, release.
 
     ``grasp_dz`` is the grasp height above the object's centre (default: its top face, for suction).
@@ -130,8 +138,9 @@ def move_sim(sim, ros_master, tmp_path_factory):  # type: ignore[no-untyped-def]
     sim.p, sim._log, sim.log_path = back.p, back._log, back.log_path
 
 
-def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_change(move_sim,
-                                                                                    tmp_path: Path) -> None:
+def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_change(
+    move_sim, tmp_path: Path
+) -> None:
     """Keep this test last in the module (its fixture swaps the session simulator)."""
     from iropro_baxter.core.actions import edits
 

@@ -124,6 +124,7 @@ def test_tilt_and_names() -> None:
     assert nearest_object(BEFORE, (0.657, -0.021, TOP + 0.03)) == "c3"
     assert nearest_object(BEFORE, (0.5, -0.5, TOP)) is None
     from iropro_baxter.core.world import Atom
+
     assert relocated_parameters([Atom("on", ("?obj", "?to")), Atom("clear", ("?from",))]) == ["obj"]
 
 
@@ -140,9 +141,18 @@ class FakeTruth:
 
 
 def truth(objs: Frame, grasped: str = "") -> dict[str, Any]:
-    return {"objects": {n: {"type": "CUBE", "position": list(o.position), "orientation": list(o.orientation),
-                            "dims": [0.066, 0.066, o.height]} for n, o in objs.objects.items()},
-            "grasped": {"left": grasped, "right": ""}}
+    return {
+        "objects": {
+            n: {
+                "type": "CUBE",
+                "position": list(o.position),
+                "orientation": list(o.orientation),
+                "dims": [0.066, 0.066, o.height],
+            }
+            for n, o in objs.objects.items()
+        },
+        "grasped": {"left": grasped, "right": ""},
+    }
 
 
 def test_the_watch_checks_each_window_and_the_gaps_between() -> None:
@@ -179,13 +189,24 @@ def test_the_start_reports_an_object_already_knocked_over() -> None:
 
 def test_to_dict_is_json_ready() -> None:
     d = Disturbance("c2", "during step 2 (m c1 posA posB)", 17.04, 17.0, 1.0, 2.0)
-    assert d.to_dict() == {"object": "c2", "during": "during step 2 (m c1 posA posB)", "moved_mm": 17.0,
-                           "dxy_mm": 17.0, "dz_mm": 1.0, "tilt_deg": 2.0, "on_floor": False, "relative_to": None,
-                           "text": "c2 moved 17 mm during step 2 (m c1 posA posB)"}
+    assert d.to_dict() == {
+        "object": "c2",
+        "during": "during step 2 (m c1 posA posB)",
+        "moved_mm": 17.0,
+        "dxy_mm": 17.0,
+        "dz_mm": 1.0,
+        "tilt_deg": 2.0,
+        "on_floor": False,
+        "relative_to": None,
+        "text": "c2 moved 17 mm during step 2 (m c1 posA posB)",
+    }
 
 
-GOOD = {"name": "t", "world": {"scene": {"objects": []}},
-        "operations": [{"solve": {"name": "p", "goals": ["on b1 posB"]}}]}
+GOOD = {
+    "name": "t",
+    "world": {"scene": {"objects": []}},
+    "operations": [{"solve": {"name": "p", "goals": ["on b1 posB"]}}],
+}
 
 
 def test_the_check_is_on_by_default_and_opted_out_only_explicitly() -> None:
@@ -207,5 +228,7 @@ def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
     knock = Disturbance("c2", "during step 2 (m c1 posA posB)", 17.0, 17.0, 0.0, 0.0).to_dict()
     tip = Disturbance("c3", "during demonstration m", 109.0, 109.0, 0.0, 90.0).to_dict()
     assert bench.disturbed_column([{"disturbed": []}, {"disturbed": []}]) == "none"
-    assert bench.disturbed_column([{"disturbed": [knock, tip]}, {"disturbed": []}, {"disturbed": [knock]}]) == \
-        "2/3 (max: c3 moved 109 mm, tilted 90° during demonstration m)"
+    assert (
+        bench.disturbed_column([{"disturbed": [knock, tip]}, {"disturbed": []}, {"disturbed": [knock]}])
+        == "2/3 (max: c3 moved 109 mm, tilted 90° during demonstration m)"
+    )

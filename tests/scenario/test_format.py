@@ -7,14 +7,30 @@ from pathlib import Path
 import pytest
 import yaml
 
-from iropro_testbed.scenario.format import (Demonstrate, ScenarioError, SolveProblem, load_scenario,
-                                                parse_literal, parse_scenario)
+from iropro_testbed.scenario.format import (
+    Demonstrate,
+    ScenarioError,
+    SolveProblem,
+    load_scenario,
+    parse_literal,
+    parse_scenario,
+)
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("**/*.yaml"))  # shipped and contrib
-GOOD = {"name": "t", "world": {"scene": {"objects": []}},
-        "operations": [{"demonstrate": {"name": "m", "arm": "right", "steps": [
-            {"gripper": "open"}, {"pose": {"relative_to": "b1", "offset": [0, 0, 0]}}]}},
-            {"solve": {"name": "p", "goals": ["on b1 posB"]}}]}
+GOOD = {
+    "name": "t",
+    "world": {"scene": {"objects": []}},
+    "operations": [
+        {
+            "demonstrate": {
+                "name": "m",
+                "arm": "right",
+                "steps": [{"gripper": "open"}, {"pose": {"relative_to": "b1", "offset": [0, 0, 0]}}],
+            }
+        },
+        {"solve": {"name": "p", "goals": ["on b1 posB"]}},
+    ],
+}
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
@@ -40,23 +56,26 @@ def _with(path: list, value) -> dict:  # type: ignore[no-untyped-def]
     return d
 
 
-@pytest.mark.parametrize("path,value,message", [
-    (["operations", 0, "demonstrate", "arm"], "middle", "operations[0].demonstrate.arm: 'middle' is not an arm"),
-    (["operations", 0, "demonstrate", "name"], "my action", "operations[0].demonstrate.name: 'my action' contains"),
-    (["operations", 0, "demonstrate", "steps"], [], "give the demonstration's steps"),
-    (["operations", 0, "demonstrate", "steps", 0], {"gripper": "half"}, "use open or close"),
-    (["operations", 0, "demonstrate", "steps", 1, "pose", "offset"], [0, 0], "expected [x, y, z]"),
-    (["operations", 0, "demonstrate", "steps", 1, "pose", "offset"], [0, 0, float("nan")], "finite number"),
-    (["operations", 1, "solve", "goals"], [], "give at least one goal"),
-    (["operations", 1, "solve", "goals"], ["onn b1 posB"], "unknown predicate 'onn'"),
-    (["operations", 1, "solve", "goals"], ["on b1"], "on takes 2 argument(s)"),
-    (["operations", 1, "solve", "goals"], ["on b1 pos/B"], "not a condition"),
-    (["operations", 1, "solve", "planner"], "magic", "use auto, ff or optimal"),
-    (["operations", 1], {"solve": {"name": "p", "goals": ["on a b"]}, "copy": {}}, "one operation per list item"),
-    (["world", "seed"], -1, "world.seed"),
-    (["world"], {"scene": "x"}, "world.scene: expected a baxter_sim scene"),
-    (["operations"], [], "operations: expected a non-empty list"),
-])
+@pytest.mark.parametrize(
+    "path,value,message",
+    [
+        (["operations", 0, "demonstrate", "arm"], "middle", "operations[0].demonstrate.arm: 'middle' is not an arm"),
+        (["operations", 0, "demonstrate", "name"], "my action", "operations[0].demonstrate.name: 'my action' contains"),
+        (["operations", 0, "demonstrate", "steps"], [], "give the demonstration's steps"),
+        (["operations", 0, "demonstrate", "steps", 0], {"gripper": "half"}, "use open or close"),
+        (["operations", 0, "demonstrate", "steps", 1, "pose", "offset"], [0, 0], "expected [x, y, z]"),
+        (["operations", 0, "demonstrate", "steps", 1, "pose", "offset"], [0, 0, float("nan")], "finite number"),
+        (["operations", 1, "solve", "goals"], [], "give at least one goal"),
+        (["operations", 1, "solve", "goals"], ["onn b1 posB"], "unknown predicate 'onn'"),
+        (["operations", 1, "solve", "goals"], ["on b1"], "on takes 2 argument(s)"),
+        (["operations", 1, "solve", "goals"], ["on b1 pos/B"], "not a condition"),
+        (["operations", 1, "solve", "planner"], "magic", "use auto, ff or optimal"),
+        (["operations", 1], {"solve": {"name": "p", "goals": ["on a b"]}, "copy": {}}, "one operation per list item"),
+        (["world", "seed"], -1, "world.seed"),
+        (["world"], {"scene": "x"}, "world.scene: expected a baxter_sim scene"),
+        (["operations"], [], "operations: expected a non-empty list"),
+    ],
+)
 def test_errors_name_the_field(path, value, message) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(ScenarioError, match=None) as e:
         parse_scenario(_with(path, value))

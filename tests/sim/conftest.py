@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import pytest
+from simkit import make_world
 
 from baxter_sim.world import SimWorld
-from simkit import make_world
 
 
 @pytest.fixture

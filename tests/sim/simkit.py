@@ -5,15 +5,15 @@ Imported by name (``from simkit import ...``): several conftest.py files exist i
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from iropro_baxter.core import baxter as rm
 from baxter_sim.scene import parse_scene
 from baxter_sim.world import SimWorld
+from iropro_baxter.core import baxter as rm
 
 DOWN_YAW0 = (math.pi, 0.0, 0.0)  # gripper z axis pointing at the table
 
@@ -37,18 +37,36 @@ def ik(w: SimWorld, side: str, xyz: tuple[float, float, float], yaw: float = 0.0
     xyz, orn = w.pb.multiplyTransforms(xyz, orn, inv_p, inv_o)
     names = rm.arm_joint_names(side)
     movable = sorted(w.joint_index.values())
-    lower = [w._joint_limits[n][0] if n in w._joint_limits else -1 for n in sorted(w.joint_index, key=w.joint_index.get)]
+    lower = [
+        w._joint_limits[n][0] if n in w._joint_limits else -1 for n in sorted(w.joint_index, key=w.joint_index.get)
+    ]
     upper = [w._joint_limits[n][1] if n in w._joint_limits else 1 for n in sorted(w.joint_index, key=w.joint_index.get)]
     rest = list(w._q)
-    sol = w.pb.calculateInverseKinematics(w.robot, link, xyz, orn, lowerLimits=lower, upperLimits=upper,
-                                          jointRanges=[u - l for l, u in zip(lower, upper)], restPoses=rest,
-                                          maxNumIterations=500, residualThreshold=1e-6)
+    sol = w.pb.calculateInverseKinematics(
+        w.robot,
+        link,
+        xyz,
+        orn,
+        lowerLimits=lower,
+        upperLimits=upper,
+        jointRanges=[u - l for l, u in zip(lower, upper)],
+        restPoses=rest,
+        maxNumIterations=500,
+        residualThreshold=1e-6,
+    )
     by_name = {n: sol[movable.index(w.joint_index[n])] for n in names}
     return by_name
 
 
-def move_to(w: SimWorld, side: str, xyz: tuple[float, float, float], yaw: float = 0.0,
-            speed: float = 1.0, raw: bool = False, max_ticks: int = 1000) -> int:
+def move_to(
+    w: SimWorld,
+    side: str,
+    xyz: tuple[float, float, float],
+    yaw: float = 0.0,
+    speed: float = 1.0,
+    raw: bool = False,
+    max_ticks: int = 1000,
+) -> int:
     """Drive the arm (POSITION mode) to an IK solution, refining it twice; returns ticks used."""
     w.arm(side).set_speed_ratio(speed)
     ticks = 0
@@ -64,8 +82,14 @@ def move_to(w: SimWorld, side: str, xyz: tuple[float, float, float], yaw: float 
     return ticks
 
 
-def linear_move(w: SimWorld, side: str, start: tuple[float, float, float], end: tuple[float, float, float],
-                yaw: float = 0.0, steps: int = 10) -> None:
+def linear_move(
+    w: SimWorld,
+    side: str,
+    start: tuple[float, float, float],
+    end: tuple[float, float, float],
+    yaw: float = 0.0,
+    steps: int = 10,
+) -> None:
     """Straight Cartesian path via IK waypoints (joint-space moves would sweep into objects)."""
     for k in range(1, steps + 1):
         p = tuple(a + (b - a) * k / steps for a, b in zip(start, end))

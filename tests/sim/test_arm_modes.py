@@ -6,12 +6,11 @@ from typing import Callable
 
 import numpy as np
 import pytest
+from simkit import arm_q
 
-from iropro_baxter.core import baxter as rm
 from baxter_sim.arm_control import ArmController, Mode
 from baxter_sim.world import SimWorld
-
-from simkit import arm_q
+from iropro_baxter.core import baxter as rm
 
 TOL = 0.008726646  # move_to_joint_positions threshold
 
@@ -31,7 +30,15 @@ def test_starts_at_neutral_and_endpoint_fk(world_factory: Callable[..., SimWorld
 
 def test_position_reaches_and_holds(world_factory: Callable[..., SimWorld]) -> None:
     w = world_factory()
-    target = {"left_s0": 0.4, "left_s1": -0.3, "left_e0": 0.2, "left_e1": 1.2, "left_w0": -0.3, "left_w1": 0.8, "left_w2": 0.5}
+    target = {
+        "left_s0": 0.4,
+        "left_s1": -0.3,
+        "left_e0": 0.2,
+        "left_e1": 1.2,
+        "left_w0": -0.3,
+        "left_w1": 0.8,
+        "left_w2": 0.5,
+    }
     goal = np.array([target[n] for n in rm.arm_joint_names("left")])
     w.arm("left").set_speed_ratio(1.0)
     w.arm("left").set_positions(target)
@@ -164,7 +171,11 @@ def test_merged_link_frames_match_unmerged_model(world_factory: Callable[..., Si
     joints = {ref.getJointInfo(body, i)[1].decode(): i for i in range(ref.getNumJoints(body))}
     rng = random.Random(4)
     for name, j in w.joint_index.items():
-        q, v = (rng.uniform(0.0, 0.02) * (1 if "_l_" in name else -1), 0.0) if "finger" in name else (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        q, v = (
+            (rng.uniform(0.0, 0.02) * (1 if "_l_" in name else -1), 0.0)
+            if "finger" in name
+            else (rng.uniform(-1, 1), rng.uniform(-1, 1))
+        )
         w.pb.resetJointState(w.robot, j, q, v)
         ref.resetJointState(body, joints[name], q, v)
     assert len(links) > 3 * ref.getNumJoints(body) // 4 and ref.getNumJoints(body) > w.pb.getNumJoints(w.robot)
@@ -176,5 +187,7 @@ def test_merged_link_frames_match_unmerged_model(world_factory: Callable[..., Si
         if name.endswith("_gripper") and name[:-8] in rm.SIDES:
             ep = w.endpoint_state(name[:-8])
             assert np.allclose(ep.position, ls[4], atol=1e-6)
-            assert np.allclose(ep.linear_velocity, ls[6], atol=1e-6) and np.allclose(ep.angular_velocity, ls[7], atol=1e-6)
+            assert np.allclose(ep.linear_velocity, ls[6], atol=1e-6) and np.allclose(
+                ep.angular_velocity, ls[7], atol=1e-6
+            )
     ref.disconnect()

@@ -4,16 +4,18 @@ two from closed and squeeze a little into it, and that must still count as a gra
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
-
 from simkit import make_world, move_to
 
 
 @pytest.mark.parametrize("width", [0.037, 0.04])
 def test_claw_welds_an_object_just_wider_than_closed(width: float) -> None:
-    w = make_world({"object_types": {"CUBE": {"dims": [width, 0.066, 0.05]}},
-                    "objects": [{"name": "c1", "type": "CUBE", "xy": [0.654, -0.02]}]})
+    w = make_world(
+        {
+            "object_types": {"CUBE": {"dims": [width, 0.066, 0.05]}},
+            "objects": [{"name": "c1", "type": "CUBE", "xy": [0.654, -0.02]}],
+        }
+    )
     try:
         w.set_enabled(True)
         w.set_fingers("left", 100.0, 40.0)

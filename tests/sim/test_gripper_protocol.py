@@ -6,16 +6,56 @@ import json
 
 import pytest
 
-from baxter_sim.gripper_protocol import (ElectricGripperProtocol, FingerFeedback, FingerRequest, GripperCommand,
-                                         NoGripperProtocol, SuctionFeedback, SuctionGripperProtocol,
-                                         SuctionRequest, make_gripper_protocol)
+from baxter_sim.gripper_protocol import (
+    ElectricGripperProtocol,
+    FingerFeedback,
+    FingerRequest,
+    GripperCommand,
+    NoGripperProtocol,
+    SuctionFeedback,
+    SuctionGripperProtocol,
+    SuctionRequest,
+    make_gripper_protocol,
+)
 
 DT = 0.01
-STATE_KEYS = {"timestamp", "id", "enabled", "calibrated", "ready", "moving", "gripping", "missed", "error",
-              "reverse", "position", "force", "state", "command", "command_sender", "command_sequence"}
-PROPERTY_KEYS = {"id", "ui_type", "manufacturer", "product", "serial_number", "hardware_rev", "firmware_rev",
-                 "firmware_date", "has_calibration", "controls_grip", "senses_grip", "reverses_grip",
-                 "controls_force", "senses_force", "controls_position", "senses_position", "properties"}
+STATE_KEYS = {
+    "timestamp",
+    "id",
+    "enabled",
+    "calibrated",
+    "ready",
+    "moving",
+    "gripping",
+    "missed",
+    "error",
+    "reverse",
+    "position",
+    "force",
+    "state",
+    "command",
+    "command_sender",
+    "command_sequence",
+}
+PROPERTY_KEYS = {
+    "id",
+    "ui_type",
+    "manufacturer",
+    "product",
+    "serial_number",
+    "hardware_rev",
+    "firmware_rev",
+    "firmware_date",
+    "has_calibration",
+    "controls_grip",
+    "senses_grip",
+    "reverses_grip",
+    "controls_force",
+    "senses_force",
+    "controls_position",
+    "senses_position",
+    "properties",
+}
 
 
 class FakeFingers:
@@ -26,8 +66,9 @@ class FakeFingers:
 
     def feedback(self) -> FingerFeedback:
         touching = self.object_at is not None and abs(self.position - self.object_at) < 1e-6
-        return FingerFeedback(self.position, self.moving, "cube" if touching else None, False,
-                              40.0 if touching else 0.0)
+        return FingerFeedback(
+            self.position, self.moving, "cube" if touching else None, False, 40.0 if touching else 0.0
+        )
 
     def apply(self, req: FingerRequest) -> None:
         goal = req.position_pct
@@ -53,14 +94,21 @@ def cmd(g, command: str, args: object = None, seq: int = 1, sender: str = "/node
 
 
 def test_fields_and_properties_complete() -> None:
-    for g, ui, gid in ((ElectricGripperProtocol(), 2, 65538), (SuctionGripperProtocol(), 1, 65537),
-                       (NoGripperProtocol(), 3, 131073)):
+    for g, ui, gid in (
+        (ElectricGripperProtocol(), 2, 65538),
+        (SuctionGripperProtocol(), 1, 65537),
+        (NoGripperProtocol(), 3, 131073),
+    ):
         s, p = g.state_fields(1.5), g.properties_fields()
         assert set(s) == STATE_KEYS and set(p) == PROPERTY_KEYS
         assert s["id"] == p["id"] == gid and p["ui_type"] == ui and s["timestamp"] == 1.5
     p = ElectricGripperProtocol().properties_fields()
     assert (p["serial_number"], p["hardware_rev"], p["firmware_rev"], p["firmware_date"]) == (
-        "3712199347", "2", "3.0.0 5.5", "2014/7/24 18:30:00")
+        "3712199347",
+        "2",
+        "3.0.0 5.5",
+        "2014/7/24 18:30:00",
+    )
     assert p["manufacturer"] == "Rethink Robotics" and p["has_calibration"] and p["controls_position"]
     p = NoGripperProtocol().properties_fields()
     assert (p["manufacturer"], p["product"]) == ("Rethink Research Robot", "SDK End Effector")
@@ -118,8 +166,10 @@ def test_go_refused_when_not_calibrated() -> None:
 
 def test_go_moves_then_reaches_target_and_clips() -> None:
     g, fingers = ElectricGripperProtocol(), FakeFingers()
-    g.handle(cmd(g, "configure", {"velocity": 80.0, "moving_force": 55.0, "holding_force": 35.0,
-                                  "dead_zone": 4.0}, seq=1), 0.0)
+    g.handle(
+        cmd(g, "configure", {"velocity": 80.0, "moving_force": 55.0, "holding_force": 35.0, "dead_zone": 4.0}, seq=1),
+        0.0,
+    )
     assert g.params == {"velocity": 80.0, "moving_force": 55.0, "holding_force": 35.0, "dead_zone": 4.0}
     g.handle(cmd(g, "go", {"position": 150.0}, seq=2), 0.0)  # clipped to 100: already there
     t = run(g, fingers, 0.0, 0.05)

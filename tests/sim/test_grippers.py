@@ -7,16 +7,19 @@ from typing import Callable
 
 import numpy as np
 import pytest
+from simkit import arm_q, linear_move, make_world, move_to
 
 from baxter_sim.world import SimWorld
 
-from simkit import arm_q, linear_move, make_world, move_to
-
-SCENE = {"objects": [
-    {"name": "cube_l", "type": "CUBE", "at": "posC"}, {"name": "roof_l", "type": "ROOF", "xy": [0.6, 0.45]},
-    {"name": "cube_r", "type": "CUBE", "at": "posA"}, {"name": "base_r", "type": "BASE", "at": "posM"},
-    {"name": "roof_r", "type": "ROOF", "xy": [0.6, -0.15]},
-]}
+SCENE = {
+    "objects": [
+        {"name": "cube_l", "type": "CUBE", "at": "posC"},
+        {"name": "roof_l", "type": "ROOF", "xy": [0.6, 0.45]},
+        {"name": "cube_r", "type": "CUBE", "at": "posA"},
+        {"name": "base_r", "type": "BASE", "at": "posM"},
+        {"name": "roof_r", "type": "ROOF", "xy": [0.6, -0.15]},
+    ]
+}
 
 
 def claw_pick(w: SimWorld, obj: str, yaw: float) -> float:
@@ -37,7 +40,9 @@ def claw_pick(w: SimWorld, obj: str, yaw: float) -> float:
 
 
 @pytest.mark.parametrize("obj,yaw,pct", [("cube_l", 0.0, 71.0), ("roof_l", -math.pi / 2, 10.0)])
-def test_claw_grasp_lift_fast_move_release(world_factory: Callable[..., SimWorld], obj: str, yaw: float, pct: float) -> None:
+def test_claw_grasp_lift_fast_move_release(
+    world_factory: Callable[..., SimWorld], obj: str, yaw: float, pct: float
+) -> None:
     w = world_factory(SCENE)
     assert claw_pick(w, obj, yaw) == pytest.approx(0.10, abs=0.01)
     assert w.finger_feedback("left").position_pct == pytest.approx(pct, abs=8)
@@ -123,7 +128,11 @@ def _scripted(w: SimWorld) -> None:
 
 
 def test_determinism() -> None:
-    scene = {"objects": SCENE["objects"] + [{"name": "stack", "type": "ROOF", "on": "cube_l"}], "seed": 3, "jitter": 0.01}
+    scene = {
+        "objects": SCENE["objects"] + [{"name": "stack", "type": "ROOF", "on": "cube_l"}],
+        "seed": 3,
+        "jitter": 0.01,
+    }
     a, b = make_world(scene), make_world(scene)
     _scripted(a)
     _scripted(b)

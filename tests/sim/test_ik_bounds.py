@@ -70,8 +70,9 @@ def test_a_reachable_pose_is_solved_as_the_solver_solves_it(server: IKServer, ur
     assert list(resp.joints[0].position) == [direct.joints[n] for n in arm_joint_names("left")]
 
 
-def test_more_than_max_poses_is_answered_invalid_at_once_with_one_entry_per_pose(server: IKServer,
-                                                                                  logs: list[str]) -> None:
+def test_more_than_max_poses_is_answered_invalid_at_once_with_one_entry_per_pose(
+    server: IKServer, logs: list[str]
+) -> None:
     t = time.monotonic()
     resp = server._call("left", request(*[REACHABLE] * 1000))
     assert time.monotonic() - t < 1.0

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from iropro_baxter.core import baxter as rm
-from baxter_sim.ik import IKSolver
-from iropro_baxter.core.geometry import gripper_down_tilted, tool_axis
 from simkit import arm_q, make_world
+
+from baxter_sim.ik import IKSolver
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.geometry import gripper_down_tilted, tool_axis
 
 SIDE = "left"
 
@@ -37,13 +37,21 @@ def _pose_mover(w, solver: IKSolver, q):  # type: ignore[no-untyped-def]
             w.step()
             if np.max(np.abs(arm_q(w, SIDE) - goal)) < threshold:
                 break
+
     return go
 
 
 @pytest.mark.parametrize("y", [0.25, 0.05])
 def test_side_grasp_lifts_a_three_cube_pile(solver: IKSolver, y: float) -> None:
-    w = make_world({"objects": [{"name": "c1", "type": "CUBE", "xy": [0.656, y]},
-                                {"name": "c2", "type": "CUBE", "on": "c1"}, {"name": "c3", "type": "CUBE", "on": "c2"}]})
+    w = make_world(
+        {
+            "objects": [
+                {"name": "c1", "type": "CUBE", "xy": [0.656, y]},
+                {"name": "c2", "type": "CUBE", "on": "c1"},
+                {"name": "c3", "type": "CUBE", "on": "c2"},
+            ]
+        }
+    )
     try:
         pos = lambda n: np.array(w.pb.getBasePositionAndOrientation(w.bodies[n])[0])  # noqa: E731
         w.set_enabled(True)

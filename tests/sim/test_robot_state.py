@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
-from baxter_sim.robot_state import (ESTOP_BUTTON_PRESSED, ESTOP_BUTTON_RELEASED, ESTOP_SOURCE_UNKNOWN,
-                                    ESTOP_SOURCE_USER, RobotStateMachine)
+from baxter_sim.robot_state import (
+    ESTOP_BUTTON_PRESSED,
+    ESTOP_BUTTON_RELEASED,
+    ESTOP_SOURCE_UNKNOWN,
+    ESTOP_SOURCE_USER,
+    RobotStateMachine,
+)
 
-RESET_STATE = {"ready": False, "enabled": False, "stopped": False, "error": False,
-               "estop_button": 0, "estop_source": 0}
+RESET_STATE = {"ready": False, "enabled": False, "stopped": False, "error": False, "estop_button": 0, "estop_source": 0}
 
 
 def test_boots_disabled_and_reset_shaped() -> None:
@@ -50,7 +54,11 @@ def test_estop_button_blocks_reset_until_released() -> None:
     sm.press_estop()
     f = sm.fields()
     assert (f["enabled"], f["stopped"], f["estop_button"], f["estop_source"]) == (
-        False, True, ESTOP_BUTTON_PRESSED, ESTOP_SOURCE_USER)
+        False,
+        True,
+        ESTOP_BUTTON_PRESSED,
+        ESTOP_SOURCE_USER,
+    )
     assert not sm.reset() and sm.stopped
     sm.stop()  # a software stop keeps the pressed button visible
     assert sm.fields()["estop_button"] == ESTOP_BUTTON_PRESSED

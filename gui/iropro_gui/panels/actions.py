@@ -23,8 +23,9 @@ class ActionsPanel:
         with self.tab:
             self.current = gui.add_markdown("", order=0)
             self.msg = gui.add_html("", order=1)
-            self.new_button = gui.add_button("+ new action", order=3,
-                                             hint="Teach a new action by demonstration (2. Demonstration)")
+            self.new_button = gui.add_button(
+                "+ new action", order=3, hint="Teach a new action by demonstration (2. Demonstration)"
+            )
             self.editor = gui.add_folder("Action editor", order=4)
         self.new_button.on_click(lambda _: self.demo.new_action())
         self.list = Section(gui, self.tab, "Baxter's actions", 2, self._build_list)
@@ -57,8 +58,12 @@ class ActionsPanel:
     def _row_editor(self, label: str, order: float) -> RowEditor:
         where = label.lower()
         with self.gui.add_folder(f"Add {where}", order=order, expand_by_default=True):
-            return RowEditor(self.gui, label, self._param_names,
-                             lambda e1, neg, p, e2: self.ctl.actions_ed.add_condition(where, e1, neg, p, e2))
+            return RowEditor(
+                self.gui,
+                label,
+                self._param_names,
+                lambda e1, neg, p, e2: self.ctl.actions_ed.add_condition(where, e1, neg, p, e2),
+            )
 
     def _param_names(self) -> list[str]:
         a = self.ed.action()
@@ -79,8 +84,13 @@ class ActionsPanel:
         elif what == "copy":
             self.ctl.copy_action(name)
         else:
-            confirm(self.gui, "Delete action", self.ctl.delete_action_question(name),
-                    lambda: self.ctl.delete_action(name), yes="Delete")
+            confirm(
+                self.gui,
+                "Delete action",
+                self.ctl.delete_action_question(name),
+                lambda: self.ctl.delete_action(name),
+                yes="Delete",
+            )
 
     def _header_click(self, what: str) -> None:
         if what == "Rename":
@@ -105,19 +115,27 @@ class ActionsPanel:
         types = self.ed.types()
         for p in a.schema.parameters:
             dd = self.gui.add_dropdown(p.name, tuple(types), initial_value=p.type)
-            dd.on_update(lambda e, n=p.name, cur=p.type: e.target.value != cur and self.ed.change_type(n, e.target.value))
+            dd.on_update(
+                lambda e, n=p.name, cur=p.type: e.target.value != cur and self.ed.change_type(n, e.target.value)
+            )
 
     def _build_cond(self, where: str) -> None:
-        literal_rows(self.gui, self.ed.conditions(where),
-                     lambda i, w=where: self.ctl.actions_ed.remove_condition(w, i),
-                     f"No {where}s: add one below")
+        literal_rows(
+            self.gui,
+            self.ed.conditions(where),
+            lambda i, w=where: self.ctl.actions_ed.remove_condition(w, i),
+            f"No {where}s: add one below",
+        )
 
     # ------------------------------------------------------------ events
     def refresh_editor(self) -> None:
         a = self.ed.action()
-        self.header.content = (f"**Editing: {a.schema.signature()}** (arm: {a.program.arm}, "
-                               f"{len(a.program.steps)} steps; changes are saved at once)"
-                               if a else "*No action open: press edit on an action, or + new action*")
+        self.header.content = (
+            f"**Editing: {a.schema.signature()}** (arm: {a.program.arm}, "
+            f"{len(a.program.steps)} steps; changes are saved at once)"
+            if a
+            else "*No action open: press edit on an action, or + new action*"
+        )
         if a is not None:
             self.name.value = a.name
         for part in (self.params, self.pre, self.eff):
@@ -138,4 +156,3 @@ class ActionsPanel:
             self.editor_msg.content = msg_html(self.ctl.message("editor"))
             self.cond_msg.content = msg_html(self.ctl.message("conditions"))
         self.demo.on_topic(topic)
-

@@ -23,8 +23,22 @@ def msg_html(text: str) -> str:
     """A message in place: red when it reads like a refusal, else grey-blue."""
     if not text:
         return "<div></div>"
-    bad = any(w in text.lower() for w in ("can't", "cannot", "not ", "already", "complete", "error", "failed",
-                                           "couldn't", "no ", "first", "needs"))
+    bad = any(
+        w in text.lower()
+        for w in (
+            "can't",
+            "cannot",
+            "not ",
+            "already",
+            "complete",
+            "error",
+            "failed",
+            "couldn't",
+            "no ",
+            "first",
+            "needs",
+        )
+    )
     color = "#a30000" if bad else "#23527c"
     body = html.escape(text).replace("\n", "<br>")
     return f"<div style='font-size:0.85em;color:{color};padding:2px 0'>{body}</div>"
@@ -33,8 +47,9 @@ def msg_html(text: str) -> str:
 class Section:
     """A folder inside ``parent`` that is rebuilt from scratch by ``build()`` on refresh."""
 
-    def __init__(self, gui: Any, parent: Any, label: str, order: float, build: Callable[[], None],
-                 expand: bool = True) -> None:
+    def __init__(
+        self, gui: Any, parent: Any, label: str, order: float, build: Callable[[], None], expand: bool = True
+    ) -> None:
         self.gui, self.parent, self.label, self.order, self.build = gui, parent, label, order, build
         self.expand = expand
         self._folder: Any = None
@@ -81,8 +96,14 @@ class RowEditor:
     ``add(e1, negated, predicate, e2)`` is the controller call; ``elements()`` gives the choices.
     """
 
-    def __init__(self, gui: Any, label: str, elements: Callable[[], Sequence[str]],
-                 add: Callable[[str, bool, str, str], object], allow_not: bool = True) -> None:
+    def __init__(
+        self,
+        gui: Any,
+        label: str,
+        elements: Callable[[], Sequence[str]],
+        add: Callable[[str, bool, str, str], object],
+        allow_not: bool = True,
+    ) -> None:
         self.elements = elements
         names = list(PREDICATE_LABELS.values())
         self._pred_by_label = {v: k for k, v in PREDICATE_LABELS.items()}
@@ -112,8 +133,7 @@ class RowEditor:
         set_options(self.e2, els)
 
 
-def literal_rows(gui: Any, lits: Sequence[Any], on_delete: Optional[Callable[[int], object]],
-                 empty: str) -> None:
+def literal_rows(gui: Any, lits: Sequence[Any], on_delete: Optional[Callable[[int], object]], empty: str) -> None:
     """One delete button per literal, labelled with its English sentence."""
     if not lits:
         gui.add_markdown(f"*{empty}*")
@@ -124,4 +144,5 @@ def literal_rows(gui: Any, lits: Sequence[Any], on_delete: Optional[Callable[[in
             gui.add_markdown(f"- {text}")
         else:
             gui.add_button(f"✕  {text}", hint="Delete this condition", color="gray").on_click(
-                lambda _, i=i: on_delete(i))
+                lambda _, i=i: on_delete(i)
+            )

@@ -33,16 +33,22 @@ class DebugPanel:
         d = self.ed.diagnosis()
         if d is None:
             res = self.ed.result
-            self.gui.add_markdown("*Solve a problem: if Baxter finds no plan, the reasons appear here.*"
-                                  if res is None or res.ok else f"*{res.message}*")
+            self.gui.add_markdown(
+                "*Solve a problem: if Baxter finds no plan, the reasons appear here.*"
+                if res is None or res.ok
+                else f"*{res.message}*"
+            )
             return
         self.gui.add_markdown(f"**{d.summary}**")
         for i, f in enumerate(d.findings):
             self.gui.add_markdown(f"- {f.text}")
             for j, fx in enumerate(f.fixes):
                 b = self.gui.add_button(f"Fix: {fx.text}", color="blue")
-                b.on_click(lambda _, i=i, j=j: self.app.jobs.submit("Applying the fix and solving again",
-                                                                    lambda job: self._fix(i, j)))
+                b.on_click(
+                    lambda _, i=i, j=j: self.app.jobs.submit(
+                        "Applying the fix and solving again", lambda job: self._fix(i, j)
+                    )
+                )
 
     def _fix(self, finding: int, fix: int) -> None:
         if self.ed.apply_fix(finding, fix):
@@ -53,8 +59,7 @@ class DebugPanel:
         text = self.ed.sim_text()
         self.gui.add_html(f"<pre style='font-size:0.8em;white-space:pre-wrap'>{html.escape(text)}</pre>")
         if sim is not None and sim.steps:
-            g = self.gui.add_button_group(f"Step {self.ed.sim_index + 1} of {len(sim.steps)}",
-                                          ("◀ previous", "next ▶"))
+            g = self.gui.add_button_group(f"Step {self.ed.sim_index + 1} of {len(sim.steps)}", ("◀ previous", "next ▶"))
             g.on_click(lambda e: self.ed.sim_move(-1 if e.target.value.startswith("◀") else 1))
 
     def _build_actions(self) -> None:
@@ -65,14 +70,20 @@ class DebugPanel:
             s = a.schema
             pre = "".join(f"<li>{html.escape(l.english())}</li>" for l in sorted(s.preconditions))
             eff = "".join(f"<li>{html.escape(l.english())}</li>" for l in sorted(effect_literals(s)))
-            self.gui.add_html(f"<div style='font-size:0.85em'><b>{html.escape(s.signature())}</b><br>"
-                              f"Preconditions:<ul>{pre}</ul>Effects:<ul>{eff}</ul></div>")
+            self.gui.add_html(
+                f"<div style='font-size:0.85em'><b>{html.escape(s.signature())}</b><br>"
+                f"Preconditions:<ul>{pre}</ul>Effects:<ul>{eff}</ul></div>"
+            )
         d = self.ed.draft
         if d is not None:
-            self.gui.add_markdown("**Hint 1:** my action effects must achieve the goal states:\n"
-                                  + "\n".join(f"- {g.english()}" for g in self.ed.goals()))
-            self.gui.add_markdown("**Hint 2:** the right actions must be possible in the initial states:\n"
-                                  + "\n".join(f"- {l}" for l in describe_state(d.problem().init)))
+            self.gui.add_markdown(
+                "**Hint 1:** my action effects must achieve the goal states:\n"
+                + "\n".join(f"- {g.english()}" for g in self.ed.goals())
+            )
+            self.gui.add_markdown(
+                "**Hint 2:** the right actions must be possible in the initial states:\n"
+                + "\n".join(f"- {l}" for l in describe_state(d.problem().init))
+            )
 
     def on_topic(self, topic: Topic) -> None:
         if topic in (Topic.PLAN, Topic.DEBUG):

@@ -28,33 +28,44 @@ class DemonstrationTab:
             self.msg = gui.add_html("", order=0)
             self.name = gui.add_text("Action name", self.ed.new_name() if ctl.domain else "action1", order=1)
             self.arm = gui.add_dropdown("Arm", ("right", "left"), order=2)
-            self.start = gui.add_button("Start demonstration", order=3, color="green",
-                                        hint="Detects the objects, then records what you show")
+            self.start = gui.add_button(
+                "Start demonstration", order=3, color="green", hint="Detects the objects, then records what you show"
+            )
             with gui.add_folder("Record", order=4):
                 self.point_down = gui.add_button(
                     "Point the gripper straight down",
-                    hint="Turns the gripper to point at the table (then only drag the gizmo's arrows)")
+                    hint="Turns the gripper to point at the table (then only drag the gizmo's arrows)",
+                )
                 self.reference = gui.add_dropdown("Save pose relative to", (NEAREST,))
                 self.save = gui.add_button("Save gripper pose")
                 self.open_g = gui.add_button("Open gripper")
                 self.close_g = gui.add_button("Close gripper")
-            self.finish = gui.add_button("Finish demonstration", order=6, color="green",
-                                         hint="Detects the objects again and learns the action's conditions")
+            self.finish = gui.add_button(
+                "Finish demonstration",
+                order=6,
+                color="green",
+                hint="Detects the objects again and learns the action's conditions",
+            )
             self.cancel = gui.add_button("Cancel demonstration", order=6.5)
         self.start.on_click(lambda _: jobs.submit("Starting the demonstration", lambda job: self._start()))
         self.point_down.on_click(lambda _: jobs.submit("Moving the arm", lambda job: self._point_down()))
-        self.save.on_click(lambda _: jobs.submit("Saving the pose", lambda job: self.ed.save_pose(self.reference.value)))
+        self.save.on_click(
+            lambda _: jobs.submit("Saving the pose", lambda job: self.ed.save_pose(self.reference.value))
+        )
         self.open_g.on_click(lambda _: jobs.submit("Opening the gripper", lambda job: self.ed.gripper(False)))
         self.close_g.on_click(lambda _: jobs.submit("Closing the gripper", lambda job: self.ed.gripper(True)))
-        self.finish.on_click(lambda _: jobs.submit("Detecting the effects and learning the action",
-                                                   lambda job: self.ed.finish_demo()))
+        self.finish.on_click(
+            lambda _: jobs.submit("Detecting the effects and learning the action", lambda job: self.ed.finish_demo())
+        )
         self.cancel.on_click(lambda _: self.ed.cancel_demo())
         self.replay = Section(gui, tab, "Replay the open action", 7, self._build_replay, expand=False)
         self.steps = Section(gui, tab, "Steps", 5, self._build_steps)
-        self.gizmo = app.server.scene.add_transform_controls("/world/teleop", scale=0.18, visible=False,
-                                                              depth_test=False, line_width=3.0)
-        self.gizmo.on_update(lambda e: getattr(e, "phase", "end") == "end" and jobs.submit(
-            "Moving the arm", lambda job: self._teleop()))
+        self.gizmo = app.server.scene.add_transform_controls(
+            "/world/teleop", scale=0.18, visible=False, depth_test=False, line_width=3.0
+        )
+        self.gizmo.on_update(
+            lambda e: getattr(e, "phase", "end") == "end" and jobs.submit("Moving the arm", lambda job: self._teleop())
+        )
         self._binding: dict[str, Any] = {}
         self.refresh()
 
@@ -96,11 +107,14 @@ class DemonstrationTab:
     def _build_steps(self) -> None:
         steps = self.ed.demo_steps()
         if not steps:
-            self.gui.add_markdown("*No steps yet*" if self.ed.demonstrating else
-                                  "*Press 'Start demonstration' to record steps*")
+            self.gui.add_markdown(
+                "*No steps yet*" if self.ed.demonstrating else "*Press 'Start demonstration' to record steps*"
+            )
         for i, text in enumerate(steps):
             g = self.gui.add_button_group(f"{i + 1}. {text}", ("move up", "delete"))
-            g.on_click(lambda e, i=i: self.ed.move_step_up(i) if e.target.value == "move up" else self.ed.delete_step(i))
+            g.on_click(
+                lambda e, i=i: self.ed.move_step_up(i) if e.target.value == "move up" else self.ed.delete_step(i)
+            )
 
     def _build_replay(self) -> None:
         a = self.ed.action()
@@ -111,10 +125,14 @@ class DemonstrationTab:
         if self.ctl.detected is None:
             self.gui.add_markdown("*Detect elements (1. Perception) to choose objects*")
         for p in a.schema.parameters:
-            self._binding[p.name] = self.gui.add_dropdown(f"{p.name} ({p.type.upper()})",
-                                                          options(self.ed.binding_choices(p.name)))
-        self.gui.add_button("Replay action").on_click(lambda _: self.app.jobs.submit(
-            f"Replaying action {a.name}", lambda job: self.ed.replay({k: d.value for k, d in self._binding.items()})))
+            self._binding[p.name] = self.gui.add_dropdown(
+                f"{p.name} ({p.type.upper()})", options(self.ed.binding_choices(p.name))
+            )
+        self.gui.add_button("Replay action").on_click(
+            lambda _: self.app.jobs.submit(
+                f"Replaying action {a.name}", lambda job: self.ed.replay({k: d.value for k, d in self._binding.items()})
+            )
+        )
 
     # ------------------------------------------------------------ events
     def refresh(self) -> None:

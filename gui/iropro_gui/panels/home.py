@@ -37,15 +37,23 @@ class HomePanel:
     def ask_delete(self) -> None:
         name = self.users.value
         if name in self.ctl.domains():
-            confirm(self.app.server.gui, "Delete user", self.ctl.delete_question(name),
-                    lambda: self.ctl.delete_domain(name), yes="Delete")
+            confirm(
+                self.app.server.gui,
+                "Delete user",
+                self.ctl.delete_question(name),
+                lambda: self.ctl.delete_domain(name),
+                yes="Delete",
+            )
 
     def refresh(self) -> None:
         set_options(self.users, self.ctl.domains())
         if self.ctl.domain:
             self.users.value = self.ctl.domain
-        self.current.content = (f"**Current user: {self.ctl.domain}**" if self.ctl.domain
-                                else "*No user yet: type a name and press + Create*")
+        self.current.content = (
+            f"**Current user: {self.ctl.domain}**"
+            if self.ctl.domain
+            else "*No user yet: type a name and press + Create*"
+        )
 
     def on_topic(self, topic: Topic) -> None:
         if topic == Topic.DOMAINS:

@@ -33,8 +33,11 @@ class ProblemsPanel:
             self.undo = gui.add_button("Undo last edit")
             self.prob_msg = gui.add_html("")
             tabs = gui.add_tab_group()
-            self.t_init, self.t_goal, self.t_plan = (tabs.add_tab("1. Initial State"), tabs.add_tab("2. Goal State"),
-                                                     tabs.add_tab("3. Generated Plan"))
+            self.t_init, self.t_goal, self.t_plan = (
+                tabs.add_tab("1. Initial State"),
+                tabs.add_tab("2. Goal State"),
+                tabs.add_tab("3. Generated Plan"),
+            )
         self.undo.on_click(lambda _: self.ed.undo())
         with self.t_init:
             self.detect = gui.add_button("Detect world objects", order=0)
@@ -55,13 +58,21 @@ class ProblemsPanel:
         with self.t_plan:
             self.plan_msg = gui.add_html("", order=0)
             self.exec_mode = gui.add_dropdown("Execution", EXEC_MODES, order=2)
-            self.execute = gui.add_button("Execute", order=3, color="green",
-                                          hint="If the actions have been generated correctly, Baxter executes the plan")
+            self.execute = gui.add_button(
+                "Execute",
+                order=3,
+                color="green",
+                hint="If the actions have been generated correctly, Baxter executes the plan",
+            )
             self.exec_msg = gui.add_html("", order=4)
         self.pause = Section(gui, self.t_plan, "Waiting for you", 5, self._build_pause)
         self.plan = Section(gui, self.t_plan, "Plan", 1, self._build_plan)
-        self.execute.on_click(lambda _: jobs.submit("Executing the plan", lambda job: self.ed.execute(
-            job, self.exec_mode.value == EXEC_MODES[0], MODES[self.mode.value])))
+        self.execute.on_click(
+            lambda _: jobs.submit(
+                "Executing the plan",
+                lambda job: self.ed.execute(job, self.exec_mode.value == EXEC_MODES[0], MODES[self.mode.value]),
+            )
+        )
         ctl.on_change(self.on_topic)
         self.refresh()
 
@@ -84,8 +95,15 @@ class ProblemsPanel:
             self.gui.add_markdown(f"*{EMPTY}*")
         for n in names:
             g = self.gui.add_button_group(n, ("open", "delete"))
-            g.on_click(lambda e, n=n: self.ed.open(n) if e.target.value == "open" else confirm(
-                self.gui, "Delete problem", f"Delete problem '{n}'?", lambda: self.ed.delete(n), yes="Delete"))
+            g.on_click(
+                lambda e, n=n: (
+                    self.ed.open(n)
+                    if e.target.value == "open"
+                    else confirm(
+                        self.gui, "Delete problem", f"Delete problem '{n}'?", lambda: self.ed.delete(n), yes="Delete"
+                    )
+                )
+            )
 
     def _build_objects(self) -> None:
         d = self.ed.draft
@@ -122,8 +140,11 @@ class ProblemsPanel:
     # ------------------------------------------------------------ events
     def refresh(self) -> None:
         d = self.ed.draft
-        self.header.content = (f"**Problem: {d.name}** ({len(d.objects)} objects, {len(d.goals)} goals; saved "
-                               "when it has a goal)" if d else "*No problem open: + new problem or open one*")
+        self.header.content = (
+            f"**Problem: {d.name}** ({len(d.objects)} objects, {len(d.goals)} goals; saved when it has a goal)"
+            if d
+            else "*No problem open: + new problem or open one*"
+        )
         for s in (self.objects, self.facts, self.goals):
             s.refresh()
         self.init_row.refresh()

@@ -37,29 +37,40 @@ def check_literal_set(lits: Iterable[Literal], where: str, env: Mapping[str, str
         if a.predicate == "on":
             x, y = a.args
             if x in env and types.is_a(env[x], "position"):
-                raise EditError(f"A position can't be on something else: {x.lstrip('?')} is a position. "
-                                f"Choose an object as the first element, or change the type of {x.lstrip('?')}")
+                raise EditError(
+                    f"A position can't be on something else: {x.lstrip('?')} is a position. "
+                    f"Choose an object as the first element, or change the type of {x.lstrip('?')}"
+                )
             if x == y:
-                raise EditError(f"An element can't be set on himself: {_show(Literal(a))}. "
-                                "Choose two different elements")
+                raise EditError(
+                    f"An element can't be set on himself: {_show(Literal(a))}. Choose two different elements"
+                )
     on = [a for a in pos if a.predicate == "on"]
     for i, a in enumerate(on):
-        for b in on[i + 1:]:
+        for b in on[i + 1 :]:
             if a.args[1] == b.args[1] and a.args[0] != b.args[0]:
-                raise EditError(f"You can't place two objects on one position, see : {_show(Literal(a))}, "
-                                f"{_show(Literal(b))}. Remove one of them")
+                raise EditError(
+                    f"You can't place two objects on one position, see : {_show(Literal(a))}, "
+                    f"{_show(Literal(b))}. Remove one of them"
+                )
             if a.args[0] == b.args[0] and a.args[1] != b.args[1]:
-                raise EditError(f"One object can't be on two positions, see : {_show(Literal(a))}, "
-                                f"{_show(Literal(b))}. Remove one of them")
+                raise EditError(
+                    f"One object can't be on two positions, see : {_show(Literal(a))}, "
+                    f"{_show(Literal(b))}. Remove one of them"
+                )
     for c in (a for a in pos if a.predicate == "clear"):
         for a in on:
             if a.args[1] == c.args[0]:
-                raise EditError("It is not possible to be clear and to have something on it at the same time, "
-                                f"see : {_show(Literal(c))}, {_show(Literal(a))}. Remove one of them")
+                raise EditError(
+                    "It is not possible to be clear and to have something on it at the same time, "
+                    f"see : {_show(Literal(c))}, {_show(Literal(a))}. Remove one of them"
+                )
     for l in lits:
         if l.positive and l.negate() in lits:
-            raise EditError(f"'{_show(l)}' and '{_show(l.negate())}' are both {where}s and contradict each "
-                            "other. Remove one of them")
+            raise EditError(
+                f"'{_show(l)}' and '{_show(l.negate())}' are both {where}s and contradict each "
+                "other. Remove one of them"
+            )
 
 
 def effect_literals(schema: ActionSchema) -> set[Literal]:
@@ -67,8 +78,9 @@ def effect_literals(schema: ActionSchema) -> set[Literal]:
     return {Literal(a) for a in schema.add_effects} | {Literal(a, False) for a in schema.del_effects}
 
 
-def validate_action(action: TaughtAction, types: TypeHierarchy,
-                    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> None:
+def validate_action(
+    action: TaughtAction, types: TypeHierarchy, predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES
+) -> None:
     """Every rule over a whole action: the A.2 rules, then signatures, then program references."""
     s = action.schema
     env = {p.var: p.type for p in s.parameters}
@@ -81,8 +93,10 @@ def validate_action(action: TaughtAction, types: TypeHierarchy,
     names = {p.name for p in s.parameters}
     for r in action.program.references():
         if r not in names:
-            raise EditError(f"the program moves relative to {r!r}, which is not a parameter; keep a parameter "
-                            f"named {r!r} or re-save that pose relative to one of {sorted(names)}")
+            raise EditError(
+                f"the program moves relative to {r!r}, which is not a parameter; keep a parameter "
+                f"named {r!r} or re-save that pose relative to one of {sorted(names)}"
+            )
     try:
         action.program.validate()
     except ValueError as e:
@@ -94,30 +108,45 @@ def _checked(new: TaughtAction, types: TypeHierarchy, predicates: Mapping[str, P
     return new
 
 
-def make_literal(predicate: str, args: Sequence[str], positive: bool, schema: ActionSchema,
-                 predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> Literal:
+def make_literal(
+    predicate: str,
+    args: Sequence[str],
+    positive: bool,
+    schema: ActionSchema,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+) -> Literal:
     """A literal over parameter names (with or without '?'), or EditError if incomplete/unknown."""
     sig = predicates.get(predicate)
     if sig is None:
-        raise EditError(f"Complete your new predicate before adding it: {predicate!r} is not a predicate; "
-                        f"choose one of {sorted(predicates)}")
+        raise EditError(
+            f"Complete your new predicate before adding it: {predicate!r} is not a predicate; "
+            f"choose one of {sorted(predicates)}"
+        )
     args = [a for a in args if a]
     if len(args) != sig.arity:
-        raise EditError(f"Complete your new predicate before adding it: '{predicate}' needs {sig.arity} "
-                        f"element(s), {len(args)} given")
+        raise EditError(
+            f"Complete your new predicate before adding it: '{predicate}' needs {sig.arity} "
+            f"element(s), {len(args)} given"
+        )
     names = {p.name for p in schema.parameters}
     out = []
     for a in args:
         n = a.lstrip("?")
         if n not in names:
-            raise EditError(f"{n!r} is not a parameter of {schema.name}; use one of {sorted(names)}"
-                            f"{_naming_hint(names)}")
+            raise EditError(
+                f"{n!r} is not a parameter of {schema.name}; use one of {sorted(names)}{_naming_hint(names)}"
+            )
         out.append("?" + n)
     return Literal(Atom(predicate, tuple(out)), positive)
 
 
-def add_literal(action: TaughtAction, where: str, lit: Literal, types: TypeHierarchy,
-                predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> TaughtAction:
+def add_literal(
+    action: TaughtAction,
+    where: str,
+    lit: Literal,
+    types: TypeHierarchy,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+) -> TaughtAction:
     """Add a precondition, or an effect (positive → add effect, negative → delete effect)."""
     s = action.schema
     if where not in WHERE:
@@ -130,15 +159,24 @@ def add_literal(action: TaughtAction, where: str, lit: Literal, types: TypeHiera
         if lit in effect_literals(s):
             raise EditError(f"This effect exists already: {_show(lit)}")
         if lit.negate() in effect_literals(s):
-            raise EditError(f"The effect '{_show(lit.negate())}' already says the opposite; "
-                            f"remove it before adding '{_show(lit)}'")
-        s = (replace(s, add_effects=s.add_effects | {lit.atom}) if lit.positive
-             else replace(s, del_effects=s.del_effects | {lit.atom}))
+            raise EditError(
+                f"The effect '{_show(lit.negate())}' already says the opposite; remove it before adding '{_show(lit)}'"
+            )
+        s = (
+            replace(s, add_effects=s.add_effects | {lit.atom})
+            if lit.positive
+            else replace(s, del_effects=s.del_effects | {lit.atom})
+        )
     return _checked(replace(action, schema=s), types, predicates)
 
 
-def remove_literal(action: TaughtAction, where: str, lit: Literal, types: TypeHierarchy,
-                   predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> TaughtAction:
+def remove_literal(
+    action: TaughtAction,
+    where: str,
+    lit: Literal,
+    types: TypeHierarchy,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+) -> TaughtAction:
     s = action.schema
     if where == "precondition":
         if lit not in s.preconditions:
@@ -147,8 +185,11 @@ def remove_literal(action: TaughtAction, where: str, lit: Literal, types: TypeHi
     elif where == "effect":
         if lit not in effect_literals(s):
             raise EditError(f"'{_show(lit)}' is not an effect of {s.name}; nothing to remove")
-        s = (replace(s, add_effects=s.add_effects - {lit.atom}) if lit.positive
-             else replace(s, del_effects=s.del_effects - {lit.atom}))
+        s = (
+            replace(s, add_effects=s.add_effects - {lit.atom})
+            if lit.positive
+            else replace(s, del_effects=s.del_effects - {lit.atom})
+        )
     else:
         raise EditError(f"where: {where!r}; use 'precondition' or 'effect'")
     return _checked(replace(action, schema=s), types, predicates)
@@ -158,21 +199,30 @@ def _param(schema: ActionSchema, name: str) -> Parameter:
     for p in schema.parameters:
         if p.name.lower() == name.lstrip("?").lower():
             return p
-    raise EditError(f"{name!r} is not a parameter of {schema.name}; use one of "
-                    f"{[p.name for p in schema.parameters]}{_naming_hint({p.name for p in schema.parameters})}")
+    raise EditError(
+        f"{name!r} is not a parameter of {schema.name}; use one of "
+        f"{[p.name for p in schema.parameters]}{_naming_hint({p.name for p in schema.parameters})}"
+    )
 
 
 def _naming_hint(names: set[str]) -> str:
     """Why the parameters may not be the expected obj/from/to: said where a user meets it."""
     if "obj" in names:
         return ""
-    return (" (no 'obj' parameter: inference could not tell which one object the demonstration moved, "
-            "so it named every parameter after its type; was another object pushed, or the result not "
-            "seen on its support? Demonstrate again, or use these names)")
+    return (
+        " (no 'obj' parameter: inference could not tell which one object the demonstration moved, "
+        "so it named every parameter after its type; was another object pushed, or the result not "
+        "seen on its support? Demonstrate again, or use these names)"
+    )
 
 
-def change_type(action: TaughtAction, param: str, new_type: str, types: TypeHierarchy,
-                predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> TaughtAction:
+def change_type(
+    action: TaughtAction,
+    param: str,
+    new_type: str,
+    types: TypeHierarchy,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+) -> TaughtAction:
     """Generalise (or specialise) a parameter: e.g. BASE → OBJECT lets the action move any object."""
     p = _param(action.schema, param)
     if new_type not in types.parents:
@@ -189,8 +239,13 @@ def _rename_atom(a: Atom, old: str, new: str) -> Atom:
     return Atom(a.predicate, tuple("?" + new if x == "?" + old else x for x in a.args))
 
 
-def rename_parameter(action: TaughtAction, old: str, new: str, types: TypeHierarchy,
-                     predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES) -> TaughtAction:
+def rename_parameter(
+    action: TaughtAction,
+    old: str,
+    new: str,
+    types: TypeHierarchy,
+    predicates: Mapping[str, PredicateSig] = DEFAULT_PREDICATES,
+) -> TaughtAction:
     """Rename a parameter in the schema and in the program's landmark references."""
     p = _param(action.schema, old)
     try:
@@ -200,10 +255,13 @@ def rename_parameter(action: TaughtAction, old: str, new: str, types: TypeHierar
     if any(q.name.lower() == new.lower() and q != p for q in action.schema.parameters):
         raise EditError(f"{new} already exists. Please choose a different name.")
     s = action.schema
-    s = replace(s, parameters=tuple(replace(q, name=new) if q == p else q for q in s.parameters),
-                preconditions=frozenset(Literal(_rename_atom(l.atom, p.name, new), l.positive) for l in s.preconditions),
-                add_effects=frozenset(_rename_atom(a, p.name, new) for a in s.add_effects),
-                del_effects=frozenset(_rename_atom(a, p.name, new) for a in s.del_effects))
+    s = replace(
+        s,
+        parameters=tuple(replace(q, name=new) if q == p else q for q in s.parameters),
+        preconditions=frozenset(Literal(_rename_atom(l.atom, p.name, new), l.positive) for l in s.preconditions),
+        add_effects=frozenset(_rename_atom(a, p.name, new) for a in s.add_effects),
+        del_effects=frozenset(_rename_atom(a, p.name, new) for a in s.del_effects),
+    )
     return _checked(TaughtAction(s, action.program.rename_references({p.name: new})), types, predicates)
 
 

@@ -76,8 +76,9 @@ def diff(before: State, after: State) -> tuple[set[Literal], set[Atom], set[Atom
     return pre, add, dele
 
 
-def _order(pre: Iterable[Literal], add: Iterable[Atom], dele: Iterable[Atom], extra: Iterable[str],
-           mv: list[Move]) -> list[str]:
+def _order(
+    pre: Iterable[Literal], add: Iterable[Atom], dele: Iterable[Atom], extra: Iterable[str], mv: list[Move]
+) -> list[str]:
     """Parameters in a stable, readable order: moved object, from, to, then the rest."""
     order: list[str] = []
 
@@ -120,8 +121,9 @@ def friendly_names(objects: list[str], types: Mapping[str, str], mv: list[Move])
     return names
 
 
-def infer_schema(name: str, before: State, after: State, types: TypeHierarchy,
-                 program: Optional[Program] = None) -> tuple[ActionSchema, dict[str, str]]:
+def infer_schema(
+    name: str, before: State, after: State, types: TypeHierarchy, program: Optional[Program] = None
+) -> tuple[ActionSchema, dict[str, str]]:
     """The schema of a demonstration, and the mapping object name → parameter name.
 
     Raises :class:`InferenceError` when the two states are identical (nothing was shown).
@@ -129,16 +131,20 @@ def infer_schema(name: str, before: State, after: State, types: TypeHierarchy,
     check_name(name, "action name")
     pre, add, dele = diff(before, after)
     if not add and not dele:
-        raise InferenceError("the world looks the same before and after the demonstration: no effect "
-                             "was detected. Check that the object really moved (at least 7 cm onto "
-                             "another position), or add the effects by hand")
+        raise InferenceError(
+            "the world looks the same before and after the demonstration: no effect "
+            "was detected. Check that the object really moved (at least 7 cm onto "
+            "another position), or add the effects by hand"
+        )
     mv = moves(before, after)
     refs = program.references() if program else []
     objtypes = {**after.objects, **before.objects}
     unknown = [r for r in refs if r not in objtypes]
     if unknown:
-        raise InferenceError(f"the program refers to landmark(s) {unknown} that perception did not report; "
-                             "re-save those poses relative to a detected landmark or the robot base")
+        raise InferenceError(
+            f"the program refers to landmark(s) {unknown} that perception did not report; "
+            "re-save those poses relative to a detected landmark or the robot base"
+        )
     order = _order(pre, add, dele, refs, mv)
     for o in order:
         types.check(objtypes[o], f"type of {o}")
@@ -147,9 +153,13 @@ def infer_schema(name: str, before: State, after: State, types: TypeHierarchy,
     def v(a: Atom) -> Atom:
         return Atom(a.predicate, tuple("?" + alias[x] for x in a.args))
 
-    schema = ActionSchema(name, tuple(Parameter(alias[o], objtypes[o]) for o in order),
-                          frozenset(Literal(v(l.atom), l.positive) for l in pre),
-                          frozenset(v(a) for a in add), frozenset(v(a) for a in dele))
+    schema = ActionSchema(
+        name,
+        tuple(Parameter(alias[o], objtypes[o]) for o in order),
+        frozenset(Literal(v(l.atom), l.positive) for l in pre),
+        frozenset(v(a) for a in add),
+        frozenset(v(a) for a in dele),
+    )
     return schema, alias
 
 

@@ -107,7 +107,7 @@ class Program:
                 out.append(s.reference)
         return out
 
-    def append(self, step: Step) -> "Program":
+    def append(self, step: Step) -> Program:
         """Add a step; a place pose (see :func:`~iropro_baxter.core.poses.carry_anchor`) loses the held
         object's height."""
         if isinstance(step, PoseKeyframe):
@@ -117,10 +117,12 @@ class Program:
                 step = replace(step, pose=((x, y, z - held[1]), q))
         return replace(self, steps=self.steps + (step,))
 
-    def rename_references(self, mapping: Mapping[str, str]) -> "Program":
+    def rename_references(self, mapping: Mapping[str, str]) -> Program:
         """Replace landmark names (e.g. demo landmark ``base1`` → parameter ``obj``)."""
-        steps = tuple(replace(s, reference=mapping.get(s.reference, s.reference))
-                      if isinstance(s, PoseKeyframe) else s for s in self.steps)
+        steps = tuple(
+            replace(s, reference=mapping.get(s.reference, s.reference)) if isinstance(s, PoseKeyframe) else s
+            for s in self.steps
+        )
         return replace(self, steps=steps)
 
     def validate(self) -> None:

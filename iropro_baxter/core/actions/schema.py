@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 from ..names import check_name
-from ..world import Atom, Literal, PredicateSig, State, TypeHierarchy, WorldError, DEFAULT_PREDICATES
+from ..world import DEFAULT_PREDICATES, Atom, Literal, PredicateSig, State, TypeHierarchy, WorldError
 
 
 @dataclass(frozen=True)
@@ -52,12 +52,15 @@ class ActionSchema:
         env = {p.var: p.type for p in self.parameters}
         from ..world import check_atom
 
-        for where, atoms in (("precondition", [l.atom for l in self.preconditions]),
-                             ("add effect", list(self.add_effects)), ("delete effect", list(self.del_effects))):
+        for where, atoms in (
+            ("precondition", [l.atom for l in self.preconditions]),
+            ("add effect", list(self.add_effects)),
+            ("delete effect", list(self.del_effects)),
+        ):
             for a in atoms:
                 check_atom(a, env, types, predicates, f"{self.name} {where} {a}")
 
-    def ground(self, binding: Mapping[str, str]) -> "GroundAction":
+    def ground(self, binding: Mapping[str, str]) -> GroundAction:
         """Bind parameters (by name, without '?') to objects."""
         missing = [p.name for p in self.parameters if p.name not in binding]
         if missing:
@@ -67,9 +70,13 @@ class ActionSchema:
         def g(a: Atom) -> Atom:
             return Atom(a.predicate, tuple(sub.get(x, x) for x in a.args))
 
-        return GroundAction(self.name, tuple(binding[p.name] for p in self.parameters),
-                            frozenset(Literal(g(l.atom), l.positive) for l in self.preconditions),
-                            frozenset(g(a) for a in self.add_effects), frozenset(g(a) for a in self.del_effects))
+        return GroundAction(
+            self.name,
+            tuple(binding[p.name] for p in self.parameters),
+            frozenset(Literal(g(l.atom), l.positive) for l in self.preconditions),
+            frozenset(g(a) for a in self.add_effects),
+            frozenset(g(a) for a in self.del_effects),
+        )
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,15 @@ if TYPE_CHECKING:
 
 def export_domain(lib: Library, name: str) -> dict[str, Any]:
     d = lib.domain(name)
-    return {"format": S.FORMAT, "version": S.FORMAT_VERSION, "name": d.name,
-            "types": S.types_json(d.types), "predicates": S.predicates_json(d.predicates),
-            "actions": [S.action_json(a) for a in lib.actions(name)],
-            "problems": [S.problem_json(p) for p in lib.problems(name)]}
+    return {
+        "format": S.FORMAT,
+        "version": S.FORMAT_VERSION,
+        "name": d.name,
+        "types": S.types_json(d.types),
+        "predicates": S.predicates_json(d.predicates),
+        "actions": [S.action_json(a) for a in lib.actions(name)],
+        "problems": [S.problem_json(p) for p in lib.problems(name)],
+    }
 
 
 def parse_domain_document(doc: Any) -> dict[str, Any]:
@@ -33,13 +38,16 @@ def parse_domain_document(doc: Any) -> dict[str, Any]:
         raise S.FormatError(f"format: {fmt!r} is not an exported iRoPro domain (expected {S.FORMAT!r})")
     version = S._get(doc, "version", int, "")
     if version > S.FORMAT_VERSION:
-        raise S.FormatError(f"version: {version} is newer than this program reads ({S.FORMAT_VERSION}); "
-                            "upgrade iropro_baxter")
-    return {"name": S._get(doc, "name", str, ""),
-            "types": S.types_from(S._get(doc, "types", dict, ""), "types"),
-            "predicates": S.predicates_from(S._get(doc, "predicates", dict, ""), "predicates"),
-            "actions": S._list(doc, "actions", "", S.action_from),
-            "problems": S._list(doc, "problems", "", S.problem_from) if "problems" in doc else []}
+        raise S.FormatError(
+            f"version: {version} is newer than this program reads ({S.FORMAT_VERSION}); upgrade iropro_baxter"
+        )
+    return {
+        "name": S._get(doc, "name", str, ""),
+        "types": S.types_from(S._get(doc, "types", dict, ""), "types"),
+        "predicates": S.predicates_from(S._get(doc, "predicates", dict, ""), "predicates"),
+        "actions": S._list(doc, "actions", "", S.action_from),
+        "problems": S._list(doc, "problems", "", S.problem_from) if "problems" in doc else [],
+    }
 
 
 def import_domain(lib: Library, doc: Any, name: Optional[str] = None) -> str:

@@ -36,14 +36,20 @@ def _get(d: Any, key: str, typ: type | tuple[type, ...], path: str) -> Any:
         typ = (int, float)
     if not isinstance(v, typ) or (isinstance(v, bool) and typ is not bool):
         want = typ.__name__ if isinstance(typ, type) else "/".join(t.__name__ for t in typ)
-        raise FormatError(f"{path}.{key}: expected {want}, got {type(v).__name__}" if path else
-                          f"{key}: expected {want}, got {type(v).__name__}")
+        raise FormatError(
+            f"{path}.{key}: expected {want}, got {type(v).__name__}"
+            if path
+            else f"{key}: expected {want}, got {type(v).__name__}"
+        )
     return v
 
 
 def _nums(v: Any, n: int, path: str) -> tuple[float, ...]:
-    if not isinstance(v, list) or len(v) != n or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                         for x in v):
+    if (
+        not isinstance(v, list)
+        or len(v) != n
+        or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    ):
         raise FormatError(f"{path}: expected a list of {n} numbers, got {v!r:.60}")
     return tuple(float(x) for x in v)
 
@@ -101,8 +107,9 @@ def types_json(t: TypeHierarchy) -> dict[str, str | None]:
 
 
 def types_from(v: Any, path: str) -> TypeHierarchy:
-    if not isinstance(v, dict) or not all(isinstance(k, str) and (p is None or isinstance(p, str))
-                                          for k, p in v.items()):
+    if not isinstance(v, dict) or not all(
+        isinstance(k, str) and (p is None or isinstance(p, str)) for k, p in v.items()
+    ):
         raise FormatError(f"{path}: expected an object of type → parent (null for the root)")
     return TypeHierarchy(dict(v))
 
@@ -118,24 +125,35 @@ def predicates_from(v: Any, path: str) -> dict[str, PredicateSig]:
 
 
 def schema_json(s: ActionSchema) -> dict[str, Any]:
-    return {"name": s.name, "parameters": [{"name": p.name, "type": p.type} for p in s.parameters],
-            "preconditions": [literal_json(l) for l in sorted(s.preconditions)],
-            "add_effects": [atom_json(a) for a in sorted(s.add_effects)],
-            "del_effects": [atom_json(a) for a in sorted(s.del_effects)]}
+    return {
+        "name": s.name,
+        "parameters": [{"name": p.name, "type": p.type} for p in s.parameters],
+        "preconditions": [literal_json(l) for l in sorted(s.preconditions)],
+        "add_effects": [atom_json(a) for a in sorted(s.add_effects)],
+        "del_effects": [atom_json(a) for a in sorted(s.del_effects)],
+    }
 
 
 def schema_from(v: Any, path: str) -> ActionSchema:
     params = _list(v, "parameters", path, lambda p, pp: Parameter(_get(p, "name", str, pp), _get(p, "type", str, pp)))
-    return ActionSchema(_get(v, "name", str, path), tuple(params),
-                        frozenset(_list(v, "preconditions", path, literal_from)),
-                        frozenset(_list(v, "add_effects", path, atom_from)),
-                        frozenset(_list(v, "del_effects", path, atom_from)))
+    return ActionSchema(
+        _get(v, "name", str, path),
+        tuple(params),
+        frozenset(_list(v, "preconditions", path, literal_from)),
+        frozenset(_list(v, "add_effects", path, atom_from)),
+        frozenset(_list(v, "del_effects", path, atom_from)),
+    )
 
 
 def step_json(s: Step) -> dict[str, Any]:
     if isinstance(s, PoseKeyframe):
-        return {"kind": "pose", "reference": s.reference, "position": list(s.pose[0]),
-                "orientation": list(s.pose[1]), "seed": dict(s.seed)}
+        return {
+            "kind": "pose",
+            "reference": s.reference,
+            "position": list(s.pose[0]),
+            "orientation": list(s.pose[1]),
+            "seed": dict(s.seed),
+        }
     if isinstance(s, GripperStep):
         return {"kind": "gripper", "close": s.close}
     return {"kind": "joints", "joints": dict(s.joints), "duration": s.duration}
@@ -144,15 +162,20 @@ def step_json(s: Step) -> dict[str, Any]:
 def step_from(v: Any, path: str) -> Step:
     kind = _get(v, "kind", str, path)
     if kind == "pose":
-        return PoseKeyframe(_get(v, "reference", str, path),
-                            (_nums(v.get("position"), 3, path + ".position"),  # type: ignore[arg-type]
-                             _nums(v.get("orientation"), 4, path + ".orientation")),
-                            _joints(v.get("seed", {}), path + ".seed"))
+        return PoseKeyframe(
+            _get(v, "reference", str, path),
+            (
+                _nums(v.get("position"), 3, path + ".position"),  # type: ignore[arg-type]
+                _nums(v.get("orientation"), 4, path + ".orientation"),
+            ),
+            _joints(v.get("seed", {}), path + ".seed"),
+        )
     if kind == "gripper":
         return GripperStep(_get(v, "close", bool, path))
     if kind == "joints":
-        return JointKeyframe(_joints(_get(v, "joints", dict, path), path + ".joints"),
-                             float(_get(v, "duration", float, path)))
+        return JointKeyframe(
+            _joints(_get(v, "joints", dict, path), path + ".joints"), float(_get(v, "duration", float, path))
+        )
     raise FormatError(f"{path}.kind: {kind!r} is not a step kind; use pose, gripper or joints")
 
 
@@ -169,8 +192,10 @@ def action_json(a: TaughtAction) -> dict[str, Any]:
 
 
 def action_from(v: Any, path: str) -> TaughtAction:
-    return TaughtAction(schema_from(_get(v, "schema", dict, path), path + ".schema"),
-                        program_from(_get(v, "program", dict, path), path + ".program"))
+    return TaughtAction(
+        schema_from(_get(v, "schema", dict, path), path + ".schema"),
+        program_from(_get(v, "program", dict, path), path + ".program"),
+    )
 
 
 def problem_json(p: Problem) -> dict[str, Any]:
@@ -178,8 +203,11 @@ def problem_json(p: Problem) -> dict[str, Any]:
 
 
 def problem_from(v: Any, path: str) -> Problem:
-    return Problem(_get(v, "name", str, path), state_from(_get(v, "init", dict, path), path + ".init"),
-                   frozenset(_list(v, "goals", path, literal_from)))
+    return Problem(
+        _get(v, "name", str, path),
+        state_from(_get(v, "init", dict, path), path + ".init"),
+        frozenset(_list(v, "goals", path, literal_from)),
+    )
 
 
 def dumps(v: Any) -> str:
@@ -189,12 +217,15 @@ def dumps(v: Any) -> str:
 def loads_limited(text: str | bytes, what: str = "document") -> Any:
     """Parse JSON no larger than :data:`MAX_IMPORT_BYTES`; errors name the line."""
     if len(text) > MAX_IMPORT_BYTES:
-        raise FormatError(f"{what}: {len(text)} bytes is larger than the {MAX_IMPORT_BYTES}-byte limit; "
-                          "is this really an exported iRoPro domain?")
+        raise FormatError(
+            f"{what}: {len(text)} bytes is larger than the {MAX_IMPORT_BYTES}-byte limit; "
+            "is this really an exported iRoPro domain?"
+        )
     try:
         return json.loads(text)
     except (ValueError, UnicodeDecodeError) as e:
         raise FormatError(f"{what}: not valid JSON ({e})") from None
     except RecursionError:
-        raise FormatError(f"{what}: lists or objects are nested too deeply to be an exported iRoPro domain; "
-                          "export the domain again") from None
+        raise FormatError(
+            f"{what}: lists or objects are nested too deeply to be an exported iRoPro domain; export the domain again"
+        ) from None

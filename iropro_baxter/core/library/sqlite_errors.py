@@ -37,10 +37,17 @@ def code_of(e: sqlite3.Error) -> int:
     if isinstance(code, int):
         return code & 0xFF
     text = str(e).lower()
-    for words, c in (("locked", SQLITE_BUSY), ("busy", SQLITE_BUSY), ("readonly", SQLITE_READONLY),
-                     ("read-only", SQLITE_READONLY), ("disk is full", SQLITE_FULL), ("disk i/o", SQLITE_IOERR),
-                     ("not a database", SQLITE_NOTADB), ("malformed", SQLITE_CORRUPT),
-                     ("unable to open", SQLITE_CANTOPEN)):
+    for words, c in (
+        ("locked", SQLITE_BUSY),
+        ("busy", SQLITE_BUSY),
+        ("readonly", SQLITE_READONLY),
+        ("read-only", SQLITE_READONLY),
+        ("disk is full", SQLITE_FULL),
+        ("disk i/o", SQLITE_IOERR),
+        ("not a database", SQLITE_NOTADB),
+        ("malformed", SQLITE_CORRUPT),
+        ("unable to open", SQLITE_CANTOPEN),
+    ):
         if words in text:
             return c
     return 0
@@ -69,25 +76,34 @@ def describe(e: sqlite3.Error, path: Path, busy_timeout: float, opening: bool = 
     """One message for a failed library operation: what happened, nothing changed, what to do."""
     code = code_of(e)
     if code in (SQLITE_BUSY, SQLITE_LOCKED):
-        return (f"the library {path} is busy: another program (or another iRoPro window) has been writing to it "
-                f"for more than {busy_timeout:g} s; nothing was changed. Try again, or close the other program")
+        return (
+            f"the library {path} is busy: another program (or another iRoPro window) has been writing to it "
+            f"for more than {busy_timeout:g} s; nothing was changed. Try again, or close the other program"
+        )
     if code == SQLITE_FULL:
-        return (f"the disk holding the library {path} is full; nothing was changed. Free some disk space and "
-                "try again")
+        return f"the disk holding the library {path} is full; nothing was changed. Free some disk space and try again"
     ro = read_only_reason(path)
     if code in (SQLITE_READONLY, SQLITE_PERM) or (ro and code in (SQLITE_CANTOPEN, SQLITE_IOERR)):
-        return (f"the library {path} cannot be written ({ro or 'the file is read-only'}); nothing was changed. "
-                "iRoPro saves every edit in its library: copy the file to a folder you can write, or fix its "
-                "permissions")
+        return (
+            f"the library {path} cannot be written ({ro or 'the file is read-only'}); nothing was changed. "
+            "iRoPro saves every edit in its library: copy the file to a folder you can write, or fix its "
+            "permissions"
+        )
     if code == SQLITE_IOERR:
-        return (f"the library {path} could not be read or written (disk I/O error: {e}); nothing was changed. "
-                "Check the disk, or restore a backup to another disk")
+        return (
+            f"the library {path} could not be read or written (disk I/O error: {e}); nothing was changed. "
+            "Check the disk, or restore a backup to another disk"
+        )
     if code == SQLITE_CANTOPEN:
-        return (f"{path}: cannot open the library ({e}); choose a file you can write, in an existing folder "
-                "(not a folder itself)")
+        return (
+            f"{path}: cannot open the library ({e}); choose a file you can write, in an existing folder "
+            "(not a folder itself)"
+        )
     if opening or code in (SQLITE_NOTADB, SQLITE_CORRUPT):
-        return (f"{path} is not an iRoPro library: it is not a readable SQLite database ({e}). Choose another "
-                "file, or move this one away to start a new library")
+        return (
+            f"{path} is not an iRoPro library: it is not a readable SQLite database ({e}). Choose another "
+            "file, or move this one away to start a new library"
+        )
     return f"the library {path} failed ({type(e).__name__}: {e}); nothing was changed. Try again"
 
 
@@ -97,6 +113,7 @@ def translated(method: F) -> F:
     A call made inside an open transaction (one operation calling another) is left alone: the
     outermost call owns the transaction, so it alone rolls back, retries and translates.
     """
+
     @functools.wraps(method)
     def wrapper(self: Any, *args: Any, **kw: Any) -> Any:
         from .store import LibraryError

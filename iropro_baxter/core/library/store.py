@@ -94,8 +94,9 @@ class Library:
         db = self._db
         ok = db.execute("PRAGMA quick_check").fetchone()[0]
         if ok != "ok":
-            raise LibraryError(f"{self.path}: the database is damaged ({ok}); restore a backup or export "
-                               "what can be read")
+            raise LibraryError(
+                f"{self.path}: the database is damaged ({ok}); restore a backup or export what can be read"
+            )
         if not self._tables():
             self._create()
         # Checked before any PRAGMA that writes (journal_mode=WAL rewrites the file header), so a
@@ -103,17 +104,23 @@ class Library:
         tables = self._tables()
         if "schema_version" not in tables:
             shown = sorted(tables)[:10]
-            raise LibraryError(f"{self.path} is an SQLite database but not an iRoPro library (no schema_version "
-                               f"table; it has {shown}). Choose another file")
+            raise LibraryError(
+                f"{self.path} is an SQLite database but not an iRoPro library (no schema_version "
+                f"table; it has {shown}). Choose another file"
+            )
         version = self._stored_version()
         if version > SCHEMA_VERSION:
-            raise LibraryError(f"{self.path} was written by a newer iropro_baxter (library schema {version}, "
-                               f"this program knows up to {SCHEMA_VERSION}); upgrade iropro_baxter")
+            raise LibraryError(
+                f"{self.path} was written by a newer iropro_baxter (library schema {version}, "
+                f"this program knows up to {SCHEMA_VERSION}); upgrade iropro_baxter"
+            )
         missing = [v for v in range(version, SCHEMA_VERSION) if v not in MIGRATIONS]
         if missing:
-            raise LibraryError(f"{self.path}: no migration from library schema {missing[0]} to {missing[0] + 1}, "
-                               f"so schema {version} cannot be upgraded; the file is damaged or was not written by "
-                               "iRoPro. Choose another file, or restore a backup")
+            raise LibraryError(
+                f"{self.path}: no migration from library schema {missing[0]} to {missing[0] + 1}, "
+                f"so schema {version} cannot be upgraded; the file is damaged or was not written by "
+                "iRoPro. Choose another file, or restore a backup"
+            )
         self._pragmas()
         if version < SCHEMA_VERSION:
             self._migrate(version)
@@ -138,9 +145,11 @@ class Library:
         value = rows[0][0] if len(rows) == 1 else None
         if not isinstance(value, int) or isinstance(value, bool) or value < 0:
             found = f"{len(rows)} rows" if len(rows) != 1 else f"{value!r}"[:40]
-            raise LibraryError(f"{self.path}: its schema_version table holds {found} instead of one version number; "
-                               "the file is damaged or was not written by iRoPro. Choose another file, or restore a "
-                               "backup")
+            raise LibraryError(
+                f"{self.path}: its schema_version table holds {found} instead of one version number; "
+                "the file is damaged or was not written by iRoPro. Choose another file, or restore a "
+                "backup"
+            )
         return value
 
     def _pragmas(self) -> None:
@@ -203,17 +212,24 @@ class Library:
         return [r[0] for r in self._db.execute("SELECT name FROM domains ORDER BY name COLLATE NOCASE")]
 
     @translated
-    def create_domain(self, name: str, types: Optional[TypeHierarchy] = None,
-                      predicates: Optional[dict] = None) -> None:
+    def create_domain(
+        self, name: str, types: Optional[TypeHierarchy] = None, predicates: Optional[dict] = None
+    ) -> None:
         _named(name, "domain name")
         types = types or TypeHierarchy()
         _check_predicates(predicates or DEFAULT_PREDICATES, types)
         with self.transaction() as db:
             if db.execute("SELECT 1 FROM domains WHERE name = ?", (name,)).fetchone():
                 raise LibraryError(f"{name} already exists. Please choose a different name.")
-            db.execute("INSERT INTO domains (name, types, predicates, updated) VALUES (?, ?, ?, ?)",
-                       (name, S.dumps(S.types_json(types)),
-                        S.dumps(S.predicates_json(predicates or DEFAULT_PREDICATES)), time.time()))
+            db.execute(
+                "INSERT INTO domains (name, types, predicates, updated) VALUES (?, ?, ?, ?)",
+                (
+                    name,
+                    S.dumps(S.types_json(types)),
+                    S.dumps(S.predicates_json(predicates or DEFAULT_PREDICATES)),
+                    time.time(),
+                ),
+            )
 
     @translated
     def delete_domain(self, name: str) -> None:
@@ -226,23 +242,30 @@ class Library:
         row = self._db.execute("SELECT name, types, predicates FROM domains WHERE name = ?", (name,)).fetchone()
         if row is None:
             raise LibraryError(f"no domain {name!r}; domains: {self.domains()}")
-        return Domain(row[0], S.types_from(_json(row[1]), "types"), S.predicates_from(_json(row[2]), "predicates"),
-                      tuple(a.schema for a in self.actions(name)))
+        return Domain(
+            row[0],
+            S.types_from(_json(row[1]), "types"),
+            S.predicates_from(_json(row[2]), "predicates"),
+            tuple(a.schema for a in self.actions(name)),
+        )
 
     # ------------------------------------------------------------------ actions
     @translated
     def actions(self, domain: str) -> list[TaughtAction]:
-        rows = self._db.execute("SELECT schema, program FROM actions WHERE domain_id = ? ORDER BY id",
-                                (self._domain_id(domain),))
+        rows = self._db.execute(
+            "SELECT schema, program FROM actions WHERE domain_id = ? ORDER BY id", (self._domain_id(domain),)
+        )
         return [_action(r) for r in rows]
 
     @translated
     def action(self, domain: str, name: str) -> TaughtAction:
-        row = self._db.execute("SELECT schema, program FROM actions WHERE domain_id = ? AND name = ?",
-                               (self._domain_id(domain), name)).fetchone()
+        row = self._db.execute(
+            "SELECT schema, program FROM actions WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name)
+        ).fetchone()
         if row is None:
-            raise LibraryError(f"domain {domain!r} has no action {name!r}; actions: "
-                               f"{[a.name for a in self.actions(domain)]}")
+            raise LibraryError(
+                f"domain {domain!r} has no action {name!r}; actions: {[a.name for a in self.actions(domain)]}"
+            )
         return _action(row)
 
     @translated
@@ -251,16 +274,19 @@ class Library:
         with self.transaction() as db:
             did = self._domain_id(domain)
             validate_action(action, self.domain(domain).types, self.domain(domain).predicates)
-            exists = db.execute("SELECT id FROM actions WHERE domain_id = ? AND name = ?",
-                                (did, action.name)).fetchone()
+            exists = db.execute(
+                "SELECT id FROM actions WHERE domain_id = ? AND name = ?", (did, action.name)
+            ).fetchone()
             if exists and not replace:
                 raise EditError(f"{action.name} already exists. Please choose a different name.")
             args = (S.dumps(S.schema_json(action.schema)), S.dumps(S.program_json(action.program)), time.time())
             if exists:
                 db.execute("UPDATE actions SET schema = ?, program = ?, updated = ? WHERE id = ?", args + (exists[0],))
             else:
-                db.execute("INSERT INTO actions (domain_id, name, schema, program, updated) VALUES (?, ?, ?, ?, ?)",
-                           (did, action.name) + args)
+                db.execute(
+                    "INSERT INTO actions (domain_id, name, schema, program, updated) VALUES (?, ?, ?, ?, ?)",
+                    (did, action.name) + args,
+                )
         return action
 
     @translated
@@ -275,13 +301,22 @@ class Library:
             d = self.domain(domain)
             validate_action(new, d.types, d.predicates)
             did = self._domain_id(domain)
-            if new.name.lower() != old.name.lower() and db.execute(
-                    "SELECT 1 FROM actions WHERE domain_id = ? AND name = ?", (did, new.name)).fetchone():
+            if (
+                new.name.lower() != old.name.lower()
+                and db.execute("SELECT 1 FROM actions WHERE domain_id = ? AND name = ?", (did, new.name)).fetchone()
+            ):
                 raise EditError(f"{new.name} already exists. Please choose a different name.")
-            db.execute("UPDATE actions SET name = ?, schema = ?, program = ?, updated = ? "
-                       "WHERE domain_id = ? AND name = ?",
-                       (new.name, S.dumps(S.schema_json(new.schema)), S.dumps(S.program_json(new.program)),
-                        time.time(), did, old.name))
+            db.execute(
+                "UPDATE actions SET name = ?, schema = ?, program = ?, updated = ? WHERE domain_id = ? AND name = ?",
+                (
+                    new.name,
+                    S.dumps(S.schema_json(new.schema)),
+                    S.dumps(S.program_json(new.program)),
+                    time.time(),
+                    did,
+                    old.name,
+                ),
+            )
         return new
 
     @translated
@@ -315,8 +350,10 @@ class Library:
             if row:
                 db.execute("UPDATE problems SET data = ?, updated = ? WHERE id = ?", (data, time.time(), row[0]))
             else:
-                db.execute("INSERT INTO problems (domain_id, name, data, updated) VALUES (?, ?, ?, ?)",
-                           (did, problem.name, data, time.time()))
+                db.execute(
+                    "INSERT INTO problems (domain_id, name, data, updated) VALUES (?, ?, ?, ?)",
+                    (did, problem.name, data, time.time()),
+                )
 
     @translated
     def problems(self, domain: str) -> list[Problem]:
@@ -336,8 +373,9 @@ class Library:
             db.execute("DELETE FROM problems WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name))
 
     def _problem_id(self, domain: str, name: str) -> int:
-        row = self._db.execute("SELECT id FROM problems WHERE domain_id = ? AND name = ?",
-                               (self._domain_id(domain), name)).fetchone()
+        row = self._db.execute(
+            "SELECT id FROM problems WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name)
+        ).fetchone()
         if row is None:
             raise LibraryError(f"domain {domain!r} has no problem {name!r}")
         return int(row[0])
@@ -348,14 +386,17 @@ class Library:
         if not all(isinstance(s, str) for s in steps):
             raise LibraryError("plan steps must be text such as '(move obj1 posA posB)'")
         with self.transaction() as db:
-            cur = db.execute("INSERT INTO plans (problem_id, steps, created) VALUES (?, ?, ?)",
-                             (self._problem_id(domain, problem), S.dumps(list(steps)), time.time()))
+            cur = db.execute(
+                "INSERT INTO plans (problem_id, steps, created) VALUES (?, ?, ?)",
+                (self._problem_id(domain, problem), S.dumps(list(steps)), time.time()),
+            )
             return int(cur.lastrowid or 0)
 
     @translated
     def plans(self, domain: str, problem: str) -> list[list[str]]:
-        rows = self._db.execute("SELECT steps FROM plans WHERE problem_id = ? ORDER BY id",
-                                (self._problem_id(domain, problem),))
+        rows = self._db.execute(
+            "SELECT steps FROM plans WHERE problem_id = ? ORDER BY id", (self._problem_id(domain, problem),)
+        )
         return [list(_json(r[0])) for r in rows]
 
     # ----------------------------------------------------------- export / import
@@ -391,8 +432,9 @@ def _check_predicates(predicates: dict, types: TypeHierarchy) -> None:
         _named(n, f"predicates[{n!r}]")
         for i, t in enumerate(sig.arg_types):
             if t not in types.parents:
-                raise EditError(f"predicates[{n!r}] argument {i + 1}: {t!r} is not a type; "
-                                f"use one of {sorted(types.parents)}")
+                raise EditError(
+                    f"predicates[{n!r}] argument {i + 1}: {t!r} is not a type; use one of {sorted(types.parents)}"
+                )
 
 
 def _json(text: str) -> Any:

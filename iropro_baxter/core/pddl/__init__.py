@@ -6,9 +6,20 @@ the jsk ``pddl_planner`` interface send PDDL fragments we must turn back into ch
 so that every plan can be validated in Python.
 """
 
-from .writer import PddlTask, distinct_pairs, to_pddl, write_domain, write_problem
-from .reader import PddlReadError, read_domain, read_problem
 from .plans import PlanStep, format_ff, parse_plan
+from .reader import PddlReadError, read_domain, read_problem
+from .writer import PddlTask, distinct_pairs, to_pddl, write_domain, write_problem
 
-__all__ = ["PddlTask", "distinct_pairs", "to_pddl", "write_domain", "write_problem", "PddlReadError",
-           "read_domain", "read_problem", "PlanStep", "format_ff", "parse_plan"]
+__all__ = [
+    "PddlTask",
+    "distinct_pairs",
+    "to_pddl",
+    "write_domain",
+    "write_problem",
+    "PddlReadError",
+    "read_domain",
+    "read_problem",
+    "PlanStep",
+    "format_ff",
+    "parse_plan",
+]

@@ -33,7 +33,9 @@ def reparse(domain_text: str, problem_text: str | None = None) -> tuple[Any, Any
 def summary(domain_text: str, problem_text: str) -> dict[str, object]:
     """Names the independent parser saw (for comparing with what we meant to write)."""
     dom, prob = reparse(domain_text, problem_text)
-    return {"actions": sorted(a.name for a in dom.actions),
-            "predicates": sorted(p.name for p in dom.predicates),
-            "requirements": sorted(str(r) for r in dom.requirements),
-            "objects": sorted(o.name for o in prob.objects)}
+    return {
+        "actions": sorted(a.name for a in dom.actions),
+        "predicates": sorted(p.name for p in dom.predicates),
+        "requirements": sorted(str(r) for r in dom.requirements),
+        "objects": sorted(o.name for o in prob.objects),
+    }

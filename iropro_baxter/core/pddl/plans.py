@@ -34,8 +34,9 @@ _NOT_RUN = "the plan is not executed; solve again or choose another planner mode
 _FF_LINE = re.compile(r"^\s*(?:step\s+)?\d+\s*:\s*(.+?)\s*$", re.IGNORECASE)
 
 
-def parse_plan(text: str, actions: Mapping[str, str] | None = None,
-               objects: Mapping[str, str] | None = None) -> list[PlanStep]:
+def parse_plan(
+    text: str, actions: Mapping[str, str] | None = None, objects: Mapping[str, str] | None = None
+) -> list[PlanStep]:
     """Steps from FD ``sas_plan`` text or FF ``step N:`` output.
 
     ``actions`` / ``objects`` map lower-case names to ours; when given, unknown names raise."""
@@ -52,13 +53,15 @@ def parse_plan(text: str, actions: Mapping[str, str] | None = None,
             tokens = m.group(1).replace("(", " ").replace(")", " ").split()
         else:
             if not (line.startswith("(") and line.endswith(")")):
-                raise PlanParseError(f"planner output: unexpected line {line!r} (a step is '(action arg ...)'); "
-                                     + _NOT_RUN)
+                raise PlanParseError(
+                    f"planner output: unexpected line {line!r} (a step is '(action arg ...)'); " + _NOT_RUN
+                )
             tokens = line[1:-1].split()
         if not tokens:
             raise PlanParseError(f"planner output: empty step in line {raw!r}; " + _NOT_RUN)
-        steps.append(PlanStep(_map(tokens[0], actions, "action"),
-                              tuple(_map(t, objects, "object") for t in tokens[1:])))
+        steps.append(
+            PlanStep(_map(tokens[0], actions, "action"), tuple(_map(t, objects, "object") for t in tokens[1:]))
+        )
     return steps
 
 
@@ -75,12 +78,14 @@ def format_ff(steps: list[PlanStep]) -> str:
     """FF's own output format (upper case), for consumers that expect ``rosrun ff ff``."""
     if not steps:
         return "ff: found legal plan as follows\n\nstep\n"
-    lines = [f"{'step' if i == 0 else '    '} {i:4d}: {' '.join((s.action,) + s.args).upper()}"
-             for i, s in enumerate(steps)]
+    lines = [
+        f"{'step' if i == 0 else '    '} {i:4d}: {' '.join((s.action,) + s.args).upper()}" for i, s in enumerate(steps)
+    ]
     return "ff: found legal plan as follows\n\n" + "\n".join(lines) + "\n\ntime spent: 0.00 seconds total\n"
 
 
 def format_sas(steps: list[PlanStep]) -> str:
     """Fast Downward's plan-file format."""
-    return "".join(f"({' '.join((s.action,) + s.args).lower()})\n" for s in steps) + \
-        f"; cost = {len(steps)} (unit cost)\n"
+    return (
+        "".join(f"({' '.join((s.action,) + s.args).lower()})\n" for s in steps) + f"; cost = {len(steps)} (unit cost)\n"
+    )

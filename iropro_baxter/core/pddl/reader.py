@@ -53,8 +53,10 @@ def parse_sexpr(text: str) -> SExpr:
     for tok in tokens:
         if tok == "(":
             if len(stack) > MAX_DEPTH:
-                raise PddlReadError(f"parentheses nested more than {MAX_DEPTH} deep; write formulas at most "
-                                    f"{MAX_DEPTH} levels deep (iRoPro's PDDL needs 6)")
+                raise PddlReadError(
+                    f"parentheses nested more than {MAX_DEPTH} deep; write formulas at most "
+                    f"{MAX_DEPTH} levels deep (iRoPro's PDDL needs 6)"
+                )
             stack.append([])
         elif tok == ")":
             if len(stack) == 1:
@@ -92,8 +94,14 @@ def typed_list(items: list[SExpr], default: str = "object") -> list[tuple[str, s
 
 
 def _sections(form: list[SExpr], kind: str) -> tuple[str, dict[str, list[SExpr]], list[list[SExpr]]]:
-    if not form or form[0] != "define" or len(form) < 2 or not isinstance(form[1], list) \
-            or len(form[1]) != 2 or str(form[1][0]).lower() != kind:
+    if (
+        not form
+        or form[0] != "define"
+        or len(form) < 2
+        or not isinstance(form[1], list)
+        or len(form[1]) != 2
+        or str(form[1][0]).lower() != kind
+    ):
         raise PddlReadError(f"expected (define ({kind} NAME) ...)")
     secs: dict[str, list[SExpr]] = {}
     actions: list[list[SExpr]] = []
@@ -212,8 +220,12 @@ def _raw_action(a: list[SExpr]) -> tuple[str, list[tuple[str, str]], SExpr, SExp
     params = keys.get(":parameters", [])
     if not isinstance(params, list):
         raise PddlReadError(f"action {a[1]}: :parameters must be a list")
-    return a[1], [(v.lstrip("?").lower(), t) for v, t in typed_list(params)], keys.get(":precondition", []), \
-        keys.get(":effect", [])
+    return (
+        a[1],
+        [(v.lstrip("?").lower(), t) for v, t in typed_list(params)],
+        keys.get(":precondition", []),
+        keys.get(":effect", []),
+    )
 
 
 def _schema(name: str, params: list[tuple[str, str]], pre: SExpr, eff: SExpr) -> ActionSchema:
@@ -221,9 +233,13 @@ def _schema(name: str, params: list[tuple[str, str]], pre: SExpr, eff: SExpr) ->
     if any(l.atom.predicate == "=" for l in _literals(pre, name, True) if l.positive):
         raise PddlReadError(f"{name} precondition: (= ?a ?b) is not supported; use one parameter")
     effs = _literals(eff, f"{name} effect", False)
-    return ActionSchema(name, tuple(Parameter(v, t) for v, t in params), frozenset(pres),
-                        frozenset(l.atom for l in effs if l.positive),
-                        frozenset(l.atom for l in effs if not l.positive))
+    return ActionSchema(
+        name,
+        tuple(Parameter(v, t) for v, t in params),
+        frozenset(pres),
+        frozenset(l.atom for l in effs if l.positive),
+        frozenset(l.atom for l in effs if not l.positive),
+    )
 
 
 def read_problem(text: str, domain: Domain) -> Problem:

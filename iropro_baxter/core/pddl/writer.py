@@ -71,16 +71,16 @@ def _conj(parts: list[str], indent: str) -> str:
 
 
 def _uses_negation(domain: Domain, goals: Iterable[Literal] = ()) -> bool:
-    return any(not l.positive for a in domain.actions for l in a.preconditions) or \
-        any(not g.positive for g in goals)
+    return any(not l.positive for a in domain.actions for l in a.preconditions) or any(not g.positive for g in goals)
 
 
 def _types_block(types: TypeHierarchy, names: Mapping[str, str]) -> str:
     by_parent: dict[str, list[str]] = {}
     for t, p in types.parents.items():
         by_parent.setdefault(names[p] if p is not None else PDDL_ROOT, []).append(names[t])
-    groups = [" ".join(sorted(kids)) + f" - {parent}" for parent, kids in sorted(by_parent.items())
-              if parent != PDDL_ROOT]
+    groups = [
+        " ".join(sorted(kids)) + f" - {parent}" for parent, kids in sorted(by_parent.items()) if parent != PDDL_ROOT
+    ]
     groups.append(" ".join(sorted(by_parent.get(PDDL_ROOT, []))) + f" - {PDDL_ROOT}")
     return "\n    ".join(groups)
 
@@ -89,8 +89,10 @@ def _check_unique(names: Iterable[str], what: str) -> None:
     seen: dict[str, str] = {}
     for n in names:
         if n.lower() in seen and seen[n.lower()] != n:
-            raise WorldError(f"{what}: {seen[n.lower()]!r} and {n!r} differ only in upper/lower case; "
-                             "planners treat them as the same name, rename one")
+            raise WorldError(
+                f"{what}: {seen[n.lower()]!r} and {n!r} differ only in upper/lower case; "
+                "planners treat them as the same name, rename one"
+            )
         seen[n.lower()] = n
 
 
@@ -103,15 +105,21 @@ def write_domain(domain: Domain, negative: bool | None = None) -> str:
     _check_unique(domain.predicates, "predicates")
     need_neg = _uses_negation(domain) if negative is None else negative
     pairs = {a.name: distinct_pairs(a, domain.types) for a in domain.actions}
-    req = [":strips", ":typing"] + ([":negative-preconditions"] if need_neg else []) + \
-        ([":equality"] if any(pairs.values()) else [])
+    req = (
+        [":strips", ":typing"]
+        + ([":negative-preconditions"] if need_neg else [])
+        + ([":equality"] if any(pairs.values()) else [])
+    )
     preds = []
     for sig in domain.predicates.values():
         args = " ".join(f"?a{i + 1} - {names[t]}" for i, t in enumerate(sig.arg_types))
         preds.append(f"({sig.name.lower()}{' ' + args if args else ''})")
-    out = [f"(define (domain {domain.name.lower()})", f"  (:requirements {' '.join(req)})",
-           f"  (:types {_types_block(domain.types, names)})",
-           "  (:predicates " + "\n    ".join(preds) + ")"]
+    out = [
+        f"(define (domain {domain.name.lower()})",
+        f"  (:requirements {' '.join(req)})",
+        f"  (:types {_types_block(domain.types, names)})",
+        "  (:predicates " + "\n    ".join(preds) + ")",
+    ]
     for a in domain.actions:
         _check_unique([p.name for p in a.parameters], f"{a.name} parameters")
         params = " ".join(f"?{p.name.lower()} - {names[p.type]}" for p in a.parameters)
@@ -119,8 +127,12 @@ def write_domain(domain: Domain, negative: bool | None = None) -> str:
         pre += [f"(not (= ?{p.lower()} ?{q.lower()}))" for p, q in pairs[a.name]]
         eff = [f"(not {_atom(d)})" for d in sorted(a.del_effects - a.add_effects)]
         eff += [_atom(x) for x in sorted(a.add_effects)]
-        out += [f"  (:action {a.name.lower()}", f"    :parameters ({params})",
-                f"    :precondition {_conj(pre, '    ')}", f"    :effect {_conj(eff, '    ')})"]
+        out += [
+            f"  (:action {a.name.lower()}",
+            f"    :parameters ({params})",
+            f"    :precondition {_conj(pre, '    ')}",
+            f"    :effect {_conj(eff, '    ')})",
+        ]
     return "\n".join(out) + ")\n"
 
 
@@ -135,8 +147,10 @@ def write_problem(problem: Problem, domain: Domain) -> str:
     objs = "\n    ".join(" ".join(v) + f" - {k}" for k, v in sorted(by_type.items()))
     init = "\n    ".join(_atom(a) for a in sorted(problem.init.atoms))
     goal = _conj([_lit(g) for g in sorted(problem.goals)], "  ")
-    return (f"(define (problem {problem.name.lower()})\n  (:domain {domain.name.lower()})\n"
-            f"  (:objects {objs})\n  (:init {init})\n  (:goal {goal}))\n")
+    return (
+        f"(define (problem {problem.name.lower()})\n  (:domain {domain.name.lower()})\n"
+        f"  (:objects {objs})\n  (:init {init})\n  (:goal {goal}))\n"
+    )
 
 
 @dataclass(frozen=True)
@@ -152,6 +166,9 @@ class PddlTask:
 def to_pddl(domain: Domain, problem: Problem) -> PddlTask:
     """Both texts for one planning call (negative goals switch on negative preconditions)."""
     neg = _uses_negation(domain, problem.goals)
-    return PddlTask(write_domain(domain, negative=neg), write_problem(problem, domain),
-                    {a.name.lower(): a.name for a in domain.actions},
-                    {o.lower(): o for o in problem.init.objects})
+    return PddlTask(
+        write_domain(domain, negative=neg),
+        write_problem(problem, domain),
+        {a.name.lower(): a.name for a in domain.actions},
+        {o.lower(): o for o in problem.init.objects},
+    )

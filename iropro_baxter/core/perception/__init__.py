@@ -10,7 +10,26 @@ from .model import DEFAULT_POSITIONS, DEFAULT_TYPE_TABLE, POSITION, UNKNOWN, Per
 from .pipeline import Perceiver, Timings
 from .state import property_atoms
 
-__all__ = ["CloudData", "Field", "PerceptionError", "make_cloud", "pack_xyzrgb", "unpack_xyzrgb",
-           "DEFAULT_POSITIONS", "DEFAULT_TYPE_TABLE", "POSITION", "UNKNOWN", "PerceptionConfig", "TypeSpec",
-           "classify", "Perceiver", "Timings", "property_atoms", "FUTURE_TOLERANCE_S", "MAX_CLUSTERS", "MAX_TIMEOUT_S",
-           "future_reason", "request_timeout"]
+__all__ = [
+    "CloudData",
+    "Field",
+    "PerceptionError",
+    "make_cloud",
+    "pack_xyzrgb",
+    "unpack_xyzrgb",
+    "DEFAULT_POSITIONS",
+    "DEFAULT_TYPE_TABLE",
+    "POSITION",
+    "UNKNOWN",
+    "PerceptionConfig",
+    "TypeSpec",
+    "classify",
+    "Perceiver",
+    "Timings",
+    "property_atoms",
+    "FUTURE_TOLERANCE_S",
+    "MAX_CLUSTERS",
+    "MAX_TIMEOUT_S",
+    "future_reason",
+    "request_timeout",
+]

@@ -45,8 +45,10 @@ def request_timeout(value: Any, default: float, field: str = "timeout") -> float
     except (TypeError, ValueError, OverflowError):
         raise PerceptionError(f"{field} must be a number of seconds (0 = default), got {value!r}") from None
     if math.isnan(t) or t < 0:
-        raise PerceptionError(f"{field} must be 0 (the default, {default:.1f} s) or a positive number of seconds "
-                              f"up to {MAX_TIMEOUT_S:.0f}, got {t}")
+        raise PerceptionError(
+            f"{field} must be 0 (the default, {default:.1f} s) or a positive number of seconds "
+            f"up to {MAX_TIMEOUT_S:.0f}, got {t}"
+        )
     if t == 0:
         t = default
     return min(t, MAX_TIMEOUT_S)
@@ -58,9 +60,11 @@ def future_reason(stamp: float, now: float, tolerance: float = FUTURE_TOLERANCE_
         return f"its stamp {stamp} is not a time"
     ahead = stamp - now
     if ahead > tolerance:
-        return (f"it is stamped {stamp:.3f}, {ahead:.3f} s ahead of this node's clock ({now:.3f}; at most "
-                f"{tolerance:.1f} s allowed): the publisher's clock is wrong, or it runs under another clock "
-                "(check /use_sim_time)")
+        return (
+            f"it is stamped {stamp:.3f}, {ahead:.3f} s ahead of this node's clock ({now:.3f}; at most "
+            f"{tolerance:.1f} s allowed): the publisher's clock is wrong, or it runs under another clock "
+            "(check /use_sim_time)"
+        )
     return None
 
 
@@ -80,5 +84,7 @@ def thin(xyz: np.ndarray, rgb: np.ndarray, max_points: int) -> tuple[np.ndarray,
 def check_deadline(deadline: float | None, stage: str) -> None:
     """Raise :class:`PerceptionError` if the monotonic clock has passed ``deadline`` (None = no limit)."""
     if deadline is not None and time.monotonic() > deadline:
-        raise PerceptionError(f"perception ran out of time {stage}: the request's timeout ended before the cloud "
-                              "was processed; give a longer timeout, or a smaller cloud / crop box")
+        raise PerceptionError(
+            f"perception ran out of time {stage}: the request's timeout ended before the cloud "
+            "was processed; give a longer timeout, or a smaller cloud / crop box"
+        )

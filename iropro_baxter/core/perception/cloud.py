@@ -67,8 +67,10 @@ def unpack_xyzrgb(cloud: Any) -> tuple[np.ndarray, np.ndarray]:
     points or without x/y/z fields, or whose data is shorter than its header says.
     """
     if int(cloud.width) < 0 or int(cloud.height) < 0:
-        raise PerceptionError(f"point cloud width {cloud.width} / height {cloud.height} must not be negative; "
-                              "the driver sent a broken header")
+        raise PerceptionError(
+            f"point cloud width {cloud.width} / height {cloud.height} must not be negative; "
+            "the driver sent a broken header"
+        )
     n = int(cloud.width) * int(cloud.height)
     if n == 0 or len(cloud.data) == 0:
         raise PerceptionError("empty point cloud (0 points); is the camera publishing? check the cloud topic")
@@ -78,27 +80,33 @@ def unpack_xyzrgb(cloud: Any) -> tuple[np.ndarray, np.ndarray]:
         raise PerceptionError(f"point cloud has no field(s) {missing}; got {sorted(fields)}; need an XYZ(RGB) cloud")
     step, row_step, h, w = int(cloud.point_step), int(cloud.row_step), int(cloud.height), int(cloud.width)
     if row_step < w * step or len(cloud.data) < row_step * (h - 1) + w * step:
-        raise PerceptionError(f"point cloud data is {len(cloud.data)} bytes, too short for {h}×{w} points of "
-                              f"{step} bytes (row_step {row_step})")
+        raise PerceptionError(
+            f"point cloud data is {len(cloud.data)} bytes, too short for {h}×{w} points of "
+            f"{step} bytes (row_step {row_step})"
+        )
     order = ">" if cloud.is_bigendian else "<"
     names, formats, offsets = [], [], []
     for key in ("x", "y", "z", "rgb", "rgba"):
         if key in fields:
             f = fields[key]
             if int(f.datatype) not in DATATYPES:
-                raise PerceptionError(f"point cloud field {key!r} has unknown datatype {f.datatype}; "
-                                      "sensor_msgs/PointField datatypes are 1..8")
+                raise PerceptionError(
+                    f"point cloud field {key!r} has unknown datatype {f.datatype}; "
+                    "sensor_msgs/PointField datatypes are 1..8"
+                )
             end = int(f.offset) + np.dtype(DATATYPES[int(f.datatype)]).itemsize
             if int(f.offset) < 0 or end > step:
-                raise PerceptionError(f"point cloud field {key!r} ends at byte {end}, beyond point_step {step}; "
-                                      "the cloud's header is inconsistent (fix point_step or the field offsets)")
+                raise PerceptionError(
+                    f"point cloud field {key!r} ends at byte {end}, beyond point_step {step}; "
+                    "the cloud's header is inconsistent (fix point_step or the field offsets)"
+                )
             names.append(key)
             formats.append(order + DATATYPES[int(f.datatype)])
             offsets.append(int(f.offset))
     dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": step})
     raw = np.frombuffer(cloud.data, dtype=np.uint8, count=row_step * (h - 1) + w * step)
     if row_step != w * step:  # drop row padding
-        raw = np.concatenate([raw[r * row_step:r * row_step + w * step] for r in range(h)])
+        raw = np.concatenate([raw[r * row_step : r * row_step + w * step] for r in range(h)])
     pts = raw.view(dtype)
     xyz = np.stack([pts["x"], pts["y"], pts["z"]], axis=-1).astype(np.float32)
     ckey = "rgb" if "rgb" in names else ("rgba" if "rgba" in names else None)

@@ -41,7 +41,8 @@ class TypeSpec:
 #: The tabletop's object types (reference B.3 dims, B.5 properties; flat = a flat top).
 DEFAULT_TYPE_TABLE: dict[str, TypeSpec] = {
     t.perception_type: TypeSpec(t.dims, flat=t.flat_top, thin=t.thin, stackable_on=t.stackable_on)
-    for t in tabletop.OBJECT_TYPES.values()}
+    for t in tabletop.OBJECT_TYPES.values()
+}
 #: iRoPro's world_positions (reference B.2) as (name, x, y).
 DEFAULT_POSITIONS: tuple[tuple[str, float, float], ...] = tuple((p.name, p.x, p.y) for p in tabletop.DEFAULT_POSITIONS)
 
@@ -106,9 +107,15 @@ class PerceptionConfig:
         cfg = cls()
         kw: dict[str, Any] = {}
         if "type_table" in d:
-            kw["type_table"] = {str(k): TypeSpec(tuple(float(x) for x in v["dims"]), bool(v.get("flat", False)),  # type: ignore[arg-type]
-                                                 bool(v.get("thin", False)), tuple(v.get("stackable_on", ())))
-                                for k, v in d.pop("type_table").items()}
+            kw["type_table"] = {
+                str(k): TypeSpec(
+                    tuple(float(x) for x in v["dims"]),
+                    bool(v.get("flat", False)),  # type: ignore[arg-type]
+                    bool(v.get("thin", False)),
+                    tuple(v.get("stackable_on", ())),
+                )
+                for k, v in d.pop("type_table").items()
+            }
         if "positions" in d:
             kw["positions"] = tuple((str(p["name"]), float(p["x"]), float(p["y"])) for p in d.pop("positions"))
         parents = dict(cfg.type_parents)
@@ -122,8 +129,9 @@ class PerceptionConfig:
         return replace(cfg, **kw)
 
 
-def classify(dims: tuple[float, float, float], table: Mapping[str, TypeSpec],
-             threshold: float, occluded: bool = False) -> tuple[str, float]:
+def classify(
+    dims: tuple[float, float, float], table: Mapping[str, TypeSpec], threshold: float, occluded: bool = False
+) -> tuple[str, float]:
     """Nearest template by Euclidean distance of (short, long, height); ``unknown`` beyond ``threshold``.
 
     ``occluded``: something in front may hide part of the footprint, so a footprint side shorter

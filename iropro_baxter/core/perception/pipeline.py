@@ -46,8 +46,9 @@ class Perceiver:
         """Drop the name memory (next detection names objects afresh)."""
         self.previous = {}
 
-    def detect(self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0,
-               deadline: float | None = None) -> Perceived:
+    def detect(
+        self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0, deadline: float | None = None
+    ) -> Perceived:
         """``transforms[frame]`` is the pose of the cloud's frame in ``target_frame``.
 
         Raises :class:`PerceptionError` for an empty or all-NaN cloud, a frame with no
@@ -62,14 +63,17 @@ class Perceiver:
         elif frame in transforms:
             pose = transforms[frame]
         else:
-            raise PerceptionError(f"unknown frame {frame!r}: no transform to {self.target_frame!r} "
-                                  f"(have {sorted(transforms) or 'none'}); is the camera TF published?")
+            raise PerceptionError(
+                f"unknown frame {frame!r}: no transform to {self.target_frame!r} "
+                f"(have {sorted(transforms) or 'none'}); is the camera TF published?"
+            )
         xyz, rgb = unpack_xyzrgb(cloud)
         self.timings.unpack = time.perf_counter() - t0
         return self.detect_points(xyz, rgb, pose, stamp, deadline)
 
-    def detect_points(self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0,
-                      deadline: float | None = None) -> Perceived:
+    def detect_points(
+        self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0, deadline: float | None = None
+    ) -> Perceived:
         """Same as :meth:`detect` for (N, 3) points already unpacked (camera frame ``pose``)."""
         t0 = time.perf_counter()
         cfg = self.config
@@ -80,14 +84,17 @@ class Perceiver:
             raise PerceptionError("empty point cloud (0 points); is the camera publishing? check the cloud topic")
         ok = np.isfinite(xyz).all(axis=1)
         if not ok.any():
-            raise PerceptionError(f"point cloud has {len(xyz)} points but all are NaN/inf; is the sensor covered "
-                                  "or too close to the scene?")
+            raise PerceptionError(
+                f"point cloud has {len(xyz)} points but all are NaN/inf; is the sensor covered "
+                "or too close to the scene?"
+            )
         xyz, col = thin(xyz[ok], rgb[ok], cfg.max_points)  # bounded work per cloud
         pts = sg.transform(xyz, quat_to_matrix(pose[1]), np.asarray(pose[0]))
         box = np.all((pts >= np.asarray(cfg.crop_min)) & (pts <= np.asarray(cfg.crop_max)), axis=1)
         pts, col = pts[box], col[box]
-        plane, _ = sg.fit_table(pts, np.random.default_rng(cfg.seed), cfg.table_max_tilt_deg, cfg.table_max_dist,
-                                cfg.table_min_points)
+        plane, _ = sg.fit_table(
+            pts, np.random.default_rng(cfg.seed), cfg.table_max_tilt_deg, cfg.table_max_dist, cfg.table_min_points
+        )
         check_deadline(deadline, "after finding the table")
         h = plane.height(pts)
         above = (h > cfg.margin_above_table) & (h < cfg.max_object_height) & sg.inside_rect(pts[:, :2], plane.rect)
@@ -96,19 +103,26 @@ class Perceiver:
         placed: list[Placed] = []
         groups = sg.cluster(pts[:, :2], cfg.cluster_cell, cfg.min_cluster_points)
         if len(groups) > MAX_CLUSTERS:
-            raise PerceptionError(f"{len(groups)} separate things above the table, at most {MAX_CLUSTERS} are "
-                                  "perceived: is the sensor noisy, or is the table plane wrong (check the crop box "
-                                  "and the camera TF)?")
+            raise PerceptionError(
+                f"{len(groups)} separate things above the table, at most {MAX_CLUSTERS} are "
+                "perceived: is the sensor noisy, or is the table plane wrong (check the crop box "
+                "and the camera TF)?"
+            )
         clusters = sg.merge_fragments(pts[:, :2], groups, cfg.fragment_points, cfg.fragment_gap)
         centres = [pts[idx, :2].mean(axis=0) for idx in clusters]
         eye = np.asarray(pose[0][:2])
         for s, idx in enumerate(clusters):
             check_deadline(deadline, f"while typing object {s + 1} of {len(clusters)}")
             # another cluster close by and nearer to the camera may hide part of this one
-            occ = any(k != s and np.linalg.norm(c - centres[s]) < cfg.occluder_distance
-                      and np.linalg.norm(c - eye) < np.linalg.norm(centres[s] - eye) for k, c in enumerate(centres))
-            for lvl, (b, t) in enumerate(self._stack(pts[idx], h[idx], hue[idx], sat[idx], plane, occ,
-                                                     (float(eye[0]), float(eye[1])))):
+            occ = any(
+                k != s
+                and np.linalg.norm(c - centres[s]) < cfg.occluder_distance
+                and np.linalg.norm(c - eye) < np.linalg.norm(centres[s] - eye)
+                for k, c in enumerate(centres)
+            )
+            for lvl, (b, t) in enumerate(
+                self._stack(pts[idx], h[idx], hue[idx], sat[idx], plane, occ, (float(eye[0]), float(eye[1])))
+            ):
                 placed.append(Placed(t, b.center, quat_from_euler(0.0, 0.0, b.yaw), b.dims, s, lvl))
         t1 = time.perf_counter()
         self.timings.segmentation = t1 - t0
@@ -116,8 +130,16 @@ class Perceiver:
         self.timings.inference = time.perf_counter() - t1
         return out
 
-    def _stack(self, pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray, plane: sg.Plane,
-               occluded: bool = False, eye: tuple[float, float] = (0.0, 0.0)) -> list[tuple[sg.Box, str]]:
+    def _stack(
+        self,
+        pts: np.ndarray,
+        h: np.ndarray,
+        hue: np.ndarray,
+        sat: np.ndarray,
+        plane: sg.Plane,
+        occluded: bool = False,
+        eye: tuple[float, float] = (0.0, 0.0),
+    ) -> list[tuple[sg.Box, str]]:
         """Cut a cluster into layers (colour seams, then repeated identical objects) and type them."""
         cfg = self.config
         top = float(np.percentile(h, 99.8))
@@ -167,12 +189,18 @@ class Perceiver:
         walls show 11 cm, no CUBE is that wide). If several types still fit, the nearest height.
         """
         cfg = self.config
-        fits = [(n, spec) for n, spec in cfg.type_table.items()
-                if spec.flat and abs(spec.dims[2] - b.dims[2]) <= cfg.stack_tolerance]
+        fits = [
+            (n, spec)
+            for n, spec in cfg.type_table.items()
+            if spec.flat and abs(spec.dims[2] - b.dims[2]) <= cfg.stack_tolerance
+        ]
         if len(fits) > 1:
             seen = sorted((b.visible or b).dims[:2])
-            fits = [(n, spec) for n, spec in fits
-                    if all(s <= d + cfg.stack_tolerance for s, d in zip(seen, sorted(spec.dims[:2])))]
+            fits = [
+                (n, spec)
+                for n, spec in fits
+                if all(s <= d + cfg.stack_tolerance for s, d in zip(seen, sorted(spec.dims[:2])))
+            ]
         if not fits:
             return UNKNOWN, b
         name, spec = min(fits, key=lambda f: abs(f[1].dims[2] - b.dims[2]))
@@ -186,8 +214,9 @@ class Perceiver:
         landmarks = position_landmarks(cfg, table_z, quat_from_euler(0.0, 0.0, 0.0))
         for name, *_ in cfg.positions:
             x, y = landmarks[name].position[:2]
-            landmarks[name] = Landmark(name, POSITION, (x, y, plane.z_at(x, y)), landmarks[name].orientation,
-                                       landmarks[name].dims)
+            landmarks[name] = Landmark(
+                name, POSITION, (x, y, plane.z_at(x, y)), landmarks[name].orientation, landmarks[name].dims
+            )
         names = assign_names(placed, self.previous, cfg.same_object_distance)
         stacks: dict[str, tuple[int, int]] = {}
         for n, p in zip(names, placed):

@@ -57,15 +57,24 @@ def transform(xyz: np.ndarray, rotation: np.ndarray, translation: np.ndarray) ->
     return (xyz @ rotation.T.astype(np.float32) + translation.astype(np.float32)).astype(np.float32)
 
 
-def fit_table(pts: np.ndarray, rng: np.random.Generator, max_tilt_deg: float, max_dist: float,
-              min_points: int, iterations: int = 80, sample: int = 20000) -> tuple[Plane, np.ndarray]:
+def fit_table(
+    pts: np.ndarray,
+    rng: np.random.Generator,
+    max_tilt_deg: float,
+    max_dist: float,
+    min_points: int,
+    iterations: int = 80,
+    sample: int = 20000,
+) -> tuple[Plane, np.ndarray]:
     """Seeded RANSAC for the largest near-horizontal plane, refined by least squares.
 
     Returns the plane and the inlier mask; raises :class:`PerceptionError` when no plane has
     ``min_points`` inliers.
     """
     if len(pts) < 3:
-        raise PerceptionError(f"no table found: only {len(pts)} points left after cropping; check the crop box and camera pose")
+        raise PerceptionError(
+            f"no table found: only {len(pts)} points left after cropping; check the crop box and camera pose"
+        )
     sub = pts[rng.choice(len(pts), size=min(sample, len(pts)), replace=False)]
     cos_tol = math.cos(math.radians(max_tilt_deg))
     best_n, best_d, best_count = None, 0.0, -1
@@ -85,11 +94,15 @@ def fit_table(pts: np.ndarray, rng: np.random.Generator, max_tilt_deg: float, ma
         if count > best_count:
             best_n, best_d, best_count = n, d, count
     if best_n is None:
-        raise PerceptionError(f"no table found: no plane within {max_tilt_deg}° of horizontal; is the camera pose (TF) right?")
+        raise PerceptionError(
+            f"no table found: no plane within {max_tilt_deg}° of horizontal; is the camera pose (TF) right?"
+        )
     mask = np.abs(pts @ best_n + best_d) < max_dist
     if mask.sum() < min_points:
-        raise PerceptionError(f"no table found: best horizontal plane has {int(mask.sum())} points, need {min_points}; "
-                              "is the table in view and inside the crop box?")
+        raise PerceptionError(
+            f"no table found: best horizontal plane has {int(mask.sum())} points, need {min_points}; "
+            "is the table in view and inside the crop box?"
+        )
     inl = pts[mask].astype(np.float64)
     A = np.c_[inl[:, 0], inl[:, 1], np.ones(len(inl))]
     (ax, by, c0), *_ = np.linalg.lstsq(A, inl[:, 2], rcond=None)
@@ -172,8 +185,17 @@ def hue_diff(a: np.ndarray | float, b: float) -> np.ndarray:
     return np.minimum(d, 360.0 - d)
 
 
-def colour_cuts(h: np.ndarray, hue: np.ndarray, sat: np.ndarray, top: float, window: float, threshold: float,
-                min_layer: float, min_sat: float = 0.25, step: float = 0.0025) -> list[float]:
+def colour_cuts(
+    h: np.ndarray,
+    hue: np.ndarray,
+    sat: np.ndarray,
+    top: float,
+    window: float,
+    threshold: float,
+    min_layer: float,
+    min_sat: float = 0.25,
+    step: float = 0.0025,
+) -> list[float]:
     """Heights of colour seams: the mean hue below and above differs by more than ``threshold``°.
 
     Each seam is then refined to the height that best separates the two hues (fewest points on
@@ -230,9 +252,18 @@ WALL_LENGTH = 0.02
 FULL_TOLERANCE = 0.006
 
 
-def layer_boxes(pts: np.ndarray, h: np.ndarray, hue: np.ndarray, sat: np.ndarray, plane: Plane,
-                cuts: list[float], top: float, trim: float, min_sat: float = 0.25,
-                max_hue_diff: float = 25.0) -> list[Box]:
+def layer_boxes(
+    pts: np.ndarray,
+    h: np.ndarray,
+    hue: np.ndarray,
+    sat: np.ndarray,
+    plane: Plane,
+    cuts: list[float],
+    top: float,
+    trim: float,
+    min_sat: float = 0.25,
+    max_hue_diff: float = 25.0,
+) -> list[Box]:
     """One box per layer between ``cuts`` (bottom first).
 
     A layer's footprint uses its own points: within its height range (``trim`` away from seams)
@@ -295,8 +326,10 @@ def complete_hidden(b: Box, short: float, long_: float, eye: tuple[float, float]
     sizes = (short, long_) if long_on_v else (long_, short)
     centre = np.zeros(2)
     c0, guess = np.asarray(vis.center[:2]), np.asarray(b.center[:2])
-    for axis, seen, size, (wall_lo, wall_hi) in ((u, ext[0], sizes[0], vis.walls[:2]),
-                                                 (v, ext[1], sizes[1], vis.walls[2:])):
+    for axis, seen, size, (wall_lo, wall_hi) in (
+        (u, ext[0], sizes[0], vis.walls[:2]),
+        (v, ext[1], sizes[1], vis.walls[2:]),
+    ):
         lo, hi = float(c0 @ axis) - seen / 2, float(c0 @ axis) + seen / 2
         first, last = hi - size / 2, lo + size / 2
         camera_low = float(np.asarray(eye) @ axis) < (lo + hi) / 2
@@ -311,8 +344,9 @@ def complete_hidden(b: Box, short: float, long_: float, eye: tuple[float, float]
         centre += mid * axis
     yaw = vis.yaw if long_on_v else vis.yaw + math.pi / 2  # Box.yaw is the short side's axis
     yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2
-    return Box((float(centre[0]), float(centre[1]), b.center[2]), yaw, (short, long_, b.dims[2]), b.bottom,
-               b.points, b.visible)
+    return Box(
+        (float(centre[0]), float(centre[1]), b.center[2]), yaw, (short, long_, b.dims[2]), b.bottom, b.points, b.visible
+    )
 
 
 def wall_yaw(xy: np.ndarray, steps: int = 90) -> float:

@@ -42,8 +42,12 @@ def assign_names(objs: list[Placed], previous: Mapping[str, Landmark], max_move:
     """Names for ``objs`` (same order), reusing ``previous`` landmark names where they match."""
     names: list[str | None] = [None] * len(objs)
     free = {n: lm for n, lm in previous.items() if lm.type != POSITION}
-    pairs = sorted((math.dist(o.center, lm.position), i, n) for i, o in enumerate(objs)
-                   for n, lm in free.items() if lm.type == o.type)
+    pairs = sorted(
+        (math.dist(o.center, lm.position), i, n)
+        for i, o in enumerate(objs)
+        for n, lm in free.items()
+        if lm.type == o.type
+    )
     for d, i, n in pairs:  # unmoved objects: nearest first
         if d <= max_move and names[i] is None and n in free:
             names[i] = n
@@ -86,8 +90,11 @@ def _moved_together(objs: list[Placed], free: dict[str, Landmark], names: list[s
                 taken: set[int] = set()
                 for m, other in free.items():
                     moved_to = [a + b for a, b in zip(other.position, d)]
-                    near = [(math.dist(objs[j].center, moved_to), j) for j in left
-                            if j not in taken and objs[j].type == other.type]
+                    near = [
+                        (math.dist(objs[j].center, moved_to), j)
+                        for j in left
+                        if j not in taken and objs[j].type == other.type
+                    ]
                     if near and min(near)[0] <= max_move:
                         j = min(near)[1]
                         match.append((j, m))
@@ -101,15 +108,21 @@ def _moved_together(objs: list[Placed], free: dict[str, Landmark], names: list[s
             del free[m]
 
 
-def position_landmarks(cfg: PerceptionConfig, table_z: float,
-                       orientation: tuple[float, float, float, float]) -> dict[str, Landmark]:
+def position_landmarks(
+    cfg: PerceptionConfig, table_z: float, orientation: tuple[float, float, float, float]
+) -> dict[str, Landmark]:
     """The marked positions as landmarks on the table surface (virtual: nothing is detected there)."""
-    return {name: Landmark(name, POSITION, (x, y, table_z), orientation, cfg.position_dims)
-            for name, x, y in cfg.positions}
+    return {
+        name: Landmark(name, POSITION, (x, y, table_z), orientation, cfg.position_dims) for name, x, y in cfg.positions
+    }
 
 
-def infer_atoms(objects: Mapping[str, str], landmarks: Mapping[str, Landmark],
-                stacks: Mapping[str, tuple[int, int]], cfg: PerceptionConfig) -> frozenset[Atom]:
+def infer_atoms(
+    objects: Mapping[str, str],
+    landmarks: Mapping[str, Landmark],
+    stacks: Mapping[str, tuple[int, int]],
+    cfg: PerceptionConfig,
+) -> frozenset[Atom]:
     """All atoms that hold; ``stacks[name] = (stack id, level)`` for perceived objects."""
     atoms: set[Atom] = set()
     positions = [n for n, t in objects.items() if t == POSITION]
@@ -122,8 +135,9 @@ def infer_atoms(objects: Mapping[str, str], landmarks: Mapping[str, Landmark],
                 atoms.add(Atom("on", (n, levels[lvl - 1])))
             elif lvl == 0 and positions:
                 p = landmarks[n].position
-                d, pos = min((math.hypot(p[0] - landmarks[q].position[0], p[1] - landmarks[q].position[1]), q)
-                             for q in positions)
+                d, pos = min(
+                    (math.hypot(p[0] - landmarks[q].position[0], p[1] - landmarks[q].position[1]), q) for q in positions
+                )
                 if d <= cfg.on_distance:
                     atoms.add(Atom("on", (n, pos)))
     atoms |= property_atoms(objects, cfg)

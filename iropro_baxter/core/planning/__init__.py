@@ -7,6 +7,23 @@ from .planner import Outcome, Planner, PlanResult
 from .simulate import EffectCheck, Simulation, check_effects, simulate
 from .validate import PlanCheck, physical_problems, validate_plan
 
-__all__ = ["FDExitCode", "WorkerStatus", "Diagnosis", "Finding", "FindingCode", "Fix", "FixKind", "diagnose",
-           "Outcome", "PlanResult", "Planner", "EffectCheck", "Simulation", "check_effects", "simulate",
-           "PlanCheck", "physical_problems", "validate_plan"]
+__all__ = [
+    "FDExitCode",
+    "WorkerStatus",
+    "Diagnosis",
+    "Finding",
+    "FindingCode",
+    "Fix",
+    "FixKind",
+    "diagnose",
+    "Outcome",
+    "PlanResult",
+    "Planner",
+    "EffectCheck",
+    "Simulation",
+    "check_effects",
+    "simulate",
+    "PlanCheck",
+    "physical_problems",
+    "validate_plan",
+]

@@ -62,9 +62,18 @@ class FindingCode(StrEnum):
 
 
 #: The codes that explain an unsolvable task by themselves (else :attr:`FindingCode.GOALS_CONFLICT` is added).
-_EXPLAINING = frozenset({FindingCode.UNREACHABLE_GOAL, FindingCode.NO_ACHIEVER, FindingCode.STATIC_FALSE,
-                         FindingCode.TYPE_MISMATCH, FindingCode.BLOCKED_PRECONDITION,
-                         FindingCode.GOAL_CONTRADICTION, FindingCode.GOAL_IMPOSSIBLE, FindingCode.OUT_OF_REACH})
+_EXPLAINING = frozenset(
+    {
+        FindingCode.UNREACHABLE_GOAL,
+        FindingCode.NO_ACHIEVER,
+        FindingCode.STATIC_FALSE,
+        FindingCode.TYPE_MISMATCH,
+        FindingCode.BLOCKED_PRECONDITION,
+        FindingCode.GOAL_CONTRADICTION,
+        FindingCode.GOAL_IMPOSSIBLE,
+        FindingCode.OUT_OF_REACH,
+    }
+)
 
 
 @dataclass(frozen=True)
@@ -82,9 +91,14 @@ class Fix:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready, as ``diagnosis_json`` has it: the literal as PDDL text, e.g. ``"(clear ?to)"``."""
-        return {"kind": self.kind, "text": self.text, "action": self.action,
-                "literal": None if self.literal is None else str(self.literal), "parameter": self.parameter,
-                "new_type": self.new_type}
+        return {
+            "kind": self.kind,
+            "text": self.text,
+            "action": self.action,
+            "literal": None if self.literal is None else str(self.literal),
+            "parameter": self.parameter,
+            "new_type": self.new_type,
+        }
 
 
 @dataclass(frozen=True)
@@ -103,8 +117,9 @@ class Diagnosis:
     findings: tuple[Finding, ...] = field(default_factory=tuple)
 
     def english(self) -> str:
-        lines = [self.summary] + [f"- {f.text}" + "".join(f"\n    fix: {x.text}" for x in f.fixes)
-                                  for f in self.findings]
+        lines = [self.summary] + [
+            f"- {f.text}" + "".join(f"\n    fix: {x.text}" for x in f.fixes) for f in self.findings
+        ]
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -115,11 +130,14 @@ class Diagnosis:
         return [f.code for f in self.findings]
 
 
-def _bindings(schema: ActionSchema, objects: dict[str, str], types: TypeHierarchy,
-              fixed: dict[str, str] | None = None) -> Iterable[dict[str, str]]:
+def _bindings(
+    schema: ActionSchema, objects: dict[str, str], types: TypeHierarchy, fixed: dict[str, str] | None = None
+) -> Iterable[dict[str, str]]:
     fixed = fixed or {}
-    pools = [[fixed[p.name]] if p.name in fixed else [o for o, t in objects.items() if types.is_a(t, p.type)]
-             for p in schema.parameters]
+    pools = [
+        [fixed[p.name]] if p.name in fixed else [o for o, t in objects.items() if types.is_a(t, p.type)]
+        for p in schema.parameters
+    ]
     pairs = distinct_pairs(schema, types)
     for combo in product(*pools):
         b = {p.name: o for p, o in zip(schema.parameters, combo)}
@@ -150,8 +168,10 @@ def relaxed_reachable(actions: list[GroundAction], init: State) -> tuple[set[Ato
         for i, g in enumerate(actions):
             if fired[i]:
                 continue
-            if all((l.atom in true) if l.positive else (l.atom not in init.atoms or l.atom in falsifiable)
-                   for l in g.preconditions):
+            if all(
+                (l.atom in true) if l.positive else (l.atom not in init.atoms or l.atom in falsifiable)
+                for l in g.preconditions
+            ):
                 fired[i] = changed = True
                 true |= g.add_effects
                 falsifiable |= g.del_effects
@@ -169,12 +189,21 @@ def goal_problems(domain: Domain, problem: Problem) -> list[Finding]:
     pos = {g.atom for g in problem.goals if g.positive}
     for g in sorted(problem.goals):
         if not g.positive and g.atom in pos:
-            out.append(Finding(FindingCode.GOAL_CONTRADICTION, f"the goal asks for both '{g.negate().english()}' "
-                               f"and '{g.english()}'", (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'",
-                                                            literal=g),)))
+            out.append(
+                Finding(
+                    FindingCode.GOAL_CONTRADICTION,
+                    f"the goal asks for both '{g.negate().english()}' and '{g.english()}'",
+                    (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'", literal=g),),
+                )
+            )
     for p in physical_problems(State(problem.init.objects, frozenset(pos))):
-        out.append(Finding(FindingCode.GOAL_IMPOSSIBLE, f"the goal is physically impossible: {p}",
-                           (Fix(FixKind.REMOVE_GOAL, "remove one of the goals that causes this"),)))
+        out.append(
+            Finding(
+                FindingCode.GOAL_IMPOSSIBLE,
+                f"the goal is physically impossible: {p}",
+                (Fix(FixKind.REMOVE_GOAL, "remove one of the goals that causes this"),),
+            )
+        )
     return out
 
 
@@ -185,24 +214,36 @@ def diagnose(domain: Domain, problem: Problem) -> Diagnosis:
     if actions is None:
         return Diagnosis("The problem is too large to analyse in detail.", tuple(findings))
     true, falsifiable = relaxed_reachable(actions, problem.init)
-    static = {p for p in domain.predicates if not any(x.predicate == p for a in domain.actions
-                                                      for x in a.add_effects | a.del_effects)}
+    static = {
+        p
+        for p in domain.predicates
+        if not any(x.predicate == p for a in domain.actions for x in a.add_effects | a.del_effects)
+    }
     for g in sorted(problem.goals):
         if g.positive and g.atom not in true:
             findings += _why_not_true(domain, problem, g.atom, true, static)
         elif not g.positive and g.atom in problem.init.atoms and g.atom not in falsifiable:
-            findings.append(Finding(FindingCode.UNREACHABLE_GOAL, f"'{g.negate().english()}' holds at the start "
-                                    "and no action makes it false",
-                                    (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'", literal=g),)))
+            findings.append(
+                Finding(
+                    FindingCode.UNREACHABLE_GOAL,
+                    f"'{g.negate().english()}' holds at the start and no action makes it false",
+                    (Fix(FixKind.REMOVE_GOAL, f"remove the goal '{g.english()}'", literal=g),),
+                )
+            )
     findings += _unusable_actions(domain, problem, actions, true, falsifiable)
     findings += _objects_not_admitted(domain, problem)
     out_of_reach = _out_of_reach(domain, problem, findings)
     if not any(f.code in _EXPLAINING for f in findings):
-        findings.append(Finding(FindingCode.GOALS_CONFLICT, "each goal can be reached on its own, but not all of them "
-                                "together (e.g. they need the same free position, or an object is in the way "
-                                "and no action can move it)" +
-                                ("; some places are out of the arm's reach (below), which may be why"
-                                 if out_of_reach else ""), ()))
+        findings.append(
+            Finding(
+                FindingCode.GOALS_CONFLICT,
+                "each goal can be reached on its own, but not all of them "
+                "together (e.g. they need the same free position, or an object is in the way "
+                "and no action can move it)"
+                + ("; some places are out of the arm's reach (below), which may be why" if out_of_reach else ""),
+                (),
+            )
+        )
     return Diagnosis("No plan exists for this goal. Why:", tuple(_dedup(findings + out_of_reach)))
 
 
@@ -217,8 +258,9 @@ def reach_text(sig: ReachPredicate, names: list[str] | None, types: TypeHierarch
     arm = f"the {sig.arm} arm" if sig.arm else "the arm"
     if not names:
         t = sig.arg_types[0].upper() if sig.arg_types else "thing"
-        return (f"{sig.action} can use no {t} as ?{sig.parameter}: every one is out of reach of {arm}"
-                + (f" ({', '.join(sig.unreachable)})" if sig.unreachable else ""))
+        return f"{sig.action} can use no {t} as ?{sig.parameter}: every one is out of reach of {arm}" + (
+            f" ({', '.join(sig.unreachable)})" if sig.unreachable else ""
+        )
     one = len(names) == 1
     who, be, it = _join(names), "is" if one else "are", "it" if one else "them"
     places = all(n in objects and "position" in types.parents and types.is_a(objects[n], "position") for n in names)
@@ -233,11 +275,15 @@ def reach_text(sig: ReachPredicate, names: list[str] | None, types: TypeHierarch
     return f"{who} {be} out of reach of {arm}: {sig.action} {what}"
 
 
-def _reach_finding(sig: ReachPredicate, names: list[str] | None, types: TypeHierarchy, objects: Mapping[str, str],
-                   fix: bool = True) -> Finding:
+def _reach_finding(
+    sig: ReachPredicate, names: list[str] | None, types: TypeHierarchy, objects: Mapping[str, str], fix: bool = True
+) -> Finding:
     other = [s for s in SIDES if s != sig.arm]
-    fixes = (Fix(FixKind.TEACH_ACTION, f"teach a similar action with the {other[0]} arm"),) \
-        if fix and len(other) == 1 else ()
+    fixes = (
+        (Fix(FixKind.TEACH_ACTION, f"teach a similar action with the {other[0]} arm"),)
+        if fix and len(other) == 1
+        else ()
+    )
     return Finding(FindingCode.OUT_OF_REACH, reach_text(sig, names, types, objects), fixes)
 
 
@@ -270,50 +316,97 @@ def _why_not_true(domain: Domain, problem: Problem, goal: Atom, true: set[Atom],
     objs, types = problem.init.objects, domain.types
     head = Finding(FindingCode.UNREACHABLE_GOAL, f"no sequence of actions can make '{lit.english()}' true")
     if goal.predicate in static:
-        return [head, Finding(FindingCode.STATIC_FALSE, f"'{lit.english()}' is not true at the start, and no action "
-                              f"changes '{goal.predicate}' (it describes the objects, it is not something the robot "
-                              "does)", (Fix(FixKind.ADD_FACT, f"add the fact {goal} if it should hold", literal=lit),
-                                        Fix(FixKind.REMOVE_GOAL, f"remove the goal '{lit.english()}'", literal=lit)))]
+        return [
+            head,
+            Finding(
+                FindingCode.STATIC_FALSE,
+                f"'{lit.english()}' is not true at the start, and no action "
+                f"changes '{goal.predicate}' (it describes the objects, it is not something the robot "
+                "does)",
+                (
+                    Fix(FixKind.ADD_FACT, f"add the fact {goal} if it should hold", literal=lit),
+                    Fix(FixKind.REMOVE_GOAL, f"remove the goal '{lit.english()}'", literal=lit),
+                ),
+            ),
+        ]
     out = [head]
     achievers = [(a, e) for a in domain.actions for e in a.add_effects if e.predicate == goal.predicate]
     if not achievers:
-        return out + [Finding(FindingCode.NO_ACHIEVER, f"no taught action has '{goal.predicate}' in its effects",
-                              (Fix(FixKind.TEACH_ACTION, f"teach an action whose effect is '{lit.english()}'"),))]
+        return out + [
+            Finding(
+                FindingCode.NO_ACHIEVER,
+                f"no taught action has '{goal.predicate}' in its effects",
+                (Fix(FixKind.TEACH_ACTION, f"teach an action whose effect is '{lit.english()}'"),),
+            )
+        ]
     for a, e in achievers:
         fixed = {v.lstrip("?"): o for v, o in zip(e.args, goal.args)}
         params = {p.name: p for p in a.parameters}
         bad_type = [(params[n], o) for n, o in fixed.items() if n in params and not types.is_a(objs[o], params[n].type)]
         for p, o in bad_type:
             new = _lca(types, p.type, objs[o])
-            out.append(Finding(FindingCode.TYPE_MISMATCH, f"{a.name} could make '{lit.english()}' true, but its "
-                               f"?{p.name} must be a {p.type.upper()} and {o} is a {objs[o].upper()}",
-                               (Fix(FixKind.CHANGE_PARAMETER_TYPE, f"change ?{p.name} of {a.name} from {p.type.upper()} "
-                                    f"to {new.upper()}", a.name, parameter=p.name, new_type=new),)))
+            out.append(
+                Finding(
+                    FindingCode.TYPE_MISMATCH,
+                    f"{a.name} could make '{lit.english()}' true, but its "
+                    f"?{p.name} must be a {p.type.upper()} and {o} is a {objs[o].upper()}",
+                    (
+                        Fix(
+                            FixKind.CHANGE_PARAMETER_TYPE,
+                            f"change ?{p.name} of {a.name} from {p.type.upper()} to {new.upper()}",
+                            a.name,
+                            parameter=p.name,
+                            new_type=new,
+                        ),
+                    ),
+                )
+            )
         if bad_type:
             continue
         blocked = _blocked_preconditions(domain, problem, a, fixed, true)
         for pre in blocked:
-            ground = Literal(Atom(pre.atom.predicate, tuple(fixed.get(x.lstrip("?"), x) for x in pre.atom.args)),
-                             pre.positive)
+            ground = Literal(
+                Atom(pre.atom.predicate, tuple(fixed.get(x.lstrip("?"), x) for x in pre.atom.args)), pre.positive
+            )
             sig = domain.predicates.get(pre.atom.predicate)
             if isinstance(sig, ReachPredicate):
                 arg = ground.atom.args[0] if ground.atom.args else "?"
                 out.append(_reach_finding(sig, None if arg.startswith("?") else [arg], types, objs))
                 continue
-            fixes = [Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the preconditions of "
-                         f"{a.name}", a.name, literal=pre)]
+            fixes = [
+                Fix(
+                    FixKind.REMOVE_PRECONDITION,
+                    f"remove '{pre.english()}' from the preconditions of {a.name}",
+                    a.name,
+                    literal=pre,
+                )
+            ]
             if pre.atom.predicate in static and all(not x.startswith("?") for x in ground.atom.args):
-                fixes.insert(0, Fix(FixKind.ADD_FACT, f"add the fact {ground.atom} if it should hold",
-                                    literal=Literal(ground.atom)))
-            out.append(Finding(FindingCode.BLOCKED_PRECONDITION, f"{a.name} could make '{lit.english()}' true, but it needs "
-                               f"'{ground.english()}', which never holds" +
-                               (f" ('{pre.atom.predicate}' is never changed by any action)"
-                                if pre.atom.predicate in static else ""), tuple(fixes)))
+                fixes.insert(
+                    0,
+                    Fix(
+                        FixKind.ADD_FACT, f"add the fact {ground.atom} if it should hold", literal=Literal(ground.atom)
+                    ),
+                )
+            out.append(
+                Finding(
+                    FindingCode.BLOCKED_PRECONDITION,
+                    f"{a.name} could make '{lit.english()}' true, but it needs "
+                    f"'{ground.english()}', which never holds"
+                    + (
+                        f" ('{pre.atom.predicate}' is never changed by any action)"
+                        if pre.atom.predicate in static
+                        else ""
+                    ),
+                    tuple(fixes),
+                )
+            )
     return out
 
 
-def _blocked_preconditions(domain: Domain, problem: Problem, a: ActionSchema, fixed: dict[str, str],
-                           true: set[Atom]) -> list[Literal]:
+def _blocked_preconditions(
+    domain: Domain, problem: Problem, a: ActionSchema, fixed: dict[str, str], true: set[Atom]
+) -> list[Literal]:
     """Positive preconditions that fail for every completion of the ``fixed`` binding."""
     out = []
     for pre in sorted(a.preconditions):
@@ -329,15 +422,21 @@ def _blocked_preconditions(domain: Domain, problem: Problem, a: ActionSchema, fi
     return out
 
 
-def _unusable_actions(domain: Domain, problem: Problem, actions: list[GroundAction], true: set[Atom],
-                      falsifiable: set[Atom]) -> list[Finding]:
+def _unusable_actions(
+    domain: Domain, problem: Problem, actions: list[GroundAction], true: set[Atom], falsifiable: set[Atom]
+) -> list[Finding]:
     out = []
     init = problem.init.atoms
     for a in domain.actions:
         mine = [g for g in actions if g.name == a.name]
         if not mine:
-            out.append(Finding(FindingCode.OBJECT_NOT_ADMITTED, f"{a.name} can never be used here: no objects of the "
-                               f"scene fit its parameter types ({a.signature()})"))
+            out.append(
+                Finding(
+                    FindingCode.OBJECT_NOT_ADMITTED,
+                    f"{a.name} can never be used here: no objects of the "
+                    f"scene fit its parameter types ({a.signature()})",
+                )
+            )
             continue
 
         def holds(l: Literal) -> bool:
@@ -347,19 +446,36 @@ def _unusable_actions(domain: Domain, problem: Problem, actions: list[GroundActi
             continue
         for pre in sorted(a.preconditions):
             idx = [p.var for p in a.parameters]
-            if all(not holds(next(l for l in g.preconditions
-                                  if l.atom.predicate == pre.atom.predicate and l.positive == pre.positive
-                                  and l.atom.args == tuple(g.args[idx.index(x)] if x in idx else x
-                                                           for x in pre.atom.args)))
-                   for g in mine):
+            if all(
+                not holds(
+                    next(
+                        l
+                        for l in g.preconditions
+                        if l.atom.predicate == pre.atom.predicate
+                        and l.positive == pre.positive
+                        and l.atom.args == tuple(g.args[idx.index(x)] if x in idx else x for x in pre.atom.args)
+                    )
+                )
+                for g in mine
+            ):
                 sig = domain.predicates.get(pre.atom.predicate)
                 if isinstance(sig, ReachPredicate):
                     out.append(_reach_finding(sig, None, domain.types, problem.init.objects))
                     break
-                out.append(Finding(FindingCode.ACTION_UNUSABLE, f"{a.name} can never be done: its precondition "
-                                   f"'{pre.english()}' never holds",
-                                   (Fix(FixKind.REMOVE_PRECONDITION, f"remove '{pre.english()}' from the "
-                                        f"preconditions of {a.name}", a.name, literal=pre),)))
+                out.append(
+                    Finding(
+                        FindingCode.ACTION_UNUSABLE,
+                        f"{a.name} can never be done: its precondition '{pre.english()}' never holds",
+                        (
+                            Fix(
+                                FixKind.REMOVE_PRECONDITION,
+                                f"remove '{pre.english()}' from the preconditions of {a.name}",
+                                a.name,
+                                literal=pre,
+                            ),
+                        ),
+                    )
+                )
                 break
     return out
 
@@ -371,9 +487,13 @@ def _objects_not_admitted(domain: Domain, problem: Problem) -> list[Finding]:
     named = sorted({x for g in problem.goals for x in g.atom.args})
     for o in named:
         if not any(types.is_a(objs[o], p.type) for a in domain.actions for p in a.parameters):
-            out.append(Finding(FindingCode.OBJECT_NOT_ADMITTED, f"no action can handle {o}: it is a "
-                               f"{objs[o].upper()} and no action parameter accepts that type",
-                               (Fix(FixKind.TEACH_ACTION, f"teach an action that uses a {objs[o].upper()}"),)))
+            out.append(
+                Finding(
+                    FindingCode.OBJECT_NOT_ADMITTED,
+                    f"no action can handle {o}: it is a {objs[o].upper()} and no action parameter accepts that type",
+                    (Fix(FixKind.TEACH_ACTION, f"teach an action that uses a {objs[o].upper()}"),),
+                )
+            )
     return out
 
 
@@ -387,9 +507,19 @@ def diagnose_invalid_plan(domain: Domain, problem: Problem, check: PlanCheck, st
                 for e in sorted(a.add_effects):
                     if e.predicate == "on" and Literal(Atom("clear", (e.args[1],))) not in a.preconditions:
                         lit = Literal(Atom("clear", (e.args[1],)))
-                        findings.append(Finding(FindingCode.MISSING_PRECONDITION, f"{a.name} puts an object on "
-                                                f"{e.args[1]} without checking that it is free",
-                                                (Fix(FixKind.ADD_PRECONDITION, f"add '{e.args[1].lstrip('?')} is clear' "
-                                                     f"to the preconditions of {a.name}", a.name, literal=lit),)))
+                        findings.append(
+                            Finding(
+                                FindingCode.MISSING_PRECONDITION,
+                                f"{a.name} puts an object on {e.args[1]} without checking that it is free",
+                                (
+                                    Fix(
+                                        FixKind.ADD_PRECONDITION,
+                                        f"add '{e.args[1].lstrip('?')} is clear' to the preconditions of {a.name}",
+                                        a.name,
+                                        literal=lit,
+                                    ),
+                                ),
+                            )
+                        )
                 break
     return Diagnosis("The planner's plan is not safe to execute:", tuple(_dedup(findings)))

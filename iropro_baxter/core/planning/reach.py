@@ -117,8 +117,12 @@ def program_key(program: Program) -> str:
 
 def _lm_key(lm: Landmark) -> tuple[object, ...]:
     """A landmark's pose to the mm (and its orientation to 1e-3) and its size: the cache key."""
-    return (lm.type, tuple(round(c, 3) for c in lm.position), tuple(round(c, 3) for c in lm.orientation),
-            tuple(round(c, 3) for c in lm.dims))
+    return (
+        lm.type,
+        tuple(round(c, 3) for c in lm.position),
+        tuple(round(c, 3) for c in lm.orientation),
+        tuple(round(c, 3) for c in lm.dims),
+    )
 
 
 def _shown(p: Iterable[float]) -> str:
@@ -194,8 +198,11 @@ class ReachChecker:
                 hit = None if psol is None else self._blocked(arm, psol, allowed)
                 if psol is None or hit is not None:
                     ok = False
-                    why = (f"no IK solution for the {what} point {_shown(p[0])}" if psol is None else
-                           f"the arm would hit {hit} at the {what} point {_shown(p[0])}")
+                    why = (
+                        f"no IK solution for the {what} point {_shown(p[0])}"
+                        if psol is None
+                        else f"the arm would hit {hit} at the {what} point {_shown(p[0])}"
+                    )
                     break
             if ok:
                 return True, ""
@@ -215,24 +222,41 @@ class ReachChecker:
 
     # ------------------------------------------------------------------ one binding
 
-    def binding(self, action: str, program: Program, param: str, landmark: Landmark,
-                contexts: Mapping[str, list[Landmark]], indices: Optional[list[int]] = None,
-                tag: str = "") -> tuple[bool, str]:
+    def binding(
+        self,
+        action: str,
+        program: Program,
+        param: str,
+        landmark: Landmark,
+        contexts: Mapping[str, list[Landmark]],
+        indices: Optional[list[int]] = None,
+        tag: str = "",
+    ) -> tuple[bool, str]:
         """(reachable, why not) of every keyframe relative to ``param`` (or those in ``indices``)
         with ``landmark`` bound to it. ``contexts`` gives, for a held object's reference, the
         stand-ins of each type and height it may be bound to: a place pose must be reachable with
         every one (execution adds the bound held object's height)."""
         steps = program.steps
-        mine = indices if indices is not None else [
-            i for i, s in enumerate(steps) if isinstance(s, PoseKeyframe) and s.reference == param]
+        mine = (
+            indices
+            if indices is not None
+            else [i for i, s in enumerate(steps) if isinstance(s, PoseKeyframe) and s.reference == param]
+        )
         anchors = sorted({a for i in mine if (a := carry_anchor(steps, i)) is not None})
         choices = [contexts.get(a) or [] for a in anchors]
         if any(not c for c in choices):  # a held object with no perceived candidate: cannot be checked
             return True, ""
         for combo in product(*choices):
             frames = {param: landmark, **{a: lm for a, lm in zip(anchors, combo)}}
-            key = (program_key(program), action.lower(), param, tag, landmark.name, _lm_key(landmark),
-                   tuple((a, lm.type, round(lm.dims[2], 3)) for a, lm in zip(anchors, combo)))
+            key = (
+                program_key(program),
+                action.lower(),
+                param,
+                tag,
+                landmark.name,
+                _lm_key(landmark),
+                tuple((a, lm.type, round(lm.dims[2], 3)) for a, lm in zip(anchors, combo)),
+            )
 
             def compute(frames: dict[str, Landmark] = frames) -> tuple[bool, str]:
                 for i in mine:
@@ -248,8 +272,9 @@ class ReachChecker:
 
     # ------------------------------------------------------------------ a whole domain
 
-    def facts(self, domain: Domain, state: State, programs: Mapping[str, Program],
-              landmarks: Mapping[str, Landmark]) -> list[ReachFacts]:
+    def facts(
+        self, domain: Domain, state: State, programs: Mapping[str, Program], landmarks: Mapping[str, Landmark]
+    ) -> list[ReachFacts]:
         """The reach facts of every action of ``domain`` that has a program, over the objects of
         ``state`` (candidates without a perceived landmark of the same type stay allowed).
 
@@ -265,8 +290,15 @@ class ReachChecker:
             out += self._action_facts(schema, program, domain.types, state, landmarks, two_arms)
         return out
 
-    def _action_facts(self, schema: ActionSchema, program: Program, types: TypeHierarchy, state: State,
-                      landmarks: Mapping[str, Landmark], supports: bool = True) -> list[ReachFacts]:
+    def _action_facts(
+        self,
+        schema: ActionSchema,
+        program: Program,
+        types: TypeHierarchy,
+        state: State,
+        landmarks: Mapping[str, Landmark],
+        supports: bool = True,
+    ) -> list[ReachFacts]:
         params = {p.name: p for p in schema.parameters}
         refs = [r for r in program.references() if r in params]
         seen = _Seen(state, landmarks, types)
@@ -276,18 +308,24 @@ class ReachChecker:
                 contexts[r] = [landmarks[r]]
         results: dict[str, dict[str, tuple[bool, str]]] = {}
         for r in refs:
-            results[r] = {c: self.binding(schema.name, program, r, lm, contexts)
-                          for c, lm in seen.candidates(params[r].type).items()}
+            results[r] = {
+                c: self.binding(schema.name, program, r, lm, contexts)
+                for c, lm in seen.candidates(params[r].type).items()
+            }
         for obj, support in _supports(schema, refs) if supports else []:
             results.setdefault(support, {})
-            picks = [i for i, s in enumerate(program.steps)
-                     if isinstance(s, PoseKeyframe) and s.reference == obj and carry_anchor(program.steps, i) is None]
+            picks = [
+                i
+                for i, s in enumerate(program.steps)
+                if isinstance(s, PoseKeyframe) and s.reference == obj and carry_anchor(program.steps, i) is None
+            ]
             for c, lm in seen.candidates(params[support].type).items():
                 if not _is_position(lm, types) or not picks:
                     continue
                 for stand_in in contexts[obj]:
-                    ok, why = self.binding(schema.name, program, obj, _standing_on(stand_in, lm), contexts, picks,
-                                           tag=f"on:{support}")
+                    ok, why = self.binding(
+                        schema.name, program, obj, _standing_on(stand_in, lm), contexts, picks, tag=f"on:{support}"
+                    )
                     if not ok:
                         results[support][c] = (False, f"picking it up from there: {why}")
                         break
@@ -349,9 +387,23 @@ def _supports(schema: ActionSchema, refs: list[str]) -> list[tuple[str, str]]:
 def _standing_on(obj: Landmark, support: Landmark) -> Landmark:
     """``obj`` as it would stand on ``support`` (a position): centred, upright, at yaw 0."""
     x, y, z = support.position
-    return Landmark(obj.name, obj.type, (x, y, z + support.dims[2] / 2 + obj.dims[2] / 2), (0.0, 0.0, 0.0, 1.0),
-                    obj.dims)
+    return Landmark(
+        obj.name, obj.type, (x, y, z + support.dims[2] / 2 + obj.dims[2] / 2), (0.0, 0.0, 0.0, 1.0), obj.dims
+    )
 
 
-__all__ = ["APPROACH", "ReachFn", "CollidesFn", "ReachFacts", "ReachPredicate", "is_reach", "ReachChecker",
-           "role_of", "program_key", "PUT", "TAKE", "PICK", "USE"]
+__all__ = [
+    "APPROACH",
+    "ReachFn",
+    "CollidesFn",
+    "ReachFacts",
+    "ReachPredicate",
+    "is_reach",
+    "ReachChecker",
+    "role_of",
+    "program_key",
+    "PUT",
+    "TAKE",
+    "PICK",
+    "USE",
+]

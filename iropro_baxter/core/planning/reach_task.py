@@ -57,14 +57,18 @@ def with_reach(domain: Domain, problem: Problem, facts: Sequence[ReachFacts]) ->
             continue
         name = predicate_name(f.action, f.parameter, taken)
         taken.add(name)
-        predicates[name] = ReachPredicate(name, (f.type,), f.action, f.parameter, f.arm, f.role,
-                                          tuple(n for n, _ in f.unreachable))
+        predicates[name] = ReachPredicate(
+            name, (f.type,), f.action, f.parameter, f.arm, f.role, tuple(n for n, _ in f.unreachable)
+        )
         extra.setdefault(f.action.lower(), set()).add(Literal(Atom(name, ("?" + f.parameter,))))
         atoms |= {Atom(name, (o,)) for o in f.reachable}
-    actions = tuple(replace(a, preconditions=a.preconditions | frozenset(extra.get(a.name.lower(), ())))
-                    for a in domain.actions)
-    return (replace(domain, predicates=predicates, actions=actions),
-            Problem(problem.name, problem.init.with_atoms(atoms), problem.goals))
+    actions = tuple(
+        replace(a, preconditions=a.preconditions | frozenset(extra.get(a.name.lower(), ()))) for a in domain.actions
+    )
+    return (
+        replace(domain, predicates=predicates, actions=actions),
+        Problem(problem.name, problem.init.with_atoms(atoms), problem.goals),
+    )
 
 
 class _Planner(Protocol):
@@ -75,8 +79,14 @@ class _Planner(Protocol):
     def close(self) -> None: ...
 
 
-def plan_reachable(planner: _Planner, domain: Domain, problem: Problem, facts: Sequence[ReachFacts],
-                   mode: str = "auto", timeout: float = 10.0) -> PlanResult:
+def plan_reachable(
+    planner: _Planner,
+    domain: Domain,
+    problem: Problem,
+    facts: Sequence[ReachFacts],
+    mode: str = "auto",
+    timeout: float = 10.0,
+) -> PlanResult:
     """Plan ``problem`` with the reach ``facts`` in the task; a plan's check is redone on the
     task without them (the same steps are valid there: it has fewer preconditions)."""
     rdomain, rproblem = with_reach(domain, problem, facts)
@@ -112,8 +122,13 @@ class ReachAwarePlanner:
     arm moves. Other attributes are the wrapped planner's.
     """
 
-    def __init__(self, planner: _Planner, checker: ReachChecker, programs: Callable[[Domain], Mapping[str, Program]],
-                 landmarks: Callable[[], Optional[Mapping[str, Landmark]]]) -> None:
+    def __init__(
+        self,
+        planner: _Planner,
+        checker: ReachChecker,
+        programs: Callable[[Domain], Mapping[str, Program]],
+        landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
+    ) -> None:
         self.planner, self.checker, self.programs, self.landmarks = planner, checker, programs, landmarks
 
     def facts(self, domain: Domain, problem: Problem) -> list[ReachFacts]:
@@ -159,8 +174,8 @@ def programs_of(library: object) -> Callable[[Domain], Mapping[str, Program]]:
             if domain.name not in lib.domains():
                 return {}
             raise
+
     return programs
 
 
-__all__ = ["predicate_name", "with_reach", "plan_reachable", "RememberingWorld",
-           "ReachAwarePlanner", "programs_of"]
+__all__ = ["predicate_name", "with_reach", "plan_reachable", "RememberingWorld", "ReachAwarePlanner", "programs_of"]

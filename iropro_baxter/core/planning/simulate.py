@@ -70,10 +70,18 @@ def simulate(domain: Domain, problem: Problem, steps: list[PlanStep], start: Sta
         pre = tuple((l.english(), state.holds(l)) for l in sorted(g.preconditions))
         nxt = g.apply(state)
         before_bad = set(physical_problems(state))
-        out.append(SimStep(i, s, all(ok for _, ok in pre), pre,
-                           tuple(Literal(a).english() for a in sorted(nxt.atoms - state.atoms)),
-                           tuple(Literal(a).english() for a in sorted(state.atoms - nxt.atoms)), nxt,
-                           tuple(p for p in physical_problems(nxt) if p not in before_bad)))
+        out.append(
+            SimStep(
+                i,
+                s,
+                all(ok for _, ok in pre),
+                pre,
+                tuple(Literal(a).english() for a in sorted(nxt.atoms - state.atoms)),
+                tuple(Literal(a).english() for a in sorted(state.atoms - nxt.atoms)),
+                nxt,
+                tuple(p for p in physical_problems(nxt) if p not in before_bad),
+            )
+        )
         state = nxt
     goals = tuple((g.english(), state.holds(g)) for g in sorted(problem.goals))
     return Simulation(tuple(out), goals, state)
@@ -89,8 +97,12 @@ class EffectCheck:
     text: str = ""
 
 
-def check_effects(expected: State, perceived: State, relevant: frozenset[Literal] | None = None,
-                  ignore: tuple[str, ...] = ("stackable", "flat", "thin")) -> EffectCheck:
+def check_effects(
+    expected: State,
+    perceived: State,
+    relevant: frozenset[Literal] | None = None,
+    ignore: tuple[str, ...] = ("stackable", "flat", "thin"),
+) -> EffectCheck:
     """Compare the state a plan step should produce with the re-detected one.
 
     ``relevant``: only these literals must match (e.g. the step's effects); default: every
@@ -105,5 +117,6 @@ def check_effects(expected: State, perceived: State, relevant: frozenset[Literal
         unexpected = tuple(sorted(Literal(a) for a in got - exp))
     parts = [f"expected '{l.english()}' but it is not so" for l in missing]
     parts += [f"'{l.english()}' was not expected" for l in unexpected]
-    return EffectCheck(not missing and not unexpected, missing, unexpected,
-                       "; ".join(parts) if parts else "the world matches the plan")
+    return EffectCheck(
+        not missing and not unexpected, missing, unexpected, "; ".join(parts) if parts else "the world matches the plan"
+    )

@@ -86,8 +86,7 @@ def validate_plan(domain: Domain, problem: Problem, steps: list[PlanStep], physi
         unmet = g.unmet(state)
         if unmet:
             why = "; ".join(l.english() for l in unmet)
-            return PlanCheck(False, (f"step {i + 1} {step}: not possible because {why} is not true",
-                                     ), i, tuple(states))
+            return PlanCheck(False, (f"step {i + 1} {step}: not possible because {why} is not true",), i, tuple(states))
         state = g.apply(state)
         states.append(state)
         if physical:
@@ -96,6 +95,10 @@ def validate_plan(domain: Domain, problem: Problem, steps: list[PlanStep], physi
                 return PlanCheck(False, tuple(f"step {i + 1} {step}: {b}" for b in bad), i, tuple(states))
     missing = [g for g in sorted(problem.goals) if not state.holds(g)]
     if missing:
-        return PlanCheck(False, tuple(f"after the plan, the goal '{g.english()}' is not reached" for g in missing),
-                         None, tuple(states))
+        return PlanCheck(
+            False,
+            tuple(f"after the plan, the goal '{g.english()}' is not reached" for g in missing),
+            None,
+            tuple(states),
+        )
     return PlanCheck(True, (), None, tuple(states))
