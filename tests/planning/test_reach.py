@@ -78,6 +78,18 @@ def test_an_object_out_of_reach_where_it_is_now_is_ruled_out_for_picking() -> No
     assert [n for n, _ in obj.unreachable] == ["base1"] and obj.reachable == ("base2",) and obj.role == "pick"
 
 
+def test_with_two_arms_an_object_out_of_reach_where_it_is_stays_usable_if_it_can_be_brought_in_reach() -> None:
+    # study task 8: the suction first brings a CUBE from posA (out of the claw's reach) onto a BASE,
+    # then the claw puts a ROOF on it; ruling the CUBE out where it stands made the task unsolvable
+    p = scene({"base1": ("base", "posC"), "base2": ("base", "posB")})
+    both = {**PROGRAMS, "move-claw": move_program("left", 0.0, 0.01)}
+    dom2 = domain(SUCTION, move_schema("move-claw", "base"))
+    facts = facts_of(ReachChecker(unreachable_near("posC")), p, both, dom2)
+    assert ("move-suction", "obj") not in facts  # base1 may be brought off posC by the claw
+    everywhere = facts_of(ReachChecker(unreachable_near("posA", "posB", "posC", "posM")), p, both, dom2)
+    assert {n for n, _ in everywhere[("move-suction", "obj")].unreachable} == {"base1", "base2"}
+
+
 def test_the_approach_point_counts_and_a_collision_with_the_landmark_itself_does_not() -> None:
     p = scene({"base1": ("base", "posM")})
 

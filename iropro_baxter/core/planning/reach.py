@@ -19,8 +19,9 @@ with the held object, is allowed (a grasp touches its object).
 
 Positions are the important case: they are static, so a position's answer holds for the whole
 plan (and is cached for the session). Objects move during a plan; an object parameter is checked
-at the object's perceived pose (documented limitation: an object another arm first moves into
-reach is still ruled out, one moved out of reach is not caught here). To cover the second case
+at the object's perceived pose; when the domain's actions use both arms, one out of reach there is
+ruled out only if it would also be out of reach standing on every position (another step may first bring it into reach; an object
+moved out of reach is not caught here: the executor then fails that step before moving). To cover the second case
 for positions when the domain's actions use both arms, a parameter the object is taken *from* (a
 positive precondition ``on ?obj ?from``) is checked too: the pick keyframes must be reachable
 with the object standing on each candidate position. Results are cached per (action program, parameter, landmark, landmark pose to the mm,
@@ -307,11 +308,14 @@ class ReachChecker:
             if r not in params and r in landmarks:
                 contexts[r] = [landmarks[r]]
         results: dict[str, dict[str, tuple[bool, str]]] = {}
+        spots = [lm for lm in landmarks.values() if _is_position(lm, types)]
         for r in refs:
-            results[r] = {
-                c: self.binding(schema.name, program, r, lm, contexts)
-                for c, lm in seen.candidates(params[r].type).items()
-            }
+            results[r] = {}
+            for c, lm in seen.candidates(params[r].type).items():
+                ok, why = self.binding(schema.name, program, r, lm, contexts)
+                if not ok and supports and not _is_position(lm, types):
+                    ok = self._reachable_somewhere(schema.name, program, r, lm, spots, contexts)
+                results[r][c] = (ok, why)
         for obj, support in _supports(schema, refs) if supports else []:
             results.setdefault(support, {})
             picks = [
@@ -339,6 +343,28 @@ class ReachChecker:
             role = role_of(schema, p) if p in refs else TAKE
             out.append(ReachFacts(schema.name, p, params[p].type, program.arm, role, allowed, bad))
         return out
+
+    def _reachable_somewhere(
+        self,
+        action: str,
+        program: Program,
+        param: str,
+        lm: Landmark,
+        spots: list[Landmark],
+        contexts: Mapping[str, list[Landmark]],
+    ) -> bool:
+        """With actions on both arms an object moves during a plan (the other arm may first put it
+        elsewhere: study task 8 stacks a ROOF on a CUBE the suction first brings into the claw's
+        reach), so an object out of reach where it stands is ruled out only if it would also be out
+        of reach standing on every position. (With one arm, an object its arm cannot reach stays
+        where it is.) The stand-in is named by type and position, so the
+        answer is cached for every object of that type and size."""
+        for spot in spots:
+            stand_in = _standing_on(lm, spot)
+            stand_in = Landmark(f"{lm.type}@{spot.name}", lm.type, stand_in.position, stand_in.orientation, lm.dims)
+            if self.binding(action, program, param, stand_in, contexts, tag="moved")[0]:
+                return True
+        return False
 
 
 class _Seen:
