@@ -113,6 +113,20 @@ def _real_name(link: str) -> str:
     return link
 
 
+def _sub(el: ET.Element, tag: str) -> ET.Element:
+    """The ``<tag>`` child of ``el``; a URDF without it is not the Baxter URDF this module edits."""
+    found = el.find(tag)
+    if found is None:
+        raise ValueError(f"URDF: <{el.tag} name={el.get('name')!r}> has no <{tag}>")
+    return found
+
+
+def _child_link(joint: ET.Element) -> str:
+    """The child link's name of a URDF ``<joint>`` ('' when it has none)."""
+    child = joint.find("child")
+    return "" if child is None else child.get("link", "")
+
+
 def _strip_fingers(root: ET.Element, side: str) -> None:
     p = side[0]
     finger_links = {f"{p}_gripper_{f}_finger{t}" for f in "lr" for t in ("", "_tip")}
@@ -120,7 +134,7 @@ def _strip_fingers(root: ET.Element, side: str) -> None:
         name = el.get("name", "")
         if el.tag == "link" and name in finger_links:
             root.remove(el)
-        elif el.tag == "joint" and el.find("child") is not None and el.find("child").get("link") in finger_links:
+        elif el.tag == "joint" and _child_link(el) in finger_links:
             root.remove(el)
         elif el.tag == "transmission" and any(j.get("name", "").startswith(f"{p}_gripper_") for j in el.iter("joint")):
             root.remove(el)
@@ -153,8 +167,8 @@ def _shift_finger_slots(root: ET.Element, side: str, offset: float) -> None:
     for j in root.findall("joint"):  # top-level only: <transmission> also holds <joint> tags
         for finger, sign in (("l", 1.0), ("r", -1.0)):
             if j.get("name") == f"{p}_gripper_{finger}_finger_joint":
-                origin = j.find("origin")
-                x, y, z = (float(v) for v in origin.get("xyz").split())
+                origin = _sub(j, "origin")
+                x, y, z = (float(v) for v in origin.get("xyz", "0 0 0").split())
                 origin.set("xyz", f"{x} {y + sign * offset:.6f} {z}")
 
 
@@ -177,7 +191,7 @@ def build_urdf(
     for el in root.iter():
         for attr in ("name", "link"):
             if el.tag in ("link", "parent", "child") and attr in el.attrib:
-                el.set(attr, _real_name(el.get(attr)))
+                el.set(attr, _real_name(el.get(attr, "")))
         if el.tag == "mesh":
             fn = el.get("filename", "")
             prefix = "package://example-robot-data/robots/baxter_description/"
@@ -191,12 +205,8 @@ def build_urdf(
             continue
         _strip_fingers(root, side)
         _set_gripper_base_geometry(root, side, kind)
-        endpoint = next(
-            j
-            for j in root.iter("joint")
-            if j.find("child") is not None and j.find("child").get("link") == f"{side}_gripper"
-        )
-        endpoint.find("origin").set("xyz", f"0 0 {ENDPOINT_OFFSET[kind] - 0.025:.4f}")
+        endpoint = next(j for j in root.iter("joint") if _child_link(j) == f"{side}_gripper")
+        _sub(endpoint, "origin").set("xyz", f"0 0 {ENDPOINT_OFFSET[kind] - 0.025:.4f}")
     for link in root.iter("link"):  # massless frames: a tiny inertia keeps pybullet from warning
         if link.find("inertial") is None:
             inertial = ET.SubElement(link, "inertial")

@@ -87,7 +87,8 @@ def _order(
             order.append(x)
 
     for m in mv:
-        push(m.obj), push(m.source), push(m.dest)
+        for x in (m.obj, m.source, m.dest):
+            push(x)
     for atoms in (sorted(l.atom for l in pre), sorted(add), sorted(dele)):
         for a in atoms:
             for x in a.args:

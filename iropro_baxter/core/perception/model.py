@@ -109,8 +109,8 @@ class PerceptionConfig:
         if "type_table" in d:
             kw["type_table"] = {
                 str(k): TypeSpec(
-                    tuple(float(x) for x in v["dims"]),
-                    bool(v.get("flat", False)),  # type: ignore[arg-type]
+                    tuple(float(x) for x in v["dims"]),  # type: ignore[arg-type]
+                    bool(v.get("flat", False)),
                     bool(v.get("thin", False)),
                     tuple(v.get("stackable_on", ())),
                 )
