@@ -36,7 +36,12 @@ def _error_classes() -> list[type[BaseException]]:
 def test_every_project_error_class_derives_from_iropro_error() -> None:
     classes = _error_classes()
     assert len(classes) >= 20, [c.__name__ for c in classes]  # the scan found the project's errors
-    outside = [f"{c.__module__}.{c.__qualname__}" for c in classes if not issubclass(c, IroproError)]
+    # a private class (``_Deadline``) is control flow inside one module: it never reaches a user
+    outside = [
+        f"{c.__module__}.{c.__qualname__}"
+        for c in classes
+        if not issubclass(c, IroproError) and not c.__name__.startswith("_")
+    ]
     assert not outside, f"derive these from iropro_baxter.core.errors.IroproError (or a subclass): {outside}"
 
 
