@@ -145,3 +145,15 @@ def test_pool_size_and_lazy_workers() -> None:
         assert planner.worker.starts == 1  # one request at a time: one worker
     finally:
         planner.close()
+
+
+def test_close_during_a_request_ends_it_with_an_error_not_a_hang() -> None:
+    planner = Planner(workers=1)
+    planner.worker.start()
+    with ThreadPoolExecutor(1) as ex:
+        running = ex.submit(_timed, planner, HARD, "optimal", 20.0)
+        time.sleep(0.5)
+        planner.close()
+        res, took = running.result(timeout=10)
+    assert res.outcome is Outcome.ERROR and "closed while planning" in res.message and took < 2.0
+    assert all(not c.alive for c in planner.worker.clients)  # nothing restarted after close

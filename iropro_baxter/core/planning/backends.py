@@ -183,9 +183,12 @@ class WorkerClient:
             left = until - time.monotonic()
             if left <= 0:
                 return None
-            r, _, _ = select.select([fd], [], [], min(left, 0.1))
-            if r:
-                chunk = os.read(fd, 1 << 16)
+            try:
+                r, _, _ = select.select([fd], [], [], min(left, 0.1))
+                chunk = os.read(fd, 1 << 16) if r else None
+            except (OSError, ValueError):  # closed under us (stop() from another thread)
+                raise EOFError from None
+            if chunk is not None:
                 if not chunk:
                     raise EOFError
                 self._buf += chunk
@@ -196,10 +199,11 @@ class WorkerClient:
             return {"status": WorkerStatus.ERROR, "message": f"unreadable planner worker line {line[:200]!r}"}
 
     def stop(self) -> None:
-        """Kill the worker and its searches (process group)."""
+        """Kill the worker and its searches (process group). Its pipes are left to the thread of
+        a request in flight (it reads EOF and says the planner was closed) or to the collector."""
         with self._life:
             p, self._proc = self._proc, None
-        _kill(p)
+        _kill(p, close=False)
 
     def cancel(self) -> None:
         """Abort the request in flight (from another thread): its worker is replaced."""
@@ -262,7 +266,10 @@ class WorkerClient:
                 return "cancelled", 0.0
             if now - last >= HUNG_AFTER_S or now >= deadline + ANSWER_GRACE_S:
                 return "hung", now - last
-            _, w, _ = select.select([], [fd], [], 0.1)
+            try:
+                _, w, _ = select.select([], [fd], [], 0.1)
+            except (OSError, ValueError):
+                return "died", 0.0
             if w:
                 try:
                     data = data[os.write(fd, data) :]
@@ -340,8 +347,8 @@ class WorkerClient:
             self._proc = None
 
 
-def _kill(p: subprocess.Popen[bytes] | None) -> None:
-    """Kill a worker's process group and release its pipes."""
+def _kill(p: subprocess.Popen[bytes] | None, close: bool = True) -> None:
+    """Kill a worker's process group and (``close``) release its pipes."""
     if p is None:
         return
     if p.poll() is None:
@@ -353,7 +360,7 @@ def _kill(p: subprocess.Popen[bytes] | None) -> None:
         p.wait(5)
     except subprocess.TimeoutExpired:
         pass
-    for f in (p.stdin, p.stdout):
+    for f in (p.stdin, p.stdout) if close else ():
         if f is not None:
             with contextlib.suppress(OSError):
                 f.close()
