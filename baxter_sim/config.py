@@ -2,7 +2,8 @@
 
 Every field has the default a user expects from a real Baxter: wall-clock time, 100 Hz state
 topics, the default scene. ``sim_time`` switches to a ``/clock`` published by the simulator that
-runs as fast as the machine allows (``rate_factor`` caps it: 0 = no cap).
+runs as fast as the machine allows (``rate_factor`` caps it: 0 = no cap) but never more than
+``lease_lead`` ahead of a client holding a lease (``baxter_sim/clock_lease.py``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ class SimConfig:
     gui: bool = False  # open pybullet's own OpenGL window
     sim_time: bool = False  # publish /clock from t = 0 and run faster than real time
     rate_factor: float = 0.0  # sim_time only: max sim seconds per wall second (0 = unlimited)
+    lease_lead: float = 0.04  # sim_time only: max sim s of /clock beyond the slowest client lease
+    lease_grace: float = 2.0  # sim_time only: wall s after which a silent or stuck lease stops counting
     seed: int = -1  # -1: take the scene's seed
     left_gripper: str = "electric"
     right_gripper: str = "suction"
@@ -64,6 +67,12 @@ class SimConfig:
             raise ValueError("parameters ~kinect_rate must be >= 0 and ~kinect_width/height >= 16")
         if cfg.rate_factor < 0:
             raise ValueError("parameter ~rate_factor must be >= 0 (0 = as fast as possible)")
+        if not 0.01 <= cfg.lease_lead <= 10.0:  # also refuses NaN
+            raise ValueError(f"parameter ~lease_lead={cfg.lease_lead}: give 0.01 (one tick) to 10 s of sim time")
+        if not 0.0 < cfg.lease_grace <= 60.0:
+            raise ValueError(
+                f"parameter ~lease_grace={cfg.lease_grace}: give more than 0 and at most 60 s of wall clock"
+            )
         return cfg
 
 

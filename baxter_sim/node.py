@@ -3,7 +3,18 @@
 Each loop iteration is one 10 ms control tick: apply queued ROS commands, run the gripper
 protocols, step the physics, publish state (and ``/clock`` in sim-time mode). In wall-clock mode
 the loop is paced to real time; in sim-time mode it runs as fast as the machine allows (or at
-``~rate_factor`` × real time).
+``~rate_factor`` × real time), but never ahead of its clients:
+
+**Leases (sim-time mode only).** A client whose results depend on sim time (the robot adapter
+of the product, the perception node, the GUI: ``iropro_baxter.robot.sim_lease``) publishes the
+sim time it has observed on ``/baxter_sim/lease`` (``iropro_msgs/SimLease``) whenever its
+``/clock`` moves. Before each tick the loop asks :class:`~baxter_sim.clock_lease.LeaseBook`
+whether the next tick's time is at most ``~lease_lead`` (40 ms) beyond the slowest live lease,
+and otherwise waits for a renewal (serving the main-thread services meanwhile). So a client
+that gets no CPU on a loaded machine finds the world as it left it, and a scenario's outcome does
+not depend on the load (issue 17 item 9). A lease silent for ``~lease_grace`` (2 s) of wall clock
+expires and a released one ends at once, so a killed client never freezes the simulator; with no
+lease it runs free as before. Wall-clock mode has no leases (a real robot does not wait).
 
 Run: ``rosrun iropro_baxter baxter_sim _scene:=... _sim_time:=true`` or ``roslaunch iropro_baxter
 sim.launch``. Parameters: :class:`baxter_sim.config.SimConfig`.
@@ -15,6 +26,7 @@ import dataclasses
 import math
 import os
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -25,6 +37,7 @@ from rosgraph_msgs.msg import Clock
 
 from iropro_baxter.core.baxter import SIDES, RobotConfig, build_urdf, write_urdf
 
+from .clock_lease import LEASE_TOPIC, LeaseBook
 from .config import SimConfig
 
 SOFTWARE_VERSION = "1.2.0"
@@ -59,9 +72,16 @@ class SimNode:
         rospy.set_param("/rethink/software_version", SOFTWARE_VERSION)
         if not rospy.has_param("/robot_description"):
             rospy.set_param("/robot_description", build_urdf(self.robot_cfg, mesh_uri="file"))
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None) if cfg.sim_time else None
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True) if cfg.sim_time else None
         if self.clock_pub:
             self.clock_pub.publish(Clock(clock=rospy.Time(0)))
+        self.leases: LeaseBook | None = None
+        self._lease_event = threading.Event()
+        if cfg.sim_time:
+            from iropro_msgs.msg import SimLease
+
+            self.leases = LeaseBook(lead=cfg.lease_lead, grace=cfg.lease_grace)
+            rospy.Subscriber(LEASE_TOPIC, SimLease, self._on_lease, queue_size=None, tcp_nodelay=True)
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}
         self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate, sync_publish=cfg.sim_time)
@@ -158,11 +178,51 @@ class SimNode:
         if self.kinect is not None:
             self.kinect.tick(self.world.time, stamp)
 
+    def _on_lease(self, msg: Any) -> None:
+        """A client renewed or released its lease (rospy thread: record it, wake the loop)."""
+        assert self.leases is not None
+        try:
+            if msg.release:
+                self.leases.release(str(msg.holder))
+            else:
+                self.leases.renew(str(msg.holder), msg.observed.to_sec(), time.monotonic())
+        except Exception as e:  # a malformed lease must not kill the subscriber thread
+            rospy.logwarn_throttle(5.0, f"baxter_sim: lease message ignored: {type(e).__name__}: {e}")
+        self._lease_event.set()
+
+    def _log_lease_notes(self) -> None:
+        assert self.leases is not None
+        for note in self.leases.drain_notes():
+            (rospy.logwarn if "expired" in note or "stuck" in note else rospy.loginfo)(f"baxter_sim: {note}")
+
+    def wait_for_leases(self) -> bool:
+        """Hold the clock until every live lease lets the next tick happen; True if it had to wait.
+
+        Main-thread services (ground truth, reset, place) are served meanwhile, so a client
+        that holds the clock can still ask for them."""
+        if self.leases is None:
+            return False
+        waited = False
+        while not rospy.is_shutdown():
+            self._lease_event.clear()
+            ok = self.leases.may_step(self.world.time + self.world.dt, time.monotonic())
+            self._log_lease_notes()
+            if ok:
+                break
+            waited = True
+            self.services.serve(self.ground_truth, self.reset, self.place_object)
+            self._lease_event.wait(0.005)
+        return waited
+
     def spin(self) -> None:
         dt = self.world.dt
         period = dt if not self.cfg.sim_time else (dt / self.cfg.rate_factor if self.cfg.rate_factor > 0 else 0.0)
         deadline = time.monotonic()
         while not rospy.is_shutdown():
+            if self.wait_for_leases():
+                deadline = time.monotonic()  # held by a client: no catching up on the wall clock
+            if rospy.is_shutdown():
+                break
             self.tick()
             if period <= 0:
                 continue

@@ -121,9 +121,12 @@ def plan_executor(
 
 
 def ros_robot_io(enable: bool = True) -> RosRobotIO:
-    """The robot over the Baxter SDK topics (a real Baxter or baxter_sim); needs ``rospy.init_node``."""
+    """The robot over the Baxter SDK topics (a real Baxter or baxter_sim); needs ``rospy.init_node``.
+    Under sim time this process also takes a lease on the simulator's clock (``robot/sim_lease.py``)."""
     from .robot.io import RosRobotIO
+    from .robot.sim_lease import hold_sim_lease
 
+    hold_sim_lease()
     return RosRobotIO(enable=enable)
 
 

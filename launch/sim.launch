@@ -5,6 +5,8 @@
   <arg name="gui" default="false"/>            <!-- pybullet's own window -->
   <arg name="sim_time" default="false"/>       <!-- /clock from t = 0, faster than real time -->
   <arg name="rate_factor" default="0.0"/>      <!-- sim_time only: cap on sim/wall speed, 0 = none -->
+  <arg name="lease_lead" default="0.04"/>      <!-- sim_time only: max sim s of /clock beyond the slowest client lease -->
+  <arg name="lease_grace" default="2.0"/>      <!-- sim_time only: wall s after which a silent lease stops counting -->
   <arg name="seed" default="-1"/>
   <arg name="left_gripper" default="electric"/>
   <arg name="right_gripper" default="suction"/>
@@ -26,6 +28,8 @@
     <param name="gui" value="$(arg gui)"/>
     <param name="sim_time" value="$(arg sim_time)"/>
     <param name="rate_factor" value="$(arg rate_factor)"/>
+    <param name="lease_lead" value="$(arg lease_lead)"/>
+    <param name="lease_grace" value="$(arg lease_grace)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="left_gripper" value="$(arg left_gripper)"/>
     <param name="right_gripper" value="$(arg right_gripper)"/>

@@ -49,6 +49,7 @@ from ..core.perception import (
 )
 from ..core.world import Perceived
 from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
+from ..robot.sim_lease import hold_sim_lease
 
 #: s between repeated render requests while no fresh cloud has come.
 RERENDER_S = 1.0
@@ -246,4 +247,5 @@ def main(argv: list[str] | None = None) -> None:
     except PerceptionError as e:
         rospy.logfatal(f"perception: {e}")
         sys.exit(2)
+    hold_sim_lease()  # sim time: the simulator waits for this node's clock (robot/sim_lease.py)
     rospy.spin()

@@ -1,0 +1,121 @@
+"""A lease on the simulator's clock: in sim-time mode, the simulator does not run ahead of this process.
+
+Why: under ``/use_sim_time`` baxter_sim steps as fast as the machine allows. On a loaded machine
+a client may get no CPU for a while and then find that seconds of sim time went by: its waits
+shrank, its command streams had holes, a grasp was tried too late ("the gripper missed"). Results
+must depend on the scenario and seed only. So a client that waits in sim time takes a lease: it
+publishes, on ``/baxter_sim/lease`` (``iropro_msgs/SimLease``), the sim time it has observed
+(``rospy.get_time()``), each time its ``/clock`` moves by ``step`` and as a keep-alive every
+``keepalive`` s of wall clock; the simulator does not step ``/clock`` more than a small lead
+(40 ms) beyond the slowest live lease. A starved client thus holds the world still until it has
+caught up. The simulator's side (expiry of a silent lease after 2 s of wall clock, so a killed
+client never freezes it) is ``baxter_sim/clock_lease.py``.
+
+Only in sim-time mode: with wall-clock time (a real robot, ``sim.launch`` by default) taking a
+lease does nothing, and nothing is published. A lease is per process (:func:`hold_sim_lease` is
+idempotent) and released when ROS shuts down.
+
+>>> rospy.init_node("my_program")
+>>> hold_sim_lease()            # after init_node; None under wall-clock time
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import warnings
+from typing import Any, Optional
+
+import rospy
+from rosgraph_msgs.msg import Clock
+
+LEASE_TOPIC = "/baxter_sim/lease"
+#: s of sim time the observed clock must move before the next renewal (two 10 ms ticks, half the lead).
+STEP = 0.02
+#: s of wall clock between keep-alives while the clock stands still (the simulator's grace is 2 s).
+KEEPALIVE = 0.25
+
+
+class SimLease:
+    """This process's lease; renewed from its ``/clock`` callback and a keep-alive thread."""
+
+    def __init__(
+        self, holder: Optional[str] = None, topic: str = LEASE_TOPIC, step: float = STEP, keepalive: float = KEEPALIVE
+    ) -> None:
+        from iropro_msgs.msg import SimLease as LeaseMsg
+
+        self._msg_type = LeaseMsg
+        self.holder = holder or rospy.get_name()
+        self.step, self.keepalive = step, keepalive
+        self._lock = threading.Lock()
+        self._sent: Optional[float] = None  # observed time of the last renewal
+        self._released = False
+        with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
+            warnings.simplefilter("ignore", SyntaxWarning)
+            self._pub = rospy.Publisher(topic, LeaseMsg, queue_size=None, tcp_nodelay=True)
+        self._sub = rospy.Subscriber("/clock", Clock, self._on_clock, queue_size=1, tcp_nodelay=True)
+        self._thread = threading.Thread(target=self._keep_alive, name="sim-lease", daemon=True)
+        self._thread.start()
+        rospy.on_shutdown(self.release)
+
+    def _publish(self, observed: float, release: bool = False) -> None:
+        self._pub.publish(
+            self._msg_type(holder=self.holder, observed=rospy.Time.from_sec(max(0.0, observed)), release=release)
+        )
+
+    def _on_clock(self, msg: Any) -> None:
+        """Renew when the observed time moved by ``step`` (or back: the simulator restarted).
+
+        The time is the ``/clock`` message this process just received, the one ``rospy.get_time()``
+        returns from now on (rospy's own subscriber shares this connection and runs first)."""
+        now = msg.clock.to_sec()
+        with self._lock:
+            if self._released:
+                return
+            if self._sent is not None and self._sent <= now < self._sent + self.step:
+                return
+            self._sent = now
+            self._publish(now)
+
+    def _keep_alive(self) -> None:
+        while not rospy.is_shutdown():
+            time.sleep(self.keepalive)
+            with self._lock:
+                if self._released:
+                    return
+                if self._sent is not None:  # only once /clock has been seen: no lease before that
+                    try:
+                        self._publish(self._sent)
+                    except rospy.ROSException:  # shutting down
+                        return
+
+    def release(self) -> None:
+        """End the lease now (the simulator runs free of this process); idempotent."""
+        with self._lock:
+            if self._released:
+                return
+            self._released = True
+            try:
+                self._publish(self._sent or 0.0, release=True)
+            except rospy.ROSException:
+                pass
+        self._sub.unregister()
+
+
+_lease: Optional[SimLease] = None
+_lease_lock = threading.Lock()
+
+
+def hold_sim_lease() -> Optional[SimLease]:
+    """This process's lease (taken on the first call), or None when ROS time is the wall clock.
+
+    Call after ``rospy.init_node``; the robot adapter (``compose.ros_robot_io``), the perception
+    node and the GUI call it, so a program built on them holds one already.
+    """
+    global _lease
+    if not rospy.get_param("/use_sim_time", False):
+        return None
+    with _lease_lock:
+        if _lease is None:
+            _lease = SimLease()
+        return _lease
