@@ -166,11 +166,15 @@ def attach_panels(app: GuiApp, ctl: object) -> dict[str, object]:
     return panels
 
 
-def build_controller(library_path: str | Path) -> object:
+def build_controller(library_path: str | Path, io: object = None) -> object:
     """The real wiring (needs ``rospy.init_node``): the library file behind a per-thread proxy, and
     the robot, perception (behind a clear-view move), planner and executors from the composition
     root. The GUI plans and executes in its own process: it needs the planner's full diagnosis
-    objects and a STOP that halts the arm at once (see launch/iropro.launch)."""
+    objects and a STOP that halts the arm at once (see launch/iropro.launch).
+
+    The robot is ``io``, by default the composition root's adapter (which waits for the robot and
+    enables it); :func:`main` passes a :class:`~iropro_gui.lazy_robot.RobotWhenUp`, which waits
+    for nothing, so that the GUI starts without a robot."""
     from iropro_baxter import compose
 
     from .controller import Controller
@@ -179,7 +183,7 @@ def build_controller(library_path: str | Path) -> object:
     path = Path(library_path).expanduser()
     path.parent.mkdir(parents=True, exist_ok=True)
     library = ThreadLocalLibrary(path)
-    stack = compose.ros_stack(library)  # type: ignore[arg-type]
+    stack = compose.ros_stack(library, io=io)  # type: ignore[arg-type]
     return Controller(library, stack.teacher, stack.planner)  # type: ignore[arg-type]
 
 
@@ -187,6 +191,10 @@ def main(argv: list[str] | None = None) -> None:
     """ROS entry point (``scripts/gui``)."""
     import rospy
 
+    from iropro_baxter import compose
+    from iropro_baxter.robot.sim_lease import hold_sim_lease
+
+    from .lazy_robot import RobotWhenUp
     from .ros_link import RosLink
 
     argv = list(sys.argv if argv is None else argv)
@@ -202,6 +210,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     args, _ = ap.parse_known_args(rospy.myargv(argv)[1:])
     rospy.init_node("iropro_gui")
+    hold_sim_lease()  # sim time: the simulator does not run ahead of the GUI (None on a robot)
     cfg = GuiConfig(
         host=args.host or rospy.get_param("~host", "127.0.0.1"),
         port=args.port if args.port is not None else int(rospy.get_param("~port", 8080)),
@@ -210,8 +219,9 @@ def main(argv: list[str] | None = None) -> None:
         robot_meshes=args.robot_meshes or rospy.get_param("~robot_meshes", "light"),
     )
     app = GuiApp(cfg)
-    link = RosLink(app)
-    ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"))
+    robot = RobotWhenUp(compose.ros_robot_io)  # connected by the link once /robot/state arrives
+    link = RosLink(app, robot)
+    ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"), io=robot)
     attach_panels(app, ctl)
     rospy.loginfo(f"iropro_gui: open http://{cfg.host}:{app.port}")
     print(f"GUI: http://{cfg.host}:{app.port}", flush=True)

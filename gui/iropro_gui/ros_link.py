@@ -5,12 +5,18 @@ robot) sends nothing, so only silence tells; when it comes back, the subscriptio
 themselves (the master re-announces the publisher) and the status turns "connected" again. A
 restarted robot starts disabled, so the "Enable robot" button appears whenever the robot is
 connected but not enabled: the user recovers from the page, without a terminal.
+
+The GUI also starts with no robot at all (issue 17 item 8): the status says *disconnected*, and
+when ``/robot/state`` first arrives the link connects the GUI's robot port
+(:class:`~iropro_gui.lazy_robot.RobotWhenUp`, which enables the robot) in the background.
 """
 
 from __future__ import annotations
 
+import re
 import threading
 import time
+from typing import TYPE_CHECKING
 
 import rospy
 from baxter_core_msgs.msg import AssemblyState
@@ -20,14 +26,22 @@ from iropro_baxter.core.baxter import SIDES
 
 from .app import GuiApp
 
+if TYPE_CHECKING:
+    from .lazy_robot import RobotWhenUp
+
 STATE_TIMEOUT = 1.0  # s without /robot/state → "disconnected"
+RETRY_CONNECT = 3.0  # s between attempts to connect the robot port while the robot is there
 
 
 class RosLink:
     """Subscriptions that feed the app; only stores data and sets status (never blocks)."""
 
-    def __init__(self, app: GuiApp) -> None:
+    def __init__(self, app: GuiApp, robot_io: RobotWhenUp | None = None) -> None:
         self.app = app
+        self.robot_io = robot_io
+        self._connecting = False
+        self._next_try = 0.0
+        self._said = ""
         self._last_state = 0.0
         self._state: AssemblyState | None = None
         self._lock = threading.Lock()
@@ -66,7 +80,10 @@ class RosLink:
         with self._lock:
             s, age = self._state, time.monotonic() - self._last_state
         if s is None:
-            return "waiting for the robot (no /robot/state yet)"
+            return (
+                "<span style='color:#b00'>disconnected</span> (no robot yet: start the simulator or the robot; "
+                "the GUI connects by itself)"
+            )
         if age > STATE_TIMEOUT:
             return (
                 f"<span style='color:#b00'>disconnected</span> (no state for {age:.0f} s: is the simulator "
@@ -104,8 +121,40 @@ class RosLink:
         """Refresh the status at 5 Hz of *wall* time: with sim time a dead simulator stops /clock,
         and a rospy.Rate would then sleep forever instead of reporting "disconnected"."""
         while not rospy.is_shutdown() and self.app.running:
-            self.app.set_robot_status(self.status_text())
+            text = self.status_text()
+            self.app.set_robot_status(text)
+            self._log_status(text)
+            self.connect_when_up()
             want = self.needs_enable()
             if self.enable_button.visible != want:
                 self.enable_button.visible = want
             time.sleep(0.2)
+
+    def _log_status(self, text: str) -> None:
+        """Each change of the status line in the node's log too (plain text, ages cut off)."""
+        plain = re.sub(r"<[^>]+>", "", text).split(" (")[0]
+        if plain != self._said:
+            self._said = plain
+            rospy.loginfo(f"iropro_gui: robot {plain}")
+
+    def connect_when_up(self) -> None:
+        """Connect the robot port in the background once the robot is there (never blocks)."""
+        io = self.robot_io
+        if io is None or io.connected or self._connecting or time.monotonic() < self._next_try:
+            return
+        with self._lock:
+            fresh = self._state is not None and time.monotonic() - self._last_state <= STATE_TIMEOUT
+        if not fresh:
+            return
+        self._connecting = True
+        threading.Thread(target=self._connect, args=(io,), name="gui-connect-robot", daemon=True).start()
+
+    def _connect(self, io: RobotWhenUp) -> None:
+        try:
+            io.connect()
+            rospy.loginfo("iropro_gui: robot port connected")
+        except Exception as e:  # e.g. the robot went away again, or it would not enable: retry later
+            rospy.logwarn(f"iropro_gui: could not connect to the robot yet ({e}); retrying in {RETRY_CONNECT:.0f} s")
+            self._next_try = time.monotonic() + RETRY_CONNECT
+        finally:
+            self._connecting = False
