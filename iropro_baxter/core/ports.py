@@ -4,7 +4,8 @@ Why ports: teaching and execution are the product's logic, and they must run the
 real Baxter, the emulator and the kinematic fakes of the unit tests. They therefore depend on
 these interfaces only; the ROS implementations live in :mod:`iropro_baxter.robot`
 (:class:`~iropro_baxter.robot.io.RosRobotIO`, :class:`~iropro_baxter.robot.clear_view.ClearViewWorld`),
-the planner is :class:`~iropro_baxter.core.planning.planner.Planner`, and
+the planner is :class:`~iropro_baxter.core.planning.planner.Planner`, collision-free motion is
+:class:`~iropro_baxter.motion.service.MotionService` (:class:`MotionPort`), and
 :mod:`iropro_baxter.compose` is the one place that plugs implementations into the ports.
 
 The protocols are structural (``typing.Protocol``): a test fake implements them by having the
@@ -15,17 +16,49 @@ them and degrades gracefully when it does not (a fake never needs to halt).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable, Mapping, Optional, Protocol, runtime_checkable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable, Iterable, Mapping, Optional, Protocol, Sequence, runtime_checkable
 
 from .geometry import Pose
-from .world import Perceived
+from .world import Landmark, Perceived
 
-if TYPE_CHECKING:  # the planner's types only: a robot port must not pull in the planning package
+if TYPE_CHECKING:  # types only: a robot port must not pull in the planning package (or numpy)
     from .domain import Domain, Problem
     from .planning.planner import PlanResult
+    from .planning_scene import PlanningScene
+    from .trajectory import Trajectory
 
 #: A joint configuration: joint name (``right_s0`` ...) → angle (rad).
 Joints = dict[str, float]
+
+
+@dataclass(frozen=True)
+class ArmTrajectory:
+    """One planned arm motion, ready to stream: the joint names (the order of the trajectory's
+    positions) and the time-parameterised trajectory (:class:`~iropro_baxter.core.trajectory.Trajectory`:
+    rest at both ends, all joints on one path, within the velocity limits at its speed ratio).
+
+    ``label`` says what the motion is for ("approach obj"), for messages and logs; ``checked``
+    is False only for the unchecked stand-in of kinematic fakes (:class:`~iropro_baxter.core.moves.UncheckedMotion`).
+    """
+
+    arm: str
+    names: tuple[str, ...]
+    trajectory: Trajectory
+    label: str = ""
+    checked: bool = True
+
+    @property
+    def duration(self) -> float:
+        return float(self.trajectory.duration)
+
+    def start(self) -> Joints:
+        """The first point (where the arm must be when streaming starts)."""
+        return dict(zip(self.names, self.trajectory.at(0.0).positions))
+
+    def final(self) -> Joints:
+        """The last point: where the arm rests at the end."""
+        return dict(zip(self.names, self.trajectory.at(self.trajectory.duration).positions))
 
 
 class RobotIO(Protocol):
@@ -53,6 +86,13 @@ class RobotIO(Protocol):
 
     def move_joints(self, arm: str, joints: Mapping[str, float], timeout: float, threshold: float) -> None:
         """Move and wait for arrival; raises (e.g. MotionTimeout, a TimeoutError) when the arm does not arrive."""
+        ...
+
+    def follow_trajectory(self, arm: str, motion: ArmTrajectory, timeout: float, threshold: float) -> None:
+        """Execute a planned trajectory as one smooth motion (set-points streamed along it, no stop
+        per waypoint), then wait until every joint is within ``threshold`` rad of its last point.
+        ``timeout`` (s) is allowed beyond the trajectory's duration. Raises as :meth:`move_joints`
+        (a TimeoutError; also when halted part-way)."""
         ...
 
     def hold(self, arm: str) -> None:
@@ -101,6 +141,49 @@ class WorldSource(Protocol):
 Detect = Callable[[], Perceived]
 
 
+class MotionPort(Protocol):
+    """Collision-free arm motion over the planning scene (issue 15); what execution, teleoperation
+    and the clear-view moves plan through. Every method raises an
+    :class:`~iropro_baxter.core.errors.IroproRobotError` naming the obstacle ("the path to posB is
+    blocked by cube2 on posM") *before* anything moves; nothing here moves the arm.
+
+    Joints are name → angle; a goal may name fewer joints than the arm has (the others keep
+    their start value).
+    """
+
+    def scene(self, landmarks: Optional[Mapping[str, Landmark]] = None) -> Optional[PlanningScene]:
+        """The planning scene now: the latest detection (the one whose landmarks these are, when
+        given), what the grippers carry, both arms' current joints. None: this port checks nothing."""
+        ...
+
+    def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float],
+                scene: Optional[PlanningScene], *, label: str) -> ArmTrajectory:
+        """A collision-free joint motion (no contact allowed with anything)."""
+        ...
+
+    def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: Optional[PlanningScene], *,
+             allow: Iterable[str] = (), label: str) -> ArmTrajectory:
+        """A straight Cartesian segment given as IK waypoints (~1 cm apart; the first is where the
+        arm starts), checked densely; ``allow``: scene names it may touch (the object grasped or
+        placed on, only on a grasp's or place's own approach and retreat)."""
+        ...
+
+    def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
+        """The gripper endpoint's pose at ``joints`` (forward kinematics)."""
+        ...
+
+    def blocked_by(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene],
+                   allow: Iterable[str] = ()) -> Optional[str]:
+        """What ``arm`` at ``joints`` would touch, in words ('cube2 on posM', "the robot's torso"),
+        or None when the configuration is free (contacts with ``allow`` ignored)."""
+        ...
+
+    def touching(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene]) -> tuple[str, ...]:
+        """Scene names (objects, ``table``) that ``arm`` or its load is within the safety margin of
+        at ``joints``: what a user's move onto an object grasps or sets down on."""
+        ...
+
+
 class TaskPlanner(Protocol):
     """A task planner: PDDL planning with distinct outcomes, validated plans and a diagnosis."""
 
@@ -117,4 +200,5 @@ class TaskPlanner(Protocol):
         ...
 
 
-__all__ = ["RobotIO", "Haltable", "Settling", "GripperKind", "WorldSource", "Detect", "TaskPlanner", "Joints"]
+__all__ = ["RobotIO", "Haltable", "Settling", "GripperKind", "WorldSource", "Detect", "TaskPlanner", "Joints",
+           "ArmTrajectory", "MotionPort"]
