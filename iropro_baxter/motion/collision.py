@@ -10,8 +10,9 @@ What is checked, for the moving arm at ``q`` (the other arm stays at the scene's
 
 * every moving link and every object attached to that arm against the table and the objects,
   with a safety ``margin`` (1 cm): closer than that counts as a collision;
-* the same links against the robot's body (torso, pedestal: also with the margin; head) and the
-  other arm with what it carries (touching counts);
+* the same links against the robot's body (torso, pedestal: with a smaller ``body_margin``,
+  5 mm: the body's pose is known exactly from the joint encoders, not perceived; the head) and
+  the other arm with what it carries (touching counts);
 * the arm's own wrist and gripper against its shoulder (the only self-contact a 7-joint chain
   within its limits can make that is not between neighbours).
 
@@ -51,6 +52,9 @@ _MASK = {
     OBST: PROX | MID | DIST,
 }
 DEFAULT_MARGIN: float = 0.01
+#: m kept from the torso and pedestal. Smaller than the object margin: no perception noise, and a
+#: side grasp near the robot (Table I task 4) passes its forearm 6 mm from the torso.
+DEFAULT_BODY_MARGIN: float = 0.005
 _MIN_MARGIN: float = 1e-4  # Bullet's GJK needs some margin on convex shapes
 
 
@@ -75,9 +79,15 @@ class CollisionChecker:
     only rebuilds what changed, by value.
     """
 
-    def __init__(self, robot: rm.RobotConfig | None = None, margin: float = DEFAULT_MARGIN) -> None:
+    def __init__(
+        self, robot: rm.RobotConfig | None = None, margin: float = DEFAULT_MARGIN, body_margin: float | None = None
+    ) -> None:
         if not 0.0 <= margin <= 0.05:
             raise ValueError(f"margin: {margin} m must be in [0, 0.05]")
+        body_margin = min(margin, DEFAULT_BODY_MARGIN) if body_margin is None else body_margin
+        if not 0.0 <= body_margin <= 0.05:
+            raise ValueError(f"body_margin: {body_margin} m must be in [0, 0.05]")
+        self.body_margin = float(body_margin)
         self.robot = robot = robot if robot is not None else rm.RobotConfig()
         self.margin = float(margin)
         self._p = BulletClient(connection_mode=pybullet.DIRECT)
@@ -120,7 +130,9 @@ class CollisionChecker:
         self._body_parts: dict[int, str] = {}  # torso and pedestal prisms: static bodies of their own
         for name, prisms in BODY_PRISMS.items():
             for pr in prisms:
-                part = self._convex_body(prism_vertices(pr), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0), BODY, self.margin)
+                part = self._convex_body(
+                    prism_vertices(pr), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0), BODY, self.body_margin
+                )
                 self._body_parts[part] = name
         self._body_of: dict[int, str] = {}
         self._joints: dict[str, tuple[float, ...]] = {}

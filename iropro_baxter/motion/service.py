@@ -1,0 +1,205 @@
+"""The motion port (:class:`~iropro_baxter.core.ports.MotionPort`) over :class:`MotionPlanner`:
+what execution, teleoperation and the clear-view moves plan through.
+
+Why a service between the port and the planner: the planner is a pure function of a scene and a
+query; the product also needs *the* scene (the latest detection, both arms where they are now,
+what each gripper holds) and a planner per thread (a pybullet client is single-threaded: the GUI
+plans in its job thread, the executor node in its action-server threads). The service keeps the
+scene of the latest detection and updates it with every gripper change it is told about
+(:class:`TrackedIO`): a close that holds something attaches it (and what rests on it) to the
+gripper, an open sets it down where it is. Between detections that is how the scene knows where
+the user or a program has put things.
+
+Errors are :mod:`iropro_baxter.motion.errors` (an :class:`~iropro_baxter.core.errors.IroproRobotError`
+naming the obstacle), raised before anything moves.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..core import baxter as rm
+from ..core.carrying import pick_up, put_down
+from ..core.geometry import Pose
+from ..core.planning_scene import PlanningScene, from_perceived
+from ..core.ports import ArmTrajectory, RobotIO
+from ..core.trajectory import DEFAULT_SPEED_RATIO
+from ..core.world import Landmark, Perceived, State
+from .planner import DEFAULT_BUDGET, MotionPlanner, planner_for
+
+_LO = np.array([rm.ARM_LIMITS[j][0] for j in rm.ARM_SUFFIXES])
+_HI = np.array([rm.ARM_LIMITS[j][1] for j in rm.ARM_SUFFIXES])
+
+
+class MotionService:
+    """Plans collision-free motions of ``io``'s arms in the scene of the latest detection.
+
+    Args:
+        io: the robot (current joints, the grippers' kinds).
+        robot: which gripper each arm carries (default: asked from ``io`` on first use).
+        latest: the latest detection (compose gives the stack world's memory); None: none yet.
+        speed_ratio: fraction of Baxter's joint velocity limits the trajectories use (default:
+            ``io.speed_ratio``, else the SDK's 0.3).
+        budget: planning seconds per transit before it fails as blocked.
+    """
+
+    def __init__(self, io: RobotIO, robot: Optional[rm.RobotConfig] = None,
+                 latest: Optional[Callable[[], Optional[Perceived]]] = None,
+                 speed_ratio: Optional[float] = None, budget: float = DEFAULT_BUDGET) -> None:
+        self.io = io
+        self._robot = robot
+        self.latest: Callable[[], Optional[Perceived]] = latest or (lambda: None)
+        self.speed_ratio = float(speed_ratio if speed_ratio is not None
+                                 else getattr(io, "speed_ratio", DEFAULT_SPEED_RATIO))
+        self.budget = budget
+        self._lock = threading.RLock()
+        self._base: Optional[Perceived] = None  # the detection the tracked scene was built from
+        self._tracked: Optional[PlanningScene] = None
+        self._holding: dict[str, bool] = {}
+
+    # ----------------------------------------------------------------- parts
+    @property
+    def robot(self) -> rm.RobotConfig:
+        """The grippers, from the IO's ``gripper_type`` when it has one (else iRoPro's Baxter)."""
+        if self._robot is None:
+            kind = getattr(self.io, "gripper_type", None)
+            kinds = {s: (kind(s) if kind is not None else None) for s in rm.SIDES}
+            pick = {s: k if k in ("electric", "suction") else ("none" if kind is not None else None)
+                    for s, k in kinds.items()}
+            self._robot = rm.RobotConfig(left=pick["left"] or "electric", right=pick["right"] or "suction")  # type: ignore[arg-type]
+        return self._robot
+
+    def planner(self) -> MotionPlanner:
+        """This thread's planner (one pybullet client per thread)."""
+        return planner_for(self.robot)
+
+    def _vec(self, arm: str, joints: Optional[Mapping[str, float]], default: Optional[Sequence[float]] = None) -> tuple[float, ...]:
+        """7 angles in SDK order from a name → angle map (missing joints from ``default``, else
+        the arm's current angles), clipped to the limits (a real arm rests a hair past one)."""
+        names = rm.arm_joint_names(arm)
+        given = dict(joints or {})
+        if default is None and any(n not in given for n in names):
+            now = self.io.joint_angles(arm)
+            default = [now.get(n, v) for n, v in zip(names, rm.NEUTRAL)]
+        fill = list(default) if default is not None else list(rm.NEUTRAL)
+        q = np.array([float(given.get(n, fill[i])) for i, n in enumerate(names)])
+        return tuple(float(v) for v in np.clip(q, _LO, _HI))
+
+    # ----------------------------------------------------------------- the scene
+    def scene(self, landmarks: Optional[Mapping[str, Landmark]] = None) -> PlanningScene:
+        """The latest detection's scene (or the one of ``landmarks`` when they are not the latest
+        detection's), with what the grippers carry and both arms' current joints."""
+        joints = {s: self._vec(s, None) for s in rm.SIDES}
+        p = self.latest()
+        if landmarks is not None and (p is None or (p.landmarks is not landmarks and dict(p.landmarks) != dict(landmarks))):
+            p = Perceived(State({n: lm.type for n, lm in landmarks.items()}, frozenset()), landmarks)
+        with self._lock:
+            if self._tracked is None or p is not self._base:
+                sc = (from_perceived(p, self.robot, joints) if p is not None
+                      else PlanningScene(robot=self.robot, joints=joints))
+                for arm, held in self._holding.items():  # still holding across a new detection
+                    if held and not sc.held_by(arm):
+                        sc = pick_up(sc, arm, self.planner().fk(arm, joints[arm]))[0]
+                self._base, self._tracked = p, sc
+            sc = self._tracked
+        for s in rm.SIDES:
+            sc = sc.with_joints(s, joints[s])
+        return sc
+
+    def note_gripper(self, arm: str, close: bool, holding: bool) -> None:
+        """The gripper of ``arm`` was closed (``holding``: it holds something) or opened: attach
+        what it holds, or set down what it carried, in the tracked scene."""
+        sc = self.scene()
+        ee = self.planner().fk(arm, sc.joints[arm])
+        with self._lock:
+            if close and holding and not sc.held_by(arm):
+                sc = pick_up(sc, arm, ee)[0]
+            elif not close and sc.held_by(arm):
+                sc = put_down(sc, arm, ee)[0]
+            self._tracked = sc
+            self._holding[arm] = bool(close and holding)
+
+    # ----------------------------------------------------------------- the port
+    def _traj(self, arm: str, plan: Any, label: str) -> ArmTrajectory:
+        return ArmTrajectory(arm, tuple(rm.arm_joint_names(arm)), plan.trajectory, label)
+
+    def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float],
+                scene: Optional[PlanningScene] = None, *, label: str = "the goal") -> ArmTrajectory:
+        qs = self._vec(arm, start)
+        qg = self._vec(arm, goal, default=qs)
+        sc = scene if scene is not None else self.scene()
+        plan = self.planner().plan(arm, qs, qg, sc, allow=(), budget=self.budget, label=label,
+                                   speed_ratio=self.speed_ratio)
+        return self._traj(arm, plan, label)
+
+    def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: Optional[PlanningScene] = None, *,
+             allow: Iterable[str] = (), label: str = "the line's end") -> ArmTrajectory:
+        qs = [self._vec(arm, w) for w in waypoints]
+        sc = scene if scene is not None else self.scene()
+        known = sc.names()
+        plan = self.planner().plan_line(arm, qs, sc, allow=[n for n in allow if n in known], label=label,
+                                        speed_ratio=self.speed_ratio)
+        return self._traj(arm, plan, label)
+
+    def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
+        return self.planner().fk(arm, self._vec(arm, joints))
+
+    def touching(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene] = None) -> tuple[str, ...]:
+        sc = scene if scene is not None else self.scene()
+        q = self._vec(arm, joints)
+        out: list[str] = []
+        mp = self.planner()
+        while len(out) < 16:
+            c = mp.check(arm, q, sc, allow=out)
+            if c is None or c.robot_obstacle or c.obstacle in out:
+                break
+            out.append(c.obstacle)
+        return tuple(out)
+
+    def blocked_by(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene] = None,
+                   allow: Iterable[str] = ()) -> Optional[str]:
+        sc = scene if scene is not None else self.scene()
+        mp = self.planner()
+        c = mp.check(arm, self._vec(arm, joints), sc, allow=[n for n in allow if n in sc.names()])
+        return None if c is None else mp.words(c, sc)
+
+    def collides(self, arm: str, joints: Mapping[str, float]) -> Optional[str]:
+        """What ``arm`` at ``joints`` touches among the table and the robot itself (the other arm
+        at its neutral pose), in words, or None: the reach checker's collision test (objects do
+        not count: they move during a plan)."""
+        q = self._vec(arm, joints)
+        js = {s: (q if s == arm else tuple(rm.NEUTRAL)) for s in rm.SIDES}
+        sc = PlanningScene(robot=self.robot, joints=js)
+        mp = self.planner()
+        c = mp.check(arm, q, sc)
+        return None if c is None else mp.words(c, sc)
+
+
+class TrackedIO:
+    """``io`` with every gripper change reported to ``service`` (so its scene knows what is held).
+    Everything else is ``io``'s own (attributes are delegated)."""
+
+    def __init__(self, io: RobotIO, service: MotionService) -> None:
+        self._io = io
+        self._service = service
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._io, name)
+
+    @property
+    def wrapped(self) -> RobotIO:
+        return self._io
+
+    def gripper(self, arm: str, close: bool) -> bool:
+        held = self._io.gripper(arm, close)
+        try:
+            self._service.note_gripper(arm, close, bool(held))
+        except Exception:  # noqa: BLE001 - bookkeeping must never fail a grasp; the next detection repairs it
+            pass
+        return held
+
+
+__all__ = ["MotionService", "TrackedIO"]
