@@ -7,17 +7,41 @@ teleoperation (:func:`~iropro_baxter.core.moves.teleop_to`). This class is that 
 abilities (:class:`~iropro_baxter.core.ports.Haltable`, ``Settling``, ``GripperKind``) and the
 robot-level calls the executor node needs (``robot``, ``limb``, ``gripper_of``).
 Build it through :mod:`iropro_baxter.compose` (it needs ``rospy.init_node`` first).
+
+Planned motions are streamed (:meth:`RosRobotIO.follow_trajectory`): every 10 ms a POSITION
+set-point sampled from the trajectory, as the SDK's joint trajectory action server does in its
+``position`` mode. Why POSITION and not RAW_POSITION (the server's default): a real Baxter takes
+both streamed; POSITION has no command timeout (the arm holds the last set-point, so a late tick
+is harmless), keeps the robot's own collision avoidance as a safety net, and limits each joint
+to the speed ratio, which the trajectory already respects (it is planned at this IO's ratio), so
+the limiter only smooths a set-point that arrives late. The trajectory's clock is ROS time (the
+simulator's under sim time), but it never advances more than :data:`MAX_ADVANCE` per tick: when
+the robot's clock runs ahead of this loop (a loaded machine, a fast simulation) the arm follows
+the same path more slowly instead of jumping. The stream ends with POSITION commands of the last
+point until the arm is within the threshold (as ``move_joints``).
 """
 
 from __future__ import annotations
 
+import time
 from typing import Mapping, Optional
 
+import rospy
+
 from ..core.geometry import Pose
+from ..core.ports import ArmTrajectory
+from ..core.trajectory import VELOCITY_LIMITS
 from .gripper import Gripper
 from .ik import IK
-from .limb import Limb
+from .limb import ARRIVAL_THRESHOLD, Limb, MotionHalted, MotionTimeout
 from .robot import Robot
+
+#: Hz of the set-point stream (the SDK's trajectory action server also streams at 100 Hz).
+STREAM_RATE = 100.0
+#: s of trajectory time one tick may advance at most (two ticks: a late tick is caught up slowly).
+MAX_ADVANCE = 2.0 / STREAM_RATE
+#: A trajectory faster than the velocity limits x the speed ratio by more than this is refused.
+SPEED_SLACK = 1.05
 
 
 class RosRobotIO:
@@ -70,6 +94,23 @@ class RosRobotIO:
     ) -> None:
         self.limb(arm).move_to_joint_positions(dict(joints), timeout=timeout, threshold=threshold)
 
+    @property
+    def speed_ratio(self) -> float:
+        """Fraction of Baxter's joint velocity limits this IO moves at (POSITION mode and the
+        trajectories planned for it)."""
+        return self._speed
+
+    def follow_trajectory(
+        self, arm: str, motion: ArmTrajectory, timeout: float = 15.0, threshold: float = ARRIVAL_THRESHOLD
+    ) -> None:
+        """Stream ``motion`` (see the module docstring), then wait for arrival at its last point.
+
+        Raises MotionHalted when :meth:`halt` stops it (checked every tick: the arm holds within
+        10 ms), RobotLost when the joint states fall silent, MotionTimeout when the arm does not
+        arrive within ``timeout`` s after the trajectory's end; ValueError for a trajectory that
+        is not this arm's or is faster than the speed ratio allows."""
+        stream_trajectory(self.limb(arm), motion, self._speed, timeout, threshold)
+
     def settle(self, arm: str) -> bool:
         """Wait (≤ 1 s) until ``arm`` is still; see :meth:`Limb.settle`."""
         return self.limb(arm).settle()
@@ -84,3 +125,53 @@ class RosRobotIO:
 
     def resume(self, arm: str) -> None:
         self.limb(arm).resume()
+
+
+def _check_speed(motion: ArmTrajectory, speed_ratio: float) -> None:
+    suffixes = [n.split("_", 1)[-1] for n in motion.names]
+    limits = dict(zip(("s0", "s1", "e0", "e1", "w0", "w1", "w2"), VELOCITY_LIMITS))
+    cap = [limits.get(s, float("inf")) * max(speed_ratio, 1e-6) * SPEED_SLACK for s in suffixes]
+    for pt in motion.trajectory.sample(STREAM_RATE):
+        for n, v, c in zip(motion.names, pt.velocities, cap):
+            if abs(v) > c:
+                raise ValueError(f"trajectory: {n} at {abs(v):.2f} rad/s exceeds the limit x speed ratio "
+                                 f"{speed_ratio:.2f} ({c / SPEED_SLACK:.2f} rad/s); plan it at this IO's speed ratio")
+
+
+def stream_trajectory(limb: Limb, motion: ArmTrajectory, speed_ratio: float, timeout: float,
+                      threshold: float = ARRIVAL_THRESHOLD) -> None:
+    """Send ``motion``'s set-points to ``limb`` at :data:`STREAM_RATE` on ROS time, then command its
+    last point until the arm is within ``threshold`` (see :meth:`RosRobotIO.follow_trajectory`)."""
+    if motion.arm != limb.side or any(not n.startswith(limb.side + "_") for n in motion.names):
+        raise ValueError(f"trajectory: joints {list(motion.names)} are not the {limb.side} arm's; "
+                         f"plan it for the {limb.side} arm")
+    _check_speed(motion, speed_ratio)
+    if limb.halted:
+        raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
+    traj, names = motion.trajectory, list(motion.names)
+    t0, wall0 = rospy.get_time(), time.monotonic()
+    ros_last, elapsed, t = t0, 0.0, 0.0
+    wall_budget = 20.0 * traj.duration + timeout  # a clock this slow is a robot in trouble
+    period = 1.0 / STREAM_RATE
+    while True:
+        if limb.halted:
+            raise MotionHalted(f"the {limb.side} arm was halted during its move; it holds its position")
+        limb.heartbeat.check()
+        now = rospy.get_time()
+        if now > ros_last:  # a clock that jumps back (simulator restarted) costs nothing
+            elapsed += now - ros_last
+        ros_last = now
+        t = min(elapsed, t + MAX_ADVANCE)
+        limb.set_joint_positions(dict(zip(names, traj.at(t).positions)))
+        if limb.halted:  # halt() raced with this set-point: hold where the arm is, as halt does
+            limb.set_joint_positions(limb.joint_angles(), raw=True)
+            raise MotionHalted(f"the {limb.side} arm was halted during its move; it holds its position")
+        if t >= traj.duration:
+            break
+        if rospy.is_shutdown():
+            raise MotionTimeout("ROS shut down during a trajectory", {})
+        if time.monotonic() - wall0 > wall_budget:
+            raise MotionTimeout(f"the {limb.side} arm's {traj.duration:.1f} s trajectory did not finish in "
+                                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)", {})
+        time.sleep(period)
+    limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
