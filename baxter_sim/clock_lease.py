@@ -34,6 +34,10 @@ from typing import Optional
 LEASE_TOPIC = "/baxter_sim/lease"
 #: s of sim time /clock may run beyond the slowest live lease (3 ticks of 10 ms + a margin).
 DEFAULT_LEAD = 0.04
+#: At most this many holders at once (one per client process; more is a flood of made-up names).
+MAX_LEASES = 64
+#: Holder names are cut to this many characters (node names are far shorter).
+MAX_NAME = 200
 #: s of wall clock after which a silent (or stuck) lease stops counting. Below the clients' 3 s
 #: "robot lost" threshold, so a killed client never makes the others give the robot up.
 DEFAULT_GRACE = 2.0
@@ -66,6 +70,7 @@ class LeaseBook:
     def renew(self, holder: str, observed: float, wall: float) -> None:
         """``holder`` has seen sim time ``observed`` (a new lease, a step forward, a keep-alive,
         or a jump back after a simulator reset)."""
+        holder = holder[:MAX_NAME]
         if not math.isfinite(observed):
             with self._lock:
                 self._notes.append(f"lease of {holder} ignored: observed time {observed} is not a time")
@@ -73,6 +78,9 @@ class LeaseBook:
         with self._lock:
             lease = self._leases.get(holder)
             if lease is None:
+                if len(self._leases) >= MAX_LEASES:
+                    self._notes.append(f"lease of {holder} refused: {MAX_LEASES} holders already")
+                    return
                 self._leases[holder] = _Lease(observed, wall, wall)
                 self._notes.append(f"lease taken by {holder} at sim time {observed:.3f}")
                 return
@@ -85,7 +93,7 @@ class LeaseBook:
     def release(self, holder: str) -> None:
         """``holder`` is done: its lease ends at once."""
         with self._lock:
-            if self._leases.pop(holder, None) is not None:
+            if self._leases.pop(holder[:MAX_NAME], None) is not None:
                 self._notes.append(f"lease released by {holder}")
 
     # ------------------------------------------------------------------ from the simulator

@@ -193,7 +193,12 @@ class SimNode:
     def _log_lease_notes(self) -> None:
         assert self.leases is not None
         for note in self.leases.drain_notes():
-            (rospy.logwarn if "expired" in note or "stuck" in note else rospy.loginfo)(f"baxter_sim: {note}")
+            if "refused" in note or "ignored" in note:  # bad lease messages: at most one line per 5 s
+                rospy.logwarn_throttle(5.0, f"baxter_sim: {note}")
+            elif "expired" in note or "stuck" in note:
+                rospy.logwarn(f"baxter_sim: {note}")
+            else:
+                rospy.loginfo(f"baxter_sim: {note}")
 
     def wait_for_leases(self) -> bool:
         """Hold the clock until every live lease lets the next tick happen; True if it had to wait.

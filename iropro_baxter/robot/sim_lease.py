@@ -75,7 +75,10 @@ class SimLease:
             if self._sent is not None and self._sent <= now < self._sent + self.step:
                 return
             self._sent = now
-            self._publish(now)
+            try:
+                self._publish(now)
+            except rospy.ROSException:  # shutting down: the release says the rest
+                pass
 
     def _keep_alive(self) -> None:
         while not rospy.is_shutdown():
@@ -99,7 +102,10 @@ class SimLease:
                 self._publish(self._sent or 0.0, release=True)
             except rospy.ROSException:
                 pass
-        self._sub.unregister()
+        try:
+            self._sub.unregister()
+        except Exception:  # rospy already tore its topics down
+            pass
 
 
 _lease: Optional[SimLease] = None
@@ -113,7 +119,7 @@ def hold_sim_lease() -> Optional[SimLease]:
     node and the GUI call it, so a program built on them holds one already.
     """
     global _lease
-    if not rospy.get_param("/use_sim_time", False):
+    if rospy.rostime.is_wallclock():  # rospy read /use_sim_time at init_node: false, a robot's wall clock
         return None
     with _lease_lock:
         if _lease is None:

@@ -10,7 +10,7 @@ import math
 
 import pytest
 
-from baxter_sim.clock_lease import LeaseBook
+from baxter_sim.clock_lease import MAX_LEASES, LeaseBook
 from baxter_sim.config import SimConfig
 
 DT = 0.01
@@ -144,11 +144,22 @@ def test_bad_values_are_refused_or_ignored() -> None:
     assert "not a time" in book.drain_notes()[0]
 
 
+def test_a_flood_of_holders_is_bounded() -> None:
+    """Made-up holder names cannot grow the book without bound (each would hold the clock)."""
+    book = LeaseBook()
+    for i in range(MAX_LEASES + 10):
+        book.renew(f"/flood{i}" + "x" * 10_000, 1.0, wall=0.0)
+    assert len(book.holders(wall=0.0)) == MAX_LEASES
+    assert all(len(h) <= 200 for h in book.holders(wall=0.0))
+    assert sum("refused" in n for n in book.drain_notes()) == 10
+    assert book.may_step(5.0, wall=2.5)  # and they all expire
+
+
 @pytest.mark.parametrize(
     "param,value", [("lease_lead", 0.001), ("lease_lead", "nan"), ("lease_grace", 0.0), ("lease_grace", 1e9)]
 )
 def test_simulator_parameters_are_checked(param: str, value: object) -> None:
-    with pytest.raises(ValueError, match=param):
+    with pytest.raises(ValueError, match=f"~{param}=.*: give"):
         SimConfig.from_params({param: value})
     cfg = SimConfig.from_params({"lease_lead": 0.02, "lease_grace": 1.0})
     assert (cfg.lease_lead, cfg.lease_grace) == (0.02, 1.0)

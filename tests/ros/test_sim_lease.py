@@ -1,0 +1,134 @@
+"""Sim-time leases over ROS (issue 17 item 9): baxter_sim does not run ahead of a client that holds one.
+
+A holder process (``iropro_baxter.robot.sim_lease.hold_sim_lease``) is starved for real: SIGSTOP
+for 0.6 s, five times. The simulator must hold ``/clock`` within its 40 ms lead while the holder
+is stopped (without leases it ran on at 10-30x real time: seconds of sim time per stop), run at
+full speed in between, let a lease silent for longer than its 2 s grace expire (a frozen client
+must not freeze the world; also after ``kill -9``), take it back when the client wakes up, and
+end it at once when the client shuts down. A driver process (not a holder) watches ``/clock`` and prints the numbers;
+this runs on its own roscore and sim-time simulator. In wall-clock mode nothing of this exists.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from iropro_testbed.rosproc import PrivateMaster, Proc
+
+pytestmark = pytest.mark.ros
+
+HOLDER = r"""
+import rospy
+from rosgraph_msgs.msg import Clock
+rospy.init_node("starved")
+from iropro_baxter.robot.sim_lease import hold_sim_lease
+assert hold_sim_lease() is not None
+seen = {"last": None, "jump": 0.0}
+def on_clock(m):
+    t = m.clock.to_sec()
+    if seen["last"] is not None and t > seen["last"]:
+        seen["jump"] = max(seen["jump"], t - seen["last"])
+    seen["last"] = t
+rospy.Subscriber("/clock", Clock, on_clock, queue_size=1)
+rospy.on_shutdown(lambda: print(f"MAXJUMP {seen['jump']:.4f}", flush=True))
+rospy.spin()
+"""
+
+DRIVER = r"""
+import json, os, signal, subprocess, sys, time
+import rospy
+from rosgraph_msgs.msg import Clock
+from iropro_msgs.msg import SimLease
+rospy.init_node("driver", disable_signals=True)   # watches, holds no lease
+clock = [None]
+rospy.Subscriber("/clock", Clock, lambda m: clock.__setitem__(0, m.clock.to_sec()), queue_size=1)
+leases = []
+rospy.Subscriber("/baxter_sim/lease", SimLease, lambda m: leases.append((m.holder, m.release)), queue_size=None)
+def wait(pred, timeout, what):
+    end = time.monotonic() + timeout
+    while not pred():
+        if time.monotonic() > end:
+            raise SystemExit(f"timed out waiting for {what}")
+        time.sleep(0.01)
+wait(lambda: clock[0] is not None, 90, "/clock")
+holder = subprocess.Popen([sys.executable, "-c", sys.argv[1]], stdout=subprocess.PIPE, text=True)
+wait(lambda: ("/starved", False) in leases, 60, "the holder's lease")
+time.sleep(1.0)
+out = {"stopped": [], "running": []}
+for _ in range(5):                       # starved: the clock must stand within the lead
+    os.kill(holder.pid, signal.SIGSTOP)
+    time.sleep(0.05); c0 = clock[0]
+    time.sleep(0.6); c1 = clock[0]
+    os.kill(holder.pid, signal.SIGCONT)
+    time.sleep(0.4); c2 = clock[0]
+    out["stopped"].append(c1 - c0); out["running"].append(c2 - c1)
+os.kill(holder.pid, signal.SIGSTOP)      # frozen past the grace: the lease expires
+time.sleep(0.3); a = clock[0]
+time.sleep(1.2); b = clock[0]
+time.sleep(1.9); c = clock[0]
+out["frozen_before_grace"] = b - a; out["after_grace"] = c - b
+n = len(leases)
+os.kill(holder.pid, signal.SIGCONT)
+wait(lambda: ("/starved", False) in leases[n:], 30, "the lease taken again")
+time.sleep(1.0)
+holder.send_signal(signal.SIGINT)        # a clean shutdown releases the lease at once
+out["holder_out"] = holder.communicate(timeout=30)[0]
+out["released"] = ("/starved", True) in leases
+e = clock[0]; time.sleep(0.5); out["after_release"] = clock[0] - e
+n = len(leases)                          # kill -9 of a holder: the world runs on after the grace
+killed = subprocess.Popen([sys.executable, "-c", sys.argv[1]], stdout=subprocess.DEVNULL)
+wait(lambda: ("/starved", False) in leases[n:], 60, "the second holder's lease")
+time.sleep(0.5)
+killed.kill(); killed.wait()
+time.sleep(0.3); f = clock[0]
+time.sleep(3.0); out["after_kill"] = clock[0] - f
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_a_starved_lease_holder_holds_the_clock(tmp_path: Path) -> None:
+    with PrivateMaster(tmp_path / "ros") as master:
+        sim = Proc(
+            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect:=false"],
+            master.env,
+            tmp_path / "sim.log",
+        )
+        try:
+            run = subprocess.run(
+                [sys.executable, "-c", DRIVER, HOLDER], env=master.env, capture_output=True, text=True, timeout=240
+            )
+        finally:
+            sim.stop()
+        log = (tmp_path / "sim.log").read_text(errors="replace")
+    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
+    assert line, run.stdout[-2000:] + run.stderr[-3000:]
+    r = json.loads(line[0][len("RESULT ") :])
+    print(r)  # the numbers, for the reliability table (pytest -s)
+    # stopped 0.6 s of wall clock: /clock moved at most the lead (40 ms) + one tick of rounding
+    assert max(r["stopped"]) <= 0.051, r
+    assert min(r["running"]) > 0.5, r  # and ran on (> 1.25x real time) as soon as the holder ran
+    assert r["frozen_before_grace"] <= 0.051, r
+    assert r["after_grace"] > 1.0, r  # the frozen holder's lease expired: the world runs on
+    assert "lease of /starved expired" in log and log.count("lease taken by /starved") == 3, log[-3000:]
+    assert r["released"] and "lease released by /starved" in log, r
+    assert r["after_release"] > 0.2, r  # not held until the grace ran out
+    assert r["after_kill"] > 1.0 and log.count("lease of /starved expired") == 2, r  # kill -9: expired too
+    jump = float(r["holder_out"].split("MAXJUMP")[1].split()[0])
+    assert jump <= 0.051 or jump > 1.0, r  # > 1 s only across the expiry (the 3.4 s freeze)
+
+
+def test_wall_clock_mode_has_no_leases(sim, ros_node: str) -> None:  # type: ignore[no-untyped-def]
+    """On a wall-clock simulator (like a real robot) taking a lease does nothing and the
+    simulator does not listen for leases at all."""
+    import rosgraph
+
+    from iropro_baxter.robot.sim_lease import LEASE_TOPIC, hold_sim_lease
+
+    assert hold_sim_lease() is None
+    _pubs, subs, _srvs = rosgraph.Master("/probe").getSystemState()
+    assert LEASE_TOPIC not in [topic for topic, _nodes in subs]
