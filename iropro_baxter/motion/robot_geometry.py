@@ -9,7 +9,7 @@ over-table poses (measured on random gripper-down IK solutions). So both meshes 
 stacks of prisms, one per height band, each the convex hull of the part of the mesh inside its
 band (the mesh vertices in the band and its cross-sections at both band limits, cut with
 trimesh), simplified and grown until it contains that part again plus 1.5 mm. The numbers are
-fixed here so that no mesh is loaded at run time; tests/motion/test_robot_geometry.py checks
+fixed here so that no mesh is loaded at run time; tests/motion/test_collision.py checks
 that the prisms contain every vertex of both meshes.
 """
 
