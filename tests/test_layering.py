@@ -57,14 +57,25 @@ RULES: list[tuple[str, tuple[str, ...], str]] = [
     ),
     (
         "iropro_baxter/teaching",
-        ("iropro_baxter.robot", "rospy"),
-        "teaching depends on the core's ports, not on the ROS adapters",
+        ("iropro_baxter.robot", "iropro_baxter.motion", "rospy"),
+        "teaching depends on the core's ports, not on the ROS adapters or the motion planner",
     ),
     (
         "iropro_baxter/execution",
-        ("iropro_baxter.robot", "iropro_baxter.teaching", "rospy"),
-        "execution depends on the core's ports, not on the ROS adapters",
+        ("iropro_baxter.robot", "iropro_baxter.teaching", "iropro_baxter.motion", "rospy"),
+        "execution depends on the core's ports (MotionPort included), not on the ROS adapters or the planner",
     ),
+    *[
+        (where, ("pybullet", "pybullet_utils", "ompl"), "only iropro_baxter/motion uses pybullet and OMPL")
+        for where in (
+            "iropro_baxter/robot",
+            "iropro_baxter/execution",
+            "iropro_baxter/teaching",
+            "iropro_baxter/nodes",
+            "iropro_baxter/compose.py",
+            "iropro_baxter/api.py",
+        )
+    ],
     ("gui/iropro_gui/controller.py", ("viser",), "the GUI controller is unit-tested without viser"),
 ]
 

@@ -23,7 +23,7 @@ import math
 from typing import Iterable, Mapping, Optional, Sequence
 
 from .actions.program import ProgramError
-from .geometry import Pose, back_along_tool
+from .geometry import Pose, back_along_tool, tool_axis
 from .ports import ArmTrajectory, Joints, MotionPort, RobotIO
 from .poses import is_vertical, line_waypoints
 
@@ -40,6 +40,10 @@ TELEOP_APPROACH = 0.10
 APPROACH_FRACTIONS = (1.0, 0.7, 0.5, 0.3)
 #: (m back along the tool axis, m up) a side grasp may come in from when no straight-back point is free.
 SIDE_APPROACHES = ((0.03, 0.05), (0.0, 0.06))
+#: m a tilted gripper rises after backing off a little, when it cannot back off far (retreat_paths).
+RISES = (0.10, 0.15, 0.20)
+#: (m on along its heading, m up) a tilted gripper's diagonal retreat (retreat_paths).
+SLIDE = (0.05, 0.15)
 
 
 def halt_arm(io: RobotIO, arm: str) -> bool:
@@ -216,15 +220,25 @@ def approach_candidates(pose: Pose, distance: float, grasp: bool) -> list[Pose]:
     return out
 
 
-def retreat_candidates(pose: Pose, distance: float, holding: bool) -> list[Pose]:
-    """Where a grasp point is left to, in order of preference: straight up with an object (it
-    must not drag over its support); without, back along the tool axis (the fingers slide out the
-    way they came in), nearer when that far is blocked, and for a tilted tool diagonally up
-    (SIDE_APPROACHES), the mirror of :func:`approach_candidates`."""
+def retreat_paths(pose: Pose, distance: float, holding: bool) -> list[list[Pose]]:
+    """Where a grasp point is left to, as straight segments from ``pose``, in order of preference:
+    straight up with an object (it must not drag over its support); without, back along the tool
+    axis (the fingers slide out the way they came in), nearer when that far is blocked. A tilted
+    tool (a side grasp or release) may also back off a little and then rise (RISES) out of a
+    pile its open fingers straddle: close to the robot it cannot back off far enough without its
+    forearm meeting the torso."""
     (x, y, z), q = pose
     if holding:
-        return [((x, y, z + distance * f), q) for f in APPROACH_FRACTIONS]
-    return approach_candidates(pose, distance, grasp=True)
+        return [[((x, y, z + distance * f), q)] for f in APPROACH_FRACTIONS]
+    out = [[back_along_tool(pose, distance * f)] for f in APPROACH_FRACTIONS]
+    if not is_vertical(q):
+        a = tool_axis(q)
+        n = math.hypot(a[0], a[1]) or 1.0
+        fx, fy = a[0] / n * SLIDE[0], a[1] / n * SLIDE[0]  # on along the heading, out of the robot's way
+        out.append([((x + fx, y + fy, z + SLIDE[1]), q)])
+        (bx, by, bz), _ = back_along_tool(pose, SIDE_APPROACHES[0][0])
+        out += [[((bx, by, bz), q), ((bx, by, bz + up), q)] for up in RISES]
+    return out
 
 
 def free_approach(io: RobotIO, motion: MotionPort, arm: str, candidates: Sequence[Pose], seed: Mapping[str, float],
@@ -272,5 +286,5 @@ def _where(pose: Pose) -> str:
 
 
 __all__ = ["halt_arm", "resume_arm", "settle_arm", "gripper_kind", "teleop_to", "line_joints", "UncheckedMotion",
-           "approach_candidates", "retreat_candidates", "free_approach", "APPROACH_FRACTIONS", "SIDE_APPROACHES",
+           "approach_candidates", "retreat_paths", "free_approach", "APPROACH_FRACTIONS", "SIDE_APPROACHES",
            "LINE_SPACING", "PRECISE"]

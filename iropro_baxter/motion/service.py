@@ -26,9 +26,15 @@ from ..core.carrying import pick_up, put_down
 from ..core.geometry import Pose
 from ..core.planning_scene import PlanningScene, from_perceived
 from ..core.ports import ArmTrajectory, RobotIO
-from ..core.trajectory import DEFAULT_SPEED_RATIO
+from ..core.trajectory import DEFAULT_SPEED_RATIO, JointPath, time_parameterize
 from ..core.world import Landmark, Perceived, State
+from .errors import StartInCollision
 from .planner import DEFAULT_BUDGET, MotionPlanner, planner_for
+
+#: m of travel a transit may take to leave objects it starts within the margin of (see _escape).
+ESCAPE = 0.08
+#: m of real clearance kept meanwhile (no contact: the margin is for perception noise).
+GAP = 0.002
 
 _LO = np.array([rm.ARM_LIMITS[j][0] for j in rm.ARM_SUFFIXES])
 _HI = np.array([rm.ARM_LIMITS[j][1] for j in rm.ARM_SUFFIXES])
@@ -128,12 +134,47 @@ class MotionService:
 
     def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float],
                 scene: Optional[PlanningScene] = None, *, label: str = "the goal") -> ArmTrajectory:
+        """A collision-free joint motion. It may start within the margin of objects the arm is
+        next to (what it just let go, its fingers still round it), if it leaves them at once
+        without touching (:meth:`_escape`); anything else at the start is StartInCollision."""
         qs = self._vec(arm, start)
         qg = self._vec(arm, goal, default=qs)
         sc = scene if scene is not None else self.scene()
-        plan = self.planner().plan(arm, qs, qg, sc, allow=(), budget=self.budget, label=label,
-                                   speed_ratio=self.speed_ratio)
+        mp = self.planner()
+        try:
+            plan = mp.plan(arm, qs, qg, sc, allow=(), budget=self.budget, label=label, speed_ratio=self.speed_ratio)
+        except StartInCollision as e:
+            near = self.touching(arm, dict(zip(rm.arm_joint_names(arm), qs)), sc)
+            q_out = self._escape(arm, qs, qg, sc, near) if near else None
+            if q_out is None:
+                raise
+            rest = mp.plan(arm, q_out, qg, sc, allow=(), budget=self.budget, label=label,
+                           speed_ratio=self.speed_ratio)
+            path = rest.trajectory.path  # its blends were checked; the corner at the way out is sharp
+            joined = JointPath([qs, *path.waypoints], [0.0, *path.deviation])
+            return ArmTrajectory(arm, tuple(rm.arm_joint_names(arm)), time_parameterize(joined, self.speed_ratio),
+                                 label)
         return self._traj(arm, plan, label)
+
+    def _escape(self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene,
+                near: Sequence[str]) -> Optional[tuple[float, ...]]:
+        """The first configuration on the straight joint segment towards ``qg`` (within ESCAPE m
+        of travel) that is free, if every configuration before it keeps a real gap of GAP to the
+        objects in ``near`` and the margin to everything else; else None."""
+        mp = self.planner()
+        mp.checker.sync(sc)
+        lever = mp.checker.lever_arms(arm, sc.held_by(arm))
+        travelled = 0.0
+        prev = np.asarray(qs, dtype=float)
+        for _, q in JointPath([qs, qg]).points(lever, mp.step / 2):
+            travelled += float(np.dot(lever, np.abs(q - prev)))
+            prev = q
+            nearest = mp.check(arm, q, sc)
+            if nearest is None:
+                return tuple(float(v) for v in q)
+            if travelled > ESCAPE or nearest.distance < GAP or mp.check(arm, q, sc, allow=near) is not None:
+                return None
+        return None
 
     def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: Optional[PlanningScene] = None, *,
              allow: Iterable[str] = (), label: str = "the line's end") -> ArmTrajectory:

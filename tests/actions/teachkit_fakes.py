@@ -42,6 +42,7 @@ class FakeRobotWorld:
         self.gripper_log: list[bool] = []
         self.held_at_close: list[Optional[str]] = []
         self.on_move = None  # optional callback(arm) for cancellation tests
+        self.trajectories: list = []  # every follow_trajectory's motion, in order
 
     # ---------------------------------------------------------------- RobotIO
     def endpoint_pose(self, arm: str) -> Pose:
@@ -69,6 +70,11 @@ class FakeRobotWorld:
             self.objects[h]["position"] = [pos[i] + v[i] - old[i] for i in range(3)]
         if self.on_move:
             self.on_move(arm)
+
+    def follow_trajectory(self, arm: str, motion, timeout: float = 15.0, threshold: float = 0.01) -> None:  # type: ignore[no-untyped-def]
+        """A planned motion: the fake arm jumps to its last point (recorded like a move)."""
+        self.trajectories.append(motion)
+        self.move_joints(arm, motion.final(), timeout, threshold)
 
     def gripper(self, arm: str, close: bool) -> bool:
         self.gripper_log.append(close)

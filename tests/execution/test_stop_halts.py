@@ -25,6 +25,10 @@ class SlowArm:
             return
         raise TimeoutError("halted")  # Limb.move_to_joint_positions raises MotionHalted (a RobotTimeout)
 
+    def follow_trajectory(self, arm: str, motion, timeout: float, threshold: float) -> None:  # type: ignore[no-untyped-def]
+        """A streamed trajectory lasts until halted too (RosRobotIO checks the halt every tick)."""
+        self.move_joints(arm, motion.final(), timeout, threshold)
+
     def halt(self, arm: str) -> None:
         self.halted.append(arm)
         self._halt.set()

@@ -14,6 +14,7 @@ import pytest
 
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.geometry import Pose, angle_between, gripper_down_tilted, quat_from_euler, tool_axis, top_down
+from iropro_baxter.core.moves import line_joints
 from iropro_baxter.core.poses import turned_about
 from iropro_baxter.core.world import Landmark
 from iropro_baxter.execution import program_executor as pe
@@ -64,6 +65,10 @@ class WristArm:
         self.w2 = joints["w2"]
         self.pose = ((joints["x"], joints["y"], joints["z"]), (joints["qx"], joints["qy"], joints["qz"], joints["qw"]))
 
+    def follow_trajectory(self, arm: str, motion, timeout: float, threshold: float) -> None:  # type: ignore[no-untyped-def]
+        """A planned motion ends at its last point (recorded as a move)."""
+        self.move_joints(arm, motion.final(), timeout, threshold)
+
     def gripper(self, arm: str, close: bool) -> bool:
         if close:
             self.closed.append(self.pose)
@@ -110,24 +115,14 @@ def test_turning_about_a_pivot_keeps_the_offset_from_the_object() -> None:
 
 
 def test_straight_lines_spread_a_wrist_turn_over_the_waypoints() -> None:
+    """A line's IK waypoints are at most LINE_SPACING apart with the orientation slerped, so a
+    wrist turn is spread over the line instead of happening at its first waypoint."""
     arm = WristArm(yaw=0.0)
-    ex = pe.ProgramExecutor(arm, linear_steps=5)
-    ex._linear("left", 1, "across", arm.pose, ((0.6, 0.3, 0.0), top_down(1.0)), arm.joint_angles("left"))
-    steps = [m["w2"] for m in arm.moves]
-    assert steps[-1] == pytest.approx(1.0, abs=1e-6)
-    assert max(abs(b - a) for a, b in zip([0.0] + steps, steps)) <= 0.2 + 1e-6
-
-
-def test_a_configuration_jump_on_a_line_is_taken_in_small_joint_steps() -> None:
-    """A seeded solver may answer in a far branch mid-line; the joint move between the two then
-    sweeps the arm, so the executor halves the segment and, if the jump stays, changes over in
-    steps of at most JOINT_SUBSTEP."""
-    arm = WristArm(jump_at=0.0)
-    ex = pe.ProgramExecutor(arm, linear_steps=4)
-    ex._linear("left", 1, "across", arm.pose, ((0.6, -0.1, 0.0), top_down(0.0)), arm.joint_angles("left"))
-    w2 = [0.0] + [m["w2"] for m in arm.moves]
-    assert max(abs(b - a) for a, b in zip(w2, w2[1:])) <= pe.JOINT_SUBSTEP + 1e-9
-    assert arm.pose[0] == pytest.approx((0.6, -0.1, 0.0))
+    configs = line_joints(arm, "left", arm.pose, ((0.6, 0.3, 0.0), top_down(1.0)), arm.joint_angles("left"))
+    steps = [c["w2"] for c in configs]
+    assert steps[0] == 0.0 and steps[-1] == pytest.approx(1.0, abs=1e-6)
+    assert len(configs) == 21  # 20 cm at 1 cm, plus where it starts
+    assert max(abs(b - a) for a, b in zip(steps, steps[1:])) <= 0.05 + 1e-6
 
 
 def test_a_side_grasp_is_approached_along_the_tool_axis_and_a_release_from_above() -> None:
@@ -161,19 +156,3 @@ def test_a_side_grasp_comes_from_the_robot_whatever_the_cube_frame(perceived_yaw
     t = pe.ProgramExecutor(WristArm(), approach=0.1).plan(prog, {"obj": _cube(perceived_yaw)})[1]
     ax = tool_axis(t.pose[1])
     assert ax[0] > 0.9 * math.hypot(ax[0], ax[1])
-
-
-def test_a_carried_object_changes_arm_configuration_high_above_the_table() -> None:
-    """Crossing a configuration change next to a tower while carrying a CUBE dropped it beside
-    the tower (`table1_task1_tower3`, session 2): the transit rises to SAFE_Z for it instead."""
-    arm = WristArm(jump_at=0.0)
-    arm.pose = ((0.6, 0.25, 0.0), top_down(0.0))
-    ex = pe.ProgramExecutor(arm, linear_steps=4)
-    ex._holding = True
-    target = ((0.6, -0.16, -0.09), top_down(0.0))
-    ex._transit("left", 4, "carry", (target, arm.solve_ik("left", target, None)))
-    zs = [m["z"] for m in arm.moves]
-    assert max(zs) == pytest.approx(pe.SAFE_Z)
-    jumped = [i for i, m in enumerate(arm.moves) if m["y"] < 0.0]
-    assert all(arm.moves[i]["z"] >= pe.SAFE_Z - 1e-6 for i in jumped[:1])  # the first move past the jump is high
-    assert arm.pose[0] == pytest.approx(target[0])
