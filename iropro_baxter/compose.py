@@ -13,6 +13,13 @@ Two levels: :func:`build_stack` composes parts it is given (pure: the unit tests
 world source is always injectable, which is how the test bed runs the product against the
 simulator's ground truth without the product importing the test bed.
 
+Every arm motion goes through one motion port (:func:`motion_service`, README "How motion
+works"): the program executor's transits and lines, the clear-view moves before a detection, the
+GUI's and the scripted user's teleoperation. Its planning scene is the stack world's latest
+detection (the world remembers it) plus what the grippers hold: the robot IO given to every
+part reports each gripper change to it. ``build_stack(..., motion=None)`` (kinematic fakes) plans
+nothing: straight joint paths, unchecked.
+
 Plans made for execution are reach-aware (:func:`reach_aware_planner`, README "Reach-aware
 planning"): a stack's planner checks every binding of a taught action with the robot's IK at the
 latest detection (the stack's world remembers it) and rules out those the arm cannot execute.
@@ -38,12 +45,13 @@ from .core.domain import Domain
 from .core.library.store import Library
 from .core.planning.reach import APPROACH, ReachChecker
 from .core.planning.reach_task import ReachAwarePlanner, RememberingWorld, programs_of
-from .core.ports import Detect, RobotIO, TaskPlanner, WorldSource
+from .core.ports import Detect, MotionPort, RobotIO, TaskPlanner, WorldSource
 from .core.world import Landmark, Perceived
 from .execution.plan_executor import Decision, Failure, PlanExecutor, action_programs
 from .execution.program_executor import ProgramExecutor
 
 if TYPE_CHECKING:
+    from .motion.service import MotionService
     from .robot.io import RosRobotIO
 
 #: s a detection may take before it fails (the perception node's own timeout is shorter).
@@ -75,16 +83,30 @@ def reach_aware_planner(
     library: Union[Library, Callable[[], Library]],
     landmarks: Callable[[], Optional[Mapping[str, Landmark]]],
     approach: float = APPROACH,
+    collides: Optional[Callable[[str, Mapping[str, float]], Optional[str]]] = None,
 ) -> ReachAwarePlanner:
     """``planner`` with reach facts: the programs of ``library``'s actions (or of the library a
     callable gives, e.g. this thread's) checked with ``io``'s IK at ``landmarks()`` (the latest
-    detection; None: plan as ``planner`` does)."""
-    return ReachAwarePlanner(planner, ReachChecker(io.solve_ik, approach=approach), programs_of(library), landmarks)
+    detection; None: plan as ``planner`` does), and with ``collides`` (the motion port's check of
+    the robot against itself and the table) when given."""
+    checker = ReachChecker(io.solve_ik, collides=collides, approach=approach)
+    return ReachAwarePlanner(planner, checker, programs_of(library), landmarks)
 
 
-def program_executor(io: RobotIO) -> ProgramExecutor:
-    """Runs taught programs on ``io``."""
-    return ProgramExecutor(io)
+def program_executor(io: RobotIO, motion: Optional[MotionPort] = None) -> ProgramExecutor:
+    """Runs taught programs on ``io``, every motion planned through ``motion`` (None: unchecked)."""
+    return ProgramExecutor(io, motion=motion)
+
+
+def motion_service(io: RobotIO, latest: Optional[Callable[[], Optional[Perceived]]] = None
+                   ) -> tuple[RobotIO, MotionService]:
+    """The collision-checked motion port over ``io`` (scene: ``latest()``, the latest detection;
+    set its ``latest`` later when the world is built after it), and ``io`` with every gripper
+    change reported to it: give that IO to every part, so the scene knows what is held."""
+    from .motion.service import MotionService, TrackedIO
+
+    service = MotionService(io, latest=latest)
+    return TrackedIO(io, service), service
 
 
 def plan_executor(
@@ -130,16 +152,18 @@ def ros_robot_io(enable: bool = True) -> RosRobotIO:
     return RosRobotIO(enable=enable)
 
 
-def perception_world(io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT) -> WorldSource:
+def perception_world(io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT,
+                     motion: Optional[MotionPort] = None) -> WorldSource:
     """The perception node's ``/iropro/detect`` (or ``detect``, e.g. a logging wrapper of it),
-    each time after moving an arm that is over the table out of the camera's view."""
+    each time after moving an arm that is over the table out of the camera's view (planned
+    through ``motion`` when given)."""
     from .robot.clear_view import ClearViewWorld
 
     if detect is None:
         from .robot.perception import detect_world
 
         detect = functools.partial(detect_world, timeout=timeout)
-    return ClearViewWorld(io, detect)
+    return ClearViewWorld(io, detect, motion)
 
 
 # ------------------------------------------------------------------ the whole stack
@@ -155,6 +179,7 @@ class Stack:
     planner: TaskPlanner
     programs: ProgramExecutor
     teacher: Teacher
+    motion: Optional[MotionPort] = None  # what teleoperation plans through (None: unchecked fakes)
 
     def detect(self) -> Perceived:
         return self.world.detect()
@@ -193,17 +218,30 @@ class Stack:
 
 
 def build_stack(
-    library: Library, io: RobotIO, world: WorldSource, planner: Optional[TaskPlanner] = None, reach: bool = True
+    library: Library,
+    io: RobotIO,
+    world: WorldSource,
+    planner: Optional[TaskPlanner] = None,
+    reach: bool = True,
+    motion: Optional[MotionPort] = None,
 ) -> Stack:
-    """Compose given parts: one program executor shared by the Teacher and plan execution; a new
-    planner unless one is given, reach-aware (at the world's latest detection) unless ``reach``
-    is False."""
-    programs = program_executor(io)
-    if reach:
-        remembering = RememberingWorld(world)
+    """Compose given parts: one program executor shared by the Teacher and plan execution, its
+    motions planned through ``motion`` (its scene: the world's latest detection); a new planner
+    unless one is given, reach-aware (at the world's latest detection) unless ``reach`` is False."""
+    programs = program_executor(io, motion)
+    if reach or motion is not None:
+        remembering = world if isinstance(world, RememberingWorld) else RememberingWorld(world)
         world = remembering
+        if motion is not None and hasattr(motion, "latest"):
+            motion.latest = lambda: remembering.last  # type: ignore[attr-defined]
+    if reach:
         planner = reach_aware_planner(
-            planner if planner is not None else task_planner(), io, library, remembering.landmarks, programs.approach
+            planner if planner is not None else task_planner(),
+            io,
+            library,
+            remembering.landmarks,
+            programs.approach,
+            getattr(motion, "collides", None),
         )
     return Stack(
         library,
@@ -212,6 +250,7 @@ def build_stack(
         planner if planner is not None else task_planner(),
         programs,
         Teacher(library, io, world, programs),
+        motion,
     )
 
 
@@ -225,15 +264,20 @@ def ros_stack(
     io: Optional[RobotIO] = None,
     planner: Optional[TaskPlanner] = None,
     reach: bool = True,
+    motion: bool = True,
 ) -> Stack:
-    """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), perception behind
-    a clear-view move (or the injected ``world``; ``detect`` replaces only the perception call),
-    a planner. ``library`` is a path or a library object (e.g. the GUI's per-thread proxy).
-    Needs ``rospy.init_node`` first."""
+    """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), collision-checked
+    motion (:func:`motion_service`; ``motion=False``: unchecked, for tests of the old paths only),
+    perception behind a clear-view move (or the injected ``world``; ``detect`` replaces only the
+    perception call), a planner. ``library`` is a path or a library object (e.g. the GUI's
+    per-thread proxy). Needs ``rospy.init_node`` first."""
     lib = open_library(library) if isinstance(library, (str, Path)) else library
     io = io if io is not None else ros_robot_io(enable)
-    world = world if world is not None else perception_world(io, detect, detect_timeout)
-    return build_stack(lib, io, world, planner, reach)
+    port: Optional[MotionPort] = None
+    if motion:
+        io, port = motion_service(io)
+    world = world if world is not None else perception_world(io, detect, detect_timeout, port)
+    return build_stack(lib, io, world, planner, reach, port)
 
 
 __all__ = [
@@ -248,4 +292,5 @@ __all__ = [
     "plan_executor",
     "ros_robot_io",
     "perception_world",
+    "motion_service",
 ]

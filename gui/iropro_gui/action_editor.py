@@ -104,7 +104,8 @@ class ActionEditor:
         with self.ctl.guard("demo", locked=False):
             io = self.ctl.teacher.io
             resume_arm(io, self.arm)  # the user moves the arm again: an earlier STOP's halt ends here
-            teleop_to(io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3)
+            motion = getattr(self.ctl.teacher.executor, "motion", None)  # planned and checked (compose)
+            teleop_to(io, self.arm, tuple(position), tuple(orientation_xyzw), linear_steps=3, motion=motion)
             return True
         self.ctl.emit(Topic.DEMO)  # the panel puts the gizmo back where the arm is
         return False

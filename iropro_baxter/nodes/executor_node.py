@@ -66,13 +66,21 @@ class ExecutorNode:
         self.mode = rospy.get_param("~planner", "auto")
         self.planner_timeout = float(rospy.get_param("~planner_timeout", 10.0))
         self.robot_wait = float(rospy.get_param("~robot_wait", 10.0))
-        self.io = compose.ros_robot_io()
+        # every motion planned in the scene of the latest detection (collision-checked)
+        self.io, self.motion = compose.motion_service(compose.ros_robot_io())
         # the latest detection is kept: plans bind only what the arm reaches there (IK)
-        self.world = RememberingWorld(world if world is not None else compose.perception_world(self.io))
+        world = world if world is not None else compose.perception_world(self.io, motion=self.motion)
+        self.world = RememberingWorld(world)
+        self.motion.latest = lambda: self.world.last
         self.detect = self.world.detect
-        self.programs = compose.program_executor(self.io)
+        self.programs = compose.program_executor(self.io, self.motion)
         self.planner = compose.reach_aware_planner(
-            compose.task_planner(), self.io, lambda: self.library, self.world.landmarks, self.programs.approach
+            compose.task_planner(),
+            self.io,
+            lambda: self.library,
+            self.world.landmarks,
+            self.programs.approach,
+            self.motion.collides,
         )
         self._confirm = threading.Event()
         self._confirm_answer = False

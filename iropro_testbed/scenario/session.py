@@ -104,6 +104,7 @@ class Session:
         self.s, self.stack = scenario, stack
         self.teacher, self.lib, self.planner = stack.teacher, stack.library, stack.planner
         self.detect, self.io = stack.detect, stack.io
+        self.motion = getattr(stack, "motion", None)  # every move planned and checked (None: unchecked fakes)
         self.truth, self.truth_raw, self.now = truth, truth_raw, now
         self.result = SessionResult(scenario.name, seed)
         table_z = (scenario.scene.get("table") or {}).get("top_z", TABLE.top_z)
@@ -238,9 +239,15 @@ class Session:
 
     # ------------------------------------------------------------------ teaching
     def _move(self, arm: str, target: tuple[float, float, float], q: tuple, along_tool: bool = False) -> None:
-        """Lift, go across above ``target``, descend; with ``along_tool`` (a tilted gripper about to
-        grasp from the side) descend to a point SAFE_LIFT back along the tool axis and then go in
-        along it, as a person slides the fingers around the bottom of a pile."""
+        """With the product's motion port (always, on ROS): one planned teleoperation, as the GUI's
+        gizmo does (:func:`~iropro_baxter.core.moves.teleop_to`): a collision-checked joint motion
+        to an approach point (above the target while carrying, else back along the tool axis) and
+        straight in. Without one (kinematic fakes): lift, go across above ``target``, descend;
+        with ``along_tool`` (a tilted gripper about to grasp from the side) descend to a point
+        SAFE_LIFT back along the tool axis and then go in along it."""
+        if self.motion is not None:
+            teleop_to(self.io, arm, target, q, linear_steps=4, motion=self.motion)
+            return
         here_pose = self.io.endpoint_pose(arm)
         here = here_pose[0]
         start = back_along_tool((target, q), SAFE_LIFT)[0] if along_tool else target
@@ -290,7 +297,8 @@ class Session:
                 ref_used = "base" if st.relative_to == "base" else ref
                 self.teacher.save_pose(reference=ref_used)
             here = self.io.endpoint_pose(op.arm)
-            teleop_to(self.io, op.arm, (here[0][0], here[0][1], here[0][2] + SAFE_LIFT), here[1], linear_steps=3)
+            up = (here[0][0], here[0][1], here[0][2] + SAFE_LIFT)
+            teleop_to(self.io, op.arm, up, here[1], linear_steps=3, motion=self.motion)
             recorded = self.teacher.demo.recorder.program if self.teacher.demo is not None else None
             action = self.teacher.finish()
             if recorded is not None:
@@ -312,7 +320,7 @@ class Session:
             self.teacher.delete_step(steps - 2)  # the pose it was tried at
             self.io.gripper(arm, False)
             (x, y, z), q = self.io.endpoint_pose(arm)
-            teleop_to(self.io, arm, (x, y, z - SUCTION_PRESS), q, linear_steps=2)
+            teleop_to(self.io, arm, (x, y, z - SUCTION_PRESS), q, linear_steps=2, motion=self.motion)
             self.teacher.save_pose(reference=reference)
             if self.teacher.gripper(close=True):
                 return True
