@@ -208,15 +208,20 @@ class MotionService:
         return None if c is None else mp.words(c, sc)
 
     def collides(self, arm: str, joints: Mapping[str, float]) -> Optional[str]:
-        """What ``arm`` at ``joints`` touches among the table and the robot itself (the other arm
-        at its neutral pose), in words, or None: the reach checker's collision test (objects do
-        not count: they move during a plan)."""
+        """What ``arm`` at ``joints`` hits among the robot itself (the other arm at its neutral
+        pose) and the table, in words, or None: the reach checker's collision test. Objects do not
+        count (they move during a plan), and the table only when the arm is in it: a grasp near
+        the table comes within the margin of it, which its approach line may (the place is
+        allowed to touch its position)."""
         q = self._vec(arm, joints)
         js = {s: (q if s == arm else tuple(rm.NEUTRAL)) for s in rm.SIDES}
         sc = PlanningScene(robot=self.robot, joints=js)
         mp = self.planner()
+        c = mp.check(arm, q, sc, allow=("table",))
+        if c is not None:
+            return mp.words(c, sc)
         c = mp.check(arm, q, sc)
-        return None if c is None else mp.words(c, sc)
+        return None if c is None or c.distance >= 0.0 else mp.words(c, sc)
 
 
 class TrackedIO:

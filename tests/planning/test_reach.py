@@ -94,7 +94,7 @@ def test_the_approach_point_counts_and_a_collision_with_the_landmark_itself_does
     p = scene({"base1": ("base", "posM")})
 
     def low_only(arm, pose, seed):  # type: ignore[no-untyped-def]
-        return None if pose[0][2] > -0.1 else {"j": pose[0][2]}  # 10 cm above the place: no solution
+        return None if pose[0][2] > -0.16 else {"j": pose[0][2]}  # 1 cm or more above the place: no solution
 
     to = facts_of(ReachChecker(low_only), p)[("move-suction", "to")]
     assert {n for n, _ in to.unreachable} == {"posA", "posB", "posC", "posM"}

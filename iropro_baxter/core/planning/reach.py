@@ -45,7 +45,8 @@ from ..actions.program import BASE, GripperStep, PoseKeyframe, Program, ProgramE
 from ..actions.schema import ActionSchema
 from ..domain import Domain
 from ..geometry import Pose
-from ..poses import approach_pose, carry_anchor, grip_candidates, grip_turns, pivot_of, retreat_pose, target_pose
+from ..moves import approach_candidates, retreat_paths
+from ..poses import carry_anchor, grip_candidates, grip_turns, pivot_of, target_pose
 from ..world import Landmark, PredicateSig, State, TypeHierarchy
 
 #: m: the approach/retreat distance of a grasp point (the program executor's ``APPROACH_HEIGHT``).
@@ -189,21 +190,28 @@ class ReachChecker:
                 continue
             if not grasp:
                 return True, ""
-            up = approach_pose(c, self.approach, closes)
-            away = retreat_pose(c, self.approach, holding=closes)
+            # as the executor: a nearer (or, for a side grasp, diagonal) approach or retreat point
+            # serves when the one ``approach`` away is not reachable or not free
+            ups = approach_candidates(c, self.approach, closes)
+            aways = [path[-1] for path in retreat_paths(c, self.approach, holding=closes)]
             ok = True
-            for what, p in (("approach", up), ("retreat", away)):
-                if what == "retreat" and max(abs(a - b) for a, b in zip(p[0], up[0])) < 1e-3:
+            for what, points in (("approach", ups), ("retreat", aways)):
+                if what == "retreat" and max(abs(a - b) for a, b in zip(aways[0][0], ups[0][0])) < 1e-3:
                     break  # a vertical tool leaves the way it came: already solved
-                psol = self._solve(arm, p, sol)
-                hit = None if psol is None else self._blocked(arm, psol, allowed)
-                if psol is None or hit is not None:
-                    ok = False
-                    why = (
+                found, failure = False, ""
+                for p in points:
+                    psol = self._solve(arm, p, sol)
+                    hit = None if psol is None else self._blocked(arm, psol, allowed)
+                    if psol is not None and hit is None:
+                        found = True
+                        break
+                    failure = failure or (
                         f"no IK solution for the {what} point {_shown(p[0])}"
                         if psol is None
                         else f"the arm would hit {hit} at the {what} point {_shown(p[0])}"
                     )
+                if not found:
+                    ok, why = False, failure
                     break
             if ok:
                 return True, ""
