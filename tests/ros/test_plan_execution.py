@@ -15,6 +15,7 @@ import math
 
 import pytest
 
+from iropro_baxter import compose
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.geometry import top_down
@@ -61,8 +62,8 @@ def _positions_only(domain: Domain) -> Domain:
 
 
 def _executor(detect, decide, progress=None, domain=None):  # type: ignore[no-untyped-def]
-    io = RosRobotIO()
-    programs = ProgramExecutor(io)
+    io, motion = compose.motion_service(RosRobotIO())  # every motion planned and collision-checked
+    programs = ProgramExecutor(io, motion=motion)
     planner = Planner()
     ex = PlanExecutor(
         domain or _domain(),
