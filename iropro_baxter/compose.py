@@ -98,8 +98,9 @@ def program_executor(io: RobotIO, motion: Optional[MotionPort] = None) -> Progra
     return ProgramExecutor(io, motion=motion)
 
 
-def motion_service(io: RobotIO, latest: Optional[Callable[[], Optional[Perceived]]] = None
-                   ) -> tuple[RobotIO, MotionService]:
+def motion_service(
+    io: RobotIO, latest: Optional[Callable[[], Optional[Perceived]]] = None
+) -> tuple[RobotIO, MotionService]:
     """The collision-checked motion port over ``io`` (scene: ``latest()``, the latest detection;
     set its ``latest`` later when the world is built after it), and ``io`` with every gripper
     change reported to it: give that IO to every part, so the scene knows what is held."""
@@ -152,8 +153,9 @@ def ros_robot_io(enable: bool = True) -> RosRobotIO:
     return RosRobotIO(enable=enable)
 
 
-def perception_world(io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT,
-                     motion: Optional[MotionPort] = None) -> WorldSource:
+def perception_world(
+    io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT, motion: Optional[MotionPort] = None
+) -> WorldSource:
     """The perception node's ``/iropro/detect`` (or ``detect``, e.g. a logging wrapper of it),
     each time after moving an arm that is over the table out of the camera's view (planned
     through ``motion`` when given)."""

@@ -88,13 +88,17 @@ def _support_below(scene: PlanningScene, box: Box) -> Optional[str]:
             return n
     if abs(float(box.corners()[:, 2].min()) - scene.table.top_z) > RIDER_GAP:
         return None
-    near = [(float(np.hypot(m.center[0] - box.center[0], m.center[1] - box.center[1])), n)
-            for n, m in scene.positions.items()]
+    near = [
+        (float(np.hypot(m.center[0] - box.center[0], m.center[1] - box.center[1])), n)
+        for n, m in scene.positions.items()
+    ]
     best = min(near, default=None)
     return best[1] if best is not None and best[0] <= ON_POSITION else None
 
 
-def grasped_object(scene: PlanningScene, ee_position: Sequence[float], reference: Optional[str] = None) -> Optional[str]:
+def grasped_object(
+    scene: PlanningScene, ee_position: Sequence[float], reference: Optional[str] = None
+) -> Optional[str]:
     """The object a close at ``ee_position`` holds: ``reference`` when it is an object of the scene,
     else the one whose grown box contains the endpoint (nearest centre), else None."""
     if reference is not None and reference in scene.objects:
@@ -115,7 +119,9 @@ def attach_held(scene: PlanningScene, arm: str, ee_pose: Pose, names: Sequence[s
     return scene
 
 
-def pick_up(scene: PlanningScene, arm: str, ee_pose: Pose, reference: Optional[str] = None) -> tuple[PlanningScene, list[str]]:
+def pick_up(
+    scene: PlanningScene, arm: str, ee_pose: Pose, reference: Optional[str] = None
+) -> tuple[PlanningScene, list[str]]:
     """The scene after a close that holds something at ``ee_pose``, and what it holds (the grasped
     object first, then its riders; empty when nothing in the scene is there)."""
     name = grasped_object(scene, ee_pose[0], reference)
@@ -125,7 +131,9 @@ def pick_up(scene: PlanningScene, arm: str, ee_pose: Pose, reference: Optional[s
     return attach_held(scene, arm, ee_pose, names), names
 
 
-def put_down(scene: PlanningScene, arm: str, ee_pose: Pose, support: Optional[str] = None) -> tuple[PlanningScene, list[str]]:
+def put_down(
+    scene: PlanningScene, arm: str, ee_pose: Pose, support: Optional[str] = None
+) -> tuple[PlanningScene, list[str]]:
     """The scene after ``arm`` lets go at ``ee_pose``: what it carried is an obstacle again where
     it is (the grasped object on ``support`` when that is in the scene, riders on what they stood
     on); returns the names released."""

@@ -95,17 +95,33 @@ class UncheckedMotion:
             names += [n for n in c if n not in names]
         filled: list[dict[str, float]] = []
         for c in configs:  # a joint a configuration does not name keeps its previous (or first) value
-            filled.append({n: float(c[n]) if n in c else filled[-1][n] if filled else
-                           float(next(x[n] for x in configs if n in x)) for n in names})
+            filled.append(
+                {
+                    n: float(c[n])
+                    if n in c
+                    else filled[-1][n]
+                    if filled
+                    else float(next(x[n] for x in configs if n in x))
+                    for n in names
+                }
+            )
         traj = time_parameterize([[f[n] for n in names] for f in filled], self.speed_ratio)
         return ArmTrajectory(arm, tuple(names), traj, label, checked=False)
 
-    def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float], scene: object = None, *,
-                label: str = "") -> ArmTrajectory:
+    def transit(
+        self, arm: str, start: Mapping[str, float], goal: Mapping[str, float], scene: object = None, *, label: str = ""
+    ) -> ArmTrajectory:
         return self._timed(arm, [start, goal], label)
 
-    def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: object = None, *,
-             allow: Iterable[str] = (), label: str = "") -> ArmTrajectory:
+    def line(
+        self,
+        arm: str,
+        waypoints: Sequence[Mapping[str, float]],
+        scene: object = None,
+        *,
+        allow: Iterable[str] = (),
+        label: str = "",
+    ) -> ArmTrajectory:
         return self._timed(arm, waypoints, label)
 
     def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
@@ -114,13 +130,21 @@ class UncheckedMotion:
     def touching(self, arm: str, joints: Mapping[str, float], scene: object = None) -> tuple[str, ...]:
         return ()
 
-    def blocked_by(self, arm: str, joints: Mapping[str, float], scene: object = None,
-                   allow: Iterable[str] = ()) -> Optional[str]:
+    def blocked_by(
+        self, arm: str, joints: Mapping[str, float], scene: object = None, allow: Iterable[str] = ()
+    ) -> Optional[str]:
         return None
 
 
-def line_joints(io: RobotIO, arm: str, start: Pose, end: Pose, seed: Mapping[str, float],
-                spacing: float = LINE_SPACING, what: str = "the straight move") -> list[Joints]:
+def line_joints(
+    io: RobotIO,
+    arm: str,
+    start: Pose,
+    end: Pose,
+    seed: Mapping[str, float],
+    spacing: float = LINE_SPACING,
+    what: str = "the straight move",
+) -> list[Joints]:
     """IK waypoints of the straight line ``start`` → ``end`` (orientation slerped), at most
     ``spacing`` apart, each seeded with the previous answer; the first is ``seed`` (where the arm
     is, or will be, at ``start``). Raises ProgramError naming the first point IK cannot reach."""
@@ -128,14 +152,23 @@ def line_joints(io: RobotIO, arm: str, start: Pose, end: Pose, seed: Mapping[str
     for p, q in line_waypoints(start, end, 1, spacing):
         sol = io.solve_ik(arm, (p, q), out[-1])
         if sol is None:
-            raise ProgramError(f"{what}: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the "
-                               "line leaves the arm's reach: move the target closer to the robot or use the other arm")
+            raise ProgramError(
+                f"{what}: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the "
+                "line leaves the arm's reach: move the target closer to the robot or use the other arm"
+            )
         out.append(dict(sol))
     return out
 
 
-def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Sequence[float],
-              linear_steps: int = 0, timeout: float = 15.0, motion: Optional[MotionPort] = None) -> None:
+def teleop_to(
+    io: RobotIO,
+    arm: str,
+    position: Sequence[float],
+    orientation: Sequence[float],
+    linear_steps: int = 0,
+    timeout: float = 15.0,
+    motion: Optional[MotionPort] = None,
+) -> None:
     """Teleoperation: drive the endpoint to a pose (straight line with ``linear_steps`` > 0).
 
     This is how a scripted "user" (and the GUI's gizmo) moves the simulated arm; the recorder
@@ -152,10 +185,15 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
     unreachable target.
     """
     target = tuple(position) + tuple(orientation)
-    if len(tuple(position)) != 3 or len(tuple(orientation)) != 4 or not all(
-            isinstance(c, (int, float)) and math.isfinite(c) for c in target):
-        raise ProgramError(f"teleoperation: the target pose must be 3 + 4 finite numbers, got {target}; "
-                           "drag the gizmo back over the table")
+    if (
+        len(tuple(position)) != 3
+        or len(tuple(orientation)) != 4
+        or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in target)
+    ):
+        raise ProgramError(
+            f"teleoperation: the target pose must be 3 + 4 finite numbers, got {target}; "
+            "drag the gizmo back over the table"
+        )
     if motion is not None and not isinstance(motion, UncheckedMotion):
         _planned_teleop(io, motion, arm, (tuple(position), tuple(orientation)), linear_steps, timeout)  # type: ignore[arg-type]
         return
@@ -173,12 +211,13 @@ def teleop_to(io: RobotIO, arm: str, position: Sequence[float], orientation: Seq
 
 
 def _unreachable(arm: str, p: Sequence[float]) -> str:
-    return (f"teleoperation: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the pose is out "
-            "of reach: move the target closer to the robot or use the other arm")
+    return (
+        f"teleoperation: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the pose is out "
+        "of reach: move the target closer to the robot or use the other arm"
+    )
 
 
-def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, linear_steps: int,
-                    timeout: float) -> None:
+def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, linear_steps: int, timeout: float) -> None:
     """A short straight line (<= LONG_LINE) as it is; anything else as a planned joint motion, for
     a line to its approach point and then the line in (see :func:`_approach`), after rising
     straight up out of any contact the arm starts in (a grasped object on its support)."""
@@ -241,8 +280,9 @@ def retreat_paths(pose: Pose, distance: float, holding: bool) -> list[list[Pose]
     return out
 
 
-def free_approach(io: RobotIO, motion: MotionPort, arm: str, candidates: Sequence[Pose], seed: Mapping[str, float],
-                  scene: object) -> Optional[tuple[Pose, Joints, Optional[str]]]:
+def free_approach(
+    io: RobotIO, motion: MotionPort, arm: str, candidates: Sequence[Pose], seed: Mapping[str, float], scene: object
+) -> Optional[tuple[Pose, Joints, Optional[str]]]:
     """The first candidate with an IK solution (seeded with ``seed``: the target's joints, so the
     line in is continuous) at which the arm is free; else the first solved one and what blocks it
     (its transit then fails naming that); None when IK solves none."""
@@ -258,13 +298,20 @@ def free_approach(io: RobotIO, motion: MotionPort, arm: str, candidates: Sequenc
     return first
 
 
-def _approach(io: RobotIO, motion: MotionPort, arm: str, target: Pose, holding: bool, seed: Mapping[str, float],
-              scene: object) -> tuple[Pose, Optional[Joints]]:
+def _approach(
+    io: RobotIO, motion: MotionPort, arm: str, target: Pose, holding: bool, seed: Mapping[str, float], scene: object
+) -> tuple[Pose, Optional[Joints]]:
     """Where a long teleoperation line comes in from (:func:`approach_candidates`: above the
     target when carrying something, else along the tool axis)."""
     at_target = io.solve_ik(arm, target, seed)  # the approach continues into the target's configuration
-    found = free_approach(io, motion, arm, approach_candidates(target, TELEOP_APPROACH, not holding),
-                          at_target if at_target is not None else seed, scene)
+    found = free_approach(
+        io,
+        motion,
+        arm,
+        approach_candidates(target, TELEOP_APPROACH, not holding),
+        at_target if at_target is not None else seed,
+        scene,
+    )
     return (found[0], found[1]) if found is not None else (back_along_tool(target, TELEOP_APPROACH), None)
 
 
@@ -285,6 +332,19 @@ def _where(pose: Pose) -> str:
     return "the pose at " + str(tuple(round(c, 3) for c in pose[0]))
 
 
-__all__ = ["halt_arm", "resume_arm", "settle_arm", "gripper_kind", "teleop_to", "line_joints", "UncheckedMotion",
-           "approach_candidates", "retreat_paths", "free_approach", "APPROACH_FRACTIONS", "SIDE_APPROACHES",
-           "LINE_SPACING", "PRECISE"]
+__all__ = [
+    "halt_arm",
+    "resume_arm",
+    "settle_arm",
+    "gripper_kind",
+    "teleop_to",
+    "line_joints",
+    "UncheckedMotion",
+    "approach_candidates",
+    "retreat_paths",
+    "free_approach",
+    "APPROACH_FRACTIONS",
+    "SIDE_APPROACHES",
+    "LINE_SPACING",
+    "PRECISE",
+]

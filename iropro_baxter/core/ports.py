@@ -156,13 +156,27 @@ class MotionPort(Protocol):
         given), what the grippers carry, both arms' current joints. None: this port checks nothing."""
         ...
 
-    def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float],
-                scene: Optional[PlanningScene], *, label: str) -> ArmTrajectory:
+    def transit(
+        self,
+        arm: str,
+        start: Mapping[str, float],
+        goal: Mapping[str, float],
+        scene: Optional[PlanningScene],
+        *,
+        label: str,
+    ) -> ArmTrajectory:
         """A collision-free joint motion (no contact allowed with anything)."""
         ...
 
-    def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: Optional[PlanningScene], *,
-             allow: Iterable[str] = (), label: str) -> ArmTrajectory:
+    def line(
+        self,
+        arm: str,
+        waypoints: Sequence[Mapping[str, float]],
+        scene: Optional[PlanningScene],
+        *,
+        allow: Iterable[str] = (),
+        label: str,
+    ) -> ArmTrajectory:
         """A straight Cartesian segment given as IK waypoints (~1 cm apart; the first is where the
         arm starts), checked densely; ``allow``: scene names it may touch (the object grasped or
         placed on, only on a grasp's or place's own approach and retreat)."""
@@ -172,8 +186,9 @@ class MotionPort(Protocol):
         """The gripper endpoint's pose at ``joints`` (forward kinematics)."""
         ...
 
-    def blocked_by(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene],
-                   allow: Iterable[str] = ()) -> Optional[str]:
+    def blocked_by(
+        self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene], allow: Iterable[str] = ()
+    ) -> Optional[str]:
         """What ``arm`` at ``joints`` would touch, in words ('cube2 on posM', "the robot's torso"),
         or None when the configuration is free (contacts with ``allow`` ignored)."""
         ...
@@ -200,5 +215,15 @@ class TaskPlanner(Protocol):
         ...
 
 
-__all__ = ["RobotIO", "Haltable", "Settling", "GripperKind", "WorldSource", "Detect", "TaskPlanner", "Joints",
-           "ArmTrajectory", "MotionPort"]
+__all__ = [
+    "RobotIO",
+    "Haltable",
+    "Settling",
+    "GripperKind",
+    "WorldSource",
+    "Detect",
+    "TaskPlanner",
+    "Joints",
+    "ArmTrajectory",
+    "MotionPort",
+]

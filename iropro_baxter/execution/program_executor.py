@@ -84,8 +84,9 @@ class ProgramExecutor:
     :mod:`iropro_baxter.compose` always gives the product the collision-checked port).
     """
 
-    def __init__(self, io: RobotIO, approach: float = APPROACH_HEIGHT, timeout: float = 15.0,
-                 motion: Optional[MotionPort] = None) -> None:
+    def __init__(
+        self, io: RobotIO, approach: float = APPROACH_HEIGHT, timeout: float = 15.0, motion: Optional[MotionPort] = None
+    ) -> None:
         self.io, self.approach, self.timeout = io, approach, timeout
         self.motion: MotionPort = motion if motion is not None else UncheckedMotion(getattr(io, "speed_ratio", 0.3))
         self._stop = threading.Event()
@@ -121,8 +122,9 @@ class ProgramExecutor:
             out[s.reference] = lm
         return out
 
-    def plan(self, program: Program, frames: Mapping[str, Landmark],
-             scene: Optional[PlanningScene] = None) -> dict[int, Target]:
+    def plan(
+        self, program: Program, frames: Mapping[str, Landmark], scene: Optional[PlanningScene] = None
+    ) -> dict[int, Target]:
         """IK for every pose keyframe (and its approach point), seeded with the demonstrated joints;
         ``scene``: where approach points are checked (see :meth:`_approach_point`)."""
         targets: dict[int, Target] = {}
@@ -156,13 +158,20 @@ class ProgramExecutor:
             above = None
             grasp_point = i + 1 < len(steps) and isinstance(steps[i + 1], GripperStep)
             if grasp_point and s.reference != BASE and self.approach > 0:
-                above = self._approach_point(program.arm, i + 1, s.describe(), pose, sol,
-                                             steps[i + 1].close, scene)  # type: ignore[union-attr]
+                above = self._approach_point(program.arm, i + 1, s.describe(), pose, sol, steps[i + 1].close, scene)  # type: ignore[union-attr]
             targets[i] = Target(pose, sol, above)
         return targets
 
-    def _approach_point(self, arm: str, k: int, what: str, pose: Pose, sol: Mapping[str, float], closes: bool,
-                        scene: Optional[PlanningScene]) -> tuple[Pose, dict[str, float]]:
+    def _approach_point(
+        self,
+        arm: str,
+        k: int,
+        what: str,
+        pose: Pose,
+        sol: Mapping[str, float],
+        closes: bool,
+        scene: Optional[PlanningScene],
+    ) -> tuple[Pose, dict[str, float]]:
         """The approach point of a grasp point and its joints: the first of
         :func:`~iropro_baxter.core.moves.approach_candidates` (a release from ``approach`` above,
         a grasp along the tool axis, nearer when the arm is not free that far back, a side grasp
@@ -170,8 +179,12 @@ class ProgramExecutor:
         first solved (its transit then names the obstacle)."""
         found = free_approach(self.io, self.motion, arm, approach_candidates(pose, self.approach, closes), sol, scene)
         if found is None:
-            raise ExecutionError(k, f"no IK solution for the approach point {self.approach:.2f} m from "
-                                 f"{tuple(round(c, 3) for c in pose[0])}", what)
+            raise ExecutionError(
+                k,
+                f"no IK solution for the approach point {self.approach:.2f} m from "
+                f"{tuple(round(c, 3) for c in pose[0])}",
+                what,
+            )
         return found[0], found[1]
 
     def _solve_pose(
@@ -206,8 +219,13 @@ class ProgramExecutor:
         return None if best is None else (best[1], best[2])
 
     # --------------------------------------------------------------- execution
-    def run(self, program: Program, landmarks: Mapping[str, Landmark], binding: Optional[Mapping[str, str]] = None,
-            on_step: Optional[Callable[[int, str], None]] = None) -> None:
+    def run(
+        self,
+        program: Program,
+        landmarks: Mapping[str, Landmark],
+        binding: Optional[Mapping[str, str]] = None,
+        on_step: Optional[Callable[[int, str], None]] = None,
+    ) -> None:
         """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
         self._stop.clear()
         self._arm = program.arm
@@ -224,16 +242,23 @@ class ProgramExecutor:
         ops = self._plan_motions(program, targets, bound, start, moved=False)
         self._execute(program, targets, bound, ops, on_step)
 
-    def _plan_motions(self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str],
-                      start: Start, moved: bool) -> list[Op]:
+    def _plan_motions(
+        self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str], start: Start, moved: bool
+    ) -> list[Op]:
         try:
             return plan_program(self.io, self.motion, program, targets, binding, start, self.approach)
         except PlanningFailed as e:
             tail = "; the arm holds where it is" if moved else "; nothing was moved"
             raise ExecutionError(e.keyframe, e.cause + tail, e.what) from e
 
-    def _execute(self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str],
-                 ops: list[Op], on_step: Optional[Callable[[int, str], None]]) -> None:
+    def _execute(
+        self,
+        program: Program,
+        targets: Mapping[int, Target],
+        binding: Mapping[str, str],
+        ops: list[Op],
+        on_step: Optional[Callable[[int, str], None]],
+    ) -> None:
         arm, steps = program.arm, program.steps
         told = 0
         i = 0
@@ -256,12 +281,17 @@ class ProgramExecutor:
                         ops = ops[: i + 1] + rest
                         holding = True
                 if op.close and not holding:
-                    raise ExecutionError(op.step, "the gripper missed: nothing is held after closing (is the object "
-                                         "where perception saw it, and does this gripper suit it?)", s.describe())
+                    raise ExecutionError(
+                        op.step,
+                        "the gripper missed: nothing is held after closing (is the object "
+                        "where perception saw it, and does this gripper suit it?)",
+                        s.describe(),
+                    )
             i += 1
 
-    def _press_for_suction(self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str],
-                           op: Grip) -> Optional[list[Op]]:
+    def _press_for_suction(
+        self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str], op: Grip
+    ) -> Optional[list[Op]]:
         """A suction cup that did not seal is pressed down a few millimetres and tried again; on a
         seal, the rest of the program is planned again from there (None: still no seal).
 
@@ -274,8 +304,14 @@ class ProgramExecutor:
         for dz in SUCTION_PRESS:
             lower = raised(op.pose, -dz)
             try:
-                configs = line_joints(self.io, arm, self.io.endpoint_pose(arm), lower, self.io.joint_angles(arm),
-                                      what="pressing the suction cup")
+                configs = line_joints(
+                    self.io,
+                    arm,
+                    self.io.endpoint_pose(arm),
+                    lower,
+                    self.io.joint_angles(arm),
+                    what="pressing the suction cup",
+                )
                 m = self.motion.line(arm, configs, op.scene, allow=op.allow, label="the suction press")
             except (IroproRobotError, ProgramError) as e:
                 raise ExecutionError(op.step, f"{e}; the arm holds where it is", "press the suction cup") from e

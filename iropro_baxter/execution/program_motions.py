@@ -112,8 +112,9 @@ def _label(program: Program, index: int, binding: Mapping[str, str], approach: b
     return f"the approach to {name}" if approach else name
 
 
-def contacts(scene: Optional[PlanningScene], arm: str, ee: Pose, reference: Optional[str], close: bool,
-             holding: bool) -> tuple[str, ...]:
+def contacts(
+    scene: Optional[PlanningScene], arm: str, ee: Pose, reference: Optional[str], close: bool, holding: bool
+) -> tuple[str, ...]:
     """What a grasp point's approach and retreat lines may touch: for a grasp, the grasped object,
     what rests on it and its support; for a release, the support it is put on (the held load is
     attached, never an obstacle)."""
@@ -128,8 +129,15 @@ def contacts(scene: Optional[PlanningScene], arm: str, ee: Pose, reference: Opti
     return (reference,) if reference is not None and reference in scene.names() else ()
 
 
-def plan_program(io: RobotIO, motion: MotionPort, program: Program, targets: Mapping[int, Target],
-                 binding: Mapping[str, str], start: Start, approach: float) -> list[Op]:
+def plan_program(
+    io: RobotIO,
+    motion: MotionPort,
+    program: Program,
+    targets: Mapping[int, Target],
+    binding: Mapping[str, str],
+    start: Start,
+    approach: float,
+) -> list[Op]:
     """The operations from ``start`` to the end of ``program`` (see the module docstring).
     Raises :class:`PlanningFailed` naming the keyframe and the obstacle; nothing has moved."""
     arm, steps = program.arm, program.steps
@@ -143,8 +151,16 @@ def plan_program(io: RobotIO, motion: MotionPort, program: Program, targets: Map
         st.ops.append(Move(k, what, m, threshold))
         st.joints = {**st.joints, **m.final()}
 
-    def line(k: int, what: str, a: Pose, b: Pose, seed: Mapping[str, float], allow: Sequence[str],
-             label: str, threshold: float) -> None:
+    def line(
+        k: int,
+        what: str,
+        a: Pose,
+        b: Pose,
+        seed: Mapping[str, float],
+        allow: Sequence[str],
+        label: str,
+        threshold: float,
+    ) -> None:
         try:
             configs = line_joints(io, arm, a, b, seed, what=f"the straight move to {label}")
             m = motion.line(arm, configs, st.scene, allow=allow, label=label)
@@ -217,8 +233,15 @@ def plan_program(io: RobotIO, motion: MotionPort, program: Program, targets: Map
     return st.ops
 
 
-def predict_grip(motion: MotionPort, scene: Optional[PlanningScene], arm: str, joints: Mapping[str, float],
-                 close: bool, holding: bool, reference: Optional[str]) -> Optional[PlanningScene]:
+def predict_grip(
+    motion: MotionPort,
+    scene: Optional[PlanningScene],
+    arm: str,
+    joints: Mapping[str, float],
+    close: bool,
+    holding: bool,
+    reference: Optional[str],
+) -> Optional[PlanningScene]:
     """The scene after a gripper step at ``joints``: a close holds the referenced object (and its
     riders), a release sets down what was held on ``reference``."""
     if scene is None:
@@ -231,5 +254,16 @@ def predict_grip(motion: MotionPort, scene: Optional[PlanningScene], arm: str, j
     return scene
 
 
-__all__ = ["Move", "Grip", "Op", "Target", "Start", "PlanningFailed", "plan_program", "predict_grip", "contacts",
-           "bound_name", "PASSING"]
+__all__ = [
+    "Move",
+    "Grip",
+    "Op",
+    "Target",
+    "Start",
+    "PlanningFailed",
+    "plan_program",
+    "predict_grip",
+    "contacts",
+    "bound_name",
+    "PASSING",
+]

@@ -134,17 +134,21 @@ def _check_speed(motion: ArmTrajectory, speed_ratio: float) -> None:
     for pt in motion.trajectory.sample(STREAM_RATE):
         for n, v, c in zip(motion.names, pt.velocities, cap):
             if abs(v) > c:
-                raise ValueError(f"trajectory: {n} at {abs(v):.2f} rad/s exceeds the limit x speed ratio "
-                                 f"{speed_ratio:.2f} ({c / SPEED_SLACK:.2f} rad/s); plan it at this IO's speed ratio")
+                raise ValueError(
+                    f"trajectory: {n} at {abs(v):.2f} rad/s exceeds the limit x speed ratio "
+                    f"{speed_ratio:.2f} ({c / SPEED_SLACK:.2f} rad/s); plan it at this IO's speed ratio"
+                )
 
 
-def stream_trajectory(limb: Limb, motion: ArmTrajectory, speed_ratio: float, timeout: float,
-                      threshold: float = ARRIVAL_THRESHOLD) -> None:
+def stream_trajectory(
+    limb: Limb, motion: ArmTrajectory, speed_ratio: float, timeout: float, threshold: float = ARRIVAL_THRESHOLD
+) -> None:
     """Send ``motion``'s set-points to ``limb`` at :data:`STREAM_RATE` on ROS time, then command its
     last point until the arm is within ``threshold`` (see :meth:`RosRobotIO.follow_trajectory`)."""
     if motion.arm != limb.side or any(not n.startswith(limb.side + "_") for n in motion.names):
-        raise ValueError(f"trajectory: joints {list(motion.names)} are not the {limb.side} arm's; "
-                         f"plan it for the {limb.side} arm")
+        raise ValueError(
+            f"trajectory: joints {list(motion.names)} are not the {limb.side} arm's; plan it for the {limb.side} arm"
+        )
     _check_speed(motion, speed_ratio)
     if limb.halted:
         raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
@@ -171,7 +175,10 @@ def stream_trajectory(limb: Limb, motion: ArmTrajectory, speed_ratio: float, tim
         if rospy.is_shutdown():
             raise MotionTimeout("ROS shut down during a trajectory", {})
         if time.monotonic() - wall0 > wall_budget:
-            raise MotionTimeout(f"the {limb.side} arm's {traj.duration:.1f} s trajectory did not finish in "
-                                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)", {})
+            raise MotionTimeout(
+                f"the {limb.side} arm's {traj.duration:.1f} s trajectory did not finish in "
+                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
+                {},
+            )
         time.sleep(period)
     limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)

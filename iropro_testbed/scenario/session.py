@@ -384,8 +384,10 @@ class Session:
         actions = self.lib.actions(DOMAIN)
         ex = self.stack.plan_executor(domain, actions, mode=op.planner, timeout=30.0)
         if not callable(getattr(ex, "run_program", None)):  # the check must never vanish silently
-            raise RuntimeError("nothing disturbed: the plan executor has no run_program to watch; update "
-                               "Session._watched_runner for the executor's new step hook")
+            raise RuntimeError(
+                "nothing disturbed: the plan executor has no run_program to watch; update "
+                "Session._watched_runner for the executor's new step hook"
+            )
         ex.run_program = self._watched_runner(ex.run_program, domain, actions)  # "nothing else is disturbed"
         s0, w0 = self.now(), time.monotonic()
         report = ex.execute(problem, result.steps)

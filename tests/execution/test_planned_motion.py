@@ -139,8 +139,14 @@ def test_a_transit_goes_around_a_tall_stack_and_everything_is_planned_first(solv
     first_move = next(i for i, e in enumerate(arm.events) if not e.startswith("plan"))
     assert [e for e in arm.events[first_move:] if e.startswith("plan")] == []
     labels = [m.label for m in arm.followed]
-    assert labels == ["the approach to cube1", "cube1", "the retreat from keyframe 2", "the approach to posC", "posC",
-                      "the retreat from keyframe 4"]
+    assert labels == [
+        "the approach to cube1",
+        "cube1",
+        "the retreat from keyframe 2",
+        "the approach to posC",
+        "posC",
+        "the retreat from keyframe 4",
+    ]
     carry = arm.followed[3]
     carry_scene = scenes["the approach to posC"]
     assert [a.box.name for a in carry_scene.held_by("left")] == ["cube1"]  # the held CUBE moves with the claw
@@ -161,7 +167,9 @@ def test_a_blocked_step_fails_before_any_move_naming_the_obstacle(solver) -> Non
     with pytest.raises(ExecutionError) as e:
         ex.run(PICK_PLACE, perceived.landmarks, {"obj": "cube1", "to": "posC"})
     assert arm.events == [] and arm.followed == [], arm.events
-    assert "cube9" in str(e.value) and "keyframe 4" in str(e.value) and "nothing was moved" in str(e.value), str(e.value)
+    assert "cube9" in str(e.value) and "keyframe 4" in str(e.value) and "nothing was moved" in str(e.value), str(
+        e.value
+    )
 
 
 def test_the_held_object_is_attached_while_carried_and_set_down_at_the_release(solver) -> None:  # type: ignore[no-untyped-def]
