@@ -40,7 +40,7 @@ from ..core.planning.planner import PlanResult
 from ..core.planning.simulate import EffectCheck, check_effects
 from ..core.planning.validate import ground_step
 from ..core.world import Landmark, Literal, Perceived, State, WorldError
-from .program_executor import Cancelled
+from .program_executor import StepCancelled
 
 #: Predicates perception cannot see; taken from the problem's initial state.
 STATIC = ("stackable", "flat", "thin")
@@ -209,7 +209,7 @@ class PlanExecutor:
             before, state = self._perceive(init)
         except Exception as e:  # perception is a remote service: any error is a reason to pause
             if self._cancel.is_set():  # e.g. clearing the camera's view was halted
-                raise Cancelled(0, "stopped by the user") from e
+                raise StepCancelled(0, "stopped by the user") from e
             return Failure(index, label, FailureKind.PERCEPTION, f"the scene could not be detected: {e}"), init
         try:
             g = ground_step(self.domain, Problem("now", state, frozenset()), step)
@@ -240,16 +240,16 @@ class PlanExecutor:
         if self.confirm is not None and not self.confirm(index, total, label):
             raise _Abort(f"step {index} {label} was not confirmed; execution stopped")
         if self._cancel.is_set():
-            raise Cancelled(0, "stopped by the user")
+            raise StepCancelled(0, "stopped by the user")
         self._say(index, total, f"executing {label}")
         self._last = None  # the robot moves: any earlier detection is stale
         try:
             self.run_program(program, before.landmarks, binding)
-        except Cancelled:
+        except StepCancelled:
             raise
         except Exception as e:  # ExecutionError names the keyframe and the cause
             if self._cancel.is_set():  # a halted arm interrupts its move with an error
-                raise Cancelled(0, "stopped by the user") from e
+                raise StepCancelled(0, "stopped by the user") from e
             if robot_lost(e):
                 return Failure(index, label, FailureKind.ROBOT, f"the robot was lost: {e}"), state
             after = self._safe_detect(init)
@@ -265,7 +265,7 @@ class PlanExecutor:
             after_p, after = self._perceive(init)
         except Exception as e:
             if self._cancel.is_set():
-                raise Cancelled(0, "stopped by the user") from e
+                raise StepCancelled(0, "stopped by the user") from e
             return Failure(
                 index, label, FailureKind.PERCEPTION, f"the scene could not be detected after the step: {e}"
             ), state
@@ -293,7 +293,7 @@ class PlanExecutor:
         try:
             while i < len(todo):
                 if self._cancel.is_set():
-                    raise Cancelled(0, "stopped by the user")
+                    raise StepCancelled(0, "stopped by the user")
                 k = len(report.done) + len(report.skipped) + 1  # step number as the user sees it
                 n = k + len(todo) - i - 1
                 self._say(k, n, f"step {k} of {n}: {todo[i]}")
@@ -325,7 +325,7 @@ class PlanExecutor:
                     todo, i, attempts = self._replan(problem, fresh[1] if fresh else last_state), 0, 0
                 else:
                     raise _Abort(f"aborted after: {failure.english()}")
-        except Cancelled:
+        except StepCancelled:
             report.cancelled, report.message = True, "cancelled by the user; the arms hold their position"
         except _Abort as e:
             report.aborted, report.message = True, str(e)

@@ -71,7 +71,7 @@ class ExecutionError(IroproExecutionError, RuntimeError):
         self.keyframe, self.cause = keyframe, cause
 
 
-class Cancelled(ExecutionError, StoppedByUser):
+class StepCancelled(ExecutionError, StoppedByUser):
     """Stopped by :meth:`ProgramExecutor.stop`; the arm holds its position. The program
     executor's form of :class:`iropro_baxter.core.errors.Cancelled` (it also carries the
     keyframe), so ``except core.errors.Cancelled`` (the GUI's job runner) catches it too."""
@@ -226,7 +226,7 @@ class ProgramExecutor:
         binding: Optional[Mapping[str, str]] = None,
         on_step: Optional[Callable[[int, str], None]] = None,
     ) -> None:
-        """Execute ``program``; raises :class:`ExecutionError` (or :class:`Cancelled`)."""
+        """Execute ``program``; raises :class:`ExecutionError` (or :class:`StepCancelled`)."""
         self._stop.clear()
         self._arm = program.arm
         resume_arm(self.io, program.arm)  # a previous stop halted this arm
@@ -326,14 +326,14 @@ class ProgramExecutor:
     def _check(self, arm: str, k: int) -> None:
         if self._stop.is_set():
             self.io.hold(arm)
-            raise Cancelled(k, "stopped by the user; the arm holds its position")
+            raise StepCancelled(k, "stopped by the user; the arm holds its position")
 
     def _follow(self, arm: str, op: Move) -> None:
         try:
             self.io.follow_trajectory(arm, op.motion, self.timeout, op.threshold)
         except TimeoutError as e:
             if self._stop.is_set():  # halted mid-move by stop()
-                raise Cancelled(op.step, "stopped by the user; the arm holds its position") from None
+                raise StepCancelled(op.step, "stopped by the user; the arm holds its position") from None
             if getattr(e, "robot_lost", False):  # the robot is gone, not slow: say just that
                 raise ExecutionError(op.step, str(e), op.what) from e
             raise ExecutionError(op.step, f"the arm did not arrive: {e}", op.what) from None

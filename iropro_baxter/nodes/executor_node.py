@@ -224,7 +224,7 @@ class ExecutorNode:
     def on_action(self, goal: Any) -> None:
         from iropro_msgs.msg import ExecuteActionFeedback, ExecuteActionResult
 
-        from iropro_baxter.execution.program_executor import Cancelled
+        from iropro_baxter.execution.program_executor import StepCancelled
 
         result = ExecuteActionResult()
         try:
@@ -244,7 +244,7 @@ class ExecutorNode:
                 binding,
                 lambda k, m: self.action_server.publish_feedback(ExecuteActionFeedback(keyframe=k, message=m)),
             )
-        except Cancelled as e:
+        except StepCancelled as e:
             result.message = str(e)
             self.action_server.set_preempted(result, result.message)
             return

@@ -13,7 +13,7 @@ from iropro_baxter.api import Teacher, TeachingError
 from iropro_baxter.core.actions.program import BASE, GripperStep, PoseKeyframe
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.world import Atom
-from iropro_baxter.execution.program_executor import Cancelled, ExecutionError
+from iropro_baxter.execution.program_executor import ExecutionError, StepCancelled
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 
@@ -105,7 +105,7 @@ def test_stop_cancels_between_motions_and_holds(setup) -> None:  # type: ignore[
     prog = t.finish().program
     w.on_move = lambda arm: t.stop()
     n = len(w.moves)
-    with pytest.raises(Cancelled, match="stopped by the user"):
+    with pytest.raises(StepCancelled, match="stopped by the user"):
         t.executor.run(prog, w.detect().landmarks, {"obj": "base1", "to": "posM"})
     assert len(w.moves) == n + 1
     assert isinstance(prog.steps[0], GripperStep)

@@ -77,7 +77,7 @@ def test_one_cancelled() -> None:
     from iropro_gui import jobs
 
     assert jobs.Cancelled is Cancelled
-    stop = program_executor.Cancelled(3, "stopped by the user; the arm holds its position")
+    stop = program_executor.StepCancelled(3, "stopped by the user; the arm holds its position")
     assert isinstance(stop, Cancelled) and isinstance(stop, program_executor.ExecutionError)
     assert str(stop) == "keyframe 3: stopped by the user; the arm holds its position"
 

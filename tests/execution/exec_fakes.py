@@ -17,7 +17,7 @@ from iropro_baxter.core.pddl.plans import PlanStep
 from iropro_baxter.core.planning.planner import Outcome, PlanResult
 from iropro_baxter.core.planning.validate import ground_step
 from iropro_baxter.core.world import Atom, Landmark, Literal, Perceived, State
-from iropro_baxter.execution.program_executor import Cancelled, ExecutionError
+from iropro_baxter.execution.program_executor import ExecutionError, StepCancelled
 
 POSITIONS = ("posA", "posB", "posC")
 
@@ -76,7 +76,7 @@ def missed_grasp(_: dict[str, str]) -> None:
 
 
 def cancelled(_: dict[str, str]) -> None:
-    raise Cancelled(2, "stopped by the user; the arm holds its position")
+    raise StepCancelled(2, "stopped by the user; the arm holds its position")
 
 
 def bfs_plan(domain: Domain, problem: Problem) -> PlanResult:

@@ -6,7 +6,7 @@ import threading
 from typing import Mapping, Optional
 
 from iropro_baxter.core.actions.program import JointKeyframe, Program
-from iropro_baxter.execution.program_executor import Cancelled, ProgramExecutor
+from iropro_baxter.execution.program_executor import ProgramExecutor, StepCancelled
 
 
 class SlowArm:
@@ -66,7 +66,7 @@ def test_stop_halts_a_move_in_progress_and_the_next_run_resumes() -> None:
     t.join(5.0)
     assert not t.is_alive()
     assert arm.halted == ["right"]
-    assert len(errors) == 1 and isinstance(errors[0], Cancelled), errors
+    assert len(errors) == 1 and isinstance(errors[0], StepCancelled), errors
     assert "stopped by the user" in str(errors[0])
     arm.block = False
     ex.run(prog, {})  # the next run first lifts the halt, then moves normally
