@@ -23,7 +23,7 @@ import math
 from typing import Iterable, Mapping, Optional, Sequence
 
 from .actions.program import ProgramError
-from .geometry import Pose, back_along_tool, tool_axis
+from .geometry import Pose, angle_between, back_along_tool, tool_axis
 from .ports import ArmTrajectory, Joints, MotionPort, RobotIO
 from .poses import is_vertical, line_waypoints
 
@@ -34,6 +34,8 @@ LINE_SPACING = 0.01
 PRECISE = 0.004
 #: m: a teleoperation line longer than this is a planned joint motion and a short line in.
 LONG_LINE = 0.15
+#: m: a teleoperation line this short may keep the contacts it starts with (adjusting a grip).
+NUDGE = 0.03
 #: m back along the tool axis that a long teleoperation move comes in from.
 TELEOP_APPROACH = 0.10
 #: Fractions of an approach distance tried, farthest first, until the arm is free there.
@@ -218,15 +220,23 @@ def _unreachable(arm: str, p: Sequence[float]) -> str:
 
 
 def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, linear_steps: int, timeout: float) -> None:
-    """A short straight line (<= LONG_LINE) as it is; anything else as a planned joint motion, for
-    a line to its approach point and then the line in (see :func:`_approach`), after rising
-    straight up out of any contact the arm starts in (a grasped object on its support)."""
+    """A short straight line (<= LONG_LINE) in free space, or a nudge (<= NUDGE) that touches
+    nothing new, as it is. Anything else: rise straight up out of any contact the arm starts in
+    (a grasped object on its support, what it just let go: a line allowed to touch them must not
+    drag them along), then a planned joint motion (for a line: to its approach point,
+    :func:`_approach`, and then the line in)."""
     here = io.endpoint_pose(arm)
-    if linear_steps > 0 and math.dist(here[0], target[0]) <= LONG_LINE:
-        _line_to(io, motion, arm, target, timeout)
-        return
     scene = motion.scene()
-    if motion.touching(arm, io.joint_angles(arm), scene):
+    now = io.joint_angles(arm)
+    start_touch = set(motion.touching(arm, now, scene))
+    span = math.dist(here[0], target[0])
+    if linear_steps > 0 and span <= LONG_LINE:
+        end = io.solve_ik(arm, target, now)
+        end_touch = set(motion.touching(arm, end, scene)) if end is not None else {"?"}
+        if (not start_touch and not end_touch) or (span <= NUDGE and end_touch <= start_touch):
+            _line_to(io, motion, arm, target, timeout)
+            return
+    if start_touch:
         (x, y, z), q = here
         _line_to(io, motion, arm, ((x, y, z + TELEOP_APPROACH), q), timeout)
         scene = motion.scene()
@@ -236,7 +246,9 @@ def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, lin
     sol = sol if sol is not None else io.solve_ik(arm, goal, now)
     if sol is None:
         raise ProgramError(_unreachable(arm, goal[0]))
-    io.follow_trajectory(arm, motion.transit(arm, now, sol, scene, label=_where(goal)), timeout, PRECISE)
+    at = io.endpoint_pose(arm)
+    if not linear_steps or math.dist(at[0], goal[0]) > 0.005 or angle_between(at[1], goal[1]) > 0.05:
+        io.follow_trajectory(arm, motion.transit(arm, now, sol, scene, label=_where(goal)), timeout, PRECISE)
     if linear_steps > 0:
         _line_to(io, motion, arm, target, timeout)
 

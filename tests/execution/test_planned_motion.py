@@ -192,6 +192,25 @@ def test_teleoperation_plans_through_the_port_and_may_touch_only_its_target(solv
     top = TABLE.top_z + 0.05
     teleop_to(io, "left", (x, y, top + 0.10), Q, motion=service)  # a joint move above it
     teleop_to(io, "left", (x, y, top - 0.02), Q, linear_steps=4, motion=service)  # straight down onto it
-    assert [m.checked for m in arm.followed] == [True, True]
+    # a joint motion, then (onto the CUBE: a new contact) one to 10 cm back along the tool axis and the line in
+    assert len(arm.followed) == 3 and all(m.checked for m in arm.followed)
     assert math.dist(io.endpoint_pose("left")[0], (x, y, top - 0.02)) < 0.005
     assert io.gripper("left", True) and [a.box.name for a in service.scene().held_by("left")] == ["cube1"]
+
+
+def test_a_short_teleoperation_that_would_drag_a_held_object_first_lifts_it(solver) -> None:  # type: ignore[no-untyped-def]
+    """Holding a CUBE on the table, a target 10 cm aside on another CUBE is close: a straight line
+    there (allowed to touch the table and the CUBE it ends on) would slide the held CUBE over the
+    table into it (seen in scenarios/tower5.yaml). It lifts straight up first, then comes down."""
+    perceived = _perceived({"cube1": ("CUBE", (0.656, -0.10), 0), "cube2": ("CUBE", (0.656, 0.0), 0)})
+    arm, service, io = _rig(solver, perceived)
+    top = TABLE.top_z + 0.05
+    teleop_to(io, "left", (0.656, -0.10, top - 0.02), Q, linear_steps=4, motion=service)
+    assert io.gripper("left", True)
+    n = len(arm.followed)
+    teleop_to(io, "left", (0.656, 0.0, top + 0.033), Q, linear_steps=4, motion=service)
+    lift = arm.followed[n]
+    z0, z1 = (service.endpoint("left", dict(zip(lift.names, lift.trajectory.at(t).positions)))[0][2]
+              for t in (0.0, lift.duration))
+    assert z1 - z0 > 0.09 and lift.label.startswith("the pose at")
+    assert math.dist(io.endpoint_pose("left")[0], (0.656, 0.0, top + 0.033)) < 0.005
