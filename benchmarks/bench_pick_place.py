@@ -98,8 +98,10 @@ def _trials(trials: int, seed: int) -> list[dict]:
             GripperStep(False),
         ),
     )
-    io = RosRobotIO()
-    ex = ProgramExecutor(io)
+    from iropro_baxter import compose
+
+    io, motion = compose.motion_service(RosRobotIO())  # every motion planned and checked, as the product
+    ex = ProgramExecutor(io, motion=motion)
     start = tuple(ground_truth()["objects"]["cube1"]["position"][:2])
     rows = []
     for i, (x, y) in enumerate(targets(trials, seed, start), 1):  # type: ignore[arg-type]
