@@ -118,3 +118,26 @@ def test_only_the_composition_root_builds_planners_and_plan_executors() -> None:
                 bad += _constructions(f, ("Planner", "PlanExecutor"))
     assert not bad, "build these through iropro_baxter/compose.py:\n" + "\n".join(bad)
     assert _constructions(ROOT / "iropro_baxter" / "compose.py", ("Planner", "PlanExecutor"))  # the check sees calls
+
+
+def test_the_motion_port_serves_the_executor_and_sees_the_stack_worlds_latest_detection(tmp_path: Path) -> None:
+    from iropro_baxter.core.moves import UncheckedMotion
+    from iropro_baxter.core.planning.reach_task import RememberingWorld
+
+    class Port(UncheckedMotion):
+        latest = None
+
+        def collides(self, arm: str, joints: Any) -> None:
+            return None
+
+    world, port = FakeRobotWorld({"c1": ("cube", (0.6, 0.0))}), Port()
+    lib = compose.open_library(tmp_path / "library.db")
+    s = compose.build_stack(lib, world, world, RecordingPlanner(), motion=port)
+    try:
+        assert s.motion is port and s.programs.motion is port and isinstance(s.world, RememberingWorld)
+        assert port.latest() is None  # nothing detected yet
+        seen = s.detect()
+        assert port.latest() is seen  # the scene is planned at the stack world's latest detection
+        assert s.planner.checker.collides == port.collides  # reach checks use the motion checker
+    finally:
+        lib.close()
