@@ -220,8 +220,8 @@ def _unreachable(arm: str, p: Sequence[float]) -> str:
 
 
 def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, linear_steps: int, timeout: float) -> None:
-    """A short straight line (<= LONG_LINE) in free space, or a nudge (<= NUDGE) that touches
-    nothing new, as it is. Anything else: rise straight up out of any contact the arm starts in
+    """A short straight line (<= LONG_LINE) in free space, straight up out of contacts, or a nudge
+    (<= NUDGE) that touches nothing new, as it is. Anything else: rise straight up out of any contact the arm starts in
     (a grasped object on its support, what it just let go: a line allowed to touch them must not
     drag them along), then a planned joint motion (for a line: to its approach point,
     :func:`_approach`, and then the line in)."""
@@ -233,13 +233,18 @@ def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, lin
     if linear_steps > 0 and span <= LONG_LINE:
         end = io.solve_ik(arm, target, now)
         end_touch = set(motion.touching(arm, end, scene)) if end is not None else {"?"}
-        if (not start_touch and not end_touch) or (span <= NUDGE and end_touch <= start_touch):
+        rises = target[0][2] - here[0][2] >= 0.97 * span  # straight up: leaves what it touches
+        if (not start_touch and not end_touch) or (span <= NUDGE and end_touch <= start_touch) or (
+            rises and not end_touch
+        ):
             _line_to(io, motion, arm, target, timeout)
             return
     if start_touch:
         (x, y, z), q = here
         _line_to(io, motion, arm, ((x, y, z + TELEOP_APPROACH), q), timeout)
         scene = motion.scene()
+        if math.dist(io.endpoint_pose(arm)[0], target[0]) < 0.005:
+            return
     now = io.joint_angles(arm)
     holding = scene is not None and bool(scene.held_by(arm))
     goal, sol = _approach(io, motion, arm, target, holding, now, scene) if linear_steps > 0 else (target, None)

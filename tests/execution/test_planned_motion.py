@@ -214,3 +214,7 @@ def test_a_short_teleoperation_that_would_drag_a_held_object_first_lifts_it(solv
               for t in (0.0, lift.duration))
     assert z1 - z0 > 0.09 and lift.label.startswith("the pose at")
     assert math.dist(io.endpoint_pose("left")[0], (0.656, 0.0, top + 0.033)) < 0.005
+    io.gripper("left", False)  # let go on cube2: the fingers still round cube1
+    n = len(arm.followed)
+    teleop_to(io, "left", (0.656, 0.0, top + 0.133), Q, linear_steps=3, motion=service)  # straight up 10 cm
+    assert len(arm.followed) == n + 1 and "cube1" in service.scene().objects  # one line, leaving it
