@@ -143,7 +143,7 @@ class MotionService:
         mp = self.planner()
         try:
             plan = mp.plan(arm, qs, qg, sc, allow=(), budget=self.budget, label=label, speed_ratio=self.speed_ratio)
-        except StartInCollision as e:
+        except StartInCollision:
             near = self.touching(arm, dict(zip(rm.arm_joint_names(arm), qs)), sc)
             q_out = self._escape(arm, qs, qg, sc, near) if near else None
             if q_out is None:
