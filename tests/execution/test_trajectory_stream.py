@@ -1,0 +1,97 @@
+"""RosRobotIO's trajectory stream (robot/io.py ``stream_trajectory``) against a fake limb and a fake
+ROS clock: POSITION set-points along the trajectory, never more than two ticks of it per tick when
+the robot's clock runs ahead, a halt stops it at the next tick, arrival waited for at the end."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+import pytest
+
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.ports import ArmTrajectory
+from iropro_baxter.core.trajectory import time_parameterize
+from iropro_baxter.robot import io as rio
+from iropro_baxter.robot.limb import MotionHalted
+
+NAMES = tuple(rm.arm_joint_names("left"))
+A = rm.NEUTRAL
+B = tuple(v + d for v, d in zip(rm.NEUTRAL, (0.4, -0.3, 0.2, 0.3, -0.5, 0.2, 0.6)))
+
+
+class Beat:
+    def check(self) -> None:
+        pass
+
+
+class FakeLimb:
+    side = "left"
+
+    def __init__(self, halt_after: int = -1) -> None:
+        self.sent: list[tuple[dict[str, float], bool]] = []
+        self.arrived: list[dict[str, float]] = []
+        self.heartbeat = Beat()
+        self.halted = False
+        self._halt_after = halt_after
+
+    def set_joint_positions(self, positions: Mapping[str, float], raw: bool = False) -> None:
+        self.sent.append((dict(positions), raw))
+        if len(self.sent) == self._halt_after:
+            self.halted = True  # halt() from another thread, right after this set-point
+
+    def joint_angles(self) -> dict[str, float]:
+        return dict(self.sent[-1][0]) if self.sent else dict(zip(NAMES, A))
+
+    def move_to_joint_positions(self, positions: Mapping[str, float], timeout: float, threshold: float) -> bool:
+        self.arrived.append(dict(positions))
+        return True
+
+
+@pytest.fixture
+def fast_clock(monkeypatch: pytest.MonkeyPatch) -> list[float]:
+    """ROS time advancing 50 ms per call (a simulation five times faster than the stream)."""
+    now = [100.0]
+
+    def get_time() -> float:
+        now[0] += 0.05
+        return now[0]
+
+    monkeypatch.setattr(rio.rospy, "get_time", get_time)
+    monkeypatch.setattr(rio.rospy, "is_shutdown", lambda: False)
+    monkeypatch.setattr(rio.time, "sleep", lambda s: None)
+    return now
+
+
+def _motion(speed: float = 0.6) -> ArmTrajectory:
+    return ArmTrajectory("left", NAMES, time_parameterize([A, B], speed), "test")
+
+
+def test_set_points_follow_the_trajectory_slowed_to_the_stream_and_end_at_arrival(fast_clock) -> None:  # type: ignore[no-untyped-def]
+    limb, m = FakeLimb(), _motion()
+    rio.stream_trajectory(limb, m, 0.6, timeout=5.0)  # type: ignore[arg-type]
+    assert all(not raw for _, raw in limb.sent)  # POSITION mode
+    pts = [[p[n] for n in NAMES] for p, _ in limb.sent]
+    # each tick advances at most MAX_ADVANCE of trajectory time: compare with the samples themselves
+    ticks = [m.trajectory.at(min(k * rio.MAX_ADVANCE, m.duration)).positions for k in range(1, len(pts) + 1)]
+    assert np.allclose(pts, ticks, atol=1e-9)
+    assert len(pts) == pytest.approx(m.duration / rio.MAX_ADVANCE, abs=2)
+    assert limb.arrived == [m.final()] and np.allclose(pts[-1], B)
+
+
+def test_a_halt_stops_the_stream_at_the_next_tick_and_holds(fast_clock) -> None:  # type: ignore[no-untyped-def]
+    limb = FakeLimb(halt_after=5)
+    with pytest.raises(MotionHalted, match="halted during its move"):
+        rio.stream_trajectory(limb, _motion(), 0.6, timeout=5.0)  # type: ignore[arg-type]
+    assert len(limb.sent) == 6 and limb.sent[-1][1] is True  # the hold where the arm is, as halt() sends
+    assert limb.arrived == []
+
+
+def test_a_trajectory_too_fast_for_the_speed_ratio_or_of_the_other_arm_is_refused(fast_clock) -> None:  # type: ignore[no-untyped-def]
+    limb = FakeLimb()
+    with pytest.raises(ValueError, match="exceeds the limit"):
+        rio.stream_trajectory(limb, _motion(1.0), 0.3, timeout=5.0)  # type: ignore[arg-type]
+    right = ArmTrajectory("right", tuple(rm.arm_joint_names("right")), time_parameterize([A, B], 0.3))
+    with pytest.raises(ValueError, match="not the left arm's"):
+        rio.stream_trajectory(limb, right, 0.3, timeout=5.0)  # type: ignore[arg-type]
+    assert limb.sent == []
