@@ -166,13 +166,14 @@ class MotionService:
         lever = mp.checker.lever_arms(arm, sc.held_by(arm))
         travelled = 0.0
         prev = np.asarray(qs, dtype=float)
-        for _, q in JointPath([qs, qg]).points(lever, mp.step / 2):
+        for _, q in JointPath([qs, qg]).points(lever.tolist(), mp.step / 2):
             travelled += float(np.dot(lever, np.abs(q - prev)))
             prev = q
-            nearest = mp.check(arm, q, sc)
+            here = tuple(float(v) for v in q)
+            nearest = mp.check(arm, here, sc)
             if nearest is None:
-                return tuple(float(v) for v in q)
-            if travelled > ESCAPE or nearest.distance < GAP or mp.check(arm, q, sc, allow=near) is not None:
+                return here
+            if travelled > ESCAPE or nearest.distance < GAP or mp.check(arm, here, sc, allow=near) is not None:
                 return None
         return None
 

@@ -41,7 +41,7 @@ def clear_view(io: RobotIO, arms: tuple[str, ...] = SIDES, motion: Optional[Moti
     moved = []
     for arm in arms:
         pos, quat = io.endpoint_pose(arm)
-        if not arm_over_table(tuple(pos)):
+        if not arm_over_table((pos[0], pos[1], pos[2])):
             continue
         resume_arm(io, arm)  # a detection the user asked for after a STOP may move the arm again
         if motion is None:
