@@ -59,7 +59,7 @@ def test_eight_concurrent_clients_are_each_answered_within_their_timeout() -> No
             assert "no plan found within 3.0 s" in res.message
     # how many plans fit in 3 s depends on the machine's load: benchmarks/bench_planner.py measures
     # it; here only that requests are served side by side and none waits past its own timeout
-    assert planner.worker.starts == 2
+    assert planner.worker.starts >= 2  # both workers served (a translation stopped at its deadline replaces one)
 
 
 def test_a_queued_request_times_out_in_the_queue_and_says_so() -> None:
