@@ -155,7 +155,7 @@ def line_joints(
         sol = io.solve_ik(arm, (p, q), out[-1])
         if sol is None:
             raise ProgramError(
-                f"{what}: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the "
+                f"{what}: no IK solution for the {arm} arm at {tuple(round(float(c), 3) for c in p)}; the "
                 "line leaves the arm's reach: move the target closer to the robot or use the other arm"
             )
         out.append(dict(sol))
@@ -214,7 +214,7 @@ def teleop_to(
 
 def _unreachable(arm: str, p: Sequence[float]) -> str:
     return (
-        f"teleoperation: no IK solution for the {arm} arm at {tuple(round(c, 3) for c in p)}; the pose is out "
+        f"teleoperation: no IK solution for the {arm} arm at {tuple(round(float(c), 3) for c in p)}; the pose is out "
         "of reach: move the target closer to the robot or use the other arm"
     )
 
@@ -234,8 +234,10 @@ def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, lin
         end = io.solve_ik(arm, target, now)
         end_touch = set(motion.touching(arm, end, scene)) if end is not None else {"?"}
         rises = target[0][2] - here[0][2] >= 0.97 * span  # straight up: leaves what it touches
-        if (not start_touch and not end_touch) or (span <= NUDGE and end_touch <= start_touch) or (
-            rises and not end_touch
+        if (
+            (not start_touch and not end_touch)
+            or (span <= NUDGE and end_touch <= start_touch)
+            or (rises and not end_touch)
         ):
             _line_to(io, motion, arm, target, timeout)
             return
@@ -346,7 +348,8 @@ def _line_to(io: RobotIO, motion: MotionPort, arm: str, target: Pose, timeout: f
 
 
 def _where(pose: Pose) -> str:
-    return "the pose at " + str(tuple(round(c, 3) for c in pose[0]))
+    """A target in words for messages: metres in the base frame, no numpy reprs."""
+    return "the pose at (" + ", ".join(f"{float(c):.3f}" for c in pose[0]) + ") m"
 
 
 __all__ = [

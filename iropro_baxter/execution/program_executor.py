@@ -149,7 +149,7 @@ class ProgramExecutor:
                 raise ExecutionError(
                     i + 1,
                     f"no IK solution: the {program.arm} arm cannot reach "
-                    f"{tuple(round(c, 3) for c in pose[0])}; move the object closer to the "
+                    f"{tuple(round(float(c), 3) for c in pose[0])}; move the object closer to the "
                     "robot or teach the pose again",
                     s.describe(),
                 )
@@ -182,7 +182,7 @@ class ProgramExecutor:
             raise ExecutionError(
                 k,
                 f"no IK solution for the approach point {self.approach:.2f} m from "
-                f"{tuple(round(c, 3) for c in pose[0])}",
+                f"{tuple(round(float(c), 3) for c in pose[0])}",
                 what,
             )
         return found[0], found[1]
