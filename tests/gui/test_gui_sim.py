@@ -88,7 +88,10 @@ class Walk:
         wait_until(lambda: not self.app.jobs.busy(), timeout, "the GUI's jobs")
 
     def text(self, text: str | re.Pattern[str], timeout: float = 60_000) -> None:
-        self.page.get_by_text(text).first.wait_for(timeout=timeout)
+        try:
+            self.page.get_by_text(text).first.wait_for(timeout=timeout)
+        except Exception as e:  # say what the GUI showed instead
+            raise AssertionError(f"{text!r} never shown; the GUI's messages: {self.ctl.messages!r}") from e
 
     def move_gizmo_to(self, target: tuple[float, float, float], tol: float = 0.002) -> None:
         print(f"gizmo -> {tuple(round(c, 3) for c in target)}", flush=True)
@@ -110,7 +113,9 @@ class Walk:
             failed = [j for j in self.app.jobs.history[jobs:] if j.state != "done"]
             assert not failed, [(j.title, j.error) for j in failed]
         err = np.linalg.norm(np.asarray(target) - np.array(self.demo.gizmo.position, float))
-        assert err < 2 * tol, f"gizmo {err * 1000:.1f} mm from {target} after 12 drags"
+        assert err < 2 * tol, (
+            f"gizmo {err * 1000:.1f} mm from {target} after 12 drags; the GUI said: {self.ctl.message('demo')!r}"
+        )
 
     def perceived(self, sim_name: str) -> str:
         """The perception's name for a simulated object (nearest detected landmark)."""
@@ -219,7 +224,9 @@ def task1(walk: Walk) -> Walk:
     _keyframe_then_grip(w, page, (x, y, top), close=True)
     mx, my = DEFAULT_POSITIONS["posM"]
     _keyframe_then_grip(w, page, (mx, my, TABLE_Z + dz + 0.005), close=False)
-    w.move_gizmo_to((mx, my - 0.2, 0.25), tol=0.03)  # up and aside: out of the camera's view of the table
+    # up and aside, out of the camera's view of the table; 0.25 (as before the motion checks) puts the
+    # elbow into the head's collision spheres from here, which the GUI now refuses in words
+    w.move_gizmo_to((mx, my - 0.2, 0.15), tol=0.03)
     assert sum("relative to" in s for s in ed.demo_steps()) == 2, ed.demo_steps()  # the two saved poses
     click(page, "Finish demonstration")
     w.text("Robot learned the action", timeout=180_000)
