@@ -52,14 +52,20 @@ class MotionService:
         budget: planning seconds per transit before it fails as blocked.
     """
 
-    def __init__(self, io: RobotIO, robot: Optional[rm.RobotConfig] = None,
-                 latest: Optional[Callable[[], Optional[Perceived]]] = None,
-                 speed_ratio: Optional[float] = None, budget: float = DEFAULT_BUDGET) -> None:
+    def __init__(
+        self,
+        io: RobotIO,
+        robot: Optional[rm.RobotConfig] = None,
+        latest: Optional[Callable[[], Optional[Perceived]]] = None,
+        speed_ratio: Optional[float] = None,
+        budget: float = DEFAULT_BUDGET,
+    ) -> None:
         self.io = io
         self._robot = robot
         self.latest: Callable[[], Optional[Perceived]] = latest or (lambda: None)
-        self.speed_ratio = float(speed_ratio if speed_ratio is not None
-                                 else getattr(io, "speed_ratio", DEFAULT_SPEED_RATIO))
+        self.speed_ratio = float(
+            speed_ratio if speed_ratio is not None else getattr(io, "speed_ratio", DEFAULT_SPEED_RATIO)
+        )
         self.budget = budget
         self._lock = threading.RLock()
         self._base: Optional[Perceived] = None  # the detection the tracked scene was built from
@@ -73,8 +79,10 @@ class MotionService:
         if self._robot is None:
             kind = getattr(self.io, "gripper_type", None)
             kinds = {s: (kind(s) if kind is not None else None) for s in rm.SIDES}
-            pick = {s: k if k in ("electric", "suction") else ("none" if kind is not None else None)
-                    for s, k in kinds.items()}
+            pick = {
+                s: k if k in ("electric", "suction") else ("none" if kind is not None else None)
+                for s, k in kinds.items()
+            }
             self._robot = rm.RobotConfig(left=pick["left"] or "electric", right=pick["right"] or "suction")  # type: ignore[arg-type]
         return self._robot
 
@@ -82,7 +90,9 @@ class MotionService:
         """This thread's planner (one pybullet client per thread)."""
         return planner_for(self.robot)
 
-    def _vec(self, arm: str, joints: Optional[Mapping[str, float]], default: Optional[Sequence[float]] = None) -> tuple[float, ...]:
+    def _vec(
+        self, arm: str, joints: Optional[Mapping[str, float]], default: Optional[Sequence[float]] = None
+    ) -> tuple[float, ...]:
         """7 angles in SDK order from a name → angle map (missing joints from ``default``, else
         the arm's current angles), clipped to the limits (a real arm rests a hair past one)."""
         names = rm.arm_joint_names(arm)
@@ -100,12 +110,17 @@ class MotionService:
         detection's), with what the grippers carry and both arms' current joints."""
         joints = {s: self._vec(s, None) for s in rm.SIDES}
         p = self.latest()
-        if landmarks is not None and (p is None or (p.landmarks is not landmarks and dict(p.landmarks) != dict(landmarks))):
+        if landmarks is not None and (
+            p is None or (p.landmarks is not landmarks and dict(p.landmarks) != dict(landmarks))
+        ):
             p = Perceived(State({n: lm.type for n, lm in landmarks.items()}, frozenset()), landmarks)
         with self._lock:
             if self._tracked is None or p is not self._base:
-                sc = (from_perceived(p, self.robot, joints) if p is not None
-                      else PlanningScene(robot=self.robot, joints=joints))
+                sc = (
+                    from_perceived(p, self.robot, joints)
+                    if p is not None
+                    else PlanningScene(robot=self.robot, joints=joints)
+                )
                 for arm, held in self._holding.items():  # still holding across a new detection
                     if held and not sc.held_by(arm):
                         sc = pick_up(sc, arm, self.planner().fk(arm, joints[arm]))[0]
@@ -132,8 +147,15 @@ class MotionService:
     def _traj(self, arm: str, plan: Any, label: str) -> ArmTrajectory:
         return ArmTrajectory(arm, tuple(rm.arm_joint_names(arm)), plan.trajectory, label)
 
-    def transit(self, arm: str, start: Mapping[str, float], goal: Mapping[str, float],
-                scene: Optional[PlanningScene] = None, *, label: str = "the goal") -> ArmTrajectory:
+    def transit(
+        self,
+        arm: str,
+        start: Mapping[str, float],
+        goal: Mapping[str, float],
+        scene: Optional[PlanningScene] = None,
+        *,
+        label: str = "the goal",
+    ) -> ArmTrajectory:
         """A collision-free joint motion. It may start within the margin of objects the arm is
         next to (what it just let go, its fingers still round it), if it leaves them at once
         without touching (:meth:`_escape`); anything else at the start is StartInCollision."""
@@ -148,16 +170,17 @@ class MotionService:
             q_out = self._escape(arm, qs, qg, sc, near) if near else None
             if q_out is None:
                 raise
-            rest = mp.plan(arm, q_out, qg, sc, allow=(), budget=self.budget, label=label,
-                           speed_ratio=self.speed_ratio)
+            rest = mp.plan(arm, q_out, qg, sc, allow=(), budget=self.budget, label=label, speed_ratio=self.speed_ratio)
             path = rest.trajectory.path  # its blends were checked; the corner at the way out is sharp
             joined = JointPath([qs, *path.waypoints], [0.0, *path.deviation])
-            return ArmTrajectory(arm, tuple(rm.arm_joint_names(arm)), time_parameterize(joined, self.speed_ratio),
-                                 label)
+            return ArmTrajectory(
+                arm, tuple(rm.arm_joint_names(arm)), time_parameterize(joined, self.speed_ratio), label
+            )
         return self._traj(arm, plan, label)
 
-    def _escape(self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene,
-                near: Sequence[str]) -> Optional[tuple[float, ...]]:
+    def _escape(
+        self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene, near: Sequence[str]
+    ) -> Optional[tuple[float, ...]]:
         """The first configuration on the straight joint segment towards ``qg`` (within ESCAPE m
         of travel) that is free, if every configuration before it keeps a real gap of GAP to the
         objects in ``near`` and the margin to everything else; else None."""
@@ -177,13 +200,21 @@ class MotionService:
                 return None
         return None
 
-    def line(self, arm: str, waypoints: Sequence[Mapping[str, float]], scene: Optional[PlanningScene] = None, *,
-             allow: Iterable[str] = (), label: str = "the line's end") -> ArmTrajectory:
+    def line(
+        self,
+        arm: str,
+        waypoints: Sequence[Mapping[str, float]],
+        scene: Optional[PlanningScene] = None,
+        *,
+        allow: Iterable[str] = (),
+        label: str = "the line's end",
+    ) -> ArmTrajectory:
         qs = [self._vec(arm, w) for w in waypoints]
         sc = scene if scene is not None else self.scene()
         known = sc.names()
-        plan = self.planner().plan_line(arm, qs, sc, allow=[n for n in allow if n in known], label=label,
-                                        speed_ratio=self.speed_ratio)
+        plan = self.planner().plan_line(
+            arm, qs, sc, allow=[n for n in allow if n in known], label=label, speed_ratio=self.speed_ratio
+        )
         return self._traj(arm, plan, label)
 
     def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
@@ -201,8 +232,9 @@ class MotionService:
             out.append(c.obstacle)
         return tuple(out)
 
-    def blocked_by(self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene] = None,
-                   allow: Iterable[str] = ()) -> Optional[str]:
+    def blocked_by(
+        self, arm: str, joints: Mapping[str, float], scene: Optional[PlanningScene] = None, allow: Iterable[str] = ()
+    ) -> Optional[str]:
         sc = scene if scene is not None else self.scene()
         mp = self.planner()
         c = mp.check(arm, self._vec(arm, joints), sc, allow=[n for n in allow if n in sc.names()])

@@ -56,8 +56,9 @@ def clear_view(io: RobotIO, arms: tuple[str, ...] = SIDES, motion: Optional[Moti
     return moved
 
 
-def _planned_to_neutral(io: RobotIO, motion: MotionPort, arm: str, up: tuple[float, float, float],
-                        quat: tuple[float, ...]) -> None:
+def _planned_to_neutral(
+    io: RobotIO, motion: MotionPort, arm: str, up: tuple[float, float, float], quat: tuple[float, ...]
+) -> None:
     label = "the neutral pose (out of the camera's view)"
     try:
         plan = motion.transit(arm, io.joint_angles(arm), _neutral(arm), motion.scene(), label=label)

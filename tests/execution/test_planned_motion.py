@@ -210,8 +210,10 @@ def test_a_short_teleoperation_that_would_drag_a_held_object_first_lifts_it(solv
     n = len(arm.followed)
     teleop_to(io, "left", (0.656, 0.0, top + 0.033), Q, linear_steps=4, motion=service)
     lift = arm.followed[n]
-    z0, z1 = (service.endpoint("left", dict(zip(lift.names, lift.trajectory.at(t).positions)))[0][2]
-              for t in (0.0, lift.duration))
+    z0, z1 = (
+        service.endpoint("left", dict(zip(lift.names, lift.trajectory.at(t).positions)))[0][2]
+        for t in (0.0, lift.duration)
+    )
     assert z1 - z0 > 0.09 and lift.label.startswith("the pose at")
     assert math.dist(io.endpoint_pose("left")[0], (0.656, 0.0, top + 0.033)) < 0.005
     io.gripper("left", False)  # let go on cube2: the fingers still round cube1
