@@ -46,14 +46,17 @@ def point_sets(draw: st.DrawFn) -> np.ndarray:
     return np.vstack([table, clutter] + ([np.array(bad)] if bad else [])).astype(np.float32)
 
 
-def _judge(run: object) -> None:
+def _judge(run: object) -> str:
+    """'' when ``run`` gives a world whose positions are positions or refuses with a perception
+    error in words; otherwise what went wrong."""
     try:
         out = run()  # type: ignore[operator]
     except PerceptionError as e:
-        assert str(e) and "cv2" not in str(e) and "OpenCV" not in str(e), str(e)
-        return
-    assert isinstance(out, Perceived)
-    assert all(t == "position" for n, t in out.state.objects.items() if n.startswith("pos"))
+        return "" if str(e) and "cv2" not in str(e) and "OpenCV" not in str(e) else f"not in words: {e}"
+    if not isinstance(out, Perceived):
+        return f"not a world: {out!r}"
+    bad = [n for n, t in out.state.objects.items() if n.startswith("pos") and t != "position"]
+    return f"positions typed otherwise: {bad}" if bad else ""
 
 
 @given(point_sets(), st.integers(0, 255), st.booleans())
@@ -63,7 +66,7 @@ def test_any_point_set_gives_a_world_or_a_perception_error(pts: np.ndarray, grey
         pts, col = pts.reshape(2, -1, 3), col.reshape(2, -1, 3)
     cloud = make_cloud(pts, col, "base")
     t = time.perf_counter()
-    _judge(lambda: Perceiver().detect(cloud, {}, deadline=time.monotonic() + 30.0))
+    assert not _judge(lambda: Perceiver().detect(cloud, {}, deadline=time.monotonic() + 30.0))
     assert time.perf_counter() - t < 30.0
 
 
@@ -85,4 +88,4 @@ def test_any_pointcloud2_header_gives_a_world_or_a_perception_error(
     fs: list[Field], width: int, height: int, step: int, row_step: int, data: bytes, big: bool, frame: str
 ) -> None:
     cloud = CloudData(data, width, height, step, row_step, fs, big, frame)
-    _judge(lambda: Perceiver().detect(cloud, {"camera": ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))}))
+    assert not _judge(lambda: Perceiver().detect(cloud, {"camera": ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))}))

@@ -79,21 +79,27 @@ def _replace(doc: Any, path: list[int], value: Any) -> Any:
     return doc
 
 
-def _check(data: bytes) -> None:
+def _refusal(data: bytes) -> tuple[str, str]:
+    """("", "") when ``data`` loads as a scenario, else (the file's path, the refusal message)."""
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "s.yaml"
         path.write_bytes(data)
         try:
             load_scenario(path)
         except ScenarioError as e:
-            msg = str(e)
-            assert msg.startswith(f"{path}: ") and msg.count(str(path)) == 1, msg
-            assert "\n" not in msg and len(msg) < 600, msg[:600]
+            return str(path), str(e)
+    return "", ""
+
+
+def _one_line_naming(path: str, msg: str) -> bool:
+    """A refusal is one short line that names the file once."""
+    return msg.startswith(f"{path}: ") and msg.count(path) == 1 and "\n" not in msg and len(msg) < 600
 
 
 @given(st.lists(st.integers(0, 30), max_size=7), yaml_values)
 def test_a_value_replaced_anywhere_is_loaded_or_refused_in_one_line(path: list[int], value: Any) -> None:
-    _check(yaml.safe_dump(_replace(VALID, path, value), allow_unicode=True).encode())
+    where, msg = _refusal(yaml.safe_dump(_replace(VALID, path, value), allow_unicode=True).encode())
+    assert not msg or _one_line_naming(where, msg), msg[:600]
 
 
 SPLICES = [
@@ -142,7 +148,8 @@ def spliced(draw: st.DrawFn) -> bytes:
     )
 )
 def test_any_text_or_bytes_is_loaded_or_refused_in_one_line(data: bytes) -> None:
-    _check(data)
+    where, msg = _refusal(data)
+    assert not msg or _one_line_naming(where, msg), msg[:600]
 
 
 SCENE = {

@@ -72,7 +72,8 @@ def _outcome(r: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _same_loaded_and_unloaded(name: str, burners: int) -> None:
+def _loaded_and_unloaded(name: str, burners: int) -> tuple[dict, dict]:  # type: ignore[type-arg]
+    """The scenario's results alone and beside ``burners`` CPU-burning processes."""
     calm = _run(name, 0)
     busy = _run(name, burners)
     print(
@@ -80,17 +81,19 @@ def _same_loaded_and_unloaded(name: str, burners: int) -> None:
         f"{burners} burners {busy['wall_s']:.0f} s wall, execution {busy['execution_sim_s']:.1f} s sim; "
         f"lease warnings: {calm['lease_warnings'] + busy['lease_warnings']}"
     )
-    assert calm["ok"], json.dumps(calm, indent=1)[-3000:]
-    assert busy["ok"], json.dumps(busy, indent=1)[-3000:]
-    assert _outcome(busy) == _outcome(calm)
+    return calm, busy
 
 
 def test_study1_same_beside_4_burners() -> None:
-    _same_loaded_and_unloaded("study1_move_base", 4)
+    calm, busy = _loaded_and_unloaded("study1_move_base", 4)
+    assert calm["ok"] and busy["ok"], json.dumps([calm, busy], indent=1)[-3000:]
+    assert _outcome(busy) == _outcome(calm)
 
 
 @pytest.mark.slow
 @pytest.mark.timeout(3600)
 @pytest.mark.parametrize("name", CI_SCENARIOS)
 def test_ci_scenarios_same_beside_8_burners(name: str) -> None:
-    _same_loaded_and_unloaded(name, 8)
+    calm, busy = _loaded_and_unloaded(name, 8)
+    assert calm["ok"] and busy["ok"], json.dumps([calm, busy], indent=1)[-3000:]
+    assert _outcome(busy) == _outcome(calm)
