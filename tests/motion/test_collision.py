@@ -8,7 +8,7 @@ from typing import Iterator
 import numpy as np
 import pytest
 import trimesh
-from motionkit import ik, ik_solver, scene_of, stack
+from motionkit import ik, scene_of, stack
 
 from iropro_baxter.core import baxter as rm
 from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL
@@ -16,13 +16,6 @@ from iropro_baxter.core.planning_scene import Box, PlanningScene, grasp_transfor
 from iropro_baxter.core.trajectory import JointPath
 from iropro_baxter.motion.collision import CollisionChecker
 from iropro_baxter.motion.robot_geometry import BODY_PRISMS
-
-
-@pytest.fixture(scope="module")
-def solver():  # type: ignore[no-untyped-def]
-    s = ik_solver()
-    yield s
-    s.close()
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from typing import Iterator
 
 import numpy as np
 import pytest
-from motionkit import TABLE_TOP, ik, ik_solver, scene_of, stack
+from motionkit import TABLE_TOP, ik, scene_of, stack
 
 from iropro_baxter.core.errors import IroproRobotError
 from iropro_baxter.core.planning_scene import Box, PlanningScene, grasp_transform
@@ -21,13 +21,6 @@ from iropro_baxter.motion.errors import (
     StartInCollision,
 )
 from iropro_baxter.motion.planner import MotionPlan, MotionPlanner, plan
-
-
-@pytest.fixture(scope="module")
-def solver():  # type: ignore[no-untyped-def]
-    s = ik_solver()
-    yield s
-    s.close()
 
 
 @pytest.fixture(scope="module")
