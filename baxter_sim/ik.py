@@ -32,7 +32,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, SIDES, arm_joint_names
+from iropro_baxter.core.baxter import ARM_LIMITS, ARM_SUFFIXES, NEUTRAL, ROLL_MIRROR, SIDES, arm_joint_names
 
 # SolvePositionIK constants.
 SEED_AUTO, SEED_USER, SEED_CURRENT, SEED_NS_MAP = 0, 1, 2, 3
@@ -55,8 +55,7 @@ _NS_SEEDS_LEFT: tuple[tuple[float, ...], ...] = (
     (0.0, -0.8, 2.5, 2.0, -2.5, 1.5, 0.0),
     (-1.0, -0.5, -2.5, 2.2, 2.5, -0.5, 0.0),
 ) + tuple(tuple(q) for q in np.random.default_rng(123).uniform(0.8 * _LOWER, 0.8 * _UPPER, (10, 7)).round(2))
-#: Mirroring a left configuration through the sagittal plane negates the roll joints.
-_MIRROR = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+_MIRROR = np.array(ROLL_MIRROR)
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Literal, Sequence
 
 GripperKind = Literal["electric", "suction", "none"]
 SIDES: tuple[str, str] = ("left", "right")
@@ -40,6 +40,26 @@ HEAD_PAN_LIMITS: tuple[float, float] = (-1.57079632679, 1.57079632679)
 
 #: Named arm poses (order s0..w2) from the SDK.
 NEUTRAL: tuple[float, ...] = (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0)
+
+#: Left-arm IK seeds (s0..w2) that keep the elbow out to the side: the SDK's untucked pose, and
+#: the upper arm rolled outward. A seed near the current joints can converge to an elbow raised
+#: into the head's collision spheres (1 in 5 of random gripper-down poses over the table, from
+#: the stock seeds); from one of these the same pose is solved clear of the body in every such
+#: case measured (benchmarks/bench_motion.py, "body-aware IK").
+ELBOW_OUT_SEEDS: tuple[tuple[float, ...], ...] = (
+    (-0.08, -1.0, -1.19, 1.94, 0.67, 1.03, -0.50),
+    (0.0, 0.3, -1.5, 1.5, 1.5, 1.5, 0.0),
+)
+#: Mirroring a left configuration through the sagittal plane negates the roll joints (s0, e0, w0, w2).
+ROLL_MIRROR: tuple[float, ...] = (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0)
+
+
+def for_side(side: str, left: Sequence[float]) -> tuple[float, ...]:
+    """A left-arm configuration (s0..w2) as the same pose of ``side``'s arm (mirrored for right)."""
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {SIDES}, got {side!r}")
+    return tuple(float(q) if side == "left" else float(q) * m for q, m in zip(left, ROLL_MIRROR))
+
 
 #: Electric-gripper finger travel (prismatic, metres per finger).
 FINGER_TRAVEL: float = 0.020833

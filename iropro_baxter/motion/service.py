@@ -240,6 +240,17 @@ class MotionService:
         c = mp.check(arm, self._vec(arm, joints), sc, allow=[n for n in allow if n in sc.names()])
         return None if c is None else mp.words(c, sc)
 
+    def body_hit(self, arm: str, joints: Mapping[str, float]) -> Optional[str]:
+        """What of the robot itself (head, torso, pedestal, the other arm where it is now) ``arm``
+        at ``joints`` touches, in words, or None. Objects and the table do not count: they are
+        the scene's, and a grasp may come close to them; the body never moves out of the way."""
+        q = self._vec(arm, joints)
+        js = {s: (q if s == arm else self._vec(s, None)) for s in rm.SIDES}
+        sc = PlanningScene(robot=self.robot, joints=js)
+        mp = self.planner()
+        c = mp.check(arm, q, sc, allow=("table",))
+        return None if c is None else mp.words(c, sc)
+
     def collides(self, arm: str, joints: Mapping[str, float]) -> Optional[str]:
         """What ``arm`` at ``joints`` hits among the robot itself (the other arm at its neutral
         pose) and the table, in words, or None: the reach checker's collision test. Objects do not
@@ -258,8 +269,9 @@ class MotionService:
 
 
 class TrackedIO:
-    """``io`` with every gripper change reported to ``service`` (so its scene knows what is held).
-    Everything else is ``io``'s own (attributes are delegated)."""
+    """``io`` with every gripper change reported to ``service`` (so its scene knows what is held)
+    and IK answers clear of the robot's body (:meth:`solve_ik`). Everything else is ``io``'s own
+    (attributes are delegated)."""
 
     def __init__(self, io: RobotIO, service: MotionService) -> None:
         self._io = io
@@ -271,6 +283,22 @@ class TrackedIO:
     @property
     def wrapped(self) -> RobotIO:
         return self._io
+
+    def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
+        """``io``'s IK, clear of the robot's own body. The IK service knows only the kinematics:
+        from a seed near a raised elbow it answers with the elbow in the head's collision spheres,
+        which no motion can then reach. Such an answer is solved again from
+        :data:`~iropro_baxter.core.baxter.ELBOW_OUT_SEEDS` and the first clear one is kept; when
+        none is clear the first answer is returned (the motion then fails naming the body part)."""
+        sol = self._io.solve_ik(arm, pose, seed)
+        if sol is None or self._service.body_hit(arm, sol) is None:
+            return sol
+        names = rm.arm_joint_names(arm)
+        for left in rm.ELBOW_OUT_SEEDS:
+            alt = self._io.solve_ik(arm, pose, dict(zip(names, rm.for_side(arm, left))))
+            if alt is not None and self._service.body_hit(arm, alt) is None:
+                return alt
+        return sol
 
     def gripper(self, arm: str, close: bool) -> bool:
         held = self._io.gripper(arm, close)
