@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(control_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs trajectory_msgs actionlib_msgs)
+add_message_files(FILES GripperCommand.msg JointTolerance.msg JointTrajectoryControllerState.msg)
+add_action_files(FILES FollowJointTrajectory.action GripperCommand.action PointHead.action SingleJointPosition.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs trajectory_msgs actionlib_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs trajectory_msgs actionlib_msgs)

@@ -1,0 +1,6 @@
+# State of a joint trajectory controller: set-point, measured and their difference.
+Header header
+string[] joint_names
+trajectory_msgs/JointTrajectoryPoint desired
+trajectory_msgs/JointTrajectoryPoint actual
+trajectory_msgs/JointTrajectoryPoint error  # desired - actual
