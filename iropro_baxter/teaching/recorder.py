@@ -37,6 +37,9 @@ class Recorder:
         """Read the current gripper pose and joints; store relative to ``reference``.
 
         None → nearest landmark within the cutoff, else the robot base; ``'base'`` → the base.
+        Returns the step *as stored*: a place pose has lost the held object's height
+        (:meth:`Program.append`), and a message built from the unstored step said a pose 4 cm
+        (a BASE's height) higher than the one kept (issue 16).
         """
         if reference not in (None, BASE) and reference not in self.landmarks:
             raise ProgramError(
@@ -46,7 +49,7 @@ class Recorder:
             self.io.endpoint_pose(self.arm), self.io.joint_angles(self.arm), self.landmarks, reference, self.cutoff
         )
         self.program = self.program.append(step)
-        return step
+        return self.program.steps[-1]  # type: ignore[return-value]
 
     def gripper(self, close: bool) -> bool:
         """Actuate now (the user sees the effect) and record the command."""
