@@ -116,15 +116,18 @@ class Teacher:
     def cancel(self) -> None:
         self.demo = None
 
-    def finish(self) -> TaughtAction:
-        """Detect the world after (O2), infer the schema, store the action; the demo ends only on success."""
+    def finish(self, after: Optional[Perceived] = None) -> TaughtAction:
+        """Detect the world after (O2), infer the schema, store the action; the demo ends only on success.
+
+        ``after``: an O2 the caller detected (and reviewed) already, e.g. the GUI's check for objects
+        moved by accident (:func:`iropro_baxter.teaching.review.review`)."""
         demo = self.demo
         if demo is None:
             raise TeachingError("no demonstration in progress; call begin_demonstration first")
         program = demo.recorder.program
         if not any(isinstance(s, PoseKeyframe) for s in program.steps):
             raise TeachingError("the demonstration has no saved pose; move the arm and press 'Save pose'")
-        after = self.world.detect()
+        after = after if after is not None else self.world.detect()
         d = self.library.domain(demo.domain)
         try:
             action = infer_action(demo.name, demo.before.state, after.state, d.types, program)
