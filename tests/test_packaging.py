@@ -54,13 +54,16 @@ def test_catkin_make_workspace(tmp_path: Path) -> None:
     for pkg in (ROOT / "msgs").iterdir():
         if (pkg / "package.xml").exists():
             (src / pkg.name).symlink_to(pkg)
+    # Python and C++ messages only: a Python-only user needs no Lisp, EusLisp or JavaScript code,
+    # and generating those for every message tripled this test's time
+    env = {**_clean_env(tmp_path / "ws"), "ROS_LANG_DISABLE": "genlisp:geneus:gennodejs"}
     out = subprocess.run(
-        ["catkin_make", "-DPYTHON_EXECUTABLE=/usr/bin/python3"],
+        ["catkin_make", "-DPYTHON_EXECUTABLE=/usr/bin/python3", "-DCATKIN_ENABLE_TESTING=OFF"],
         cwd=tmp_path / "ws",
         capture_output=True,
         text=True,
         timeout=900,
-        env=_clean_env(tmp_path / "ws"),
+        env=env,
     )
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     md5 = subprocess.run(
