@@ -57,6 +57,7 @@ class SimNode:
         from pybullet_utils.bullet_client import BulletClient
 
         from .ros_bridge import SdkBridge
+        from .ros_collision import CollisionAvoidanceBridge
         from .ros_grippers import GripperBridge
         from .ros_services import IKServer, MainThreadServices
         from .scene import load_scene
@@ -89,6 +90,7 @@ class SimNode:
             self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper}, sync_publish=cfg.sim_time
         )
         self.ik = IKServer(self.urdf_path, lambda: self.latest_joints)
+        self.collision = CollisionAvoidanceBridge(lambda: self.world, sync_publish=cfg.sim_time)
         self.services = MainThreadServices()
         self.kinect = None
         if cfg.kinect:
@@ -175,6 +177,7 @@ class SimNode:
             self.clock_pub.publish(Clock(clock=stamp))
         self.latest_joints = self.bridge.publish(stamp)
         self.grippers.publish(self.world.time, stamp)
+        self.collision.tick(stamp)
         if self.kinect is not None:
             self.kinect.tick(self.world.time, stamp)
 

@@ -42,6 +42,10 @@
     <param name="kinect_mount" type="str" value="$(arg kinect_mount)"/>
   </node>
 
+  <!-- action_servers:=true: the Python 3 Baxter action servers beside the simulator (action_servers.launch) -->
+  <arg name="action_servers" default="false"/>
+  <include if="$(arg action_servers)" file="$(find iropro_baxter)/launch/action_servers.launch"/>
+
   <node if="$(arg tf)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
     <remap from="joint_states" to="/robot/joint_states"/>
   </node>
