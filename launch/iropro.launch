@@ -33,6 +33,15 @@
     <arg name="planner" value="$(arg planner)"/>
   </include>
 
+  <!-- action_servers:=true: the Python 3 Baxter action servers (follow_joint_trajectory, gripper_action,
+       head_action) for MoveIt / iRoPro / baxter_examples clients; with sim:=false they serve the real robot -->
+  <arg name="action_servers" default="false"/>
+  <include if="$(arg action_servers)" file="$(find iropro_baxter)/launch/action_servers.launch"/>
+
+  <!-- rviz:=true: robot model, TF, the Kinect cloud and the perception's landmark markers (launch/iropro.rviz) -->
+  <arg name="rviz" default="false"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find iropro_baxter)/launch/iropro.rviz"/>
+
   <arg name="perception" default="true"/>
   <include if="$(arg perception)" file="$(find iropro_baxter)/launch/perception.launch"/>
 
