@@ -81,7 +81,11 @@ class RobotIO(Protocol):
         ...
 
     def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[Joints]:
-        """Joint angles that put the gripper at ``pose`` (None: unreachable), starting from ``seed``."""
+        """Joint angles that put the gripper at ``pose`` (None: unreachable), starting from ``seed``.
+
+        None means no seed solved it: like the SDK's SEED_AUTO, an IO tries ``seed`` first and
+        then its own seeds (the current joints, a stock set), so asking again without a seed
+        cannot succeed where this failed (and an unreachable pose is the expensive answer)."""
         ...
 
     def move_joints(self, arm: str, joints: Mapping[str, float], timeout: float, threshold: float) -> None:

@@ -208,9 +208,7 @@ class ProgramExecutor:
         """
         best: Optional[tuple[float, Pose, dict[str, float]]] = None
         for c in grip_candidates(pose, turns, pivot):  # a side grasp: only from the robot's side, as shown
-            sol = self.io.solve_ik(arm, c, seed)
-            if sol is None and seed:  # far from the demonstration: the shown elbow pose may not fit
-                sol = self.io.solve_ik(arm, c, None)
+            sol = self.io.solve_ik(arm, c, seed)  # far from the demonstration the IO falls back to its own seeds
             if sol is None:
                 continue
             cost = largest_joint_step(reference, sol)[1]

@@ -163,7 +163,7 @@ class ReachChecker:
 
     def keyframe(self, program: Program, index: int, frames: Mapping[str, Landmark]) -> tuple[bool, str]:
         """(reachable, why not) for pose keyframe ``index`` with its landmarks bound to ``frames``:
-        the keyframe, as the executor solves it (the demonstrated joints as seed, then none, over
+        the keyframe, as the executor solves it (the demonstrated joints as seed, then the IO's own, over
         the grips the gripped object's symmetry allows), and for a grasp point its approach and
         retreat points, seeded with the keyframe's solution."""
         steps, arm = program.steps, program.arm
@@ -179,9 +179,7 @@ class ReachChecker:
         allowed = {lm.name for lm in frames.values()}
         why = f"no IK solution at {_shown(pose[0])}"
         for c in grip_candidates(pose, grip_turns(steps, index, frames), pivot_of(s.reference, frames)):
-            sol = self._solve(arm, c, s.seed or None)
-            if sol is None and s.seed:
-                sol = self._solve(arm, c, None)
+            sol = self._solve(arm, c, s.seed or None)  # a failed seed falls back to the IO's own (RobotIO.solve_ik)
             if sol is None:
                 continue
             hit = self._blocked(arm, sol, allowed)
