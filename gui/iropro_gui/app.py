@@ -19,7 +19,7 @@ from typing import Callable
 from iropro_baxter.core.tabletop import TABLE, position_xy
 
 from .jobs import Job, JobRunner
-from .scene_view import SceneView, landmarks_from_positions
+from .scene_view import SceneView, apply_default_camera, landmarks_from_positions
 
 RENDER_HZ = 30.0
 #: The marked positions drawn before the first detection: the tabletop model's defaults.
@@ -60,8 +60,7 @@ class GuiApp:
         self.server = viser.ViserServer(host=cfg.host, port=cfg.port, verbose=False)
         self.port = self.server.get_port()
         self.server.scene.set_up_direction("+z")
-        self.server.initial_camera.position = (2.1, -0.9, 0.9)  # behind-right of the table, looking at it
-        self.server.initial_camera.look_at = (0.6, 0.0, -0.15)
+        apply_default_camera(self.server)  # the table from the user's side (scene_view.py)
         self.server.scene.world_axes.visible = False
         self.jobs = JobRunner()
         self.scene = SceneView(
@@ -163,6 +162,9 @@ def attach_panels(app: GuiApp, ctl: object) -> dict[str, object]:
     panels: dict[str, object] = {"home": HomePanel(app, ctl), "actions": ActionsPanel(app, ctl)}  # type: ignore[arg-type]
     panels["problems"] = ProblemsPanel(app, ctl)  # type: ignore[arg-type]
     panels["debug"] = DebugPanel(app, ctl, panels["problems"])  # type: ignore[arg-type]
+    from .scene_panel import ScenePanel  # the 3D view window: views, plan preview, goal from the scene
+
+    app.scene_panel = panels["scene"] = ScenePanel(app, ctl)  # type: ignore[attr-defined, arg-type]
     return panels
 
 

@@ -1,32 +1,47 @@
-"""The 3-D scene of the GUI: Baxter following its joint states, the table, marked positions,
-detected objects as boxes coloured by type with labels, and an optional Kinect cloud.
+"""The 3-D scene of the GUI: Baxter following its joint states, the table, the marked positions
+as flat marks, the objects as their perceived shapes in their type's colour (where the motion
+layer has them now: a carried object in the gripper), name labels laid out so that none
+overlaps another, the teaching arm's gripper frame, and an optional Kinect cloud.
 
 Why a latest-value buffer: ROS delivers joint states at 100 Hz on its own threads, but a browser
 needs at most ~30 updates a second. Setters only store the newest value (thread-safe, O(1));
 :meth:`SceneView.render` — called by one render thread at ≤ 30 Hz — pushes whatever changed in
 one ``server.atomic()`` batch.
+
+What is drawn comes from :func:`iropro_baxter.core.scene_model.scene_objects` (the latest
+detection, moved by the planning scene the GUI's motion port tracks), the labels' places from
+:func:`iropro_baxter.core.label_layout.layout_labels` for the view last chosen with a view
+button (the default camera's otherwise).
 """
 
 from __future__ import annotations
 
 import threading
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from iropro_baxter.core.geometry import xyzw_to_wxyz
+from iropro_baxter.core.geometry import Pose, xyzw_to_wxyz
+from iropro_baxter.core.label_layout import DEFAULT_VIEW, Placement, View, layout_labels
+from iropro_baxter.core.planning_scene import PlanningScene
+from iropro_baxter.core.scene_model import TYPE_COLORS, SceneObject, scene_objects
 from iropro_baxter.core.tabletop import MARK_DIMS, TABLE
 from iropro_baxter.core.world import Landmark
 
-#: Box colours per type (RGB 0-255); anything else is grey.
-TYPE_COLORS: dict[str, tuple[int, int, int]] = {
-    "base": (40, 110, 230),
-    "cube": (230, 160, 30),
-    "roof": (200, 50, 50),
-    "position": (245, 245, 245),
-    "unknown": (130, 130, 130),
-}
+from .shapes import draw, draw_label
+
+__all__ = ["SceneView", "TYPE_COLORS", "landmarks_from_positions", "apply_default_camera"]
+
+#: Length (m) of the teaching arm's gripper frame axes.
+FRAME_AXES = 0.09
+
+
+def apply_default_camera(server: Any, view: View = DEFAULT_VIEW) -> None:
+    """The camera every new browser tab starts with: the table from the user's side."""
+    server.initial_camera.position = view.position
+    server.initial_camera.look_at = view.look_at
+    server.initial_camera.up = view.up
 
 
 class SceneView:
@@ -50,13 +65,23 @@ class SceneView:
         if robot_meshes not in ("light", "full"):
             raise ValueError(f"robot_meshes: {robot_meshes!r}; use light (fast without a GPU) or full")
         self.server = server
+        self.table_top_z = table_top_z
         self._lock = threading.Lock()
         self._joints: dict[str, float] = {}  # every joint seen so far (the real robot sends fingers apart)
         self._joints_dirty = False
-        self._landmarks: list[Landmark] | None = None
+        self._landmarks: dict[str, Landmark] = {}
+        self._live: tuple[Optional[PlanningScene], dict[str, Pose]] = (None, {})
+        self._objects_dirty = False
+        self._view = DEFAULT_VIEW
+        self._hidden: set[str] = set()
+        self._frame_arm: Optional[str] = None
+        self._frame_dirty = False
         self._cloud: tuple[np.ndarray, np.ndarray] | None = None
         self._cloud_visible = False
-        self._shown: dict[str, object] = {}
+        self._drawn: dict[str, tuple[SceneObject, Any]] = {}
+        self._labels: dict[str, list[Any]] = {}
+        self.objects: list[SceneObject] = []  # what is drawn now (tests, the arrangement's start)
+        self.placements: dict[str, Placement] = {}
         self.renders = 0  # joint updates pushed to the browser (for the refresh-rate figure)
         scene = server.scene  # type: ignore[attr-defined]
         scene.add_frame("/world", show_axes=False)
@@ -83,6 +108,10 @@ class SceneView:
                 collision_mesh_color_override=(0.62, 0.64, 0.68, 1.0),
             )
             self._actuated = list(self.urdf.get_actuated_joint_names())
+        self._light = robot_meshes == "light"
+        self.gripper_frame = scene.add_frame(
+            "/world/gripper_frame", axes_length=FRAME_AXES, axes_radius=0.004, origin_radius=0.008, visible=False
+        )
         self.cloud_handle = None
 
     # ------------------------------------------------------------ producers (any thread)
@@ -92,9 +121,46 @@ class SceneView:
             self._joints.update(zip(names, positions))
             self._joints_dirty = True
 
-    def set_landmarks(self, landmarks: Sequence[Landmark]) -> None:
+    def joints(self) -> dict[str, float]:
+        """The newest joint state (a copy: the preview's ghost starts from it)."""
         with self._lock:
-            self._landmarks = list(landmarks)
+            return dict(self._joints)
+
+    def set_landmarks(self, landmarks: Sequence[Landmark]) -> None:
+        """A new detection (or the marked positions before the first): drawn as it is, until the
+        planning scene (:meth:`set_live`) says something moved."""
+        with self._lock:
+            self._landmarks = {lm.name: lm for lm in landmarks}
+            self._objects_dirty = True
+
+    def set_live(self, scene: Optional[PlanningScene], ee_poses: Mapping[str, Pose]) -> None:
+        """The motion layer's planning scene now and the endpoint pose of each arm carrying
+        something: a held object is drawn in its gripper, a put-down one where it was put."""
+        with self._lock:
+            live = (scene, dict(ee_poses))
+            if live[0] is self._live[0] and live[1] == self._live[1]:
+                return
+            self._live = live
+            self._objects_dirty = True
+
+    def set_label_view(self, view: View) -> None:
+        """Lay the labels out for ``view`` (the standard view a user just chose)."""
+        with self._lock:
+            if view != self._view:
+                self._view = view
+                self._objects_dirty = True
+
+    def set_hidden(self, names: set[str]) -> None:
+        """Hide these objects and their labels (the goal arrangement's proxies stand in for them)."""
+        with self._lock:
+            self._hidden = set(names)
+            self._objects_dirty = True
+
+    def show_gripper_frame(self, arm: Optional[str]) -> None:
+        """Show ``arm``'s gripper frame (its axes: x red, y green, z blue; None hides it)."""
+        with self._lock:
+            self._frame_arm = arm
+            self._frame_dirty = True
 
     def set_cloud(self, points: np.ndarray, colors: np.ndarray) -> None:
         with self._lock:
@@ -112,18 +178,26 @@ class SceneView:
         with self._lock:
             joints = dict(self._joints) if self._joints_dirty else None
             self._joints_dirty = False
-            landmarks, self._landmarks = self._landmarks, None
+            objects = (
+                (dict(self._landmarks), self._live, self._view, set(self._hidden)) if self._objects_dirty else None
+            )
+            self._objects_dirty = False
+            frame = (self._frame_arm,) if self._frame_dirty or joints is not None else None
+            self._frame_dirty = False
             cloud, self._cloud = self._cloud, None
             cloud_visible = self._cloud_visible
-        if joints is None and landmarks is None and cloud is None:
+        if joints is None and objects is None and cloud is None and frame is None:
             return False
         with self.server.atomic():  # type: ignore[attr-defined]
             if joints is not None and self.urdf is not None:
                 cfg = np.array([joints.get(n, 0.0) for n in self._actuated])
                 self.urdf.update_cfg(cfg)
                 self.renders += 1
-            if landmarks is not None:
-                self._render_landmarks(landmarks)
+            if frame is not None:
+                self._render_frame(frame[0])
+            if objects is not None:
+                lms, (live, ee), view, hidden = objects
+                self._render_objects(scene_objects(lms, live, ee), view, hidden)
             if cloud is not None:
                 pts, cols = cloud
                 self.cloud_handle = self.server.scene.add_point_cloud(  # type: ignore[attr-defined]
@@ -131,39 +205,70 @@ class SceneView:
                 )
         return True
 
-    def _render_landmarks(self, landmarks: Sequence[Landmark]) -> None:
+    def gripper_pose(self, arm: str) -> Optional[np.ndarray]:
+        """The 4x4 pose of ``arm``'s gripper (``<arm>_gripper``) in base from the drawn robot's
+        joints (None without a robot model)."""
+        if self.urdf is None:
+            return None
+        return np.asarray(self.urdf._urdf.get_transform(f"{arm}_gripper", collision_geometry=self._light))
+
+    def _render_frame(self, arm: Optional[str]) -> None:
+        T = self.gripper_pose(arm) if arm is not None else None
+        if T is None:
+            if self.gripper_frame.visible:
+                self.gripper_frame.visible = False
+            return
+        from viser import transforms as vtf
+
+        self.gripper_frame.position = tuple(float(c) for c in T[:3, 3])
+        self.gripper_frame.wxyz = tuple(float(c) for c in vtf.SO3.from_matrix(T[:3, :3]).wxyz)
+        if not self.gripper_frame.visible:
+            self.gripper_frame.visible = True
+
+    def _render_objects(self, objects: list[SceneObject], view: View, hidden: set[str]) -> None:
         scene = self.server.scene  # type: ignore[attr-defined]
-        wanted = {lm.name for lm in landmarks}
-        for name in list(self._shown):
+        wanted = {o.name for o in objects}
+        for name in list(self._drawn):
             if name not in wanted:
-                for suffix in ("", "/label"):
-                    try:
-                        scene.remove_by_name(f"/world/objects/{name}{suffix}")  # type: ignore[attr-defined]
-                    except Exception:
-                        pass
-                del self._shown[name]
-        for lm in landmarks:
-            color = TYPE_COLORS.get(lm.type, TYPE_COLORS["unknown"])
-            dims = tuple(max(d, 0.003) for d in lm.dims)
-            box = scene.add_box(
-                f"/world/objects/{lm.name}",
-                color=color,
-                dimensions=dims,
-                position=lm.position,
-                wxyz=xyzw_to_wxyz(lm.orientation),
-                opacity=0.5 if lm.type == "position" else 0.9,
-            )
-            scene.add_label(
-                f"/world/objects/{lm.name}/label",
-                f"{lm.name} ({lm.type})",
-                position=(0.0, 0.0, dims[2] / 2 + 0.02),
-                anchor="bottom-center",
-            )
-            self._shown[lm.name] = box
+                self._drawn.pop(name)[1].remove()
+        for o in objects:
+            old = self._drawn.get(o.name)
+            if old is not None and old[1].visible != (o.name not in hidden):
+                old[1].visible = o.name not in hidden
+            if old is not None and old[0] == o:
+                continue
+            if old is not None and (old[0].shape, old[0].dims, old[0].type) == (o.shape, o.dims, o.type):
+                old[1].position, old[1].wxyz = o.center, xyzw_to_wxyz(o.orientation)  # a move: no new mesh
+                self._drawn[o.name] = (o, old[1])
+                continue
+            h = draw(scene, f"/world/objects/{o.name}", o)
+            if o.name in hidden:
+                h.visible = False
+            self._drawn[o.name] = (o, h)
+        self.objects = list(objects)
+        self._render_labels([o for o in objects if o.name not in hidden], view)
+
+    def _render_labels(self, objects: list[SceneObject], view: View) -> None:
+        scene = self.server.scene  # type: ignore[attr-defined]
+        for hs in self._labels.values():
+            for h in hs:
+                h.remove()
+        self._labels = {}
+        try:
+            places = layout_labels({o.name: (o.top, o.label()) for o in objects}, view)
+        except Exception:  # e.g. an object behind the camera of a view: plain labels then
+            places = layout_labels({o.name: (o.top, o.label()) for o in objects}, DEFAULT_VIEW)
+        self.placements = places
+        for name, pl in places.items():
+            self._labels[name] = draw_label(scene, f"/world/labels/{name}", pl)
+
+    def label_places(self) -> dict[str, Placement]:
+        """Name → where its label is drawn (tests compare them on screen)."""
+        return dict(self.placements)
 
     def shown_objects(self) -> list[str]:
         """Names of the landmarks currently drawn (tests and status)."""
-        return sorted(self._shown)
+        return sorted(self._drawn)
 
 
 def landmarks_from_positions(positions: Mapping[str, tuple[float, float]], table_top_z: float) -> list[Landmark]:

@@ -51,12 +51,21 @@ class ProblemsPanel:
             self.goal_msg = gui.add_html("", order=1)
             with gui.add_folder("Add goal", order=2):
                 self.goal_row = RowEditor(gui, "Goal", self._objects, self.ed.add_goal)
+            self.from_scene = gui.add_button(  # the 3D view window's arrangement (gui/iropro_gui/arrange.py)
+                "Set the goal from the scene",
+                order=2.5,
+                hint="Drag the objects in the 3D view to where they should end up",
+            )
             self.mode = gui.add_dropdown("Planner", tuple(MODES), order=3)
             self.solve = gui.add_button("Solve problem", order=4, color="green")
         self.solve.on_click(lambda _: jobs.submit("Solving", lambda job: self._solve()))
+        self.from_scene.on_click(lambda _: app.scene_panel.arranger.start())
         self.goals = Section(gui, self.t_goal, "Goal States", 0, self._build_goals)
         with self.t_plan:
             self.plan_msg = gui.add_html("", order=0)
+            self.preview = gui.add_button(  # the 3D view window's plan preview (gui/iropro_gui/preview.py)
+                "Preview in 3D", order=1.5, hint="Play the plan on ghosts in the 3D view before Execute"
+            )
             self.exec_mode = gui.add_dropdown("Execution", EXEC_MODES, order=2)
             self.execute = gui.add_button(
                 "Execute",
@@ -67,6 +76,7 @@ class ProblemsPanel:
             self.exec_msg = gui.add_html("", order=4)
         self.pause = Section(gui, self.t_plan, "Waiting for you", 5, self._build_pause)
         self.plan = Section(gui, self.t_plan, "Plan", 1, self._build_plan)
+        self.preview.on_click(lambda _: app.scene_panel.preview.start_job())
         self.execute.on_click(
             lambda _: jobs.submit(
                 "Executing the plan",
