@@ -13,8 +13,10 @@ from typing import TYPE_CHECKING, Callable, Mapping, Optional, Sequence
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.actions.program import BASE, PoseKeyframe, Program, TaughtAction
 from iropro_baxter.core.errors import IroproInputError
-from iropro_baxter.core.world import Literal
+from iropro_baxter.core.world import Literal, Perceived
+from iropro_baxter.teaching.review import Review, action_sentence, ignoring, review, step_words
 
+from .assist import Assist
 from .controller import Topic, next_name
 
 if TYPE_CHECKING:
@@ -33,6 +35,9 @@ class ActionEditor:
         self.name: Optional[str] = None
         self.undo_stack: list[TaughtAction] = []
         self.arm = "right"
+        #: The after-detection and its review while the user decides (accept anyway / redo).
+        self.pending: Optional[tuple[Perceived, Review]] = None
+        self.assist = Assist(ctl)
 
     # ------------------------------------------------------------ open / close
     def open(self, name: str) -> bool:
@@ -75,10 +80,12 @@ class ActionEditor:
             self.arm = arm
             self.ctl.detected = before
             objs = ", ".join(f"{n} ({t})" for n, t in sorted(before.state.objects.items()))
+            self.pending = None
             self.ctl.say(
                 "demo",
-                f"Recording '{name}' with the {arm} arm. Detected: {objs}. Move the gripper "
-                "(drag the gizmo), save poses and open/close the gripper, then press Finish.",
+                f"Recording '{name}' with the {arm} arm. Detected: {objs}. Pick a target (the list, or click "
+                "it in the 3D view) and press 'Move above it', 'Go down to grasp height' or 'Place on it' (or drag "
+                "the gizmo's arrows), save poses and open/close the gripper, then press Finish.",
             )
             self.ctl.emit(Topic.DETECTED, Topic.DEMO)
             return True
@@ -88,6 +95,11 @@ class ActionEditor:
     def demo_steps(self) -> list[str]:
         demo = self.ctl.teacher.demo
         return [s.describe() for s in demo.recorder.program.steps] if demo else []
+
+    def step_words(self) -> list[str]:
+        """The steps that will be saved, in words, each pose with the landmark it is relative to."""
+        demo = self.ctl.teacher.demo
+        return step_words(demo.recorder.program.steps, demo.before.landmarks) if demo else []
 
     def reference_choices(self) -> list[str]:
         demo = self.ctl.teacher.demo
@@ -112,8 +124,8 @@ class ActionEditor:
 
     def save_pose(self, reference: str = NEAREST) -> bool:
         with self.ctl.guard("demo", locked=False):
-            step = self.ctl.teacher.save_pose(None if reference == NEAREST else reference)
-            self.ctl.say("demo", f"Saved: {step.describe()}")
+            self.ctl.teacher.save_pose(None if reference == NEAREST else reference)
+            self.ctl.say("demo", f"Saved: {self.step_words()[-1]}")  # the step as stored
             self.ctl.emit(Topic.DEMO)
             return True
         return False
@@ -121,7 +133,15 @@ class ActionEditor:
     def gripper(self, close: bool) -> bool:
         with self.ctl.guard("demo", locked=False):
             held = self.ctl.teacher.gripper(close)
-            what = ("closed: holding something" if held else "closed: nothing held") if close else "opened"
+            what = (
+                (
+                    "closed: holding something"
+                    if held
+                    else "closed: nothing held (go down 1 cm, or to grasp height, and close again)"
+                )
+                if close
+                else "opened"
+            )
             self.ctl.say("demo", f"Gripper {what}")
             self.ctl.emit(Topic.DEMO)
             return True
@@ -155,22 +175,79 @@ class ActionEditor:
         return False
 
     def cancel_demo(self) -> None:
+        self.pending = None
         self.ctl.teacher.cancel()
         self.ctl.say("demo", "Demonstration cancelled")
         self.ctl.emit(Topic.DEMO)
 
-    def finish_demo(self) -> bool:
-        """Detect the scene after (O2), infer conditions, store, open the new action (a job)."""
+    def finish_demo(self, accept: bool = False) -> bool:
+        """Detect the scene after (O2), check it against what was carried, infer the conditions,
+        store and open the new action (a job).
+
+        When something moved that the program did not carry (or the carried object rests on
+        nothing), nothing is stored: the message says which objects and :attr:`pending` holds the
+        verdict until the user presses "Accept anyway" (``accept``: learn from what the carried
+        objects did, the disturbed ones as they were before) or "Redo from the last pose"."""
         with self.ctl.guard("demo", locked=False):
-            action = self.ctl.teacher.finish()
+            demo = self.ctl.teacher.demo
+            if demo is None:
+                raise IroproInputError("Press 'Start demonstration' first")
+            if accept and self.pending is not None:
+                after, verdict = self.pending
+            else:
+                after = self.ctl.teacher.world.detect()
+                verdict = review(demo.before, after, demo.recorder.program.steps)
+                with self.ctl.lock:
+                    self.ctl.detected = after
+                self.ctl.emit(Topic.DETECTED)
+            if not verdict.ok and not accept:
+                self.pending = (after, verdict)
+                self.ctl.say(
+                    "demo",
+                    f"Not saved yet: {verdict.words()} Press 'Redo from the last pose' (put it back by hand first), "
+                    "or 'Accept anyway' to learn only what you carried.",
+                )
+                self.ctl.emit(Topic.DEMO)
+                return False
+            if verdict.disturbed:
+                after = ignoring(demo.before, after, [d.name for d in verdict.disturbed], verdict.carried)
+            self.pending = None
+            action = self.ctl.teacher.finish(after=after)
             self.name, self.undo_stack = action.name, []
             self.ctl.say(
                 "demo",
-                f"Robot learned the action {action.schema.signature()}. Check its conditions in '3. Conditions'.",
+                f"Robot learned the action {action.schema.signature()}: {action_sentence(action.schema)}. "
+                "Check its conditions in '3. Conditions'.",
             )
             self.ctl.emit(Topic.DEMO, Topic.ACTIONS, Topic.EDITOR)
             return True
         self.ctl.emit(Topic.DEMO)
+        return False
+
+    def redo_from_last_pose(self) -> bool:
+        """Drop what was recorded after the last saved pose and move the arm back to it (a job):
+        the user puts a knocked object back, shows the rest again and presses Finish."""
+        from iropro_baxter.core.poses import target_pose
+
+        with self.ctl.guard("demo", locked=False):
+            demo = self.ctl.teacher.demo
+            poses = self.pose_steps()
+            if demo is None or not poses:
+                raise IroproInputError("There is no saved pose to go back to: press 'Start demonstration' again")
+            last = poses[-1]
+            for i in range(len(demo.recorder.program.steps) - 1, last, -1):
+                self.ctl.teacher.delete_step(i)
+            self.pending = None
+            pose = target_pose(demo.recorder.program.steps, last, demo.before.landmarks)
+            if not self.assist.to_pose(pose, 3, "going back to the last saved pose"):
+                return False  # its message says why
+            self.ctl.say(
+                "demo",
+                f"Back at step {last + 1} ({self.step_words()[last]}). Put anything knocked back where it was, "
+                "show the rest again and press Finish.",
+            )
+            self.ctl.emit(Topic.DEMO)
+            return True
         return False
 
     def replay(self, binding: Mapping[str, str]) -> bool:
