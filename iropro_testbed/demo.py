@@ -17,6 +17,13 @@ from pathlib import Path
 from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
 
 
+def library_arg() -> str:
+    """The GUI's library under the user's ROS_HOME when set, else ~/.ros (the private master
+    gives the stack its own ROS_HOME for logs, so the launch file's default cannot see the user's)."""
+    ros_home = Path(os.environ.get("ROS_HOME") or Path.home() / ".ros")
+    return f"library:={ros_home / 'iropro' / 'library.db'}"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=None, help="scene YAML (default: baxter_sim/scenes/default.yaml)")
@@ -26,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     home = Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "iropro_demo"
     with PrivateMaster(home, args.port or None) as master:
-        cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}"] + (
+        cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}", library_arg()] + (
             [f"scene:={args.scene}"] if args.scene else []
         )
         stack = Proc(cmd, master.env, home / "demo.log")

@@ -14,7 +14,7 @@
   <arg name="scene" default="$(find iropro_baxter)/baxter_sim/scenes/default.yaml"/>
   <arg name="sim_time" default="false"/>
   <arg name="gui" default="false"/>
-  <arg name="library" default="$(env HOME)/.ros/iropro/library.db"/>
+  <arg name="library" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/iropro/library.db')"/>
 
   <include if="$(arg sim)" file="$(find iropro_baxter)/launch/sim.launch">
     <arg name="scene" value="$(arg scene)"/>
@@ -49,10 +49,12 @@
   <arg name="host" default="127.0.0.1"/>
   <arg name="port" default="8080"/>
   <arg name="robot_meshes" default="light"/>
+  <arg name="token" default=""/>  <!-- access token when host is not loopback (default: random, printed) -->
   <include if="$(arg web_gui)" file="$(find iropro_baxter)/launch/gui.launch">
     <arg name="host" value="$(arg host)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="library" value="$(arg library)"/>
     <arg name="robot_meshes" value="$(arg robot_meshes)"/>
+    <arg name="token" value="$(arg token)"/>
   </include>
 </launch>

@@ -2,12 +2,20 @@
 
 Threads: rospy subscriber threads only store the newest message; one render thread pushes the
 scene at ≤ 30 Hz; GUI callbacks enqueue work on the :class:`JobRunner` and return. The server
-binds 127.0.0.1 unless told otherwise (a warning is printed for any other address).
+binds 127.0.0.1 unless told otherwise; on any other address the page needs an access token
+(:mod:`iropro_gui.access`) and the URL with it is printed at start. One browser drives, the
+others watch (the seat line and "Take control" under STOP).
+
+Layout: STOP, the progress bar, the status line and the seat sit in their own pane docked above
+the tabs, so they never scroll away and a long status cannot push STOP down.
 """
 
 from __future__ import annotations
 
 import argparse
+import html
+import os
+import socket
 import sys
 import tempfile
 import threading
@@ -18,7 +26,9 @@ from typing import Callable
 
 from iropro_baxter.core.tabletop import TABLE, position_xy
 
-from .jobs import Job, JobRunner
+from .access import AccessGate, DriverSeat, is_loopback, new_token, seat_html
+from .jobs import Job, JobRunner, JobState
+from .panels.common import plain
 from .scene_view import SceneView, apply_default_camera, landmarks_from_positions
 
 RENDER_HZ = 30.0
@@ -34,6 +44,55 @@ class GuiConfig:
     right_gripper: str = "suction"
     table_top_z: float = TABLE.top_z
     robot_meshes: str = "light"  # light (collision meshes: fast without a GPU) | full (visual meshes)
+    token: str | None = None  # access token; None: a random one off loopback, none on loopback
+
+
+def default_library() -> Path:
+    """Where the library lives unless told: ``$ROS_HOME/iropro/library.db``, else ``~/.ros/...``
+    (ROS keeps its own files under ROS_HOME; the library follows them)."""
+    return Path(os.environ.get("ROS_HOME") or Path.home() / ".ros") / "iropro" / "library.db"
+
+
+#: What to do after a failed job, by the job's first word (the error itself says what went wrong).
+NEXT_STEPS = {
+    "Detecting": "Check that the robot is connected and the table is in the camera's view, then detect again.",
+    "Solving": "Change the goal or the actions (the Debug tab says why), then press Solve problem again.",
+    "Executing": "Press Detect world objects to see the table as it is now, then Solve problem and Execute again.",
+    "Moving": "Move the gizmo somewhere the arm can reach (nearer the robot, above the table) and let go again.",
+    "Applying": "Try another fix, or change the goal, then solve again.",
+    "Saving": "Move the arm again, then save the pose.",
+    "Enabling": "Check the robot (or the simulator) is running, then press Enable robot again.",
+}
+#: Words that show a message already says what to do next.
+_IMPERATIVES = ("press ", "first", "try ", "open ", "choose ", "add ", "use ", "check ", "move ", "pick ", "type ")
+
+
+def next_step(title: str, error: str) -> str:
+    """A failed job's error plus what to do next, unless the error already says it."""
+    low = error.lower()
+    if "internal error" in low:
+        return f"{error} Try again; if it happens again, report it with the log."
+    if any(w in low for w in _IMPERATIVES):
+        return error
+    hint = NEXT_STEPS.get(title.split(" ", 1)[0], "Try again; press STOP if the robot does something unexpected.")
+    return f"{error.rstrip('.')}. {hint}"
+
+
+def status_html(robot_status: str, job: Job | None = None) -> str:
+    """The status line: the robot, then what the last job did (running / done / failed / stopped)."""
+    line = f"<b>Robot:</b> {robot_status}"
+    if job is not None:
+        title = html.escape(job.title)
+        if job.state.active:
+            line += f"<br>&#8987; <b>{title}</b>: {html.escape(plain(job.message) or 'working…')}"
+        elif job.state is JobState.FAILED:
+            text = html.escape(plain(next_step(job.title, job.error or "it did not work")))
+            line += f"<br><span style='color:#b00'>&#10008; <b>{title} failed:</b> {text}</span>"
+        elif job.state is JobState.CANCELLED:
+            line += f"<br><span style='color:#8a5a00'>&#9632; <b>{title}</b>: stopped</span>"
+        else:
+            line += f"<br><span style='color:#1a7a1a'>&#10004; <b>{title}</b>: done</span>"
+    return f"<div style='font-size:0.9em;overflow-wrap:anywhere'>{line}</div>"
 
 
 def robot_urdf(cfg: GuiConfig) -> Path:
@@ -50,15 +109,25 @@ class GuiApp:
     def __init__(self, cfg: GuiConfig, *, with_robot_model: bool = True) -> None:
         import viser
 
+        from .access import disable_share, install_gate, install_seat, resync
+
         self.cfg = cfg
-        if cfg.host not in ("127.0.0.1", "localhost", "::1"):
-            print(
-                f"WARNING: the GUI is reachable from other machines on {cfg.host}:{cfg.port}; anyone who can "
-                "reach it can move the robot. Use --host 127.0.0.1 unless you mean it.",
-                file=sys.stderr,
-            )
+        self.token = cfg.token or (None if is_loopback(cfg.host) else new_token())
         self.server = viser.ViserServer(host=cfg.host, port=cfg.port, verbose=False)
         self.port = self.server.get_port()
+        self.gate = AccessGate(self.token, self.port) if self.token else None
+        if self.gate is not None:
+            install_gate(self.server, self.gate)
+        shown = socket.gethostname() if cfg.host in ("0.0.0.0", "::") else cfg.host
+        base = f"http://{shown}:{self.port}"
+        self.url = self.gate.url(base) if self.gate is not None else base
+        if not is_loopback(cfg.host):
+            print(
+                f"WARNING: the GUI is reachable from other machines on {cfg.host}:{self.port}; whoever has the "
+                "access token in this URL can move the robot. Use --host 127.0.0.1 unless you mean it.",
+                file=sys.stderr,
+            )
+        disable_share(self.server)
         self.server.scene.set_up_direction("+z")
         apply_default_camera(self.server)  # the table from the user's side (scene_view.py)
         self.server.scene.world_axes.visible = False
@@ -72,45 +141,119 @@ class GuiApp:
         self.scene.set_landmarks(landmarks_from_positions(DEFAULT_POSITIONS, cfg.table_top_z))
         self.stop_handlers: list[Callable[[], None]] = []
         self.robot_status = "no robot yet"
+        self.last_job: Job | None = None
         gui = self.server.gui
-        self.status = gui.add_html(self._status_html(), order=0)
-        self.progress = gui.add_progress_bar(0.0, visible=False, order=1)
-        self.stop_button = gui.add_button("STOP", color="red", order=2, hint="Stop the robot and any running job")
+        main = gui.main_panel
+        main.dock_right()
+        self.pinned_panel = gui.add_panel()
+        self.pinned = self.pinned_panel.add_tab("Robot")
+        with self.pinned:
+            self.stop_button = gui.add_button(
+                "STOP", color="red", order=0, hint="Stop the robot and any running job (works for every browser)"
+            )
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True, order=1)
+            self.status = gui.add_html(status_html(self.robot_status), order=2)
+            self.dismiss = gui.add_button("Dismiss this message", color="gray", order=3, visible=False)
+        self.pinned_panel.dock_above(main)
         self.stop_button.on_click(lambda _: self.stop())
+        self.dismiss.on_click(lambda _: self.dismiss_status())
         self.tabs = gui.add_tab_group(order=3)
+        self.seat = DriverSeat()
+        self._seat_ui: dict[int, tuple[object, object]] = {}
+        self._refused_at: dict[int, float] = {}
+        install_seat(self.server, self.seat, self._open_uuids, self._refuse)
+        self._resync = resync
+        self.server.on_client_connect(self._on_connect)
+        self.server.on_client_disconnect(self._on_disconnect)
         self.jobs.on_change(self._on_job)
         self._running = True
         self._render_thread = threading.Thread(target=self._render_loop, name="gui-render", daemon=True)
         self._render_thread.start()
 
+    # ----------------------------------------------------------------- driver seat
+    def _open_uuids(self) -> list[str]:
+        """GUI elements every browser may press (STOP stops the robot from any of them)."""
+        return [self.stop_button._impl.uuid]
+
+    def _on_connect(self, client: object) -> None:
+        cid = client.client_id  # type: ignore[attr-defined]
+        self.seat.join(cid)
+        with self.pinned:
+            line = client.gui.add_html(seat_html(self.seat, cid), order=4)  # type: ignore[attr-defined]
+            take = client.gui.add_button(  # type: ignore[attr-defined]
+                "Take control", order=5, visible=not self.seat.drives(cid), hint="Drive the robot from this browser"
+            )
+        take.on_click(lambda _, cid=cid: self.take_control(cid))
+        self._seat_ui[cid] = (line, take)
+        self._show_seats()
+
+    def _on_disconnect(self, client: object) -> None:
+        cid = client.client_id  # type: ignore[attr-defined]
+        self.seat.leave(cid)
+        self._seat_ui.pop(cid, None)
+        self._show_seats()
+
+    def take_control(self, cid: int) -> None:
+        """The hand-over button: ``cid`` drives; the browser that drove before is told."""
+        before = self.seat.take(cid)
+        self._show_seats()
+        old = self.server.get_clients().get(before) if before not in (None, cid) else None
+        if old is not None:
+            old.add_notification(
+                title="Another browser took control",
+                body="You are watching now; press Take control to drive again. STOP still works.",
+                color="yellow",
+                auto_close_seconds=8.0,
+            )
+
+    def _show_seats(self) -> None:
+        for cid, (line, take) in list(self._seat_ui.items()):
+            try:
+                line.content = seat_html(self.seat, cid)  # type: ignore[attr-defined]
+                take.visible = not self.seat.drives(cid)  # type: ignore[attr-defined]
+            except Exception:  # the client went away meanwhile
+                pass
+
+    def _refuse(self, cid: int, message: object) -> None:
+        """A watcher's click or edit: put its widget back, say why (at most every 3 s)."""
+        self._resync(self.server, cid, message)
+        now = time.monotonic()
+        if now - self._refused_at.get(cid, -10.0) < 3.0:
+            return
+        self._refused_at[cid] = now
+        client = self.server.get_clients().get(cid)
+        if client is not None:
+            client.add_notification(
+                title="You are watching",
+                body="Another browser drives the robot. Press Take control (under STOP) to drive from here.",
+                color="yellow",
+                auto_close_seconds=6.0,
+            )
+
     # ----------------------------------------------------------------- status
     def _status_html(self, job: Job | None = None) -> str:
-        line = f"<b>Robot:</b> {self.robot_status}"
-        if job is not None and job.state in ("queued", "running"):
-            line += f"<br><b>{job.title}</b>: {job.message or job.state}"
-        elif job is not None and job.state == "failed":
-            line += f"<br><span style='color:#b00'><b>{job.title} failed:</b> {job.error}</span>"
-        elif job is not None and job.state == "done":
-            line += f"<br><b>{job.title}</b>: done"
-        elif job is not None and job.state == "cancelled":
-            line += f"<br><b>{job.title}</b>: stopped"
-        return f"<div style='font-size:0.9em'>{line}</div>"
+        return status_html(self.robot_status, job)
 
     def set_robot_status(self, text: str) -> None:
         if text != self.robot_status:
             self.robot_status = text
-            self.status.content = self._status_html(self.jobs.current)
+            self.status.content = self._status_html(self.jobs.current or self.last_job)
 
     def _on_job(self, job: Job) -> None:
+        """Show the job in the status line once (no pop-up repeating it); the next job replaces
+        it, so an old failure goes away with the next success; Dismiss clears it by hand."""
+        self.last_job = job
         self.status.content = self._status_html(job)
-        active = job.state in ("queued", "running")
+        active = job.state.active
         self.progress.visible = active
-        self.progress.value = 100.0 * job.progress
-        if job.state in ("failed", "done") and job.state == "failed":
-            for client in self.server.get_clients().values():
-                client.add_notification(
-                    title=f"{job.title} failed", body=job.error, color="red", auto_close_seconds=8.0
-                )
+        self.progress.value = 100.0 * job.progress if job.progress > 0 else 100.0  # no progress known: striped
+        self.dismiss.visible = job.state is JobState.FAILED
+
+    def dismiss_status(self) -> None:
+        """The Dismiss button: the failure line goes, the robot's status stays."""
+        self.last_job = None
+        self.status.content = self._status_html(self.jobs.current)
+        self.dismiss.visible = False
 
     def stop(self) -> None:
         """The STOP button: cancel jobs, then every registered stop handler (e.g. hold the arms)."""
@@ -203,7 +346,8 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="iropro-baxter GUI")
     ap.add_argument("--host", default=None)
     ap.add_argument("--port", type=int, default=None)
-    ap.add_argument("--library", default=None, help="library file (default ~/.ros/iropro/library.db)")
+    ap.add_argument("--library", default=None, help="library file (default $ROS_HOME/iropro/library.db or ~/.ros/...)")
+    ap.add_argument("--token", default=None, help="access token (default: a random one when --host is not loopback)")
     ap.add_argument(
         "--robot-meshes",
         default=None,
@@ -219,13 +363,14 @@ def main(argv: list[str] | None = None) -> None:
         left_gripper=rospy.get_param("~left_gripper", "electric"),
         right_gripper=rospy.get_param("~right_gripper", "suction"),
         robot_meshes=args.robot_meshes or rospy.get_param("~robot_meshes", "light"),
+        token=args.token or rospy.get_param("~token", "") or None,
     )
     app = GuiApp(cfg)
     robot = RobotWhenUp(compose.ros_robot_io)  # connected by the link once /robot/state arrives
     link = RosLink(app, robot)
-    ctl = build_controller(args.library or rospy.get_param("~library", "~/.ros/iropro/library.db"), io=robot)
+    ctl = build_controller(args.library or rospy.get_param("~library", "") or default_library(), io=robot)
     attach_panels(app, ctl)
-    rospy.loginfo(f"iropro_gui: open http://{cfg.host}:{app.port}")
-    print(f"GUI: http://{cfg.host}:{app.port}", flush=True)
+    rospy.loginfo(f"iropro_gui: open {app.url}")
+    print(f"GUI: {app.url}", flush=True)
     rospy.on_shutdown(app.close)
     link.spin()

@@ -25,6 +25,8 @@ from iropro_baxter.core.errors import IroproError, internal_error_text
 from iropro_baxter.core.library.store import Library, LibraryError
 from iropro_baxter.core.world import Perceived
 
+from .jobs import note_refusal
+
 log = logging.getLogger("iropro_gui")
 
 
@@ -126,9 +128,11 @@ class Controller:
             yield
         except IroproError as e:
             self.say(area, str(e) or type(e).__name__)
+            note_refusal(self.message(area))  # a job that ran this says why it failed
         except Exception as e:  # a bug, not the user's doing
             log.exception("gui: internal error in the %r area", area)
             self.say(area, internal_error_text(e))
+            note_refusal(self.message(area))
         finally:
             if locked:
                 self.lock.release()

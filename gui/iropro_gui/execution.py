@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any, Optional
 from iropro_baxter import compose
 from iropro_baxter.execution.plan_executor import Decision, ExecutionReport, Failure
 
+from .jobs import note_refusal
+
 if TYPE_CHECKING:
     from .problem_editor import ProblemEditor
 
@@ -103,5 +105,7 @@ def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bo
     ed.report = report
     text = ("Done: " if report.success else "") + report.english()  # english() starts "the goal holds"
     ctl.say("execution", text.strip())
+    if not report.success:
+        note_refusal(text.strip())  # the job's failure says why
     ed.set_exec("done" if report.success else "failed", ed.exec_step)
     return report.success

@@ -9,6 +9,11 @@ A job that fails with an :class:`~iropro_baxter.core.errors.IroproError` shows t
 message (it is written for the user); any other exception is a bug: the job shows
 "internal error: <type>: <message> (details in the log)" and the traceback goes to the
 ``iropro_gui`` logger (Python logging: stderr, or the node's log when rospy configured logging).
+
+A job that returns ``False`` was refused (the controller's ``guard`` turned an error into the
+message of its area and returned ``False``): it is *failed*, with that message as its error
+(:func:`note_refusal`), so the status never says "done" for work that did not happen. A job the
+user stopped (STOP while it ran) is *cancelled* however it returned.
 """
 
 from __future__ import annotations
@@ -24,6 +29,12 @@ from typing import Callable, Optional
 from iropro_baxter.core.errors import Cancelled, IroproError, internal_error_text
 
 log = logging.getLogger("iropro_gui")
+_refusal = threading.local()  # the last refusal said on this thread (the job worker's)
+
+
+def note_refusal(text: str) -> None:
+    """Record why the work running on this thread was refused (the job reports it as its error)."""
+    _refusal.text = text
 
 
 class JobState(StrEnum):
@@ -141,10 +152,17 @@ class JobRunner:
     @staticmethod
     def _execute(job: Job) -> None:
         """Run the job; an error becomes its state and its user-facing text, never a crash."""
+        _refusal.text = ""
         try:
             job.result = job.fn(job)
-            job.state = JobState.DONE
-            job.progress = 1.0
+            if job.cancelled:
+                job.state, job.error = JobState.CANCELLED, f"{job.title}: stopped by the user"
+            elif job.result is False:
+                job.state = JobState.FAILED
+                job.error = getattr(_refusal, "text", "") or f"{job.title}: not done (see the message in the panel)"
+            else:
+                job.state = JobState.DONE
+                job.progress = 1.0
         except Cancelled as e:
             job.state, job.error = JobState.CANCELLED, str(e) or "stopped by the user"
         except IroproError as e:  # written for the user

@@ -9,6 +9,8 @@ lock because controller events arrive from job and callback threads. All handles
 from __future__ import annotations
 
 import html
+import math
+import re
 import threading
 from typing import Any, Callable, Optional, Sequence
 
@@ -18,11 +20,31 @@ NONE = "—"
 #: One lock for every rebuild: viser refuses a container entered by two threads at once.
 BUILD_LOCK = threading.RLock()
 
+_NUMPY = re.compile(r"np\.(?:float|int)\d*\(([^()]*)\)")
+_ARRAY = re.compile(r"array\((\[[^()]*\])(?:,\s*dtype=\w+)?\)")
+_VARIABLE = re.compile(r"(?<![\w?])\?([A-Za-z_][\w-]*)")
+_RADIANS = re.compile(r"(-?\d+(?:\.\d+)?)\s*rad\b")
+_LONG_FLOAT = re.compile(r"(-?\d+\.\d{3})\d+")
+
+
+def plain(text: str) -> str:
+    """A text as the user should read it: no numpy reprs (``np.float64(0.64)`` → ``0.64``), no
+    PDDL variables (``?obj`` → ``obj``), angles in degrees, at most 3 decimals.
+
+    Why here: messages come from the core, the planner and the robot adapters, written for
+    several readers; every text the panels show passes through this one filter."""
+    text = _NUMPY.sub(r"\1", text)
+    text = _ARRAY.sub(r"\1", text)
+    text = _VARIABLE.sub(r"\1", text)
+    text = _RADIANS.sub(lambda m: f"{math.degrees(float(m.group(1))):.0f}°", text)
+    return _LONG_FLOAT.sub(r"\1", text)
+
 
 def msg_html(text: str) -> str:
     """A message in place: red when it reads like a refusal, else grey-blue."""
     if not text:
         return "<div></div>"
+    text = plain(text)
     bad = any(
         w in text.lower()
         for w in (
