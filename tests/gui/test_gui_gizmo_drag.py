@@ -5,7 +5,8 @@ user's drag in the 3-D canvas reaches the server and moves the arm. Here the cam
 known pose through viser's per-client camera API, the gizmo's arrows are projected to pixels
 with the browser's own three.js camera, and playwright's mouse presses, moves and releases on
 them. The server must see the drag (start/update/end), the gizmo must have moved along the
-dragged axes, and the release's IK job must have moved the fake arm to the gizmo.
+dragged axes (the table's: x away from the robot, z up), and the release's IK job must have moved
+the fake arm to the gizmo without turning the gripper.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from browser import aim_camera, chrome_path, drag_gizmo_axis, drag_gizmo_world, open_page, wait_for
+from browser import aim_camera, chrome_path, drag_gizmo_axis, drag_gizmo_world, open_page, project, wait_for
 
 pytestmark = pytest.mark.browser
 GIZMO = "/world/teleop"
@@ -36,7 +37,7 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
         browser, page = open_page(p, f"http://127.0.0.1:{app.port}", viewport=(1280, 800))
         try:
             assert ctl.create_domain("dragger")
-            page.get_by_role("tab", name="Actions").first.click()
+            page.get_by_role("tab", name="Actions").first.click(timeout=120_000)  # the first frame is slow under load
             page.get_by_role("button", name="+ new action", exact=True).click()
             page.get_by_role("tab", name="2. Demonstration").first.click()
             page.get_by_role("button", name="Start demonstration", exact=True).click()
@@ -45,9 +46,12 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
             client = next(iter(app.server.get_clients().values()))
             start = np.array(demo.gizmo.position, float)
             assert math.dist(start, world.endpoint_pose("right")[0]) < 1e-6  # the gizmo sits on the gripper
+            # in the table's axes (not the gripper's diagonal frame), arrows only: no ring to turn it by accident
+            assert np.allclose(demo.gizmo.wxyz, (1.0, 0.0, 0.0, 0.0)) and demo.gizmo.disable_rotations
+            assert demo.gizmo.disable_sliders and demo.teach.drop.visible
             aim_camera(client, start)
             page.wait_for_timeout(1500)  # the camera message and a few frames
-            # one drag along the gizmo's own x arrow (3 cm) ...
+            # one drag along the gizmo's x arrow (3 cm, away from the robot) ...
             drag_gizmo_axis(page, GIZMO, 0, 0.03, scale=0.18)
             wait_for(lambda: "end" in phases, what="the end of the drag on the server")
             assert phases[0] == "start" and "update" in phases, phases
@@ -68,6 +72,17 @@ def test_mouse_drag_on_the_gizmo_moves_the_arm(gui, ctl, world) -> None:  # type
             assert len(done) >= 3 and all(j.state == "done" for j in done), [(j.state, j.error) for j in done]
             assert math.dist(world.endpoint_pose("right")[0], after) < 1e-3
             assert ctl.message("demo").startswith("Recording")  # no error replaced the demo hint
+            assert world.endpoint_pose("right")[1] == demo.teach.grip_q  # moving never turned the gripper
+            assert "cm off its centre" in demo.where.content  # the live distance to the nearest landmark
+            # a click in the 3D view picks the target (armed for one click: it would block the arrows)
+            page.get_by_role("button", name="Pick it in the 3D view", exact=True).click()
+            wait_for(lambda: "Click an object" in demo.where.content, what="the pick to be armed")
+            base1 = world.detect().landmarks["base1"].position
+            local = np.asarray(base1) - np.array(demo.gizmo.position, float)
+            ((px, py),) = project(page, GIZMO, [local])
+            page.mouse.click(px, py)
+            wait_for(lambda: demo.target.value == "base1 (BASE)", what="base1 to become the target")
+            assert ctl.actions_ed.assist.target == "base1"
         finally:
             browser.close()
 

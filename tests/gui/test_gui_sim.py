@@ -7,8 +7,9 @@ view (browser.py projects its arrows with the browser's camera). Only the checks
 and the simulator's ground truth. Between tasks the "experimenter" puts base2 on posB by hand
 (``place_object``), as in the study.
 
-1. teach "move a BASE with suction" (right arm) by showing base1 posA → posM; solve and execute
-   base1 → posB;
+1. teach "move a BASE with suction" (right arm) by showing base1 posA → posM with the assisted
+   targets (Target base1 · Move above it · Go down to grasp height · ... · Place on it), in at most
+   15 clicks (counted); solve and execute base1 → posB;
 2. a new problem, base1 → posM, with the same action;
 3. swap base1 (posM) and base2 (posB): a 3-step plan through posA, roof1 blocks posC.
 
@@ -87,6 +88,10 @@ class Walk:
         """Wait for the job queue to drain (the status line's progress bar disappears)."""
         wait_until(lambda: not self.app.jobs.busy(), timeout, "the GUI's jobs")
 
+    def failed(self) -> list[tuple[str, str | None]]:
+        """The jobs that failed so far (title, error): a refused move is a failed job."""
+        return [(j.title, j.error) for j in self.app.jobs.history if str(j.state).endswith("failed")]
+
     def text(self, text: str | re.Pattern[str], timeout: float = 60_000) -> None:
         try:
             self.page.get_by_text(text).first.wait_for(timeout=timeout)
@@ -159,6 +164,31 @@ class Walk:
         return lines
 
 
+class Clicks:
+    """The user's clicks, counted as a user makes them: a button or a tab is one, a dropdown two
+    (open it, pick the option) unless it already shows the option."""
+
+    def __init__(self, page: Any) -> None:
+        self.page, self.n, self.log = page, 0, []  # type: ignore[var-annotated]
+
+    def _count(self, k: int, what: str) -> None:
+        self.n += k
+        self.log.append(what)
+
+    def click(self, name: str) -> None:
+        click(self.page, name)
+        self._count(1, name)
+
+    def tab(self, name: str) -> None:
+        tab(self.page, name)
+        self._count(1, f"tab {name}")
+
+    def choose(self, label: str, option: str) -> None:
+        already = field(self.page, label).input_value() == option
+        choose(self.page, label, option)
+        self._count(0 if already else 2, f"{label}: {option}")
+
+
 @pytest.fixture(scope="module")
 def walk(stack, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Walk]:  # type: ignore[no-untyped-def]
     pw = pytest.importorskip("playwright.sync_api")
@@ -205,32 +235,46 @@ def task1(walk: Walk) -> Walk:
     click(page, "+ Create")
     w.text("Current user: study")
     w.text("connected, enabled", timeout=60_000)  # RosRobotIO enabled the robot at start-up
-    # ------------------------------------------------ teach by demonstration (right arm = suction)
-    tab(page, "Actions")
-    click(page, "+ new action")
-    tab(page, "2. Demonstration")
-    choose(page, "Arm", "right")
-    click(page, "Start demonstration")
+    # ------------------------------------------------ teach by demonstration (right arm = suction), assisted
+    clicks = Clicks(page)
+    clicks.tab("Actions")
+    clicks.click("+ new action")
+    clicks.tab("2. Demonstration")
+    clicks.choose("Arm", "right")
+    clicks.click("Start demonstration")
     w.text("Recording", timeout=120_000)
     w.idle()
     assert ed.demonstrating and w.demo.gizmo.visible
-    click(page, "Point the gripper straight down")
+    clicks.click("Point the gripper straight down")  # from the start pose (issue 16: failed at yaw 0)
     w.idle()
-    click(page, "Open gripper")
+    assert not w.failed(), w.failed()
+    base1 = w.perceived("base1")
+    clicks.choose("Target", f"{base1} (BASE)")
+    for button in ("Move above it", "Go down to grasp height"):
+        clicks.click(button)
+        w.idle()
+        assert not w.failed(), w.failed()
+    clicks.click("Save gripper pose")
+    w.text("Saved:")
+    clicks.click("Close gripper")
+    w.text("Gripper closed: holding something")
+    clicks.choose("Target", "posM (position)")
+    clicks.click("Place on it")
+    w.idle()
+    assert not w.failed(), w.failed()
+    w.text(re.compile(rf"Holding {base1}: its bottom is \d+\.\d cm above posM"))  # the live distance
+    clicks.click("Save gripper pose")
+    w.text(re.compile(rf"Saved: gripper .* above posM \(position\) holding {base1}"))
+    clicks.click("Open gripper")
     w.text("Gripper opened")
-    o = ground_truth()["objects"]["base1"]
-    (x, y, z), dz = o["position"], o["dims"][2]
-    top = z + dz / 2
-    _keyframe_then_grip(w, page, (x, y, top), close=True)
-    mx, my = DEFAULT_POSITIONS["posM"]
-    _keyframe_then_grip(w, page, (mx, my, TABLE_Z + dz + 0.005), close=False)
-    # up and aside, out of the camera's view of the table; 0.25 (as before the motion checks) puts the
-    # elbow into the head's collision spheres from here, which the GUI now refuses in words
-    w.move_gizmo_to((mx, my - 0.2, 0.15), tol=0.03)
+    w.text(f"open the gripper: let go of {base1}")  # 'What will be saved', in words
     assert sum("relative to" in s for s in ed.demo_steps()) == 2, ed.demo_steps()  # the two saved poses
-    click(page, "Finish demonstration")
+    clicks.click("Finish demonstration")
     w.text("Robot learned the action", timeout=180_000)
     w.idle()
+    w.text("take a BASE from one position and put it on another position")
+    assert clicks.n <= 15, clicks.log  # the issue's target for study task 1
+    print(f"study task 1 taught in {clicks.n} clicks: {clicks.log}", flush=True)
     w.taught = ed.name
     gt = ground_truth()["objects"]["base1"]["position"]
     assert math.dist(gt[:2], DEFAULT_POSITIONS["posM"]) < 0.03, gt  # the demonstration itself moved it
@@ -243,19 +287,6 @@ def task1(walk: Walk) -> Walk:
     assert math.dist(gt[:2], DEFAULT_POSITIONS["posB"]) < 0.03, gt
     page.screenshot(path=str(w.shots / "task1.png"))
     return w
-
-
-def _keyframe_then_grip(w: Walk, page, xyz: tuple[float, float, float], close: bool) -> None:  # type: ignore[no-untyped-def]
-    """As a user does it: drag the gizmo above the spot, down onto it, save the pose, close or
-    open the gripper, and drag back up."""
-    x, y, z = xyz
-    w.move_gizmo_to((x, y, z + 0.10), tol=0.006)
-    w.move_gizmo_to((x, y, z))
-    click(page, "Save gripper pose")
-    w.text("Saved:")
-    click(page, "Close gripper" if close else "Open gripper")
-    w.text("Gripper closed: holding something" if close else "Gripper opened")
-    w.move_gizmo_to((x, y, z + 0.10), tol=0.01)
 
 
 def test_study_task1_teach_move_base_then_move_it_to_posB(task1: Walk) -> None:

@@ -47,6 +47,9 @@ class DemonstrationTab:
                 self.target = gui.add_dropdown(
                     "Target", (options([])), hint="An object or position; or click it in the 3D view"
                 )
+                self.pick3d = gui.add_button(
+                    "Pick it in the 3D view", hint="Then click an object or position in the 3D view (one click)"
+                )
                 self.above = gui.add_button(ABOVE, hint="10 cm above the target, pointing down")
                 self.down = gui.add_button(DOWN, hint="Onto the target where this gripper holds this kind of object")
                 self.place = gui.add_button(PLACE, hint="Put what the gripper holds just above the target")
@@ -90,7 +93,6 @@ class DemonstrationTab:
         self.teach = TeachGizmo(app.server.scene, self._released, self._dragged)
         self.teach.surface = self._surface
         self.gizmo = self.teach.handle  # the viser handle (tests drag it and read its pose)
-        app.server.scene.on_click()(self._clicked)
         self._binding: dict[str, Any] = {}
         self.refresh()
 
@@ -99,6 +101,7 @@ class DemonstrationTab:
         move = lambda fn: jobs.submit("Moving the arm", lambda job: self._after(fn()))  # noqa: E731
         self.start.on_click(lambda _: jobs.submit("Starting the demonstration", lambda job: self._start()))
         self.target.on_update(lambda e: a.choose(e.target.value))
+        self.pick3d.on_click(lambda _: self._arm_pick())
         self.above.on_click(lambda _: move(lambda: a.go(ABOVE)))
         self.down.on_click(lambda _: move(lambda: a.go(DOWN)))
         self.place.on_click(lambda _: move(lambda: a.go(PLACE)))
@@ -155,8 +158,8 @@ class DemonstrationTab:
     def _dragged(self, p: Any) -> None:
         self._show_where(p)
 
-    def _show_where(self, p: Any) -> None:
-        text = self.assist.where(p)
+    def _show_where(self, p: Any, text: str = "") -> None:
+        text = text or self.assist.where(p)
         self.where.content = f"<div style='font-size:0.85em;color:#23527c'>{html.escape(text)}</div>" if text else ""
 
     def _surface(self, p: Any) -> tuple[float, Any]:
@@ -164,11 +167,19 @@ class DemonstrationTab:
         z, name = T.surface_below(p, self.assist.landmarks(), exclude=(held.name,) if held else ())
         return z, name
 
+    def _arm_pick(self) -> None:
+        """Listen for one click in the 3D view. Only then: while viser listens for scene clicks
+        it takes every press on the canvas, and the gizmo's arrows could not be dragged."""
+        self.app.server.scene.on_click()(self._clicked)
+        self._show_where(None, "Click an object or position in the 3D view to make it the target.")
+
     def _clicked(self, e: Any) -> None:
         """A click in the 3D view picks the landmark under it as the target (while recording)."""
+        self.app.server.scene.remove_click_callback(self._clicked)
         if not self.ed.demonstrating:
             return
         name = pick(e.ray_origin, e.ray_direction, self.assist.landmarks())
+        self._show_where(None, "" if name else "Nothing there: click an object or a position mark (or use the list)")
         if name is not None:
             label = next((c for c in self.assist.choices() if c.split(" (", 1)[0] == name), None)
             if label is not None:
@@ -210,7 +221,7 @@ class DemonstrationTab:
     def refresh(self) -> None:
         demo = self.ed.demonstrating
         self.start.disabled = demo
-        for b in (self.above, self.down, self.place, self.point_down):  # button groups cannot be disabled
+        for b in (self.pick3d, self.above, self.down, self.place, self.point_down):  # not button groups
             b.disabled = not demo
         for b in (self.save, self.open_g, self.close_g, self.finish, self.cancel, self.turning):
             b.disabled = not demo
