@@ -6,8 +6,9 @@ binds 127.0.0.1 unless told otherwise; on any other address the page needs an ac
 (:mod:`iropro_gui.access`) and the URL with it is printed at start. One browser drives, the
 others watch (the seat line and "Take control" under STOP).
 
-Layout: STOP, the progress bar, the status line and the seat sit in their own pane docked above
-the tabs, so they never scroll away and a long status cannot push STOP down.
+Layout: the tabs are docked to the right edge; STOP, the progress bar, the seat line and the
+status line sit in their own small window at the top right of the 3D view, so they never scroll away
+with the tabs and a long status (which scrolls inside that window) cannot push STOP down.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from .panels.common import plain
 from .scene_view import SceneView, apply_default_camera, landmarks_from_positions
 
 RENDER_HZ = 30.0
+PINNED_HEIGHT = 190  # px: STOP, the progress bar, two status lines and the seat line
 #: The marked positions drawn before the first detection: the tabletop model's defaults.
 DEFAULT_POSITIONS: dict[str, tuple[float, float]] = position_xy()
 
@@ -154,7 +156,7 @@ class GuiApp:
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True, order=1)
             self.status = gui.add_html(status_html(self.robot_status), order=2)
             self.dismiss = gui.add_button("Dismiss this message", color="gray", order=3, visible=False)
-        self.pinned_panel.dock_above(main)
+        self.pinned_panel.float(x=-12, y=12, width=320, height=PINNED_HEIGHT)  # next to the docked tabs
         self.stop_button.on_click(lambda _: self.stop())
         self.dismiss.on_click(lambda _: self.dismiss_status())
         self.tabs = gui.add_tab_group(order=3)
@@ -179,9 +181,9 @@ class GuiApp:
         cid = client.client_id  # type: ignore[attr-defined]
         self.seat.join(cid)
         with self.pinned:
-            line = client.gui.add_html(seat_html(self.seat, cid), order=4)  # type: ignore[attr-defined]
+            line = client.gui.add_html(seat_html(self.seat, cid), order=1.5)  # type: ignore[attr-defined]
             take = client.gui.add_button(  # type: ignore[attr-defined]
-                "Take control", order=5, visible=not self.seat.drives(cid), hint="Drive the robot from this browser"
+                "Take control", order=1.6, visible=not self.seat.drives(cid), hint="Drive the robot from this browser"
             )
         take.on_click(lambda _, cid=cid: self.take_control(cid))
         self._seat_ui[cid] = (line, take)

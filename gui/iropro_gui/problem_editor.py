@@ -19,8 +19,10 @@ from iropro_baxter.core.planning.diagnosis import Fix, FixKind
 from iropro_baxter.core.planning.simulate import Simulation, describe_state, simulate
 from iropro_baxter.core.world import Atom, Literal, State, check_atom
 
+from . import wording
 from .controller import Topic, next_name
 from .execution import Pause
+from .jobs import note_refusal
 
 if TYPE_CHECKING:
     from .controller import Controller
@@ -68,10 +70,21 @@ class ProblemEditor:
         self.pause = Pause()
         self.executor: Any = None  # the PlanExecutor while a plan runs
         self.report: Any = None  # its last ExecutionReport
+        self.fix_undo: list[tuple[str, str, Any]] = []  # (fix text, action name or '', the action before)
 
     # ------------------------------------------------------------ list
     def names(self) -> list[str]:
         return [p.name for p in self.ctl.library.problems(self.ctl.domain)] if self.ctl.domain else []
+
+    def problem_rows(self) -> list[tuple[str, str]]:
+        """(name, its goals in words) for the list: "problem1" alone tells the user nothing."""
+        probs = self.ctl.library.problems(self.ctl.domain) if self.ctl.domain else []
+        return [(p.name, wording.goals_text(p.goals)) for p in probs]
+
+    def default_pair(self) -> tuple[str, str]:
+        """The goal form's first (element 1, element 2): an object and a free position."""
+        d = self.draft
+        return wording.default_goal_pair(d.objects, d.atoms) if d is not None else ("", "")
 
     def new(self) -> None:
         with self.ctl.lock:
@@ -243,8 +256,12 @@ class ProblemEditor:
                 self.ctl.library.add_plan(self.ctl.domain, d.name, [str(s) for s in res.steps])  # type: ignore[arg-type]
                 self.simulation = simulate(domain, d.problem(), list(res.steps))
                 self.ctl.say("plan", f"{PLAN_HEAD}" if res.steps else "The goal is already true: nothing to do.")
+                n = len(res.steps)
+                self.ctl.say("goals", f"Solved: a plan of {n} step{'s' if n != 1 else ''} (see 3. Generated Plan)")
             else:
                 self.ctl.say("plan", f"{NO_PLAN} ({res.message}) See the Debug tab.")
+                self.ctl.say("goals", "No plan found: the Debug tab says why and offers fixes")
+                note_refusal(f"{NO_PLAN} Open the Debug tab: it says why and offers fixes.")
             self.ctl.emit(Topic.PLAN, Topic.DEBUG)
             return bool(res.ok)
         return False
@@ -254,6 +271,12 @@ class ProblemEditor:
         if self.result is None or not self.result.ok:
             return []
         return [f"Action {i}: {s.action}({', '.join(s.args)})" for i, s in enumerate(self.result.steps, 1)]
+
+    def plan_sentences(self) -> list[str]:
+        """The plan in words ("action1: move base1 from posB onto posM"), one per step."""
+        if self.result is None or not self.result.ok:
+            return []
+        return wording.plan_sentences(list(self.result.steps), self.ctl.actions())
 
     def diagnosis(self) -> Any:
         return None if self.result is None else self.result.diagnosis
@@ -269,16 +292,20 @@ class ProblemEditor:
             lit = f.literal
             if f.kind is FixKind.CHANGE_PARAMETER_TYPE and f.action and f.parameter and f.new_type:
                 param, new_type = f.parameter, f.new_type
-                self._edit_action(f.action, lambda a: edits.change_type(a, param, new_type, dom.types, dom.predicates))
+                self._edit_action(
+                    f.action, lambda a: edits.change_type(a, param, new_type, dom.types, dom.predicates), f.text
+                )
             elif f.kind in (FixKind.ADD_PRECONDITION, FixKind.REMOVE_PRECONDITION) and f.action and lit is not None:
                 op = edits.add_literal if f.kind is FixKind.ADD_PRECONDITION else edits.remove_literal
-                self._edit_action(f.action, lambda a: op(a, "precondition", lit, dom.types, dom.predicates))
+                self._edit_action(f.action, lambda a: op(a, "precondition", lit, dom.types, dom.predicates), f.text)
             elif f.kind is FixKind.ADD_FACT and lit is not None:
                 if not self._change("debug", lambda d: d.atoms.add(lit.atom), ""):
                     return False
+                self.fix_undo.append((f.text, "", None))
             elif f.kind is FixKind.REMOVE_GOAL and lit is not None:
                 if not self._change("debug", lambda d: d.goals.difference_update({lit, Literal(lit.atom)}), ""):
                     return False
+                self.fix_undo.append((f.text, "", None))
             elif f.kind is FixKind.REMOVE_GOAL:  # no literal: the user picks which goal
                 raise IroproInputError(f"{f.text}: delete it in the goal list (2. Goal State)")
             else:  # teach_action
@@ -287,9 +314,27 @@ class ProblemEditor:
             return True
         return False
 
-    def _edit_action(self, name: str, fn: Any) -> None:
+    def _edit_action(self, name: str, fn: Any, text: str = "") -> None:
+        before = self.ctl.library.action(self.ctl.need_domain(), name)
         self.ctl.library.edit_action(self.ctl.need_domain(), name, fn)
+        self.fix_undo.append((text, name, before))
         self.ctl.emit(Topic.ACTIONS, Topic.EDITOR)
+
+    def undo_fix(self) -> bool:
+        """Undo the last Debug fix: the action as it was, or the problem's last change."""
+        with self.ctl.guard("debug"):
+            if not self.fix_undo:
+                raise IroproInputError("No fix to undo: the Debug fixes you apply can be undone here")
+            text, action, before = self.fix_undo[-1]
+            if action:
+                self.ctl.library.edit_action(self.ctl.need_domain(), action, lambda a: before)
+                self.ctl.emit(Topic.ACTIONS, Topic.EDITOR)
+            elif not self.undo():
+                return False
+            self.fix_undo.pop()
+            self.ctl.say("debug", f"Undone: {wording.plain(text)}. Solving again shows the plan without it.")
+            return True
+        return False
 
     def sim_move(self, delta: int) -> None:
         if self.simulation is not None and self.simulation.steps:
@@ -306,8 +351,13 @@ class ProblemEditor:
         s = sim.steps[self.sim_index]
         after = describe_state(s.state_after) if s.state_after is not None else []
         goals = "\n".join(f"{'✔' if ok else '✘'} {t}" for t, ok in sim.goals)
+        sentence = wording.step_sentence(s.step, next((a for a in self.ctl.actions() if a.name == s.step.action), None))
+        detail = s.english().split("\n", 1)  # the step in PDDL, then its conditions and effects
+        head = f"Step {self.sim_index + 1} of {len(sim.steps)}: {sentence}" + ("" if s.possible else "  (NOT POSSIBLE)")
         return (
-            f"{s.english()}\n\nAfter this step:\n"
+            head
+            + (f"\n{detail[1]}" if len(detail) > 1 else "")
+            + "\n\nAfter this step:\n"
             + "\n".join(f"  {t}" for t in after)
             + (f"\n\nGoals at the end:\n{goals}" if self.sim_index == len(sim.steps) - 1 else "")
         )

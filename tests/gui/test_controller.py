@@ -135,7 +135,9 @@ def test_problem_solve_simulate_execute(ctl, world) -> None:  # type: ignore[no-
     assert not pe.set_object_type("base1", "position") and pe.draft.objects["base1"] == "base"
     assert pe.solve("ff"), ctl.message("plan")
     assert pe.plan_lines() == ["Action 1: action1(base1, posB, posM)"]
-    assert "Step 1: (action1 base1 posB posM)" in pe.sim_text() and "base1 is on posM" in pe.sim_text()
+    assert (
+        "Step 1 of 1: action1: move base1 from posB onto posM" in pe.sim_text() and "base1 is on posM" in pe.sim_text()
+    )
     job = JobRunner().submit("execute", lambda job: pe.execute(job, confirm=False))
     assert job.wait(30) and job.result is True, (job.error, ctl.message("execution"))
     assert "the goal holds" in ctl.message("execution")

@@ -119,7 +119,12 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             page.get_by_text("Baxter couldn't find a way").first.wait_for(timeout=20_000)
             _tab(page, "Debug")
             page.get_by_text("No plan exists for this goal").wait_for(timeout=10_000)
-            fix = page.get_by_role("button", name="Fix: change ?obj of action1 from BASE to OBJECT")
+            from iropro_gui.wording import unique_fixes
+
+            texts = [t for _, _, t in unique_fixes(ed.diagnosis().findings)]
+            k = texts.index("change ?obj of action1 from BASE to OBJECT") + 1
+            page.get_by_text(f"Fix {k}: change obj of action1 from BASE to OBJECT").wait_for(timeout=10_000)
+            fix = page.get_by_role("button", name=f"Apply fix {k}", exact=True)
             fix.wait_for(timeout=10_000)
             page.screenshot(path=str(tmp_path / "gui.png"))
             fix.click()

@@ -9,35 +9,15 @@ lock because controller events arrive from job and callback threads. All handles
 from __future__ import annotations
 
 import html
-import math
-import re
 import threading
 from typing import Any, Callable, Optional, Sequence
 
 from ..controller import PREDICATE_LABELS
+from ..wording import plain
 
 NONE = "—"
 #: One lock for every rebuild: viser refuses a container entered by two threads at once.
 BUILD_LOCK = threading.RLock()
-
-_NUMPY = re.compile(r"np\.(?:float|int)\d*\(([^()]*)\)")
-_ARRAY = re.compile(r"array\((\[[^()]*\])(?:,\s*dtype=\w+)?\)")
-_VARIABLE = re.compile(r"(?<![\w?])\?([A-Za-z_][\w-]*)")
-_RADIANS = re.compile(r"(-?\d+(?:\.\d+)?)\s*rad\b")
-_LONG_FLOAT = re.compile(r"(-?\d+\.\d{3})\d+")
-
-
-def plain(text: str) -> str:
-    """A text as the user should read it: no numpy reprs (``np.float64(0.64)`` → ``0.64``), no
-    PDDL variables (``?obj`` → ``obj``), angles in degrees, at most 3 decimals.
-
-    Why here: messages come from the core, the planner and the robot adapters, written for
-    several readers; every text the panels show passes through this one filter."""
-    text = _NUMPY.sub(r"\1", text)
-    text = _ARRAY.sub(r"\1", text)
-    text = _VARIABLE.sub(r"\1", text)
-    text = _RADIANS.sub(lambda m: f"{math.degrees(float(m.group(1))):.0f}°", text)
-    return _LONG_FLOAT.sub(r"\1", text)
 
 
 def msg_html(text: str) -> str:
@@ -115,7 +95,9 @@ def confirm(gui: Any, title: str, question: str, on_yes: Callable[[], None], yes
 class RowEditor:
     """iRoPro's add-row widget: Element 1 · not · Predicate · Element 2 · Add.
 
-    ``add(e1, negated, predicate, e2)`` is the controller call; ``elements()`` gives the choices.
+    ``add(e1, negated, predicate, e2)`` is the controller call; ``elements()`` gives the choices;
+    ``default()``, when given, the row to start from (e.g. an object and a free position, never
+    "obj1 is on obj1"): used whenever both elements would be the same.
     """
 
     def __init__(
@@ -125,8 +107,9 @@ class RowEditor:
         elements: Callable[[], Sequence[str]],
         add: Callable[[str, bool, str, str], object],
         allow_not: bool = True,
+        default: Optional[Callable[[], tuple[str, str]]] = None,
     ) -> None:
-        self.elements = elements
+        self.elements, self.default = elements, default
         names = list(PREDICATE_LABELS.values())
         self._pred_by_label = {v: k for k, v in PREDICATE_LABELS.items()}
         self.e1 = gui.add_dropdown(f"{label}: element 1", options(elements()))
@@ -137,6 +120,7 @@ class RowEditor:
         self.pred.on_update(lambda _: self._arity())
         self.button.on_click(lambda _: add(*self.row()))
         self._arity()
+        self._start_row()
 
     def predicate(self) -> str:
         return self._pred_by_label.get(self.pred.value, self.pred.value)
@@ -153,6 +137,14 @@ class RowEditor:
         els = list(self.elements())
         set_options(self.e1, els)
         set_options(self.e2, els)
+        self._start_row()
+
+    def _start_row(self) -> None:
+        if self.default is None or self.e1.value != self.e2.value:
+            return
+        e1, e2 = self.default()
+        if e1 in self.e1.options and e2 in self.e2.options:
+            self.e1.value, self.e2.value = e1, e2
 
 
 def literal_rows(gui: Any, lits: Sequence[Any], on_delete: Optional[Callable[[int], object]], empty: str) -> None:

@@ -14,6 +14,7 @@ from iropro_baxter.core.actions.edits import effect_literals
 from iropro_baxter.core.planning.simulate import describe_state
 
 from ..controller import Controller, Topic
+from ..wording import plain, unique_fixes
 from .common import Section, msg_html
 
 
@@ -24,6 +25,12 @@ class DebugPanel:
         self.tab = app.tabs.add_tab("Debug")
         with self.tab:
             self.msg = gui.add_html("", order=0)
+            self.undo = gui.add_button(
+                "Undo last fix", order=0.5, color="gray", hint="Put the action or the problem back as it was"
+            )
+        self.undo.on_click(
+            lambda _: self.app.jobs.submit("Undoing the fix and solving again", lambda job: self._undo())
+        )
         self.diag = Section(gui, self.tab, "Why there is no plan", 1, self._build_diag)
         self.sim = Section(gui, self.tab, "Plan simulation (step by step)", 2, self._build_sim)
         self.actions = Section(gui, self.tab, "Baxter's existing actions", 3, self._build_actions, expand=False)
@@ -36,28 +43,34 @@ class DebugPanel:
             self.gui.add_markdown(
                 "*Solve a problem: if Baxter finds no plan, the reasons appear here.*"
                 if res is None or res.ok
-                else f"*{res.message}*"
+                else f"*{plain(res.message)}*"
             )
             return
-        self.gui.add_markdown(f"**{d.summary}**")
-        for i, f in enumerate(d.findings):
-            self.gui.add_markdown(f"- {f.text}")
-            for j, fx in enumerate(f.fixes):
-                b = self.gui.add_button(f"Fix: {fx.text}", color="blue")
-                b.on_click(
-                    lambda _, i=i, j=j: self.app.jobs.submit(
-                        "Applying the fix and solving again", lambda job: self._fix(i, j)
-                    )
+        self.gui.add_markdown(f"**{plain(d.summary)}**")
+        self.gui.add_markdown("\n".join(f"- {plain(f.text)}" for f in d.findings))
+        # each fix once, its whole text in words (a button label is cut off), then its button
+        for k, (i, j, text) in enumerate(unique_fixes(d.findings), 1):
+            self.gui.add_markdown(f"**Fix {k}:** {plain(text)}")
+            b = self.gui.add_button(f"Apply fix {k}", color="blue", hint=plain(text))
+            b.on_click(
+                lambda _, i=i, j=j: self.app.jobs.submit(
+                    "Applying the fix and solving again", lambda job: self._fix(i, j)
                 )
+            )
 
-    def _fix(self, finding: int, fix: int) -> None:
-        if self.ed.apply_fix(finding, fix):
-            self.ed.solve(self.problems.mode_value())
+    def _fix(self, finding: int, fix: int) -> bool:
+        return self.ed.apply_fix(finding, fix) and self.ed.solve(self.problems.mode_value())
+
+    def _undo(self) -> bool:
+        if not self.ed.undo_fix():
+            return False
+        self.ed.solve(self.problems.mode_value())  # no plan again is the expected outcome, not a failed undo
+        return True
 
     def _build_sim(self) -> None:
         sim = self.ed.simulation
         text = self.ed.sim_text()
-        self.gui.add_html(f"<pre style='font-size:0.8em;white-space:pre-wrap'>{html.escape(text)}</pre>")
+        self.gui.add_html(f"<pre style='font-size:0.8em;white-space:pre-wrap'>{html.escape(plain(text))}</pre>")
         if sim is not None and sim.steps:
             g = self.gui.add_button_group(f"Step {self.ed.sim_index + 1} of {len(sim.steps)}", ("◀ previous", "next ▶"))
             g.on_click(lambda e: self.ed.sim_move(-1 if e.target.value.startswith("◀") else 1))
@@ -68,8 +81,8 @@ class DebugPanel:
             self.gui.add_markdown("*Baxter hasn't learned any actions yet*")
         for a in acts:
             s = a.schema
-            pre = "".join(f"<li>{html.escape(l.english())}</li>" for l in sorted(s.preconditions))
-            eff = "".join(f"<li>{html.escape(l.english())}</li>" for l in sorted(effect_literals(s)))
+            pre = "".join(f"<li>{html.escape(plain(l.english()))}</li>" for l in sorted(s.preconditions))
+            eff = "".join(f"<li>{html.escape(plain(l.english()))}</li>" for l in sorted(effect_literals(s)))
             self.gui.add_html(
                 f"<div style='font-size:0.85em'><b>{html.escape(s.signature())}</b><br>"
                 f"Preconditions:<ul>{pre}</ul>Effects:<ul>{eff}</ul></div>"

@@ -28,11 +28,16 @@ class HomePanel:
             self.create = gui.add_button("+ Create")
             self.delete = gui.add_button("- Delete", color="red")
             self.msg = gui.add_html("")
-        self.next.on_click(lambda _: ctl.select_domain(self.users.value))
+        self.next.on_click(lambda _: self.work_as(self.users.value))
         self.create.on_click(lambda _: ctl.create_domain(self.new_name.value))
         self.delete.on_click(lambda _: self.ask_delete())
         ctl.on_change(self.on_topic)
         self.refresh()
+
+    def work_as(self, name: str) -> None:
+        """NEXT: switch to the user and say what to do now (a silent NEXT looked broken)."""
+        if self.ctl.select_domain(name):
+            self.ctl.say("domains", f"Working as '{name}': teach actions in the Actions tab, or solve in Problems.")
 
     def ask_delete(self) -> None:
         name = self.users.value

@@ -6,6 +6,7 @@ the execution pause questions: run / retry / replan / skip / abort).
 
 from __future__ import annotations
 
+import html
 from typing import Any
 
 from ..controller import Controller, Topic
@@ -43,14 +44,16 @@ class ProblemsPanel:
             self.detect = gui.add_button("Detect world objects", order=0)
             self.init_msg = gui.add_html("", order=3)
             with gui.add_folder("Add initial state", order=4):
-                self.init_row = RowEditor(gui, "Initial state", self._objects, self.ed.add_fact, allow_not=False)
+                self.init_row = RowEditor(
+                    gui, "Initial state", self._objects, self.ed.add_fact, allow_not=False, default=self.ed.default_pair
+                )
         self.detect.on_click(lambda _: jobs.submit("Detecting world objects", lambda job: self.ed.detect()))
         self.facts = Section(gui, self.t_init, "Initial States", 2, self._build_facts)
         self.objects = Section(gui, self.t_init, "Detected World Objects", 1, self._build_objects)
         with self.t_goal:
             self.goal_msg = gui.add_html("", order=1)
             with gui.add_folder("Add goal", order=2):
-                self.goal_row = RowEditor(gui, "Goal", self._objects, self.ed.add_goal)
+                self.goal_row = RowEditor(gui, "Goal", self._objects, self.ed.add_goal, default=self.ed.default_pair)
             self.from_scene = gui.add_button(  # the 3D view window's arrangement (gui/iropro_gui/arrange.py)
                 "Set the goal from the scene",
                 order=2.5,
@@ -100,10 +103,11 @@ class ProblemsPanel:
 
     # ------------------------------------------------------------ builders
     def _build_list(self) -> None:
-        names = self.ed.names()
-        if not names:
+        rows = self.ed.problem_rows()
+        if not rows:
             self.gui.add_markdown(f"*{EMPTY}*")
-        for n in names:
+        for n, goals in rows:
+            self.gui.add_markdown(f"**{n}**: goal {html.escape(goals)}")
             g = self.gui.add_button_group(n, ("open", "delete"))
             g.on_click(
                 lambda e, n=n: (
@@ -136,7 +140,12 @@ class ProblemsPanel:
         if not lines:
             self.gui.add_markdown("*No plan yet: add goals and press Solve (2. Goal State)*")
             return
-        self.gui.add_markdown("\n".join(f"{i}. `{l.split(': ', 1)[1]}`" for i, l in enumerate(lines, 1)))
+        words = self.ed.plan_sentences()
+        self.gui.add_markdown(
+            "\n".join(
+                f"{i}. {html.escape(w)} (`{l.split(': ', 1)[1]}`)" for i, (w, l) in enumerate(zip(words, lines), 1)
+            )
+        )
 
     def _build_pause(self) -> None:
         p = self.ed.pause
