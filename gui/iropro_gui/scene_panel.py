@@ -60,7 +60,7 @@ class ScenePanel:
         self.look.on_click(lambda _: app.jobs.submit("Looking at the table", lambda job: self._look()))
         self.preview = PlanPreview(app, ctl, self.t_preview)
         self.arranger = GoalArranger(app, ctl, self.t_arrange)
-        self.window.float(x=12, y=12, width=300)
+        self.window.float(x=12, y=-12, width=300)  # bottom left: viser notifies at the top left
         ctl.on_change(self.on_topic)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._live_loop, name="gui-live-scene", daemon=True)

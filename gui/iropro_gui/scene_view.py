@@ -245,8 +245,8 @@ class SceneView:
             if o.name in hidden:
                 h.visible = False
             self._drawn[o.name] = (o, h)
-        self.objects = list(objects)
         self._render_labels([o for o in objects if o.name not in hidden], view)
+        self.objects = list(objects)  # after the labels: a reader sees both of one render
 
     def _render_labels(self, objects: list[SceneObject], view: View) -> None:
         scene = self.server.scene  # type: ignore[attr-defined]

@@ -139,7 +139,8 @@ def drop(
     dz = bottom + me.dims[2] / 2 - me.center[2]
     dx, dy = cx - me.center[0], cy - me.center[1]
     out = dict(objects)
-    for n in carried:
+    out[name] = replace(me, center=(cx, cy, bottom + me.dims[2] / 2), held_by=None)
+    for n in carried[1:]:  # what rests on it keeps its offset
         o = objects[n]
         out[n] = replace(o, center=(o.center[0] + dx, o.center[1] + dy, o.center[2] + dz), held_by=None)
     return out, Drop(name, target, words)

@@ -91,8 +91,8 @@ def _table_views() -> dict[str, View]:
     top = TABLE.top_z
     far = cx + TABLE.size[0] / 2
     return {
-        # the user's side: opposite the robot, the whole table and the robot behind it in view
-        "front": View("front", (far + 0.85, cy, top + 0.62), (cx - 0.05, cy, top - 0.02)),
+        # the user's side: opposite the robot, the marked positions in the middle, the robot behind
+        "front": View("front", (far + 0.6, cy, top + 0.55), (cx - 0.07, cy, top - 0.08)),
         # from above, the robot at the top of the screen
         "top": View("top", (cx + 0.02, cy, top + 1.35), (cx, cy, top)),
         # over the robot's head, as the robot looks at the table

@@ -1,0 +1,209 @@
+"""The 3-D scene (issue 16 items 1, 3, 4) over the fake robot world: typed shapes from the first
+look at the table, a held object drawn in the gripper, the goal set by arranging the scene and
+the plan preview on ghosts; headless, then once in headless Chromium with real clicks and a
+real mouse drag of a proxy. Screenshots go to tmp_path, and to docs/gui/ with IROPRO_UPDATE_DOCS=1."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from browser import aim_camera, chrome_path, drag_gizmo_world, open_page, scene_nodes, tab, wait_for
+from teachkit_fakes import FakeRobotWorld
+from test_controller import teach_move
+
+from iropro_baxter.core.geometry import top_down
+from iropro_baxter.core.planning_scene import from_perceived, grasp_transform
+from iropro_baxter.core.world import Atom
+from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "gui"
+
+
+def click(page, name: str) -> None:  # type: ignore[no-untyped-def]
+    """Click the visible button ``name`` without waiting for navigations (viser never navigates;
+    under load that wait alone can take the whole timeout)."""
+    page.get_by_role("button", name=name, exact=True).locator("visible=true").first.click(
+        timeout=30_000, no_wait_after=True
+    )
+
+
+@pytest.fixture
+def world() -> FakeRobotWorld:
+    """The GUI study's scene (base1 on posA, roof1 on posC) and a CUBE on posM."""
+    return FakeRobotWorld(
+        {
+            "base1": ("base", DEFAULT_POSITIONS["posA"]),
+            "roof1": ("roof", DEFAULT_POSITIONS["posC"]),
+            "cube1": ("cube", DEFAULT_POSITIONS["posM"]),
+        }
+    )
+
+
+def _drawn(app) -> dict:  # type: ignore[no-untyped-def]
+    return {o.name: o for o in app.scene.objects}
+
+
+def _at(app, name: str, pos: str) -> bool:  # type: ignore[no-untyped-def]
+    """Whether ``name`` is drawn on position ``pos`` (within 1 mm)."""
+    o = _drawn(app).get(name)
+    return o is not None and bool(np.allclose(o.center[:2], DEFAULT_POSITIONS[pos], atol=1e-3))
+
+
+def _settle(app, what: str, pred) -> None:  # type: ignore[no-untyped-def]
+    wait_for(pred, timeout=10.0, what=what)
+
+
+def test_look_at_the_table_draws_typed_shapes_and_labels_before_any_demonstration(gui, ctl) -> None:  # type: ignore[no-untyped-def]
+    app, panels = gui
+    sp = panels["scene"]
+    assert ctl.teacher.demo is None
+    sp._look()
+    _settle(app, "the detection drawn", lambda: "roof1" in _drawn(app))
+    d = _drawn(app)
+    assert (d["roof1"].shape, d["base1"].shape, d["posA"].shape) == ("roof", "box", "mark")
+    assert d["cube1"].dims == (0.066, 0.066, 0.05)
+    assert set(app.scene.placements) == set(d) and app.scene.placements["roof1"].text == "roof1 (ROOF)"
+    assert "Seen: 3 objects" in sp.view_msg.content
+
+
+def test_a_held_object_is_drawn_in_the_gripper(gui, ctl, world) -> None:  # type: ignore[no-untyped-def]
+    app, panels = gui
+    p = ctl.detect()
+    sc = from_perceived(p)
+    ee = world.endpoint_pose("right")
+    lm = p.landmarks["cube1"]
+    sc = sc.attach("cube1", "right", grasp_transform(ee, (lm.position, lm.orientation)))
+
+    class Port:  # the motion port's scene as the motion layer tracks it
+        def scene(self, landmarks=None):  # type: ignore[no-untyped-def]
+            return sc
+
+    ctl.teacher.executor.motion = Port()
+    world.pose["right"] = ((0.7, 0.2, 0.0), top_down())
+    assert panels["scene"].live_once()
+    _settle(app, "the held cube drawn", lambda: getattr(_drawn(app).get("cube1"), "held_by", None) == "right")
+    c = _drawn(app)["cube1"].center
+    assert np.allclose(c, (0.7, 0.2, 0.0) + (np.asarray(lm.position) - ee[0]), atol=1e-6)
+    assert app.scene.placements["cube1"].text == "cube1 (CUBE) held"
+
+
+def test_goal_from_the_scene_then_preview_on_ghosts(gui, ctl) -> None:  # type: ignore[no-untyped-def]
+    app, panels = gui
+    sp = panels["scene"]
+    ctl.create_domain("house")
+    teach_move(ctl, "posA", "posB")  # base1 now on posB
+    pe = ctl.problems_ed
+    pe.new()
+    assert not sp.arranger.start() and "detect" in sp.arranger.text.content.lower()
+    assert pe.detect()
+    _settle(app, "base1 drawn on posB", lambda: _at(app, "base1", "posB"))
+    assert pe.add_fact("base1", False, "stackable", "posA")  # perception adds these; the fake world does not
+    assert sp.arranger.start()
+    assert sp.arranger.dropped("base1", (0.70, 0.21)) == "base1 (BASE) cannot be stacked on roof1 (ROOF): put back"
+    assert sp.arranger.dropped("base1", (0.66, -0.30)) == "base1 is on posA"
+    assert "base1 is on posA" in sp.arranger.facts.content
+    assert sp.arranger.use_as_goal() and not sp.arranger.active
+    assert [g.english() for g in pe.goals()] == ["base1 is on posA"]
+    assert pe.solve("ff"), ctl.message("plan")
+    assert sp.preview.start(), sp.preview.text.content
+    assert "no robot motion: this robot has no motion planner" in sp.preview.text.content
+    ghost = sp.preview._handles["base1"]
+    assert tuple(ghost.position)[:2] == pytest.approx(DEFAULT_POSITIONS["posB"])
+    sp.preview._animate(all_steps=False)
+    wait_for(lambda: sp.preview.index == 1, timeout=10, what="the preview's step")
+    assert tuple(ghost.position)[:2] == pytest.approx(DEFAULT_POSITIONS["posA"])
+    assert "Step 1 of 1: action1(base1, posB, posA)" in sp.preview.text.content
+    assert _at(app, "base1", "posB")  # the real one did not move
+    sp.preview.close()
+    assert not sp.preview.active and sp.preview._handles == {}
+
+
+@pytest.mark.browser
+def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Typed shapes before any demonstration, a standard view, a real drag of a proxy onto posM
+    that becomes the goal, and the plan preview's Step, as a user clicks them."""
+    pw = pytest.importorskip("playwright.sync_api")
+    if chrome_path() is None:
+        pytest.skip("chromium-headless-shell not installed (make setup)")
+    app, panels = gui
+    sp = panels["scene"]
+    shots: list[Path] = []
+
+    def shot(name: str) -> None:
+        page.wait_for_timeout(600)
+        shots.append(tmp_path / f"{len(shots) + 1}-{name}.png")
+        page.screenshot(path=str(shots[-1]))
+
+    t0 = time.monotonic()
+    with pw.sync_playwright() as p:
+        browser, page = open_page(p, f"http://127.0.0.1:{app.port}", viewport=(1400, 900))
+        try:
+            click(page, "Look at the table")
+            page.wait_for_function(
+                "() => '/world/objects/roof1' in ((window.__viserMutable || {}).nodeRefFromName || {})",
+                timeout=30_000,
+            )
+            print("NODES", [n for n in scene_nodes(page) if "label" in n or "objects" in n])
+            assert ctl.teacher.demo is None  # no demonstration: the table shows what is there
+            assert {"/world/objects/base1", "/world/objects/cube1", "/world/objects/posA"} <= set(scene_nodes(page))
+            shot("default-view")
+            click(page, "Top")
+            page.wait_for_function("() => window.__viserMutable.camera.position.z > 0.9", timeout=10_000)
+            shot("top-view")
+            click(page, "Front")
+            # ------------------------------------------------ goal from the scene: a real drag
+            ctl.create_domain("house")
+            teach_move(ctl, "posA", "posB")  # taught headless (the teaching tests click it)
+            pe = ctl.problems_ed
+            pe.new()
+            assert pe.detect()
+            _settle(app, "base1 on posB", lambda: _at(app, "base1", "posB"))
+            tab(page, "Goal from the scene")
+            click(page, "Arrange the goal")
+            wait_for(lambda: sp.arranger.active, what="the proxies")
+            node = "/world/arrange/base1"
+            page.wait_for_function(f"() => '{node}' in window.__viserMutable.nodeRefFromName", timeout=10_000)
+            start = np.array(sp.arranger._controls["base1"].position, float)
+            client = next(iter(app.server.get_clients().values()))
+            aim_camera(client, start, offset=(0.35, 0.0, 0.45))
+            page.wait_for_timeout(1200)
+            target = np.array([*DEFAULT_POSITIONS["posM"], start[2]])
+            drag_gizmo_world(page, node, (1.0, 0.0, 0.0, 0.0), target - start, scale=0.1)
+            wait_for(lambda: "base1 is on posM" in sp.arranger.facts.content, what="the drop on posM")
+            shot("arranged")
+            click(page, "Use as goal")
+            wait_for(lambda: [g.english() for g in pe.goals()] == ["base1 is on posM"], what="the goal")
+            # ------------------------------------------------ the plan preview
+            assert pe.solve("ff"), ctl.message("plan")
+            client.camera.position, client.camera.look_at = (1.95, 0.0, 0.4), (0.7, 0.0, -0.24)
+            tab(page, "Plan preview")
+            click(page, "Preview the plan")
+            wait_for(lambda: sp.preview.active, what="the preview")
+            page.wait_for_function("() => '/world/ghost/objects/base1' in window.__viserMutable.nodeRefFromName")
+            shot("preview-before")
+            click(page, "Step")
+            wait_for(lambda: sp.preview.index == 1, timeout=15, what="the preview's step")
+            page.get_by_text("Step 1 of 1").first.wait_for(timeout=10_000)
+            ghost = page.evaluate(
+                "() => { const r = window.__viserMutable.nodeRefFromName['/world/ghost/objects/base1'];"
+                " const o = r.isObject3D ? r : r.current; o.updateWorldMatrix(true, false);"
+                " const v = o.getWorldPosition(o.position.clone()); return [v.x, v.y]; }"
+            )
+            assert np.allclose(ghost, DEFAULT_POSITIONS["posM"], atol=0.005), ghost
+            shot("preview-after-step")
+            click(page, "Close preview")
+            wait_for(lambda: not sp.preview.active, what="the preview to close")
+            assert Atom("on", ("base1", "posB")) in ctl.detect().state.atoms  # the preview moved nothing
+        finally:
+            page.screenshot(path=str(tmp_path / "last.png"))
+            browser.close()
+    assert time.monotonic() - t0 < 60, "the scene's browser test must stay short"
+    if os.environ.get("IROPRO_UPDATE_DOCS") == "1":
+        DOCS.mkdir(parents=True, exist_ok=True)
+        for s in shots:
+            shutil.copy(s, DOCS / f"scene-{s.name}")
