@@ -73,7 +73,7 @@ def _pose_words(steps: Sequence[Step], i: int, landmarks: Mapping[str, Landmark]
     assert isinstance(s, PoseKeyframe)
     (x, y, z), q = s.pose
     if s.reference == BASE:
-        return f"gripper at ({x:.3f}, {y:.3f}, {z:.3f}) m from the robot base (moves with no object)"
+        return f"relative to the robot base: gripper at ({x:.3f}, {y:.3f}, {z:.3f}) m (moves with no object)"
     what = landmark_words(s.reference, landmarks)
     side = cm(math.hypot(x, y))
     held = carry_anchor(steps, i)
@@ -84,11 +84,12 @@ def _pose_words(steps: Sequence[Step], i: int, landmarks: Mapping[str, Landmark]
         gripper = z + h
         bottom = gripper - g - h
         return (
-            f"gripper {_updown(gripper)} {what} holding {held}, so {held}'s bottom is {_updown(bottom)} it, "
+            f"relative to {what}: gripper {_updown(gripper)} it holding {held}, so {held}'s bottom is "
+            f"{_updown(bottom)} it, "
             f"{side} off its centre (stored as {cm(z)} without {held}'s {cm(h)} height, which is added back "
             "for the object carried at execution)"
         )
-    return f"gripper {_updown(z)} {what}'s top, {side} off its centre"
+    return f"relative to {what}: gripper {_updown(z)} its top, {side} off its centre"
 
 
 def _updown(dz: float) -> str:

@@ -100,13 +100,15 @@ def test_steps_in_words_match_what_is_stored() -> None:
     w = scene()
     program, before, _ = demonstrate(w)
     words = step_words(program.steps, before.landmarks)
-    assert words[0] == "gripper 0.0 cm above base1 (BASE)'s top, 0.0 cm off its centre"
+    assert words[0] == "relative to base1 (BASE): gripper 0.0 cm above its top, 0.0 cm off its centre"
     assert words[1] == "close the gripper: pick up base1"
     place = program.steps[2]
     assert isinstance(place, PoseKeyframe)
     # the gripper was 5 cm over posM's mark: stored without base1's 4 cm, and the text says both
     assert round(place.pose[0][2], 4) == 0.01
-    assert words[2].startswith("gripper 5.0 cm above posM (position) holding base1, so base1's bottom is 1.0 cm above")
+    assert words[2].startswith(
+        "relative to posM (position): gripper 5.0 cm above it holding base1, so base1's bottom is 1.0 cm above"
+    )
     assert "stored as 1.0 cm without base1's 4.0 cm height" in words[2]
     assert words[3] == "open the gripper: let go of base1"
 

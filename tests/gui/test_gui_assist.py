@@ -30,7 +30,7 @@ def teach_with_targets(ctl, knock=None) -> bool:  # type: ignore[no-untyped-def]
     assert a.go(PLACE), ctl.message("demo")
     assert a.where().startswith("Holding base1: its bottom is 0.5 cm above posM")
     assert ed.save_pose() and ctl.message("demo").startswith(
-        "Saved: gripper 4.5 cm above posM (position) holding base1"
+        "Saved: relative to posM (position): gripper 4.5 cm above it holding base1"
     )
     assert ed.gripper(False)
     return ed.finish_demo()
@@ -74,7 +74,7 @@ def test_redo_from_the_last_pose_drops_what_came_after_and_goes_back(ctl, world)
     assert ed.pending is None and len(ed.step_words()) == 3 and ed.step_words()[2] == place_pose
     x, y = DEFAULT_POSITIONS["posM"]
     assert math.dist(world.endpoint_pose("right")[0][:2], (x, y)) < 1e-6
-    assert ctl.message("demo").startswith("Back at step 3 (gripper 4.5 cm above posM")
+    assert ctl.message("demo").startswith("Back at step 3 (relative to posM (position): gripper 4.5 cm above it")
 
 
 def test_point_down_tries_other_headings_and_failures_are_words(ctl, world, monkeypatch) -> None:  # type: ignore[no-untyped-def]

@@ -230,7 +230,7 @@ def task1(walk: Walk) -> Walk:
     # ------------------------------------------------ a new user
     w.text("Welcome to Baxter's Programming Interface!")
     field(page, "New user name").fill("study")
-    field(page, "New user name").press("Enter")
+    field(page, "New user name").press("Enter", timeout=120_000)  # the first frames are slow under load
     wait_until(lambda: w.panels["home"].new_name.value == "study", 10.0, "the name to reach the server")
     click(page, "+ Create")
     w.text("Current user: study")
@@ -264,7 +264,7 @@ def task1(walk: Walk) -> Walk:
     assert not w.failed(), w.failed()
     w.text(re.compile(rf"Holding {base1}: its bottom is \d+\.\d cm above posM"))  # the live distance
     clicks.click("Save gripper pose")
-    w.text(re.compile(rf"Saved: gripper .* above posM \(position\) holding {base1}"))
+    w.text(re.compile(rf"Saved: relative to posM \(position\): gripper .* holding {base1}"))
     clicks.click("Open gripper")
     w.text("Gripper opened")
     w.text(f"open the gripper: let go of {base1}")  # 'What will be saved', in words

@@ -136,6 +136,10 @@ class DemonstrationTab:
     def _released(self, pose: Pose) -> None:
         self.app.jobs.submit("Moving the arm", lambda job: self._after(self.ed.teleop(*pose)))
 
+    def _teleop(self) -> object:
+        """The move a gizmo release asks for, from the gizmo as it is (a job)."""
+        return self._after(self.ed.teleop(*self.teach.target()))
+
     def _after(self, ok: object) -> object:
         """After any move (done or refused): the gizmo back on the gripper, the distance anew."""
         self.place_gizmo()
