@@ -95,8 +95,8 @@ def _table_views() -> dict[str, View]:
         "front": View("front", (far + 0.6, cy, top + 0.55), (cx - 0.07, cy, top - 0.08)),
         # from above, the robot at the top of the screen
         "top": View("top", (cx + 0.02, cy, top + 1.35), (cx, cy, top)),
-        # over the robot's head, as the robot looks at the table
-        "robot": View("robot", (-0.3, cy, top + 1.05), (cx + 0.05, cy, top)),
+        # above and behind the robot's head (clear of it), as the robot looks at the table
+        "robot": View("robot", (-0.15, cy, top + 1.45), (cx + 0.05, cy, top)),
     }
 
 
