@@ -159,7 +159,6 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
             app.stop_handlers.append(lambda: stops.append(1))
             stop.click()  # the first browser watches now: its STOP still works
             wait_for(lambda: stops == [1], what="the watcher's STOP")
-            first.screenshot(path=str(tmp_path / "watcher.png"))
         except Exception:
             for i, pg in enumerate(pages):
                 pg.screenshot(path=str(tmp_path / f"failure{i}.png"))

@@ -130,7 +130,16 @@ class ProblemsPanel:
             dd.on_update(lambda e, o=o, t=t: e.target.value != t and self.ed.set_object_type(o, e.target.value))
 
     def _build_facts(self) -> None:
-        literal_rows(self.gui, [_Fact(a) for a in self.ed.facts()], self.ed.remove_fact, "No initial states")
+        """Where things are first; the many "can be stacked on" facts folded away below them."""
+        facts = list(enumerate(self.ed.facts()))
+        main = [(i, a) for i, a in facts if a.predicate != "stackable"]
+        stack = [(i, a) for i, a in facts if a.predicate == "stackable"]
+        literal_rows(
+            self.gui, [_Fact(a) for _, a in main], lambda k: self.ed.remove_fact(main[k][0]), "No initial states"
+        )
+        if stack:
+            with self.gui.add_folder(f"What can be stacked on what ({len(stack)})", expand_by_default=False):
+                literal_rows(self.gui, [_Fact(a) for _, a in stack], lambda k: self.ed.remove_fact(stack[k][0]), "")
 
     def _build_goals(self) -> None:
         literal_rows(self.gui, self.ed.goals(), self.ed.remove_goal, "No goal yet: add one below, then Solve")
