@@ -146,7 +146,15 @@ class Assist:
         """'Point the gripper straight down' where it is: the first heading the arm reaches."""
         with self.ctl.guard("demo", locked=False):
             self._need_demo()
-            self._move(T.down_targets(self.ctl.teacher.io.endpoint_pose(self.arm)), 0, "pointing the gripper down")
+            here = self.ctl.teacher.io.endpoint_pose(self.arm)
+            pose = self._move(
+                T.down_targets(here), 0, "pointing the gripper down", "move it over the table with the gizmo first"
+            )
+            d = math.dist(pose[0], here[0])
+            if d > 0.005:
+                self.ctl.say(
+                    "demo", f"The gripper points down {T.cm(d)} nearer the table: it cannot point down where it was."
+                )
             return True
         self.ctl.emit(Topic.DEMO)
         return False
@@ -172,8 +180,15 @@ class Assist:
             raise T.TargetError("choose a target first (the 'Target' list, or click an object in the 3D view)")
         return lms[name]
 
-    def _move(self, cands: Sequence[Pose], linear_steps: int, what: str) -> None:
-        """IK on each candidate (the first one reached wins), then the checked teleoperation."""
+    def _move(
+        self,
+        cands: Sequence[Pose],
+        linear_steps: int,
+        what: str,
+        advice: str = "move the object nearer the robot or use the other arm",
+    ) -> Pose:
+        """IK on each candidate (the first one reached wins), then the checked teleoperation;
+        returns the pose moved to."""
         from iropro_baxter.core.moves import resume_arm, teleop_to
 
         io = self.ctl.teacher.io
@@ -183,9 +198,10 @@ class Assist:
             (x, y, z), _ = cands[0]
             raise T.TargetError(
                 f"{what}: the {self.arm} arm cannot reach ({x:.3f}, {y:.3f}, {z:.3f}) m "
-                f"at any of {len(cands)} gripper heading(s); move the object nearer the robot or use the other arm"
+                f"(tried {len(cands)} gripper pose(s) pointing down); {advice}"
             )
         resume_arm(io, self.arm)  # the user moves the arm again: an earlier STOP's halt ends here
         motion = getattr(self.ctl.teacher.executor, "motion", None)  # planned and checked (compose)
         teleop_to(io, self.arm, pose[0], pose[1], linear_steps=linear_steps, motion=motion)
         self.ctl.emit(Topic.DEMO)
+        return pose

@@ -142,11 +142,26 @@ def _held_yaws(q_now: Sequence[float]) -> list[float]:
     return _orderly([now, now + math.pi], now)
 
 
-def down_targets(pose: Pose) -> list[Pose]:
+#: Where "point down" pulls the gripper in when it cannot point down where it is: above the table
+#: on the arm's side (y sign of the gripper), within every arm's reach pointing down.
+READY = (0.65, 0.35, 0.10)
+
+
+def down_targets(pose: Pose, pull_in: int = 4) -> list[Pose]:
     """'Point the gripper straight down' here: the current heading first, then quarter turns (the
-    start pose cannot reach down at every heading; yaw 0 alone failed in issue 16)."""
+    start pose cannot reach down at every heading; yaw 0 alone failed in issue 16). Then the same
+    at points pulled in towards READY in ``pull_in`` steps: at the start pose the arm is stretched
+    out to its side (0.64, -0.84, 0.14) and cannot point down there at any heading."""
     now = heading(pose[1])
-    return [(pose[0], top_down(y)) for y in _orderly([now + k * TURN for k in (0, 1, -1, 2)], now)]
+    yaws = _orderly([now + k * TURN for k in (0, 1, -1, 2)], now)
+    (x, y, z) = pose[0]
+    ready = (READY[0], math.copysign(READY[1], y), READY[2])
+    out: list[Pose] = []
+    for k in range(pull_in + 1):
+        t = k / pull_in if pull_in else 0.0
+        p = (x + (ready[0] - x) * t, y + (ready[1] - y) * t, z + (ready[2] - z) * t)
+        out += [(p, top_down(a)) for a in yaws]
+    return out
 
 
 def nudged(pose: Pose, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> Pose:

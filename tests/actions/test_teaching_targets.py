@@ -94,8 +94,12 @@ def test_held_now_reads_the_grasp_keyframe() -> None:
 def test_down_nudge_turn_and_the_words() -> None:
     here = ((0.6, -0.5, 0.1), quat_from_euler(0.4, 0.2, 1.0))
     downs = T.down_targets(here)
-    assert all(p == here[0] and tool_axis(q)[2] == pytest.approx(-1.0) for p, q in downs)
-    assert len(downs) == 4 and T.heading(downs[0][1]) == pytest.approx(T.heading(here[1]))
+    assert all(tool_axis(q)[2] == pytest.approx(-1.0) for _, q in downs)
+    assert all(p == here[0] for p, _ in downs[:4]) and T.heading(downs[0][1]) == pytest.approx(T.heading(here[1]))
+    # then pulled in towards a point above the table on the arm's side (the start pose is stretched out)
+    assert downs[-1][0] == pytest.approx((T.READY[0], -T.READY[1], T.READY[2])) and len(downs) == 20
+    ys = [p[1] for p, _ in downs[::4]]
+    assert ys == sorted(ys, reverse=True) or ys == sorted(ys)
     assert T.nudged(here, dz=-T.NUDGE)[0] == pytest.approx((0.6, -0.5, 0.09))
     t = T.turned(((0.6, -0.5, 0.1), top_down(0.0)), T.TURN)
     assert t[0] == (0.6, -0.5, 0.1) and T.heading(t[1]) == pytest.approx(math.pi / 2)

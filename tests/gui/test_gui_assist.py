@@ -89,6 +89,10 @@ def test_point_down_tries_other_headings_and_failures_are_words(ctl, world, monk
     assert a.point_down(), ctl.message("demo")
     q = world.endpoint_pose("right")[1]
     assert tool_axis(q)[2] < -0.999 and abs(heading(q)) > 1.0  # down, at another quarter turn
+    world.pose["right"] = ((0.64, -0.835, 0.14), quat_from_euler(0.5, 0.3, 0.0))  # stretched out: no down here
+    monkeypatch.setattr(world, "solve_ik", lambda arm, pose, seed: None if pose[0][1] < -0.6 else real(arm, pose, seed))
+    assert a.point_down(), ctl.message("demo")
+    assert world.endpoint_pose("right")[0][1] >= -0.6 and "nearer the table" in ctl.message("demo")
     monkeypatch.setattr(world, "solve_ik", lambda arm, pose, seed: None)
     a.choose("base1")
     assert not a.go(ABOVE)
