@@ -239,12 +239,12 @@ def ignoring(before: Perceived, after: Perceived, names: Sequence[str], keep: Se
     action accepted anyway is then learned from what the carried objects ``keep`` did only (no
     parameter for a knocked ROOF). Facts about what the disturbed objects stood on or carried
     are taken from ``before`` too, except those of the carried objects."""
-    names = set(names)
-    touched = set(names)
+    gone = set(names)
+    touched = set(gone)
     for st in (before.state, after.state):
-        touched |= {x.args[1] for x in st.atoms if x.predicate == "on" and x.args[0] in names}
+        touched |= {x.args[1] for x in st.atoms if x.predicate == "on" and x.args[0] in gone}
     kept = set(keep)
-    new_only = {n for n in names if n not in before.state.objects}
+    new_only = {n for n in gone if n not in before.state.objects}
     atoms = {x for x in after.state.atoms if not (set(x.args) & touched) or set(x.args) & kept}
     atoms |= {
         x for x in before.state.atoms if set(x.args) & touched and not set(x.args) & kept and not set(x.args) & new_only
@@ -253,7 +253,7 @@ def ignoring(before: Perceived, after: Perceived, names: Sequence[str], keep: Se
     atoms = {x for x in atoms if not (x.predicate == "clear" and x.args[0] in under)}
     objects = {n: t for n, t in after.state.objects.items() if n not in new_only}
     landmarks = {n: lm for n, lm in after.landmarks.items() if n not in new_only}
-    for n in names - new_only:
+    for n in gone - new_only:
         objects[n] = before.state.objects[n]
         landmarks[n] = before.landmarks[n]
     return Perceived(State(objects, frozenset(atoms)), landmarks, after.stamp)
