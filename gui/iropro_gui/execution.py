@@ -61,7 +61,7 @@ def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bo
     ctl = ed.ctl
     res, draft = ed.result, ed.draft
     if draft is None or res is None or not res.ok:
-        ctl.say("execution", "Solve the problem first: there is no plan to execute")
+        ctl.say("execution", "There is no plan to execute yet: press Solve problem (2. Goal State) first")
         return False
     domain_name = ctl.need_domain()
     domain = ctl.library.domain(domain_name)

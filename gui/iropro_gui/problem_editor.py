@@ -233,7 +233,7 @@ class ProblemEditor:
     def undo(self) -> bool:
         with self.ctl.guard("problem"):
             if not self.undo_stack:
-                raise IroproInputError("Nothing to undo")
+                raise IroproInputError("Nothing to undo: this problem has no change since it was opened")
             self.draft = self.undo_stack.pop()
             self._store()
             self.ctl.say("problem", "Undone")
@@ -286,7 +286,7 @@ class ProblemEditor:
         with self.ctl.guard("debug"):
             diag = self.diagnosis()
             if diag is None:
-                raise IroproInputError("No diagnosis: solve a problem first")
+                raise IroproInputError("No diagnosis yet: press Solve problem (2. Goal State) first")
             f: Fix = diag.findings[finding].fixes[fix]
             dom = self.ctl.library.domain(self.ctl.need_domain())
             lit = f.literal

@@ -19,6 +19,8 @@ from browser import CHROME_ARGS, chrome_path, field, wait_for
 from iropro_gui.access import AccessGate, DriverSeat, is_loopback, seat_html
 from iropro_gui.app import GuiApp, GuiConfig, attach_panels, default_library
 
+VIEW = (1024, 680)  # px: small, software WebGL draws every frame of it
+
 
 def _msg(kind: str, uuid: str = "") -> object:
     """A stand-in for a viser message: the seat looks at its class name and uuid only."""
@@ -119,25 +121,25 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
             stranger = browser.new_page()
             resp = stranger.goto(base)
             assert resp is not None and resp.status == 403
-            stranger.get_by_text("Access denied").wait_for(timeout=10_000)
+            stranger.get_by_text("Access denied").wait_for(timeout=30_000)
             assert "STOP" not in stranger.content()
             # ---------------------------------------------- with the token: the GUI, no Share icon
             first = _open(browser.new_context(), f"{base}/?token={app.token}")
             pages.append(first)
             stop = first.get_by_role("button", name="STOP", exact=True)
             stop.wait_for(timeout=20_000)
-            first.get_by_text("You drive the robot").wait_for(timeout=10_000)
-            first.locator("svg.tabler-icon-adjustments").first.wait_for(timeout=10_000)  # the header is drawn
+            first.get_by_text("You drive the robot").wait_for(timeout=30_000)
+            first.locator("svg.tabler-icon-adjustments").first.wait_for(timeout=30_000)  # the header is drawn
             assert first.locator("svg.tabler-icon-share").count() == 0
             # ---------------------------------------------- STOP stays put: long status, scrolled tabs
             y0 = stop.bounding_box()["y"]
             app.set_robot_status("connected, enabled " + "and a very long explanation " * 40)
-            first.get_by_text("a very long explanation").first.wait_for(timeout=10_000)
-            first.mouse.move(1150, 700)
+            first.get_by_text("a very long explanation").first.wait_for(timeout=30_000)
+            first.mouse.move(VIEW[0] - 150, VIEW[1] - 100)  # over the docked tabs
             first.mouse.wheel(0, 2000)
             time.sleep(0.5)
             box = stop.bounding_box()
-            assert abs(box["y"] - y0) < 2 and 0 <= box["y"] < 800, (y0, box)
+            assert abs(box["y"] - y0) < 2 and 0 <= box["y"] < VIEW[1], (y0, box)
             # ---------------------------------------------- a second browser watches ...
             second = _open(browser.new_context(), f"{base}/?token={app.token}")
             pages.append(second)
@@ -145,12 +147,16 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
             field(second, "New user name").fill("bob")
             field(second, "New user name").press("Enter")
             second.get_by_role("button", name="+ Create", exact=True).click()
-            second.get_by_text("Press Take control").first.wait_for(timeout=10_000)
+            second.get_by_text("Press Take control").first.wait_for(timeout=30_000)
+            wait_for(lambda: field(second, "New user name").input_value() == "", what="the refused edit put back")
+            second.get_by_role("tab", name="Problems").first.click()  # a watcher still looks around
+            second.get_by_role("button", name="+ new problem", exact=True).wait_for(timeout=30_000)
+            second.get_by_role("tab", name="Home").first.click()
             assert ctl.domains() == [] and app.seat.drives(min(app.server.get_clients()))
             # ---------------------------------------------- ... until it takes control
             second.get_by_role("button", name="Take control", exact=True).click()
-            second.get_by_text("You drive the robot").wait_for(timeout=10_000)
-            first.get_by_text("Another browser took control").wait_for(timeout=10_000)
+            second.get_by_text("You drive the robot").wait_for(timeout=30_000)
+            first.get_by_text("Another browser took control").wait_for(timeout=30_000)
             field(second, "New user name").fill("bob")
             field(second, "New user name").press("Enter")
             second.get_by_role("button", name="+ Create", exact=True).click()
@@ -172,7 +178,7 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
 def _open(context, url: str):  # type: ignore[no-untyped-def]
     """A new browser (its own cookies) on ``url``, once viser has connected."""
     page = context.new_page()
-    page.set_viewport_size({"width": 1280, "height": 800})
+    page.set_viewport_size({"width": VIEW[0], "height": VIEW[1]})
     page.goto(url)
     page.wait_for_function("!document.body.innerText.includes('Connecting...')", timeout=60_000)
     return page
