@@ -161,6 +161,7 @@ class GuiApp:
         self.dismiss.on_click(lambda _: self.dismiss_status())
         self.tabs = gui.add_tab_group(order=3)
         self.seat = DriverSeat()
+        self._open: set[str] = set()
         self._seat_ui: dict[int, tuple[object, object]] = {}
         self._refused_at: dict[int, float] = {}
         install_seat(self.server, self.seat, self._open_uuids, self._refuse)
@@ -173,9 +174,14 @@ class GuiApp:
         self._render_thread.start()
 
     # ----------------------------------------------------------------- driver seat
-    def _open_uuids(self) -> list[str]:
-        """GUI elements every browser may press (STOP stops the robot from any of them)."""
-        return [self.stop_button._impl.uuid]
+    def _open_uuids(self) -> set[str]:
+        """GUI elements every browser may press: STOP, and those :meth:`open_to_watchers` lists."""
+        return self._open | {self.stop_button._impl.uuid}
+
+    def open_to_watchers(self, *handles: object) -> None:
+        """Let watching browsers use these GUI elements too: ones that change nothing shared
+        (e.g. a camera-view button, which moves only that browser's camera)."""
+        self._open |= {h._impl.uuid for h in handles}  # type: ignore[attr-defined]
 
     def _on_connect(self, client: object) -> None:
         cid = client.client_id  # type: ignore[attr-defined]

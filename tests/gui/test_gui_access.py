@@ -194,3 +194,16 @@ def test_gui_launch_puts_the_library_under_ros_home(monkeypatch) -> None:  # typ
     roslaunch.XmlLoader().load(str(launch), cfg, verbose=False)
     assert cfg.params["/iropro_gui/library"].value == "/data/ros/iropro/library.db"
     assert cfg.params["/iropro_gui/token"].value == ""  # none given: random off loopback
+
+
+def test_stop_and_view_only_buttons_are_open_to_watchers() -> None:
+    app = GuiApp(GuiConfig(port=0), with_robot_model=False)
+    try:
+        view = app.server.gui.add_button("Top view")
+        other = app.server.gui.add_button("Detect")
+        app.open_to_watchers(view)
+        opened = app._open_uuids()
+        assert app.stop_button._impl.uuid in opened and view._impl.uuid in opened
+        assert other._impl.uuid not in opened
+    finally:
+        app.close()
