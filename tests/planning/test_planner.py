@@ -107,7 +107,7 @@ def test_physical_check_flags_missing_clear(planner: Planner) -> None:
 
 
 def test_modes() -> None:
-    assert [p["name"] for p in phases_for("auto")] == ["optimal", "ff"]
-    assert "ehc(h, preferred=[h])" in phases_for("ff")[0]["search"]
+    assert [p["search"] for p in phases_for("auto")] == ["auto"]  # the worker picks the searches by size
+    assert [p["search"] for p in phases_for("ff")] == ["ff"]
     with pytest.raises(ValueError):
         phases_for("lama")

@@ -133,7 +133,7 @@ def test_slow_translation_is_a_timeout_not_a_hung_worker(planner: Planner) -> No
 def test_long_search_is_a_timeout_and_keeps_the_worker(planner: Planner) -> None:
     planner.plan(*SWAP[:2])
     starts = planner.worker.starts
-    res = planner.plan(*towers(14), "optimal", timeout=1.5)
+    res = planner.plan(*towers(10), "optimal", timeout=1.5)  # quick to translate, too long to search
     assert res.outcome is Outcome.TIMEOUT and "no plan found within 1.5 s" in res.message and "hung" not in res.message
     assert planner.worker.starts == starts
 

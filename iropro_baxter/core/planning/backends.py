@@ -2,12 +2,17 @@
 memory cap, and returns a :class:`RawResult` (text-level: status, plan text, planner log).
 
 * ``ff``: FF's algorithm on Fast Downward: enforced hill-climbing on h_FF with helpful actions,
-  then a complete greedy best-first search on h_FF when EHC fails (planners.md §8).
-* ``optimal``: A* with LM-cut, blind A* when the state space is tiny (Hanoi-like stacking).
-* ``auto`` (default): optimal within a work budget of :data:`AUTO_OPTIMAL_WORK` units (evaluated
-  states × cost per evaluation, ≈1 s here), then ff on the same translated task: a robot move
-  takes seconds, so fewer moves beat a faster search. The budget counts search work, not
-  seconds, so a loaded machine gives the same plan as an idle one (issue 17: hanoi8 was 255 or
+  then a complete greedy best-first search on h_FF when EHC fails (planners.md §8); on a task
+  with more than 1000 operators the greedy search alone (EHC failed on every such task measured,
+  after seconds: worker.ff_step).
+* ``optimal``: blind A* (alone on a tiny state space, else first for a small work budget), then
+  A* with LM-cut.
+* ``auto`` (default): optimal and ff side by side on the same translated task; the optimal plan
+  wins if optimal search needed at most as much work as ff did (at least
+  :data:`~.race.AUTO_MIN_WORK`, at most :data:`AUTO_OPTIMAL_WORK` units), so auto costs about the
+  faster of the two. A task with more than 1000 operators gets ff alone, decided up front. Work
+  is counted by the searches (evaluated states x cost per evaluation), never in seconds, so a
+  loaded machine gives the same plan as an idle one (:mod:`.race`; issue 17: hanoi8 gave 255 or
   267 steps depending on the load when the budget was 1 s of wall time).
 * ``ff-external``: an ``ff`` binary on PATH (FF 2.x command line), when one is installed.
 
@@ -36,13 +41,11 @@ from typing import Any
 
 from ..errors import IroproInputError, IroproPlanningError
 from .codes import WorkerStatus
+from .race import AUTO_OPTIMAL_WORK, FF_FALLBACK, FF_SEARCH
 
-FF_SEARCH = "iterated([ehc(h, preferred=[h]), eager_greedy([h])], continue_on_solve=false)"
+__all__ = ["AUTO_OPTIMAL_WORK", "FF_FALLBACK", "FF_SEARCH", "MODES", "RawResult", "WorkerClient", "phases_for"]
+
 MODES = ("auto", "ff", "optimal", "ff-external")
-#: Work budget of auto mode's optimal phase (evaluated states x cost per evaluation, see
-#: worker.evaluation_limit): about 1 s of search on the measurement machine, but the same
-#: amount of search on any machine and under any load, so auto's choice is deterministic.
-AUTO_OPTIMAL_WORK = 6_000_000
 DEFAULT_MEM_MB = 2048
 HUNG_AFTER_S = 3.0  # heartbeat silence after which the worker is hung (it beats every 0.2 s)
 ANSWER_GRACE_S = 0.5  # after the deadline, time for the worker's answer to arrive
@@ -73,15 +76,11 @@ class RawResult:
 
 
 def phases_for(mode: str) -> list[dict[str, Any]]:
-    """The search phases of a Fast Downward mode (run in order on one translated task)."""
-    ff = {"name": "ff", "search": FF_SEARCH, "evaluators": ["h=ff()"]}
-    opt = {"name": "optimal", "search": "optimal"}
-    if mode == "ff":
-        return [ff]
-    if mode == "optimal":
-        return [opt]
-    if mode == "auto":
-        return [dict(opt, work_budget=AUTO_OPTIMAL_WORK), ff]
+    """The search phases of a Fast Downward mode; the worker picks the searches from the
+    translated task's size (``ff``: EHC first only on small tasks; ``optimal``: blind A* first;
+    ``auto``: optimal and FF side by side, or FF alone on a large task)."""
+    if mode in ("ff", "optimal", "auto"):
+        return [{"name": mode, "search": mode}]
     raise PlannerModeError(f"planner mode {mode!r}: use one of {MODES}")
 
 
@@ -368,6 +367,7 @@ def _kill(p: subprocess.Popen[bytes] | None, close: bool = True) -> None:
 
 def _raw(resp: dict[str, Any]) -> RawResult:
     phases = resp.get("phases", [])
+    searched = resp.get("search_s")  # wall time (auto's two searches run side by side)
     last = phases[-1] if phases else {}
     try:
         status = WorkerStatus(str(resp.get("status")))
@@ -381,7 +381,7 @@ def _raw(resp: dict[str, Any]) -> RawResult:
         resp.get("message", ""),
         last.get("search", ""),
         float(resp.get("translate_s", 0.0)),
-        sum(float(p.get("seconds", 0.0)) for p in phases),
+        float(searched) if searched is not None else sum(float(p.get("seconds", 0.0)) for p in phases),
         phases,
     )
 

@@ -38,9 +38,7 @@ import io
 import json
 import math
 import os
-import re
 import resource
-import select
 import shutil
 import signal
 import subprocess
@@ -50,18 +48,38 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from .codes import MEMORY_CODES, TIMEOUT_CODES, UNSOLVABLE_CODES, FDExitCode, WorkerStatus
+from . import fastground
+from .codes import WorkerStatus
+from .race import (
+    AUTO_OPTIMAL_MAX_OPERATORS,
+    AUTO_OPTIMAL_WORK,
+    FF_FALLBACK,
+    FF_SEARCH,
+    Lane,
+    Spawn,
+    Step,
+    decide,
+    eval_cost,
+    run_lanes,
+)
+from .race import BLIND_EVAL_COST as BLIND_EVAL_COST  # (tests and callers name these from here)
+from .race import phase_status as _phase_status  # noqa: F401
 
+#: Blind A* alone on a state space at most this large (the product of the SAS variables' ranges).
 BLIND_MAX_STATES = 2_000_000
+#: Above it, blind A* still goes first for this much work (≈23 000 evaluations, ≈50 ms).
+BLIND_FIRST_WORK = 300_000
+#: FF mode runs EHC first on tasks with at most this many operators (paper tasks: < 200;
+#: 4-position towers of 8 CUBEs: 880, where EHC still fails within 0.05 s; of 15: 4590, 3 s).
+EHC_MAX_OPERATORS = 1000
+#: Problems with at least this many objects are translated by :mod:`.fastground` (3x faster at
+#: 15 CUBEs, the same operators as FD's translator); smaller ones by FD's translator, exactly as
+#: before (paper tasks, Hanoi up to 8 disks and 4-position towers up to 8 CUBEs keep their plans).
+FAST_MIN_OBJECTS = 13
 #: Seconds between two heartbeats while a request is worked on.
 HEARTBEAT_S = 0.2
-#: Work units of one blind-A* evaluation; one LM-cut evaluation costs one unit per operator of the
-#: task. Measured with up-fast-downward 1.0.0 on hanoi 8-12 and 4-position towers 6-10: LM-cut
-#: 0.13-0.19 µs per operator per evaluated state, blind A* ≈ 2 µs per state (= 13 operators' worth).
-BLIND_EVAL_COST = 13
 #: A request's deadline may not exceed this (the client caps timeouts lower; this guards the protocol).
 MAX_DEADLINE_S = 3600.0
-_EVALUATED = re.compile(rb"(\d+) evaluated\b|Evaluated (\d+) state")
 
 Beat = Callable[[], None]
 
@@ -92,12 +110,17 @@ def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str,
     prob.write_text(problem)
     log = io.StringIO()
     with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
-        options.set_options([str(dom), str(prob), "--sas-file", str(sas)])
+        # invariant synthesis is bounded by the request's deadline, not by FD's own wall-time cut-off
+        # (a plan must not depend on how fast the machine was that moment)
+        options.set_options([str(dom), str(prob), "--sas-file", str(sas), "--invariant-generation-max-time", "3600"])
         task = pddl_parser.open(domain_filename=str(dom), problem_filename=str(prob))
         normalize.normalize(task)
-        sas_task = fd_main.pddl_to_sas(task)
+        fast = len(task.objects) >= FAST_MIN_OBJECTS
+        sas_task = fastground.pddl_to_sas(task) if fast else None
+        if sas_task is None:
+            sas_task = fd_main.pddl_to_sas(task)
         with open(sas, "w") as f:
-            sas_task.output(f)
+            (fastground.write_sas(sas_task, f) if fast else sas_task.output(f))
     states = 1
     for r in sas_task.variables.ranges:
         states = min(states * r, 10**12)
@@ -180,122 +203,108 @@ def _limit(mem_mb: int) -> None:
 
 
 def configuration(search: str, states: int) -> tuple[str, str]:
-    """(Fast Downward search, heuristic) of a phase: ``optimal`` becomes blind A* on a tiny
-    state space (cheapest per state, planners.md §4.1), else A* with LM-cut."""
+    """(Fast Downward search, heuristic) of an explicit search string; ``optimal`` becomes
+    blind A* on a tiny state space (cheapest per state, planners.md §4.1), else A* with LM-cut."""
     if search == "optimal":
         return ("astar(blind())", "blind") if states <= BLIND_MAX_STATES else ("astar(lmcut())", "lmcut")
     return search, "other"
 
 
 def evaluation_limit(work_budget: int | None, heuristic: str, operators: int) -> int | None:
-    """How many states a search with ``work_budget`` units may evaluate. An evaluation costs
-    :data:`BLIND_EVAL_COST` units for blind A*, one unit per operator for LM-cut (and other
-    heuristics), so the budget is the same amount of computation on any task size."""
+    """How many states a search with ``work_budget`` units may evaluate (see :mod:`.race`)."""
     if work_budget is None:
         return None
-    cost = BLIND_EVAL_COST if heuristic == "blind" else max(1, operators)
-    return max(1, int(work_budget) // cost)
+    return max(1, int(int(work_budget) // eval_cost(heuristic, operators)))
 
 
-def search(
-    sas: Path,
-    phase: dict[str, Any],
-    states: int,
-    deadline: float,
-    mem_mb: int,
-    operators: int = 1,
-    beat: Beat = _no_beat,
+def ff_step(operators: int) -> Step:
+    """FF mode's search, chosen from the task's size (so the same task always gets the same one):
+    EHC with helpful actions then greedy best-first search on h_FF (FF's algorithm) up to
+    :data:`EHC_MAX_OPERATORS` operators; beyond, the greedy best-first search alone, because EHC
+    fails on every larger task measured and spent most of the time failing (towers15: 3 s of EHC
+    before a 0.3 s greedy search that finds the 46-step plan)."""
+    conf = FF_SEARCH if operators <= EHC_MAX_OPERATORS else FF_FALLBACK
+    return Step("ff", conf, "ff", ["h=ff()"])
+
+
+def optimal_steps(states: int, cap: float | None) -> list[Step]:
+    """Optimal search: blind A* on a tiny state space; otherwise blind A* for
+    :data:`BLIND_FIRST_WORK` units (it solves Hanoi-like stacking at a tenth of LM-cut's cost:
+    hanoi8 in 0.05 s vs 0.5 s, although the bound on its states is 10^9), then A* with LM-cut.
+    ``cap`` bounds the total work of both."""
+    if states <= BLIND_MAX_STATES:
+        return [Step("optimal", "astar(blind())", "blind", work_limit=cap)]
+    first = BLIND_FIRST_WORK if cap is None else min(cap, BLIND_FIRST_WORK)
+    return [
+        Step("optimal_blind", "astar(blind())", "blind", work_limit=first),
+        Step("optimal", "astar(lmcut())", "lmcut", work_limit=cap),
+    ]
+
+
+def _spawner(sas: Path, mem_mb: int) -> Spawn:
+    def spawn(step: Step, plan_file: Path) -> subprocess.Popen[bytes]:
+        args = [str(downward_binary())]
+        for e in step.evaluators:
+            args += ["--evaluator", e]
+        args += ["--search", step.conf, "--internal-plan-file", str(plan_file)]
+        with open(sas) as stdin:
+            return subprocess.Popen(
+                args,
+                stdin=stdin,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                cwd=sas.parent,
+                preexec_fn=lambda: _limit(mem_mb),
+            )
+
+    return spawn
+
+
+def search_phase(
+    sas: Path, phase: dict[str, Any], states: int, operators: int, deadline: float, mem_mb: int, beat: Beat = _no_beat
 ) -> dict[str, Any]:
-    """One ``downward`` run on ``sas``: killed at ``deadline`` (monotonic) or when it has evaluated
-    more states than its work budget allows. The budget rule is deterministic: a run whose
-    evaluation count exceeds the limit is ``budget`` even if it found a plan just after."""
-    conf, heuristic = configuration(phase["search"], states)
-    limit = evaluation_limit(phase.get("work_budget"), heuristic, operators)
-    plan_file = sas.parent / f"plan_{phase['name']}"
-    args = [str(downward_binary())]
-    for e in phase.get("evaluators", []):
-        args += ["--evaluator", e]
-    args += ["--search", conf, "--internal-plan-file", str(plan_file)]
-    t0 = time.monotonic()
-    tail, partial, evaluated, why = b"", b"", 0, ""
-    with open(sas) as stdin:
-        p = subprocess.Popen(
-            args,
-            stdin=stdin,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            cwd=sas.parent,
-            preexec_fn=lambda: _limit(mem_mb),
-        )
-    assert p.stdout is not None
-    fd = p.stdout.fileno()
-    while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            why = "deadline"
-            break
-        ready, _, _ = select.select([fd], [], [], min(left, HEARTBEAT_S))
-        beat()
-        if not ready:
-            continue
-        chunk = os.read(fd, 1 << 16)
-        lines = (partial + chunk).split(b"\n")
-        partial = b"" if not chunk else lines.pop()
-        tail = (tail + chunk)[-4000:]
-        for m in _EVALUATED.finditer(b"\n".join(lines)):
-            evaluated = max(evaluated, int(m.group(1) or m.group(2)))
-        if limit is not None and evaluated > limit:
-            break
-        if not chunk:
-            break
-    if why or (limit is not None and evaluated > limit):
-        p.kill()
-    try:
-        code: int | None = p.wait(max(0.5, deadline - time.monotonic()))
-    except subprocess.TimeoutExpired:
-        p.kill()
-        code, why = p.wait(), "deadline"
-    p.stdout.close()
-    res: dict[str, Any] = {
-        "name": phase["name"],
-        "search": conf,
-        "seconds": time.monotonic() - t0,
-        "code": None if why else code,
-        "evaluated": evaluated,
-        "evaluation_limit": limit,
-        "log": tail.decode(errors="replace"),
-    }
-    if why:
-        res["status"] = WorkerStatus.TIMEOUT
-    elif limit is not None and evaluated > limit:
-        res["status"] = WorkerStatus.BUDGET
+    """Run one requested phase: ``ff``, ``optimal``, ``auto`` (the race of :mod:`.race`, or ff
+    alone above :data:`~.race.AUTO_OPTIMAL_MAX_OPERATORS` operators) or an explicit Fast Downward
+    search string (with an optional ``work_budget``). Returns status, plan, records, seconds."""
+    spawn = _spawner(sas, mem_mb)
+    kind = phase["search"]
+    note = ""
+    if kind == "auto" and operators > AUTO_OPTIMAL_MAX_OPERATORS:
+        kind, note = "ff", f"auto: {operators} operators > {AUTO_OPTIMAL_MAX_OPERATORS}, FF only"
+    if kind == "auto":
+        opt = Lane(optimal_steps(states, float(AUTO_OPTIMAL_WORK)), sas, operators, spawn)
+        ff = Lane([ff_step(operators)], sas, operators, spawn)
+        lanes = {"optimal": opt, "ff": ff}
+        answer, took = run_lanes([opt, ff], lambda: decide(opt.state, ff.state), deadline, beat)
     else:
-        res["status"] = _phase_status(code, plan_file)
-    if res["status"] is WorkerStatus.PLAN:
-        res["plan"] = _plan_files(plan_file)[-1].read_text()  # iterated search numbers its plans
-    return res
-
-
-def _phase_status(code: int | None, plan_file: Path) -> WorkerStatus:
-    """A search phase's status from the ``downward`` exit code (None: killed on its deadline)."""
-    if code is None or code in TIMEOUT_CODES:
-        return WorkerStatus.TIMEOUT
-    if code == FDExitCode.SUCCESS and _plan_files(plan_file):
-        return WorkerStatus.PLAN
-    if code in UNSOLVABLE_CODES:
-        return WorkerStatus.UNSOLVABLE
-    if code == FDExitCode.SEARCH_UNSOLVED_INCOMPLETE:
-        return WorkerStatus.INCOMPLETE  # EHC dead end without fallback: try the next phase
-    if code in MEMORY_CODES:
-        return WorkerStatus.MEMORY
-    return WorkerStatus.ERROR
-
-
-def _plan_files(base: Path) -> list[Path]:
-    numbered = sorted(
-        base.parent.glob(base.name + ".*"), key=lambda p: int(p.suffix[1:]) if p.suffix[1:].isdigit() else -1
-    )
-    return ([base] if base.is_file() else []) + numbered
+        if kind == "ff":
+            steps = [ff_step(operators)]
+        elif kind == "optimal":
+            steps = optimal_steps(states, None)
+        else:
+            conf, heur = configuration(kind, states)
+            budget = phase.get("work_budget")
+            steps = [Step(phase.get("name", "search"), conf, heur, phase.get("evaluators", []), budget)]
+        lane = Lane(steps, sas, operators, spawn)
+        lanes = {"only": lane}
+        answer, took = run_lanes([lane], lambda: "only" if lane.state.done else None, deadline, beat)
+    records = [r for ln in lanes.values() for r in ln.records]
+    out: dict[str, Any] = {"seconds": took, "records": records, "note": note}
+    if answer is None:
+        out["status"] = WorkerStatus.TIMEOUT
+    elif answer == "unsolvable":
+        out["status"] = WorkerStatus.UNSOLVABLE
+    elif answer == "none":  # neither side of the race: say why (memory beats budget)
+        sts = [ln.state.status for ln in lanes.values()]
+        out["status"] = WorkerStatus.MEMORY if WorkerStatus.MEMORY in sts else WorkerStatus.TIMEOUT
+    else:
+        won = lanes[answer]
+        status = won.state.status
+        out["status"] = WorkerStatus.TIMEOUT if status in (WorkerStatus.BUDGET, WorkerStatus.INCOMPLETE) else status
+        out["plan"] = won.plan
+        # the winner's records last: the answer's "search" is the search that produced it
+        out["records"] = [r for ln in lanes.values() if ln is not won for r in ln.records] + won.records
+    return out
 
 
 def _deadline_s(req: dict[str, Any]) -> float:
@@ -327,26 +336,33 @@ def handle(req: dict[str, Any], beat: Beat = _no_beat, give_up: GiveUp | None = 
         phases: list[dict[str, Any]] = []
         status = WorkerStatus.TIMEOUT
         sas = Path(tmp) / "output.sas"
+        plan, notes, search_s = "", [], 0.0
         for ph in req["phases"]:
             if deadline - time.monotonic() <= 0:
                 break
-            r = search(sas, ph, states, deadline, mem_mb, int(tr["operators"]), beat)
-            phases.append(r)
-            if r["status"] in (WorkerStatus.PLAN, WorkerStatus.UNSOLVABLE, WorkerStatus.ERROR):
-                status = r["status"]
+            r = search_phase(sas, ph, states, int(tr["operators"]), deadline, mem_mb, beat)
+            phases += r["records"]
+            search_s += r["seconds"]
+            notes += [r["note"]] if r["note"] else []
+            status = r["status"]
+            if status in (WorkerStatus.PLAN, WorkerStatus.UNSOLVABLE, WorkerStatus.ERROR):
+                plan = r.get("plan", "")
                 break
-            status = WorkerStatus.MEMORY if r["status"] is WorkerStatus.MEMORY else WorkerStatus.TIMEOUT
         out = {
             "status": status,
             "translate_s": t_translate,
             "phases": phases,
             "states": states,
+            "operators": int(tr["operators"]),
+            "search_s": search_s,
             "total_s": time.monotonic() - t0,
         }
+        if notes:
+            out["note"] = "; ".join(notes)
         if status is WorkerStatus.PLAN:
-            out["plan"] = phases[-1]["plan"]
+            out["plan"] = plan
         if status is WorkerStatus.ERROR:
-            out["message"] = phases[-1]["log"][-1500:]
+            out["message"] = phases[-1]["log"][-1500:] if phases else "the search failed"
         return out
 
 
