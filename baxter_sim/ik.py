@@ -84,6 +84,8 @@ class IKSolver:
         orientation_tolerance: radians between requested and achieved orientation.
         rounds: pybullet IK calls per seed at most.
         iterations: ``maxNumIterations`` of each pybullet IK call.
+        agree: stop after this many seeds stalled at the same error of >= 2 cm (the pose is
+            beyond the workspace edge, see ``_beyond_workspace``); 0: always try every seed.
     """
 
     def __init__(
@@ -95,12 +97,14 @@ class IKSolver:
         orientation_tolerance: float = 0.01,
         rounds: int = 8,
         iterations: int = 25,
+        agree: int = 5,
     ) -> None:
         self._own_client = client is None
         self._p = BulletClient(connection_mode=pybullet.DIRECT) if client is None else client
         self.position_tolerance = position_tolerance
         self.orientation_tolerance = orientation_tolerance
         self._rounds, self._iterations = rounds, iterations
+        self._agree = agree
         self._body = self._load_kinematics(Path(urdf_path))
         p, body = self._p, self._body
         joints: dict[str, int] = {}
@@ -197,13 +201,28 @@ class IKSolver:
             mirror = _MIRROR if side == "right" else np.ones(7)
             seeds.extend((SEED_NS_MAP, np.array(s) * mirror) for s in _NS_SEEDS_LEFT)
         best_q, best_err = fallback, math.inf
+        failed: list[float] = []
         for seed_type, seed in seeds:
             ok, q, err = self._refine(side, target_p, target_q, seed)
             if ok:
                 return IKResult(True, dict(zip(names, q.tolist())), seed_type)
             if err < best_err:
                 best_q, best_err = q, err
+            failed.append(err)
+            if self._beyond_workspace(failed, best_err):
+                break
         return IKResult(False, dict(zip(names, best_q.tolist())), RESULT_INVALID)
+
+    def _beyond_workspace(self, failed: list[float], best: float) -> bool:
+        """True when ``agree`` seeds have stalled at about the same error (within 15 % + 3 mm) of at least 2 cm:
+        the pose lies beyond the edge of the workspace, which every seed converges to. Such a pose
+        (a far position for one arm) cost all 17 seeds, 60-300 ms, and the reach check asks many;
+        a reachable pose is solved by one of the first seeds, or they stall at different errors.
+        Measured on 600 random reachable poses and 300 far-side gripper-down poses: the same poses
+        solved as with every seed, failures 4-5x faster (benchmarks/bench_ik.py, "far side")."""
+        if self._agree <= 0 or best < 0.02:
+            return False
+        return sum(e < 1.15 * best + 0.003 for e in failed) >= self._agree
 
     # -- internals ---------------------------------------------------------------------------
 

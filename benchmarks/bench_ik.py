@@ -6,7 +6,11 @@ failure is the solver's. Scenarios:
 * ``auto/neutral``: SEED_AUTO with the current angles at neutral (a fresh IK request);
 * ``current/near``: SEED_CURRENT 0.1 rad from the answer (tracking a moving target);
 * ``ns_map``: SEED_NS_MAP only (no seed given);
-* ``unreachable``: 3 m away (must fail, and fast).
+* ``unreachable``: 3 m away (must fail, and fast);
+* ``far side``: gripper-down poses over the table on the other arm's side (x 0.45-0.9 m,
+  y 0.25-0.65 m across, z from the table up 0.35 m): mostly just beyond the arm's reach, as the
+  reach check asks them. Run with the solver's early stop (``agree=4``) and without
+  (``agree=0``) on the same poses: how many solved with both, and how long the failures take.
 
 Run: ``.venv/bin/python benchmarks/bench_ik.py [--n 300]``.
 """
@@ -66,7 +70,41 @@ def main() -> None:
                 f"{scenario:<14} {side:<6} {args.n:>5} {np.median(ms):>8.2f} {np.percentile(ms, 95):>8.2f} "
                 f"{ms.max():>8.2f} {ok / args.n:>8.1%}"
             )
+    far_side(solver, Path(tmp), args.n, rng)
     solver.close()
+
+
+def far_side(solver: IKSolver, tmp: Path, n: int, rng: np.random.Generator) -> None:
+    """The ``far side`` rows: the same poses with and without the early stop."""
+    from iropro_baxter.core.geometry import gripper_down_tilted
+
+    exhaustive = IKSolver(write_urdf(tmp / "baxter_all.urdf", RobotConfig()), agree=0)
+    print(f"{'far side':<14} {'arm':<6} {'n':>5} {'solved':>8} {'both':>6} {'fail p50 ms':>12} {'(all seeds)':>12}")
+    for side in ("left", "right"):
+        sign = -1.0 if side == "left" else 1.0
+        poses = [
+            ((rng.uniform(0.45, 0.9), sign * rng.uniform(0.25, 0.65), rng.uniform(-0.22, 0.13)), rng.uniform(-3, 3))
+            for _ in range(n)
+        ]
+        fast, slow, fail_fast, fail_slow, both = 0, 0, [], [], 0
+        for pos, yaw in poses:
+            quat = gripper_down_tilted(yaw, 0.0)
+            t = time.perf_counter()
+            a = solver.solve(side, pos, quat).valid
+            ta = time.perf_counter() - t
+            t = time.perf_counter()
+            b = exhaustive.solve(side, pos, quat).valid
+            tb = time.perf_counter() - t
+            fast, slow, both = fast + a, slow + b, both + (a and b)
+            if not a:
+                fail_fast.append(ta * 1e3)
+            if not b:
+                fail_slow.append(tb * 1e3)
+        print(
+            f"{'':<14} {side:<6} {n:>5} {fast:>4}/{slow:<3} {both:>6} "
+            f"{np.median(fail_fast) if fail_fast else 0:>12.1f} {np.median(fail_slow) if fail_slow else 0:>12.1f}"
+        )
+    exhaustive.close()
 
 
 if __name__ == "__main__":

@@ -104,3 +104,29 @@ def test_partial_user_seed_and_solver_does_not_need_the_live_sim(solver: IKSolve
     assert_reaches(solver, "right", res.joints, pos, quat)
     with pytest.raises(ValueError):
         solver.fk("left", {"left_s0": 0.0})
+
+
+def test_a_pose_beyond_the_workspace_edge_stops_after_the_seeds_agree(solver: IKSolver, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The left claw at posA (0.656, -0.33) just above the table: every seed stalls 2-5 cm short,
+    so the solver gives up after 5 agreeing seeds instead of trying all 17; a reachable pose near it
+    is still solved (the early stop never fires before a seed succeeds)."""
+    from iropro_baxter.core.geometry import gripper_down_tilted
+
+    calls: list[float] = []
+    refine = solver._refine
+
+    def counted(*a):  # type: ignore[no-untyped-def]
+        out = refine(*a)
+        calls.append(out[2])
+        return out
+
+    monkeypatch.setattr(solver, "_refine", counted)
+    down = gripper_down_tilted(0.0, 0.0)
+    assert not solver.solve("left", (0.656, -0.33, -0.2), down).valid
+    assert len(calls) == 5 and min(calls) > 0.02, calls
+    calls.clear()
+    monkeypatch.setattr(solver, "_agree", 0)
+    assert not solver.solve("left", (0.656, -0.33, -0.2), down).valid
+    assert len(calls) > 15  # every stock seed without the early stop
+    monkeypatch.setattr(solver, "_agree", 5)
+    assert solver.solve("left", (0.656, -0.10, -0.2), down).valid
