@@ -16,7 +16,11 @@ naming the obstacle), raised before anything moves.
 
 from __future__ import annotations
 
+import dataclasses
+import json
+import os
 import threading
+import time
 from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
@@ -144,7 +148,9 @@ class MotionService:
             self._holding[arm] = bool(close and holding)
 
     # ----------------------------------------------------------------- the port
-    def _traj(self, arm: str, plan: Any, label: str) -> ArmTrajectory:
+    def _traj(self, arm: str, plan: Any, label: str, sc: Optional[PlanningScene] = None) -> ArmTrajectory:
+        if sc is not None and os.environ.get(MOTION_LOG):
+            _log_plan(os.environ[MOTION_LOG], arm, plan, label, sc)
         return ArmTrajectory(arm, tuple(rm.arm_joint_names(arm)), plan.trajectory, label)
 
     def transit(
@@ -176,7 +182,7 @@ class MotionService:
             return ArmTrajectory(
                 arm, tuple(rm.arm_joint_names(arm)), time_parameterize(joined, self.speed_ratio), label
             )
-        return self._traj(arm, plan, label)
+        return self._traj(arm, plan, label, sc)
 
     def _escape(
         self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene, near: Sequence[str]
@@ -215,7 +221,7 @@ class MotionService:
         plan = self.planner().plan_line(
             arm, qs, sc, allow=[n for n in allow if n in known], label=label, speed_ratio=self.speed_ratio
         )
-        return self._traj(arm, plan, label)
+        return self._traj(arm, plan, label, sc)
 
     def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
         return self.planner().fk(arm, self._vec(arm, joints))
@@ -266,6 +272,31 @@ class MotionService:
             return mp.words(c, sc)
         c = mp.check(arm, q, sc)
         return None if c is None or c.distance >= 0.0 else mp.words(c, sc)
+
+
+#: Environment variable: a file to append every planned motion to (one JSON line: the arm, the
+#: method, the joint waypoints, the scene's objects and what is attached), for diagnosing a
+#: motion that touched something in the simulator (`IROPRO_TRACE=1 iropro run` sets it).
+MOTION_LOG = "IROPRO_MOTION_LOG"
+
+
+def _log_plan(path: str, arm: str, plan: Any, label: str, sc: PlanningScene) -> None:
+    """Append one planned motion to ``path`` (diagnosis only: a failure to write is ignored)."""
+    try:
+        rec = {
+            "t": time.time(),
+            "arm": arm,
+            "label": label,
+            "method": plan.method,
+            "waypoints": [list(map(float, w)) for w in plan.waypoints],
+            "objects": {n: dataclasses.asdict(b) for n, b in sc.objects.items()},
+            "attached": {n: dataclasses.asdict(a) for n, a in sc.attached.items()},
+            "joints": {s: list(q) for s, q in sc.joints.items()},
+        }
+        with open(path, "a") as f:
+            f.write(json.dumps(rec, default=str) + "\n")
+    except (OSError, TypeError, ValueError):
+        pass
 
 
 class TrackedIO:

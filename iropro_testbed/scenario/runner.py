@@ -72,8 +72,9 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         log.flush()
         return p
 
-    if os.environ.get("IROPRO_TRACE"):  # diagnosis: object poses and endpoints at ~10 Hz (sim time)
+    if os.environ.get("IROPRO_TRACE"):  # diagnosis: object poses and endpoints at ~10 Hz (sim time), every motion plan
         _start_trace(library_path.parent / "trace.jsonl", io)
+        os.environ.setdefault("IROPRO_MOTION_LOG", str(library_path.parent / "motions.jsonl"))
     # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
     stack = compose.ros_stack(library_path, io=io, detect=detect_logged)
     try:
