@@ -176,17 +176,23 @@ class Clicks:
         self.log.append(what)
 
     def click(self, name: str) -> None:
-        click(self.page, name)
+        click(self.page, name, timeout=90_000)
         self._count(1, name)
 
     def tab(self, name: str) -> None:
-        tab(self.page, name)
+        self.page.get_by_role("tab", name=name).locator("visible=true").first.click(timeout=90_000)
         self._count(1, f"tab {name}")
 
-    def choose(self, label: str, option: str) -> None:
-        already = field(self.page, label).input_value() == option
-        choose(self.page, label, option)
-        self._count(0 if already else 2, f"{label}: {option}")
+    def choose(self, label: str, option: str, timeout: float = 90_000) -> None:
+        """As browser.choose, with a timeout for a page that software GL keeps busy under load."""
+        box = field(self.page, label)
+        if box.input_value() == option:
+            self._count(0, f"{label}: {option} (already)")
+            return
+        box.click(timeout=timeout)
+        self.page.get_by_role("option", name=option, exact=True).locator("visible=true").first.click(timeout=timeout)
+        self.page.wait_for_function("([el, v]) => el.value === v", arg=[box.element_handle(), option], timeout=timeout)
+        self._count(2, f"{label}: {option}")
 
 
 @pytest.fixture(scope="module")
