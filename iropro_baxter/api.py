@@ -19,18 +19,22 @@ interchangeable, so the teaching code path is the same in tests, in the simulato
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from typing import Callable, Mapping, Optional
 
 from .core.actions.inference import infer_action
 from .core.actions.program import PoseKeyframe, ProgramError, TaughtAction
-from .core.errors import IroproInputError
+from .core.errors import IroproError, IroproInputError
+from .core.library.recordings import new_recording_path
 from .core.library.store import Library, LibraryError
 from .core.names import NameError_, check_name
-from .core.ports import RobotIO, WorldSource
+from .core.ports import DemoRecorder, DemoRecording, RobotIO, WorldSource
 from .core.world import Perceived, WorldError
 from .execution.program_executor import ExecutionError, ProgramExecutor
 from .teaching.recorder import Recorder
+
+log = logging.getLogger(__name__)
 
 
 class TeachingError(IroproInputError, RuntimeError):
@@ -39,12 +43,14 @@ class TeachingError(IroproInputError, RuntimeError):
 
 @dataclass
 class Demonstration:
-    """A demonstration in progress: its target domain and name, O1, and the recorder."""
+    """A demonstration in progress: its target domain and name, O1, the keyframe recorder and
+    the recording of the robot side (a rosbag on ROS; None without a :class:`DemoRecorder`)."""
 
     domain: str
     name: str
     before: Perceived
     recorder: Recorder
+    recording: Optional[DemoRecording] = None
 
 
 class Teacher:
@@ -53,13 +59,22 @@ class Teacher:
     ``executor`` runs the taught programs; pass the one the plan executor uses too (as
     :func:`iropro_baxter.compose.build_stack` does), so that one STOP halts whichever runs. Without
     it the Teacher runs programs with a :class:`ProgramExecutor` of its own over ``robot_io``.
+
+    ``bags``: records every demonstration (a rosbag beside the library, attached to the action:
+    ``library.recordings(domain, name)``); :func:`iropro_baxter.compose.ros_stack` gives one.
     """
 
     def __init__(
-        self, library: Library, robot_io: RobotIO, world_source: WorldSource, executor: Optional[ProgramExecutor] = None
+        self,
+        library: Library,
+        robot_io: RobotIO,
+        world_source: WorldSource,
+        executor: Optional[ProgramExecutor] = None,
+        bags: Optional[DemoRecorder] = None,
     ) -> None:
         self.library, self.io, self.world = library, robot_io, world_source
         self.executor = executor or ProgramExecutor(robot_io)
+        self.bags = bags
         self.demo: Optional[Demonstration] = None
 
     # ------------------------------------------------------------ demonstration
@@ -79,7 +94,17 @@ class Teacher:
         before = self.world.detect()
         if not any(lm.type != "position" for lm in before.landmarks.values()):  # positions are always there
             raise TeachingError("No objects detected: put the objects on the table and detect again")
-        self.demo = Demonstration(domain, name, before, Recorder(self.io, arm, before.landmarks))
+        recording = None
+        if self.bags is not None:
+            path = new_recording_path(self.library.path, domain, name)
+            try:
+                recording = self.bags.start(str(path), arm, before)
+            except (OSError, IroproError) as e:
+                raise TeachingError(
+                    f"the demonstration cannot be recorded to {path}: {e}; free disk space or make "
+                    f"{path.parent} writable, then start again"
+                ) from None
+        self.demo = Demonstration(domain, name, before, Recorder(self.io, arm, before.landmarks), recording)
         return before
 
     def _recorder(self) -> Recorder:
@@ -114,7 +139,13 @@ class Teacher:
             raise TeachingError(str(e)) from None
 
     def cancel(self) -> None:
-        self.demo = None
+        """End the demonstration without saving anything (its recording is deleted)."""
+        demo, self.demo = self.demo, None
+        if demo is not None and demo.recording is not None:
+            try:
+                demo.recording.discard()
+            except (OSError, IroproError) as e:  # a cancel must always work
+                log.warning("could not delete the cancelled demonstration's recording: %s", e)
 
     def finish(self, after: Optional[Perceived] = None) -> TaughtAction:
         """Detect the world after (O2), infer the schema, store the action; the demo ends only on success.
@@ -144,7 +175,19 @@ class Teacher:
             )
             raise TeachingError(f"the action was not saved: {e}{hint}") from None
         self.demo = None
+        if demo.recording is not None:
+            self._attach_recording(demo, after)
         return action
+
+    def _attach_recording(self, demo: Demonstration, after: Perceived) -> None:
+        """Close the demonstration's bag with O2 and attach it to the saved action. The action is
+        saved already: a recording that fails here is logged, never a lost demonstration."""
+        assert demo.recording is not None
+        try:
+            path = demo.recording.finish(after)
+            self.library.add_recording(demo.domain, demo.name, path)
+        except (OSError, IroproError) as e:
+            log.warning("the action %s was saved, but its recording was not: %s", demo.name, e)
 
     # ----------------------------------------------------------------- execution
     def execute_action(

@@ -45,7 +45,7 @@ from .core.domain import Domain
 from .core.library.store import Library
 from .core.planning.reach import APPROACH, ReachChecker
 from .core.planning.reach_task import ReachAwarePlanner, RememberingWorld, programs_of
-from .core.ports import Detect, MotionPort, RobotIO, TaskPlanner, WorldSource
+from .core.ports import DemoRecorder, Detect, MotionPort, RobotIO, TaskPlanner, WorldSource
 from .core.world import Landmark, Perceived
 from .execution.plan_executor import Decision, Failure, PlanExecutor, action_programs
 from .execution.program_executor import ProgramExecutor
@@ -226,10 +226,12 @@ def build_stack(
     planner: Optional[TaskPlanner] = None,
     reach: bool = True,
     motion: Optional[MotionPort] = None,
+    bags: Optional[DemoRecorder] = None,
 ) -> Stack:
     """Compose given parts: one program executor shared by the Teacher and plan execution, its
     motions planned through ``motion`` (its scene: the world's latest detection); a new planner
-    unless one is given, reach-aware (at the world's latest detection) unless ``reach`` is False."""
+    unless one is given, reach-aware (at the world's latest detection) unless ``reach`` is False;
+    every demonstration recorded by ``bags`` when given."""
     programs = program_executor(io, motion)
     if reach or motion is not None:
         remembering = world if isinstance(world, RememberingWorld) else RememberingWorld(world)
@@ -251,7 +253,7 @@ def build_stack(
         world,
         planner if planner is not None else task_planner(),
         programs,
-        Teacher(library, io, world, programs),
+        Teacher(library, io, world, programs, bags),
         motion,
     )
 
@@ -267,19 +269,27 @@ def ros_stack(
     planner: Optional[TaskPlanner] = None,
     reach: bool = True,
     motion: bool = True,
+    record: bool = True,
 ) -> Stack:
     """The product on ROS: :class:`~iropro_baxter.robot.io.RosRobotIO` (enabled), collision-checked
     motion (:func:`motion_service`; ``motion=False``: unchecked, for tests of the old paths only),
     perception behind a clear-view move (or the injected ``world``; ``detect`` replaces only the
     perception call), a planner. ``library`` is a path or a library object (e.g. the GUI's
-    per-thread proxy). Needs ``rospy.init_node`` first."""
+    per-thread proxy). Every demonstration is recorded to a rosbag beside the library
+    (:class:`~iropro_baxter.robot.demo_bag.BagRecorder`; ``record=False``: not). Needs
+    ``rospy.init_node`` first."""
     lib = open_library(library) if isinstance(library, (str, Path)) else library
     io = io if io is not None else ros_robot_io(enable)
     port: Optional[MotionPort] = None
     if motion:
         io, port = motion_service(io)
     world = world if world is not None else perception_world(io, detect, detect_timeout, port)
-    return build_stack(lib, io, world, planner, reach, port)
+    bags: Optional[DemoRecorder] = None
+    if record:
+        from .robot.demo_bag import BagRecorder
+
+        bags = BagRecorder()
+    return build_stack(lib, io, world, planner, reach, port, bags)
 
 
 __all__ = [

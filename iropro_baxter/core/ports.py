@@ -141,6 +141,33 @@ class WorldSource(Protocol):
     def detect(self) -> Perceived: ...
 
 
+class DemoRecording(Protocol):
+    """One demonstration being recorded (what :meth:`DemoRecorder.start` returns)."""
+
+    def finish(self, after: Perceived) -> str:
+        """Add the detection after the demonstration (O2), close the recording; returns its path."""
+        ...
+
+    def discard(self) -> None:
+        """Stop and delete the recording (a cancelled demonstration)."""
+        ...
+
+
+class DemoRecorder(Protocol):
+    """Records the robot side of every demonstration (README "Recording every demonstration").
+
+    Why a port: a researcher reproducing a study needs what the robot did while it was shown an
+    action, not only the keyframes kept; on ROS that is a rosbag of the joint, endpoint and gripper
+    states and the two detections (:class:`iropro_baxter.robot.demo_bag.BagRecorder`), while the
+    Teacher and the unit tests' fakes stay free of rospy.
+    """
+
+    def start(self, path: str, arm: str, before: Perceived) -> DemoRecording:
+        """Start recording to the file ``path`` (its folder is created), beginning with O1; raises
+        :class:`~iropro_baxter.core.errors.IroproRobotError` (in words) when it cannot."""
+        ...
+
+
 #: A world source as a plain callable (what :class:`~iropro_baxter.execution.plan_executor.PlanExecutor` takes).
 Detect = Callable[[], Perceived]
 
@@ -225,6 +252,8 @@ __all__ = [
     "Settling",
     "GripperKind",
     "WorldSource",
+    "DemoRecorder",
+    "DemoRecording",
     "Detect",
     "TaskPlanner",
     "Joints",

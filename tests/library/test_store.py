@@ -133,21 +133,22 @@ def test_migration_hook_runs_once_atomically(tmp_path: Path, monkeypatch: pytest
     db = tmp_path / "old.db"
     with Library(db) as l:
         l.create_domain("house")
-    monkeypatch.setattr(store, "SCHEMA_VERSION", 2)
+    v = store.SCHEMA_VERSION
+    monkeypatch.setattr(store, "SCHEMA_VERSION", v + 1)
 
     def broken(conn):  # type: ignore[no-untyped-def]
         conn.execute("ALTER TABLE domains ADD COLUMN note TEXT")
         raise RuntimeError("migration bug")
 
-    monkeypatch.setattr(store, "MIGRATIONS", {1: broken})
+    monkeypatch.setattr(store, "MIGRATIONS", {v: broken})
     with pytest.raises(RuntimeError, match="migration bug"):
         Library(db)
-    monkeypatch.setattr(store, "MIGRATIONS", {1: lambda conn: conn.execute("ALTER TABLE domains ADD COLUMN note TEXT")})
+    monkeypatch.setattr(store, "MIGRATIONS", {v: lambda conn: conn.execute("ALTER TABLE domains ADD COLUMN note TEXT")})
     with Library(db) as l:
-        assert l.schema_version() == 2 and l.domains() == ["house"]
+        assert l.schema_version() == v + 1 and l.domains() == ["house"]
     monkeypatch.setattr(store, "MIGRATIONS", {})
-    monkeypatch.setattr(store, "SCHEMA_VERSION", 3)
-    with pytest.raises(LibraryError, match="no migration from library schema 2 to 3"):
+    monkeypatch.setattr(store, "SCHEMA_VERSION", v + 2)
+    with pytest.raises(LibraryError, match=f"no migration from library schema {v + 1} to {v + 2}"):
         Library(db)
 
 

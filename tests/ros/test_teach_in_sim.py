@@ -10,6 +10,9 @@ base1 posM → posB and the replay moves it back posB → posM.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -66,13 +69,74 @@ def _demonstrate_move(
     teleop_to(io, arm, (dx, dy, place + 0.10), q, linear_steps=3)
 
 
+def _check_the_bag_and_replay_it(lib: Library, io: RosRobotIO) -> None:
+    """The demonstration's rosbag (README "Recording every demonstration"): attached to the action,
+    every robot-side topic and both detections in it (``rosbag info``), and ``iropro replay``
+    publishes its joint states under /replay while the robot stays where it is."""
+    import rospy
+    import yaml
+    from sensor_msgs.msg import JointState
+
+    (bag,) = lib.recordings("house", "move-base")
+    assert bag.parent == tmp_lib_bags(lib) and bag.is_file()
+    info = yaml.safe_load(
+        subprocess.run(["rosbag", "info", "--yaml", str(bag)], capture_output=True, text=True, check=True).stdout
+    )
+    counts = {t["topic"]: t["messages"] for t in info["topics"]}
+    for topic in (
+        "/robot/joint_states",
+        "/robot/limb/right/endpoint_state",
+        "/robot/limb/left/endpoint_state",
+        "/robot/end_effector/right_gripper/state",
+        "/iropro/demonstration/before",
+        "/iropro/demonstration/after",
+    ):
+        assert counts.get(topic, 0) > 0, f"{topic} not recorded: {counts}"
+    assert counts["/iropro/demonstration/before"] == counts["/iropro/demonstration/after"] == 1
+    assert counts["/robot/joint_states"] > 10 * info["duration"]  # recorded all along, not sampled
+
+    got: list[float] = []
+    sub = rospy.Subscriber("/replay/robot/joint_states", JointState, lambda m: got.append(time.monotonic()))
+    still = io.joint_angles("right")
+    rate = max(20.0, info["duration"] / 2.0)  # the whole demonstration in about 2 s
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "iropro_testbed.cli",
+            "replay",
+            "move-base",
+            "--library",
+            str(lib.path),
+            "--rate",
+            str(rate),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    sub.unregister()
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert f"/replay/robot/joint_states: {counts['/robot/joint_states']} messages" in out.stdout, out.stdout
+    assert len(got) > 0.5 * counts["/robot/joint_states"], (len(got), out.stdout)
+    moved = max(abs(still[j] - v) for j, v in io.joint_angles("right").items())
+    assert moved < 0.01, f"the replay moved the robot ({moved:.3f} rad)"
+
+
+def tmp_lib_bags(lib: Library) -> Path:
+    return lib.path.with_name(lib.path.stem + ".bags")
+
+
 def test_teach_move_base_with_suction_and_replay_elsewhere(fresh_sim, tmp_path: Path) -> None:
+    from iropro_baxter.robot.demo_bag import BagRecorder
+
     lib = Library(tmp_path / "library.db")
     lib.create_domain("house")
     io = RosRobotIO()
-    t = Teacher(lib, io, GroundTruthWorld())
+    t = Teacher(lib, io, GroundTruthWorld(), bags=BagRecorder())
     _demonstrate_move(t, io, "base1", "posB")
     action = t.finish()
+    _check_the_bag_and_replay_it(lib, io)
 
     s = action.schema
     assert [(p.name, p.type) for p in s.parameters] == [("obj", "base"), ("from", "position"), ("to", "position")]

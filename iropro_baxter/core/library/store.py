@@ -29,14 +29,16 @@ from ..domain import Domain, Problem
 from ..errors import IroproInputError
 from ..names import NameError_, check_name
 from ..world import DEFAULT_PREDICATES, TypeHierarchy, WorldError
+from . import recordings as R
 from . import serialize as S
 from .sqlite_errors import describe, is_busy, translated
 
-SCHEMA_VERSION = 1
+#: 2: the ``recordings`` table (a demonstration's rosbag per action, :mod:`.recordings`).
+SCHEMA_VERSION = 2
 #: version v → function upgrading a connection from v to v + 1 (run inside one transaction).
-MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {}
+MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {1: R.migrate_1_to_2}
 
-_TABLES = """
+_TABLES = f"""
 CREATE TABLE schema_version (version INTEGER NOT NULL);
 CREATE TABLE domains (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE COLLATE NOCASE,
                       types TEXT NOT NULL, predicates TEXT NOT NULL, updated REAL NOT NULL);
@@ -51,6 +53,7 @@ CREATE TABLE problems (id INTEGER PRIMARY KEY,
 CREATE TABLE plans (id INTEGER PRIMARY KEY,
                     problem_id INTEGER NOT NULL REFERENCES problems(id) ON DELETE CASCADE,
                     steps TEXT NOT NULL, created REAL NOT NULL);
+{R.RECORDINGS_TABLE};
 """
 
 
@@ -333,6 +336,39 @@ class Library:
             cur = db.execute("DELETE FROM actions WHERE domain_id = ? AND name = ?", (self._domain_id(domain), name))
             if cur.rowcount == 0:
                 raise LibraryError(f"domain {domain!r} has no action {name!r}")
+
+    # ------------------------------------------------------- recordings (rosbags)
+    @property
+    def recordings_dir(self) -> Path:
+        """Where the demonstrations' bags of this library go (``<stem>.bags/`` beside the file)."""
+        return R.recordings_dir(self.path)
+
+    @translated
+    def add_recording(self, domain: str, action: str, path: str | Path) -> None:
+        """Attach the recording at ``path`` (a demonstration's bag) to an action; it stays attached
+        through renames and edits (README "Recording every demonstration")."""
+        with self.transaction() as db:
+            row = db.execute(
+                "SELECT id FROM actions WHERE domain_id = ? AND name = ?", (self._domain_id(domain), action)
+            ).fetchone()
+            if row is None:
+                raise LibraryError(f"domain {domain!r} has no action {action!r}; record a demonstration first")
+            db.execute(
+                "INSERT INTO recordings (action_id, path, created) VALUES (?, ?, ?)",
+                (row[0], R.stored_path(self.path, Path(path)), time.time()),
+            )
+
+    @translated
+    def recordings(self, domain: str, action: str) -> list[Path]:
+        """The action's recordings as absolute paths, oldest first (none for an action taught before
+        recordings existed, or copied)."""
+        self.action(domain, action)  # a clear error for a wrong name
+        rows = self._db.execute(
+            "SELECT r.path FROM recordings r JOIN actions a ON a.id = r.action_id"
+            " WHERE a.domain_id = ? AND a.name = ? ORDER BY r.id",
+            (self._domain_id(domain), action),
+        )
+        return [R.resolved_path(self.path, r[0]) for r in rows]
 
     # ----------------------------------------------------------- problems, plans
     @translated
