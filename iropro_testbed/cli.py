@@ -2,6 +2,8 @@
 
     iropro run SCENARIO.yaml [...] [--repeat N] [--seed S] [--json] [--realtime]
     iropro check SCENARIO.yaml [...]        validate scenario files only
+    iropro replay ACTION [--library L] [--domain D] [--ns /replay] [--rate R] [--print]
+                                            play an action's demonstration bag back under a namespace
 
 Exit status of ``run``: 0 iff every expectation of every run held. A scenario that cannot be
 loaded, or a bad option, is one line on stderr naming the file, the field and the fix, and exit
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 from pathlib import Path
@@ -79,6 +82,70 @@ def _refuse(message: str) -> int:
     return 2
 
 
+def default_library() -> Path:
+    """The GUI's and ``iropro.launch``'s library: ``$ROS_HOME/iropro/library.db``, else ``~/.ros/...``."""
+    return Path(os.environ.get("ROS_HOME") or Path.home() / ".ros") / "iropro" / "library.db"
+
+
+def replay_command(bag: Path, ns: str) -> str:
+    """The equivalent ``rosbag play`` command (each recorded topic remapped under ``ns``)."""
+    from iropro_baxter.robot.demo_bag import bag_info
+
+    prefix = "/" + ns.strip("/")
+    return " ".join(["rosbag play", str(bag)] + [f"{t}:={prefix}{t}" for t in sorted(bag_info(bag))])
+
+
+def _replay(args: argparse.Namespace) -> int:
+    """``iropro replay``: find the action's recording in the library, then play it (or print it)."""
+    from iropro_baxter.core.errors import IroproError
+    from iropro_baxter.core.library import Library
+
+    path = args.library or default_library()
+    if not path.is_file():
+        return _refuse(f"--library: no library at {path}; give the file the GUI or iropro run used")
+    try:
+        with Library(path) as lib:
+            domains = [args.domain] if args.domain else lib.domains()
+            found = [d for d in domains if args.action.lower() in (a.name.lower() for a in lib.actions(d))]
+            if not found:
+                return _refuse(f"no action {args.action!r} in {path} (domains {domains}); see `iropro replay --help`")
+            if len(found) > 1:
+                return _refuse(f"{args.action!r} is in the domains {found}; choose one with --domain")
+            bags = lib.recordings(found[0], args.action)
+    except IroproError as e:
+        return _refuse(str(e))
+    if not bags:
+        return _refuse(
+            f"{found[0]}/{args.action} has no recording (taught before recordings existed, or a copy); "
+            "demonstrate it again to record one"
+        )
+    if not -len(bags) <= args.recording < len(bags):
+        return _refuse(f"--recording {args.recording}: {found[0]}/{args.action} has {len(bags)} (0 to {len(bags) - 1})")
+    bag = bags[args.recording]
+    if not bag.is_file():
+        return _refuse(f"the recording {bag} is missing; was the library moved without its .bags folder?")
+    if args.print:
+        print(bag)
+        print(replay_command(bag, args.ns))
+        return 0
+    if not args.ns.strip("/"):
+        print("iropro: --ns /: publishing on the robot's own topic names", file=sys.stderr)
+    import rospy
+
+    from iropro_baxter.robot.demo_bag import replay
+
+    rospy.init_node("iropro_replay", anonymous=True)
+    try:
+        sent = replay(bag, ns=args.ns, rate=args.rate)
+    except IroproError as e:
+        return _refuse(str(e))
+    prefix = "/" + args.ns.strip("/") if args.ns.strip("/") else ""
+    print(f"replayed {bag}:")
+    for topic, n in sorted(sent.items()):
+        print(f"  {prefix}{topic}: {n} messages")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="iropro", description="iropro-baxter command line")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -90,7 +157,19 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--realtime", action="store_true", help="wall-clock simulation (watch it in the GUI)")
     chk = sub.add_parser("check", help="validate scenario files")
     chk.add_argument("scenarios", nargs="+", type=Path)
+    rp = sub.add_parser("replay", help="play the rosbag of an action's demonstration back under a namespace")
+    rp.add_argument("action", help="the taught action's name")
+    rp.add_argument("--library", type=Path, default=None, help="library file (default $ROS_HOME/iropro/library.db)")
+    rp.add_argument("--domain", default=None, help="the action's domain (needed when two domains have the name)")
+    rp.add_argument("--ns", default="/replay", help="namespace of the replayed topics (default /replay)")
+    rp.add_argument("--rate", type=float, default=1.0, help="speed factor (2: twice as fast)")
+    rp.add_argument("--recording", type=int, default=-1, help="which recording, 0 = the first (default: the last)")
+    rp.add_argument("--print", action="store_true", help="only print the bag's path and a rosbag play command")
     args = ap.parse_args(argv)
+    if args.cmd == "replay":
+        if not args.rate > 0:
+            return _refuse(f"--rate must be more than 0, got {args.rate}")
+        return _replay(args)
 
     from iropro_testbed.scenario.format import MAX_SEED, ScenarioError, load_scenario
 

@@ -16,6 +16,7 @@ the ground truth before the end; the product under test sees perception alone.
 from __future__ import annotations
 
 import math
+import re
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -60,6 +61,7 @@ class SessionResult:
     plan_lengths: list[int] = field(default_factory=list)
     plans: list[list[str]] = field(default_factory=list)
     actions: list[str] = field(default_factory=list)  # taught schemas as PDDL, for the report
+    pddl: list[dict[str, str]] = field(default_factory=list)  # per solve: the PDDL sent to the planner
     planning_s: list[float] = field(default_factory=list)
     execution_sim_s: float = 0.0
     execution_wall_s: float = 0.0
@@ -81,12 +83,29 @@ class SessionResult:
             "plan_lengths": self.plan_lengths,
             "plans": self.plans,
             "actions": self.actions,
+            "pddl": self.pddl,
             "planning_s": self.planning_s,
             "execution_sim_s": self.execution_sim_s,
             "execution_wall_s": self.execution_wall_s,
             "disturbed": self.disturbed,
             "watched": self.watched,
         }
+
+
+def in_scene_names(text: str, scene_of: dict[str, str]) -> str:
+    """``text`` with perception's names (``obj1`` ...) replaced by the scene's (``base1`` ...),
+    whole words only (``obj1`` is not part of ``obj10``): what a scenario's author wrote."""
+    if not scene_of:
+        return text
+    pattern = re.compile(
+        r"(?<![\w?-])(" + "|".join(map(re.escape, sorted(scene_of, key=len, reverse=True))) + r")(?![\w-])"
+    )
+    return pattern.sub(lambda m: scene_of[m.group(1)], text)
+
+
+def one_line(text: str) -> str:
+    """A multi-line text (a diagnosis, an execution report) as one table cell: lines joined by ' | '."""
+    return " | ".join(l.strip() for l in text.splitlines() if l.strip())
 
 
 def literal(spec: LiteralSpec, variables: bool = False) -> Literal:
@@ -111,6 +130,7 @@ class Session:
         self.watch = DisturbanceWatch(truth_raw, float(table_z))  # "nothing else is disturbed"
         self._demo_obj: set[str] = set()  # inference's obj of the current demonstration (scene name)
         self._demo_grasped: set[str] = set()  # what its closes held (ground truth), if inference names no obj
+        self._taught: dict[str, tuple[Check, str]] = {}  # action → its "taught" check, signature as taught
 
     def translate(self, perceived: Perceived) -> dict[str, str]:
         """Scene object name → perceived name (nearest perceived box within 4 cm of the object)."""
@@ -147,6 +167,7 @@ class Session:
         except Exception as e:  # the scenario fails with the reason; the table shows it
             self.result.error = f"{type(e).__name__}: {e}"
         self._check_disturbed()
+        self._after_edits()
         e = self.s.expect
         if e.demonstrations is not None:
             self.check(
@@ -157,6 +178,19 @@ class Session:
         if e.edits is not None:
             self.check("edits", self.s.edits == e.edits, f"{self.s.edits} (expected {e.edits})")
         return self.result
+
+    def _after_edits(self) -> None:
+        """The ``taught NAME`` checks show each action's types as they are at the end (after the
+        scenario's edits and type changes), and the result carries the domain's PDDL."""
+        try:
+            now = {a.name: a.schema.signature() for a in self.lib.actions(DOMAIN)}
+            if now:
+                self.result.actions = [self.lib.export_pddl(DOMAIN)]
+        except Exception:  # the library is unusable: the run has failed already, keep its reason
+            return
+        for name, (check, taught) in self._taught.items():
+            if name in now:
+                check.detail = now[name] + ("" if now[name] == taught else f" (as demonstrated: {taught})")
 
     # ------------------------------------------------------- nothing else is disturbed
     def _check_disturbed(self) -> None:
@@ -307,6 +341,7 @@ class Session:
             self.teacher.cancel()
             raise
         self.check(f"taught {op.name}", True, action.schema.signature())
+        self._taught[action.name] = (self.result.checks[-1], action.schema.signature())
 
     def _press_and_retry(self, arm: str, reference: str) -> bool:
         """A suction cup that did not seal: like a person, press it a few millimetres onto the
@@ -352,6 +387,20 @@ class Session:
         self.lib.save_action(DOMAIN, edits.copy_action(src, existing, op.new_name))
 
     # ------------------------------------------------------------------ problems
+    def _record_pddl(self, solve: str, result: Any, domain: Any, problem: Problem) -> None:
+        """``--json``'s ``pddl``: the domain and problem text the planner was given (perception's
+        object names, reach facts included), else as the writer makes them from the library."""
+        task = getattr(result, "task", None)
+        if task is None:
+            from iropro_baxter.core.pddl.writer import to_pddl
+
+            try:
+                task = to_pddl(domain, problem)
+            except Exception as e:  # a task that cannot be written: say so in the field
+                self.result.pddl.append({"solve": solve, "domain": "", "problem": "", "error": str(e)})
+                return
+        self.result.pddl.append({"solve": solve, "domain": task.domain_text, "problem": task.problem_text})
+
     def _SolveProblem(self, op: SolveProblem) -> None:
         perceived = self.detect()
         names = self.translate(perceived)
@@ -364,10 +413,14 @@ class Session:
         self.result.planning_s.append(time.monotonic() - t0)
         outcome = getattr(result.outcome, "value", str(result.outcome))
         has_plan = outcome in ("plan", "goal_already_true")
+        scene_of = {p: s for s, p in names.items()}
+        self._record_pddl(op.name, result, domain, problem)
+        diagnosis = getattr(result, "diagnosis", None)
+        why = f" | {one_line(diagnosis.english())}" if not has_plan and diagnosis is not None else ""
         self.check(
             f"{op.name}: plan {'found' if op.expect_plan else 'not found'}",
             has_plan == op.expect_plan,
-            f"{outcome}: {result.message}" + (f" | {result.diagnosis}" if not has_plan and result.diagnosis else ""),
+            in_scene_names(f"{outcome}: {result.message}{why}", scene_of),
         )
         if not has_plan:
             return
@@ -393,10 +446,10 @@ class Session:
         report = ex.execute(problem, result.steps)
         self.result.execution_sim_s += self.now() - s0
         self.result.execution_wall_s += time.monotonic() - w0
-        self.check(f"{op.name}: executed", report.success, report.english().replace("\n", " | "))
+        self.check(f"{op.name}: executed", report.success, in_scene_names(one_line(report.english()), scene_of))
         final = self.detect()
         if self.s.expect.goal_perceived:
-            unmet = [str(g) for g in goals if not final.state.holds(g)]
+            unmet = [in_scene_names(str(g), scene_of) for g in goals if not final.state.holds(g)]
             self.check(f"{op.name}: goal perceived", not unmet, "unmet: " + ", ".join(unmet) if unmet else "")
         if self.s.expect.goal_ground_truth:
             truth_state: State = self.truth().state
