@@ -15,9 +15,11 @@ both streamed; POSITION has no command timeout (the arm holds the last set-point
 is harmless), keeps the robot's own collision avoidance as a safety net, and limits each joint
 to the speed ratio, which the trajectory already respects (it is planned at this IO's ratio), so
 the limiter only smooths a set-point that arrives late. The trajectory's clock is ROS time (the
-simulator's under sim time), but it never advances more than :data:`MAX_ADVANCE` per tick: when
-the robot's clock runs ahead of this loop (a loaded machine, a fast simulation) the arm follows
-the same path more slowly instead of jumping. The stream ends with POSITION commands of the last
+simulator's under sim time), but it never advances more than the clock did since the last tick,
+nor more than :data:`MAX_ADVANCE` per tick: when the robot's clock runs ahead of this loop (a
+loaded machine, a fast simulation) or the loop stalls, the arm follows the same path later or
+more slowly, never faster than planned (which would make the speed-limited joints lag unevenly
+and leave the checked path). The stream ends with POSITION commands of the last
 point until the arm is within the threshold (as ``move_joints``).
 """
 
@@ -38,7 +40,8 @@ from .robot import Robot
 
 #: Hz of the set-point stream (the SDK's trajectory action server also streams at 100 Hz).
 STREAM_RATE = 100.0
-#: s of trajectory time one tick may advance at most (two ticks: a late tick is caught up slowly).
+#: s of trajectory time one tick may advance at most (two ticks: a tick late by one period is
+#: made up; a longer stall is not: the motion resumes where it was).
 MAX_ADVANCE = 2.0 / STREAM_RATE
 #: A trajectory faster than the velocity limits x the speed ratio by more than this is refused.
 SPEED_SLACK = 1.05
@@ -154,7 +157,7 @@ def stream_trajectory(
         raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
     traj, names = motion.trajectory, list(motion.names)
     t0, wall0 = rospy.get_time(), time.monotonic()
-    ros_last, elapsed, t = t0, 0.0, 0.0
+    ros_last, t = t0, 0.0
     wall_budget = 20.0 * traj.duration + timeout  # a clock this slow is a robot in trouble
     period = 1.0 / STREAM_RATE
     while True:
@@ -162,10 +165,12 @@ def stream_trajectory(
             raise MotionHalted(f"the {limb.side} arm was halted during its move; it holds its position")
         limb.heartbeat.check()
         now = rospy.get_time()
-        if now > ros_last:  # a clock that jumps back (simulator restarted) costs nothing
-            elapsed += now - ros_last
+        # never faster than planned, never catching up: after a stall (this loop starved of CPU
+        # while the robot's clock ran on) the arm resumes from the set-point it holds, on the
+        # path; a catch-up at twice the planned speed made the speed-limited joints lag unevenly
+        # and cut the path's corner (a tilted claw swept a tower it was planned to clear by 4 cm)
+        t += min(max(0.0, now - ros_last), MAX_ADVANCE)  # a clock that jumps back costs nothing
         ros_last = now
-        t = min(elapsed, t + MAX_ADVANCE)
         limb.set_joint_positions(dict(zip(names, traj.at(t).positions)))
         if limb.halted:  # halt() raced with this set-point: hold where the arm is, as halt does
             limb.set_joint_positions(limb.joint_angles(), raw=True)

@@ -1,6 +1,7 @@
 """RosRobotIO's trajectory stream (robot/io.py ``stream_trajectory``) against a fake limb and a fake
 ROS clock: POSITION set-points along the trajectory, never more than two ticks of it per tick when
-the robot's clock runs ahead, a halt stops it at the next tick, arrival waited for at the end."""
+the robot's clock runs ahead, never faster than the clock after a stall, a halt stops it at the
+next tick, arrival waited for at the end."""
 
 from __future__ import annotations
 
@@ -95,3 +96,38 @@ def test_a_trajectory_too_fast_for_the_speed_ratio_or_of_the_other_arm_is_refuse
     with pytest.raises(ValueError, match="not the left arm's"):
         rio.stream_trajectory(limb, right, 0.3, timeout=5.0)  # type: ignore[arg-type]
     assert limb.sent == []
+
+
+def test_after_a_stall_the_stream_resumes_where_it_was_never_faster_than_planned(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """The loop starves for 1 s of robot time (a loaded machine) while the robot's clock runs at
+    one tick per tick: the trajectory time of consecutive set-points then never advances more
+    than the clock did (a catch-up at twice the planned speed let the speed-limited joints lag
+    unevenly and cut the checked path's corner into a tower)."""
+    now = [100.0]
+    calls = [0]
+
+    def get_time() -> float:
+        calls[0] += 1
+        now[0] += 1.0 if calls[0] == 20 else rio.MAX_ADVANCE / 2  # one 1 s stall, else 10 ms per tick
+        return now[0]
+
+    monkeypatch.setattr(rio.rospy, "get_time", get_time)
+    monkeypatch.setattr(rio.rospy, "is_shutdown", lambda: False)
+    monkeypatch.setattr(rio.time, "sleep", lambda s: None)
+    limb, m = FakeLimb(), _motion()
+    rio.stream_trajectory(limb, m, 0.6, timeout=5.0)  # type: ignore[arg-type]
+    pts = np.array([[p[n] for n in NAMES] for p, _ in limb.sent])
+    times = [m.trajectory.at(k * rio.MAX_ADVANCE / 2).positions for k in range(1, 16)]
+    assert np.allclose(pts[:15], times, atol=1e-9)  # before the stall: one clock tick of trajectory per tick
+    steps = np.abs(np.diff(pts, axis=0)).max(axis=1)
+    tick = rio.MAX_ADVANCE / 2  # the robot's clock per tick, outside the stall
+    grid = np.arange(0, m.duration + tick, tick / 4)
+    per_tick = np.abs(
+        np.array([m.trajectory.at(t + tick).positions for t in grid]) - [m.trajectory.at(t).positions for t in grid]
+    ).max()
+    # the robot's clock runs 10 ms per tick: no set-point moves a joint further than the plan
+    # does in 10 ms (the old catch-up moved it 20 ms of plan per tick for 50 ticks), except at
+    # the one tick after the stall (at most MAX_ADVANCE of plan)
+    assert sorted(steps)[-2] <= per_tick + 1e-6, sorted(steps)[-3:]
+    assert len(pts) >= m.duration / rio.MAX_ADVANCE  # the stall delayed the motion, nothing skipped
+    assert limb.arrived == [m.final()]
