@@ -108,7 +108,12 @@ def two_hogs() -> Iterator[list[subprocess.Popen[bytes]]]:
             p.wait(10)
 
 
-CASES = [("hanoi8", "auto", hanoi(8)), ("towers8", "auto", towers(8)), ("towers9", "ff", towers(9))]
+CASES = [
+    ("hanoi8", "auto", hanoi(8)),
+    ("towers6", "auto", towers(6)),
+    ("towers8", "auto", towers(8)),
+    ("towers9", "ff", towers(9)),
+]
 
 
 def test_same_plan_twice_beside_two_busy_processes(two_hogs: list[subprocess.Popen[bytes]]) -> None:
@@ -127,5 +132,6 @@ def test_same_plan_twice_beside_two_busy_processes(two_hogs: list[subprocess.Pop
     assert all(p.poll() is None for p in two_hogs)  # the load was there the whole time
     assert runs[0] == runs[1]
     assert len(runs[0]["hanoi8"][0]) == 255  # the race's optimal side won (blind A*)
+    assert len(runs[0]["towers6"][0]) == 9 and runs[0]["towers6"][1] == "astar(lmcut())"  # after blind's share
     assert runs[0]["towers8"][1] == FF_SEARCH  # the race's FF side won (optimal needed more work)
     assert runs[0]["towers9"][1] == FF_FALLBACK  # 1188 operators: no EHC

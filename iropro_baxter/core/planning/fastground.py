@@ -69,23 +69,33 @@ def _schema(action: Any, pddl: Any) -> _Schema | None:
 
 
 def _bindings(
-    s: _Schema, facts: dict[str, list[tuple[str, ...]]], objs: dict[str, set[str]]
+    s: _Schema,
+    facts: dict[str, list[tuple[str, ...]]],
+    objs: dict[str, set[str]],
+    delta: dict[str, list[tuple[str, ...]]] | None = None,
 ) -> Iterator[dict[str, str]]:
     """Every binding of ``s``'s parameters whose positive preconditions are in ``facts`` (a join,
-    most-bound atom first) and whose inequalities hold."""
+    most-bound atom first) and whose inequalities hold; with ``delta`` (the facts new since the
+    last round) only those using at least one of them (semi-naive evaluation: a fixpoint round
+    does not redo the joins of the previous one; repeats are possible, the caller drops them)."""
     types = {p.name: objs.get(p.type_name, set()) for p in s.action.parameters}
 
     def ok(b: dict[str, str]) -> bool:
         return all(b.get(x, x) != b.get(y, y) for x, y in s.neq if (x in b or x[0] != "?") and (y in b or y[0] != "?"))
 
-    def rec(b: dict[str, str], todo: list[Any]) -> Iterator[dict[str, str]]:
+    def rec(b: dict[str, str], todo: list[Any], pick: int | None = None) -> Iterator[dict[str, str]]:
         if not todo:
             free = [p for p in s.params if p not in b]
             yield from _free(b, free)
             return
-        i = max(range(len(todo)), key=lambda k: sum(a in b or a[0] != "?" for a in todo[k].args))
+        i = (
+            pick
+            if pick is not None
+            else max(range(len(todo)), key=lambda k: sum(a in b or a[0] != "?" for a in todo[k].args))
+        )
         atom, rest = todo[i], todo[:i] + todo[i + 1 :]
-        for args in facts.get(atom.predicate, ()):
+        source = facts if pick is None or delta is None else delta
+        for args in source.get(atom.predicate, ()):
             nb = dict(b)
             for a, v in zip(atom.args, args):
                 if a[0] != "?":
@@ -111,7 +121,12 @@ def _bindings(
             if ok(nb):
                 yield from _free(nb, free[1:])
 
-    yield from rec({}, list(s.pos))
+    if delta is None or not s.pos:
+        yield from rec({}, list(s.pos))
+        return
+    for j, atom in enumerate(s.pos):  # atom j takes a new fact, the others any fact
+        if atom.predicate in delta:
+            yield from rec({}, list(s.pos), j)
 
 
 def _compile(lit: Any, params: list[str]) -> Callable[[tuple[str, ...]], Fact]:
@@ -154,20 +169,25 @@ def ground(
             facts[f[0]].append(f[1])
     found: dict[int, set[tuple[str, ...]]] = defaultdict(set)
     adds_of = [[_compile(a, s.params) for a in s.adds] for s in plain]
+    delta: dict[str, list[tuple[str, ...]]] | None = None
     while True:  # a fixpoint of the relaxed task: no binding yields a new fact
         new: set[Fact] = set()
         for k, s in enumerate(plain):
+            if delta is not None and not s.pos:
+                continue  # bound by types only: all found in the first round
             have = found[k]
-            for b in _bindings(s, facts, objs):
+            for b in _bindings(s, facts, objs, delta):
                 key = tuple([b[p] for p in s.params])
                 if key not in have:
                     have.add(key)
                     new.update(f for f in (g(key) for g in adds_of[k]) if f not in seen)
         if not new:
             break
+        delta = defaultdict(list)
         for f in sorted(new):
             seen.add(f)
             facts[f[0]].append(f[1])
+            delta[f[0]].append(f[1])
     reachable = {f for f in seen if f[0] in fluent}
     ops, params = [], {}
     for k, s in enumerate(plain):

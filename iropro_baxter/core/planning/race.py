@@ -108,7 +108,6 @@ def decide(opt: LaneState, ff: LaneState) -> str | None:
     return None
 
 
-
 Beat = Callable[[], None]
 
 
@@ -266,20 +265,23 @@ class Lane:
         if status is WorkerStatus.PLAN:
             self.plan = plan_files(r.plan_file)[-1].read_text()
         self.records.append(rec)
-        self._done_work = work
+        # a step stopped over its limit is charged its limit: it is noticed only at its next progress
+        # line, and how far past the limit that is must not eat the next step's share
+        self._done_work = min(work, self._limit) if over and self._limit is not None else work
         self.run = None
         if status in (WorkerStatus.BUDGET, WorkerStatus.INCOMPLETE) and self.steps:
             self._next()
             return
         self.state.done, self.state.status = True, status
 
-    def stop(self) -> None:
-        """Kill the running step (the deadline passed or the other lane won)."""
+    def stop(self, why: str = "stopped") -> None:
+        """Kill the running step: ``why`` is "deadline" or "stopped" (the other lane decided)."""
         r = self.run
         if r is not None:
             r.kill()
             r.close(0.5)
-            self.records.append(dict(r.record(), status=WorkerStatus.TIMEOUT, code=None, work_limit=self._limit))
+            status = WorkerStatus.TIMEOUT if why == "deadline" else why
+            self.records.append(dict(r.record(), status=status, code=None, work_limit=self._limit))
             self.run = None
 
 
@@ -299,7 +301,7 @@ def run_lanes(
                 pump([lane.run for lane in lanes if lane.run is not None], deadline, beat)
     finally:
         for lane in lanes:
-            lane.stop()
+            lane.stop("stopped" if answer is not None else "deadline")
     return answer, time.monotonic() - t0
 
 

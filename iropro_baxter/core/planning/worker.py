@@ -67,8 +67,10 @@ from .race import phase_status as _phase_status  # noqa: F401
 
 #: Blind A* alone on a state space at most this large (the product of the SAS variables' ranges).
 BLIND_MAX_STATES = 2_000_000
-#: Above it, blind A* still goes first for this much work (≈23 000 evaluations, ≈50 ms).
-BLIND_FIRST_WORK = 300_000
+#: Above it, blind A* still goes first for this much work (≈7 700 evaluations, ≈20 ms): Hanoi-like
+#: stacking has few reachable states (hanoi8: 6 349, found in 82 537 units; LM-cut needs 2 M), while
+#: on 4-position towers LM-cut is the one that finishes (towers6: 155 520 units).
+BLIND_FIRST_WORK = 100_000
 #: FF mode runs EHC first on tasks with at most this many operators (paper tasks: < 200;
 #: 4-position towers of 8 CUBEs: 880, where EHC still fails within 0.05 s; of 15: 4590, 3 s).
 EHC_MAX_OPERATORS = 1000
@@ -229,8 +231,8 @@ def ff_step(operators: int) -> Step:
 
 def optimal_steps(states: int, cap: float | None) -> list[Step]:
     """Optimal search: blind A* on a tiny state space; otherwise blind A* for
-    :data:`BLIND_FIRST_WORK` units (it solves Hanoi-like stacking at a tenth of LM-cut's cost:
-    hanoi8 in 0.05 s vs 0.5 s, although the bound on its states is 10^9), then A* with LM-cut.
+    :data:`BLIND_FIRST_WORK` units (it solves Hanoi-like stacking at a twentieth of LM-cut's
+    cost: hanoi8 in 0.05 s vs 0.5 s, although the bound on its states is 10^9), then A* with LM-cut.
     ``cap`` bounds the total work of both."""
     if states <= BLIND_MAX_STATES:
         return [Step("optimal", "astar(blind())", "blind", work_limit=cap)]
