@@ -8,8 +8,9 @@ and the simulator's ground truth. Between tasks the "experimenter" puts base2 on
 (``place_object``), as in the study.
 
 1. teach "move a BASE with suction" (right arm) by showing base1 posA → posM with the assisted
-   targets (Target base1 · Move above it · Go down to grasp height · ... · Place on it), in at most
-   15 clicks (counted); solve and execute base1 → posB;
+   targets (Target base1 · Go down to grasp height · Save · Close · Target posM · Place on it ·
+   Save · Open · Finish), in at most 15 clicks counted from the Actions tab; solve and execute
+   base1 → posB;
 2. a new problem, base1 → posM, with the same action;
 3. swap base1 (posM) and base2 (posB): a 3-step plan through posA, roof1 blocks posC.
 
@@ -251,15 +252,16 @@ def task1(walk: Walk) -> Walk:
     w.text("Recording", timeout=120_000)
     w.idle()
     assert ed.demonstrating and w.demo.gizmo.visible
-    clicks.click("Point the gripper straight down")  # from the start pose (issue 16: failed at yaw 0)
+    # not needed for the task (the targets point the gripper down), so not counted: it must work from
+    # the start pose, where the arm is stretched out (issue 16: "no IK solution" at yaw 0)
+    click(page, "Point the gripper straight down", timeout=90_000)
     w.idle()
     assert not w.failed(), w.failed()
     base1 = w.perceived("base1")
     clicks.choose("Target", f"{base1} (BASE)")
-    for button in ("Move above it", "Go down to grasp height"):
-        clicks.click(button)
-        w.idle()
-        assert not w.failed(), w.failed()
+    clicks.click("Go down to grasp height")  # comes in from 10 cm above, as 'Move above it' would go
+    w.idle()
+    assert not w.failed(), w.failed()
     clicks.click("Save gripper pose")
     w.text("Saved:")
     clicks.click("Close gripper")
