@@ -21,14 +21,16 @@ from iropro_baxter.core.planning.codes import WorkerStatus
 from iropro_baxter.core.planning.race import (
     AUTO_MIN_WORK,
     AUTO_OPTIMAL_WORK,
+    EHC_MAX_OPERATORS,
     FF_FALLBACK,
     FF_SEARCH,
     LaneState,
     decide,
     eval_cost,
+    ff_step,
     optimal_allowance,
+    optimal_steps,
 )
-from iropro_baxter.core.planning.worker import EHC_MAX_OPERATORS, ff_step, optimal_steps
 
 PLAN, BUDGET = WorkerStatus.PLAN, WorkerStatus.BUDGET
 

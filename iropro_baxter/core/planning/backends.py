@@ -4,7 +4,7 @@ memory cap, and returns a :class:`RawResult` (text-level: status, plan text, pla
 * ``ff``: FF's algorithm on Fast Downward: enforced hill-climbing on h_FF with helpful actions,
   then a complete greedy best-first search on h_FF when EHC fails (planners.md §8); on a task
   with more than 1000 operators the greedy search alone (EHC failed on every such task measured,
-  after seconds: worker.ff_step).
+  after seconds: race.ff_step).
 * ``optimal``: blind A* (alone on a tiny state space, else first for a small work budget), then
   A* with LM-cut.
 * ``auto`` (default): optimal and ff side by side on the same translated task; the optimal plan

@@ -33,7 +33,7 @@ from .codes import MEMORY_CODES, TIMEOUT_CODES, UNSOLVABLE_CODES, FDExitCode, Wo
 #: FF's algorithm (planners.md §8): enforced hill-climbing on h_FF with helpful actions, then
 #: FF's own complete fallback, greedy best-first search on h_FF with all actions.
 FF_SEARCH = "iterated([ehc(h, preferred=[h]), eager_greedy([h])], continue_on_solve=false)"
-#: The fallback alone (ff mode on larger tasks, see worker.ff_step). Measured side by side
+#: The fallback alone (ff mode on larger tasks, see ff_step). Measured side by side
 #: (benchmarks/bench_planner.py): with preferred operators it finds longer plans (towers15: 60 vs
 #: 46 steps, towers20: 125 vs 85) and is slower at 20 CUBEs (26 s vs 3 s); LAMA-first: 109 and
 #: 373 steps.
@@ -53,6 +53,15 @@ AUTO_OPTIMAL_WORK = 6_000_000
 #: one LM-cut evaluation then costs ≥ 0.15 ms, and an optimal plan of such a task needs far more
 #: evaluations than the budget allows, e.g. 4-position towers of 9+ CUBEs).
 AUTO_OPTIMAL_MAX_OPERATORS = 1000
+#: Blind A* alone on a state space at most this large (the product of the SAS variables' ranges).
+BLIND_MAX_STATES = 2_000_000
+#: Above it, blind A* still goes first for this much work (≈7 700 evaluations, ≈20 ms): Hanoi-like
+#: stacking has few reachable states (hanoi8: 6 349, found in 82 537 units; LM-cut needs 2 M), while
+#: on 4-position towers LM-cut is the one that finishes (towers6: 155 520 units).
+BLIND_FIRST_WORK = 100_000
+#: FF mode runs EHC first on tasks with at most this many operators (paper tasks: < 200;
+#: 4-position towers of 8 CUBEs: 880, where EHC still fails within 0.05 s; of 15: 4590, 3 s).
+EHC_MAX_OPERATORS = 1000
 #: Seconds between two heartbeats while searching.
 HEARTBEAT_S = 0.2
 
@@ -222,6 +231,30 @@ class Step:
     work_limit: float | None = None
 
 
+def ff_step(operators: int) -> Step:
+    """FF mode's search, chosen from the task's size (so the same task always gets the same one):
+    EHC with helpful actions then greedy best-first search on h_FF (FF's algorithm) up to
+    :data:`EHC_MAX_OPERATORS` operators; beyond, the greedy best-first search alone, because EHC
+    fails on every larger task measured and spent most of the time failing (towers15: 3 s of EHC
+    before a 0.3 s greedy search that finds the 46-step plan)."""
+    conf = FF_SEARCH if operators <= EHC_MAX_OPERATORS else FF_FALLBACK
+    return Step("ff", conf, "ff", ["h=ff()"])
+
+
+def optimal_steps(states: int, cap: float | None) -> list[Step]:
+    """Optimal search: blind A* on a tiny state space; otherwise blind A* for
+    :data:`BLIND_FIRST_WORK` units (it solves Hanoi-like stacking at a twentieth of LM-cut's
+    cost: hanoi8 in 0.05 s vs 0.5 s, although the bound on its states is 10^9), then A* with LM-cut.
+    ``cap`` bounds the total work of both."""
+    if states <= BLIND_MAX_STATES:
+        return [Step("optimal", "astar(blind())", "blind", work_limit=cap)]
+    first = BLIND_FIRST_WORK if cap is None else min(cap, BLIND_FIRST_WORK)
+    return [
+        Step("optimal_blind", "astar(blind())", "blind", work_limit=first),
+        Step("optimal", "astar(lmcut())", "lmcut", work_limit=cap),
+    ]
+
+
 Spawn = Callable[[Step, Path], subprocess.Popen[bytes]]
 
 
@@ -316,6 +349,9 @@ __all__ = [
     "AUTO_OPTIMAL_WORK",
     "AUTO_RACE_FACTOR",
     "BLIND_EVAL_COST",
+    "BLIND_FIRST_WORK",
+    "BLIND_MAX_STATES",
+    "EHC_MAX_OPERATORS",
     "FF_FALLBACK",
     "FF_SEARCH",
     "FF_EVAL_COST_PER_OP",
@@ -323,6 +359,8 @@ __all__ = [
     "Run",
     "decide",
     "eval_cost",
+    "ff_step",
+    "optimal_steps",
     "optimal_allowance",
     "pump",
 ]

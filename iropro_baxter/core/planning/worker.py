@@ -12,7 +12,7 @@ problem (it grounds every action): a timer signal stops it at the request's dead
 Protocol: one JSON object per line on stdin → one JSON object per line on the original stdout
 (the translator's chatter goes into the ``log`` field). Request::
 
-    {"domain": text, "problem": text, "phases": [{"name", "search", "evaluators", "work_budget"}],
+    {"domain": text, "problem": text, "phases": [{"name", "search", ("evaluators", "work_budget")}],
      "deadline_s": float, "mem_mb": int}
 
 While it works on a request the worker writes ``{"status": "alive"}`` every
@@ -22,10 +22,12 @@ pddl_error | error); a search phase's status is decided from Fast Downward's exi
 (:class:`~.codes.FDExitCode`). An answer with ``"exiting": true`` is the worker's last (after a
 translation stopped at its deadline, or out of memory): the client starts a fresh worker.
 
-``search == "optimal"`` picks blind A* when the state space is tiny, else A* with LM-cut. A
-phase's ``work_budget`` bounds its search in *work units* (evaluated states × cost of one
-evaluation, see :func:`evaluation_limit`), never in seconds, so that the same task gives the
-same answer on a busy and on an idle machine.
+A phase's ``search`` is a mode (``ff``, ``optimal``, ``auto``: the searches are chosen here from
+the translated task's size, :func:`search_phase`) or an explicit Fast Downward search string,
+optionally with a ``work_budget``. Budgets are in *work units* (evaluated states × cost of one
+evaluation, :mod:`.race`), never in seconds, so that the same task gives the same answer on a
+busy and on an idle machine. Problems of :data:`FAST_MIN_OBJECTS` or more objects are translated
+by :mod:`.fastground` when they are plain STRIPS.
 
 Run as ``python -m iropro_baxter.core.planning.worker``.
 """
@@ -53,27 +55,19 @@ from .codes import WorkerStatus
 from .race import (
     AUTO_OPTIMAL_MAX_OPERATORS,
     AUTO_OPTIMAL_WORK,
-    FF_FALLBACK,
-    FF_SEARCH,
+    BLIND_MAX_STATES,
     Lane,
     Spawn,
     Step,
     decide,
     eval_cost,
+    ff_step,
+    optimal_steps,
     run_lanes,
 )
 from .race import BLIND_EVAL_COST as BLIND_EVAL_COST  # (tests and callers name these from here)
 from .race import phase_status as _phase_status  # noqa: F401
 
-#: Blind A* alone on a state space at most this large (the product of the SAS variables' ranges).
-BLIND_MAX_STATES = 2_000_000
-#: Above it, blind A* still goes first for this much work (≈7 700 evaluations, ≈20 ms): Hanoi-like
-#: stacking has few reachable states (hanoi8: 6 349, found in 82 537 units; LM-cut needs 2 M), while
-#: on 4-position towers LM-cut is the one that finishes (towers6: 155 520 units).
-BLIND_FIRST_WORK = 100_000
-#: FF mode runs EHC first on tasks with at most this many operators (paper tasks: < 200;
-#: 4-position towers of 8 CUBEs: 880, where EHC still fails within 0.05 s; of 15: 4590, 3 s).
-EHC_MAX_OPERATORS = 1000
 #: Problems with at least this many objects are translated by :mod:`.fastground` (3x faster at
 #: 15 CUBEs, the same operators as FD's translator); smaller ones by FD's translator, exactly as
 #: before (paper tasks, Hanoi up to 8 disks and 4-position towers up to 8 CUBEs keep their plans).
@@ -217,30 +211,6 @@ def evaluation_limit(work_budget: int | None, heuristic: str, operators: int) ->
     if work_budget is None:
         return None
     return max(1, int(int(work_budget) // eval_cost(heuristic, operators)))
-
-
-def ff_step(operators: int) -> Step:
-    """FF mode's search, chosen from the task's size (so the same task always gets the same one):
-    EHC with helpful actions then greedy best-first search on h_FF (FF's algorithm) up to
-    :data:`EHC_MAX_OPERATORS` operators; beyond, the greedy best-first search alone, because EHC
-    fails on every larger task measured and spent most of the time failing (towers15: 3 s of EHC
-    before a 0.3 s greedy search that finds the 46-step plan)."""
-    conf = FF_SEARCH if operators <= EHC_MAX_OPERATORS else FF_FALLBACK
-    return Step("ff", conf, "ff", ["h=ff()"])
-
-
-def optimal_steps(states: int, cap: float | None) -> list[Step]:
-    """Optimal search: blind A* on a tiny state space; otherwise blind A* for
-    :data:`BLIND_FIRST_WORK` units (it solves Hanoi-like stacking at a twentieth of LM-cut's
-    cost: hanoi8 in 0.05 s vs 0.5 s, although the bound on its states is 10^9), then A* with LM-cut.
-    ``cap`` bounds the total work of both."""
-    if states <= BLIND_MAX_STATES:
-        return [Step("optimal", "astar(blind())", "blind", work_limit=cap)]
-    first = BLIND_FIRST_WORK if cap is None else min(cap, BLIND_FIRST_WORK)
-    return [
-        Step("optimal_blind", "astar(blind())", "blind", work_limit=first),
-        Step("optimal", "astar(lmcut())", "lmcut", work_limit=cap),
-    ]
 
 
 def _spawner(sas: Path, mem_mb: int) -> Spawn:
