@@ -163,7 +163,7 @@ def run_scenario(
                 f"kinect_noise:={str(scenario.noise).lower()}",
                 f"kinect_seed:={seed}",
             ],
-            master.env,
+            machine_env(master.env, "sim"),
             work / "sim.log",
         )
         perc: Proc | None = None
@@ -177,11 +177,11 @@ def run_scenario(
                     "perception.launch",
                     f"config:={_perception_config(scenario, work / 'perception.yaml')}",
                 ],
-                master.env,
+                machine_env(master.env, "stack"),
                 work / "perception.log",
             )
             _wait_for(master, perc, "/iropro/detect", "perception")
-            env = dict(master.env)
+            env = machine_env(master.env, "stack")
             out = subprocess.run(
                 [
                     sys.executable,
@@ -226,6 +226,23 @@ def run_scenario(
     result["wall_s"] = time.monotonic() - t0
     result["workdir"] = str(work)
     return result
+
+
+#: Two-address mode, as on two machines (README "A real Baxter, or the simulator on another
+#: machine"): ROS_IP of the simulator's processes, and of perception and the scenario process.
+SIM_IP, STACK_IP = "IROPRO_RUN_SIM_IP", "IROPRO_RUN_STACK_IP"
+
+
+def machine_env(env: dict[str, str], role: str) -> dict[str, str]:
+    """``env`` for the processes of ``role`` ('sim' or 'stack'): with the address of
+    :data:`SIM_IP` / :data:`STACK_IP` as ROS_IP (ROS_HOSTNAME, which would win, removed) when
+    that variable is set; unchanged otherwise (everything on the master's 127.0.0.1)."""
+    ip = os.environ.get(SIM_IP if role == "sim" else STACK_IP, "").strip()
+    if not ip:
+        return dict(env)
+    out = {k: v for k, v in env.items() if k != "ROS_HOSTNAME"}
+    out["ROS_IP"] = ip
+    return out
 
 
 def _wait_for(master: PrivateMaster, proc: Proc, service: str, what: str) -> None:

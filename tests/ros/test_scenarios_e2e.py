@@ -8,6 +8,8 @@ full teach-plan-execute task); `make bench` runs all of them 10 times.
 from __future__ import annotations
 
 import json
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -19,6 +21,21 @@ ROOT = Path(__file__).resolve().parents[2]
 # `make bench`. Task 1's old flake (a CUBE let go mid-swing, or popped out of the opening claw)
 # is fixed by letting the arm settle before a grasp or release and by the claw backing off first.
 CI_SCENARIOS = ["study1_move_base", "table1_task1_tower3", "table1_task5_house"]
+#: Study task 1 runs as on two machines (README "A real Baxter, or the simulator on another
+#: machine"): the simulator's processes under one loopback address, perception and the scenario
+#: (planner, executor, Teacher) under another, the master on a third (the runner's 127.0.0.1).
+TWO_MACHINES = {"study1_move_base": {"IROPRO_RUN_SIM_IP": "127.0.0.2", "IROPRO_RUN_STACK_IP": "127.0.0.3"}}
+
+
+def node_hosts(workdir: str) -> dict[str, set[str]]:
+    """Node name → the hosts of the URIs it registered with, from the run's master.log (what
+    the master was told, so an address that was not used cannot pass)."""
+    hosts: dict[str, set[str]] = {}
+    for log in Path(workdir, "ros", "log").glob("*/master.log"):
+        for node, host in re.findall(r"\+(?:PUB|SUB|SERVICE) \[[^]]*\] (\S+) http://([^:/]+):", log.read_text()):
+            hosts.setdefault(node, set()).add(host)
+    return hosts
+
 
 pytestmark = pytest.mark.ros
 
@@ -30,6 +47,7 @@ def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for it
         capture_output=True,
         text=True,
         timeout=1200,
+        env={**os.environ, **TWO_MACHINES.get(name, {})},
     )
     assert out.stdout.strip(), out.stderr[-3000:]
     results = json.loads(out.stdout)
@@ -37,6 +55,12 @@ def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for it
     assert r["ok"], json.dumps(r, indent=1)[-3000:]
     assert out.returncode == 0
     assert r["plan_lengths"] and r["execution_sim_s"] > 0
+    if name in TWO_MACHINES:
+        ips = TWO_MACHINES[name]
+        hosts = node_hosts(r["workdir"])
+        assert hosts.get("/baxter_sim") == {ips["IROPRO_RUN_SIM_IP"]}, hosts
+        assert hosts.get("/perception") == hosts.get("/iropro_scenario") == {ips["IROPRO_RUN_STACK_IP"]}, hosts
+        assert hosts.get("/rosout") == {"127.0.0.1"}, hosts  # the master's machine
 
 
 def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) -> None:
