@@ -76,7 +76,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         _start_trace(library_path.parent / "trace.jsonl", io)
         os.environ.setdefault("IROPRO_MOTION_LOG", str(library_path.parent / "motions.jsonl"))
     # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
-    stack = compose.ros_stack(library_path, io=io, detect=detect_logged)
+    stack = _instrumented(compose.ros_stack(library_path, io=io, detect=detect_logged), library_path.parent)
     try:
         session = Session(
             scenario,
@@ -89,6 +89,27 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         return session.run().to_dict()
     finally:
         stack.close()
+
+
+#: Environment variable ``FILE.py:FUNC`` (benchmarks only): FUNC(stack, run_dir) returns the
+#: stack with its parts wrapped in timing proxies (benchmarks/bench_robot_time.py sets it).
+INSTRUMENT = "IROPRO_RUN_INSTRUMENT"
+
+
+def _instrumented(stack: Any, run_dir: Path) -> Any:
+    """The stack, or when :data:`INSTRUMENT` is set what its FUNC makes of it (nothing else changes)."""
+    spec = os.environ.get(INSTRUMENT)
+    if not spec:
+        return stack
+    import importlib.util
+
+    file, _, func = spec.rpartition(":")
+    loader = importlib.util.spec_from_file_location("iropro_run_instrument", file)
+    if loader is None or loader.loader is None:
+        raise RuntimeError(f"{INSTRUMENT}={spec!r}: no Python file {file!r}; give FILE.py:FUNC")
+    module = importlib.util.module_from_spec(loader)
+    loader.loader.exec_module(module)
+    return getattr(module, func)(stack, run_dir)
 
 
 def _start_trace(out: Path, io: Any) -> None:
