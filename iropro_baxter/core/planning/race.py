@@ -62,6 +62,10 @@ BLIND_FIRST_WORK = 100_000
 #: FF mode runs EHC first on tasks with at most this many operators (paper tasks: < 200;
 #: 4-position towers of 8 CUBEs: 880, where EHC still fails within 0.05 s; of 15: 4590, 3 s).
 EHC_MAX_OPERATORS = 1000
+#: Auto starts FF's search only when optimal search has not settled the answer by then (a paper
+#: task's optimal search ends in milliseconds under the floor: no second process). Only the
+#: time auto takes depends on it, never the answer (:func:`decide` reads work counts only).
+AUTO_FF_AFTER_S = 0.02
 #: Seconds between two heartbeats while searching.
 HEARTBEAT_S = 0.2
 
@@ -183,14 +187,14 @@ class Run:
         }
 
 
-def pump(runs: list[Run], until: float, beat: Beat) -> None:
-    """Wait until one of ``runs`` printed something (or ``until``, or a heartbeat is due) and read it."""
+def pump(runs: list[Run], until: float, beat: Beat, tick: float = HEARTBEAT_S) -> None:
+    """Wait until one of ``runs`` printed something (or ``until``, or ``tick`` s) and read it."""
     live = [r for r in runs if not r.eof]
     left = until - time.monotonic()
     if not live or left <= 0:
         beat()
         return
-    ready, _, _ = select.select(live, [], [], min(left, HEARTBEAT_S))
+    ready, _, _ = select.select(live, [], [], min(left, tick))
     beat()
     for r in ready:
         r.read()
@@ -319,10 +323,14 @@ class Lane:
 
 
 def run_lanes(
-    lanes: list[Lane], choose: Callable[[], str | None], deadline: float, beat: Beat
+    lanes: list[Lane],
+    choose: Callable[[], str | None],
+    deadline: float,
+    beat: Beat,
+    tick: Callable[[], float] = lambda: HEARTBEAT_S,
 ) -> tuple[str | None, float]:
-    """Drive ``lanes`` until ``choose()`` names an answer or the deadline passes (None); the
-    losing lanes are killed. Returns (answer, seconds)."""
+    """Drive ``lanes`` (``choose`` may append to it) until ``choose()`` names an answer or the
+    deadline passes (None); the other lanes are killed. Returns (answer, seconds)."""
     t0 = time.monotonic()
     answer: str | None = None
     try:
@@ -331,14 +339,35 @@ def run_lanes(
                 lane.update(deadline)
             answer = choose()
             if answer is None:
-                pump([lane.run for lane in lanes if lane.run is not None], deadline, beat)
+                pump([lane.run for lane in lanes if lane.run is not None], deadline, beat, tick())
     finally:
         for lane in lanes:
             lane.stop("stopped" if answer is not None else "deadline")
     return answer, time.monotonic() - t0
 
 
+def race(opt: Lane, start_ff: Callable[[], Lane], deadline: float, beat: Beat) -> tuple[str | None, float, Lane | None]:
+    """Auto's race: ``opt`` runs at once, FF (``start_ff()``) only once optimal search has not
+    settled it within :data:`AUTO_FF_AFTER_S` or needs FF's count. Returns (answer of
+    :func:`decide`, seconds, the FF lane if it was started)."""
+    lanes, t0 = [opt], time.monotonic()
+    ff: list[Lane] = []
+
+    def choose() -> str | None:
+        got = decide(opt.state, ff[0].state if ff else LaneState())
+        late = time.monotonic() - t0 >= AUTO_FF_AFTER_S
+        if got is None and not ff and (late or opt.state.done or opt.state.work > AUTO_MIN_WORK):
+            ff.append(start_ff())
+            lanes.append(ff[0])
+        return got
+
+    answer, took = run_lanes(lanes, choose, deadline, beat, lambda: HEARTBEAT_S if ff else 0.005)
+    return answer, took, ff[0] if ff else None
+
+
 __all__ = [
+    "AUTO_FF_AFTER_S",
+    "race",
     "Lane",
     "Step",
     "phase_status",

@@ -59,10 +59,10 @@ from .race import (
     Lane,
     Spawn,
     Step,
-    decide,
     eval_cost,
     ff_step,
     optimal_steps,
+    race,
     run_lanes,
 )
 from .race import BLIND_EVAL_COST as BLIND_EVAL_COST  # (tests and callers name these from here)
@@ -245,9 +245,8 @@ def search_phase(
         kind, note = "ff", f"auto: {operators} operators > {AUTO_OPTIMAL_MAX_OPERATORS}, FF only"
     if kind == "auto":
         opt = Lane(optimal_steps(states, float(AUTO_OPTIMAL_WORK)), sas, operators, spawn)
-        ff = Lane([ff_step(operators)], sas, operators, spawn)
-        lanes = {"optimal": opt, "ff": ff}
-        answer, took = run_lanes([opt, ff], lambda: decide(opt.state, ff.state), deadline, beat)
+        answer, took, ff = race(opt, lambda: Lane([ff_step(operators)], sas, operators, spawn), deadline, beat)
+        lanes = {"optimal": opt} if ff is None else {"optimal": opt, "ff": ff}
     else:
         if kind == "ff":
             steps = [ff_step(operators)]
