@@ -35,6 +35,12 @@ from ..core.world import Landmark, Perceived, State
 from .errors import StartInCollision
 from .planner import DEFAULT_BUDGET, MotionPlanner, planner_for
 
+#: Fraction of the speed ratio for lines into and out of contact. An arm in motion lags its
+#: set-points, each joint by its own amount, so the gripper leaves the planned line while it
+#: moves: the claw's descent onto a CUBE at posB was 6-7 mm off the line at full speed (the
+#: fingers clear a CUBE by 6 mm), landed a finger on its edge and pushed it into the table
+#: (table1 task 4, seed 1). The lag scales with speed; real Baxter's compliant joints lag too.
+CONTACT_SPEED = 0.5
 #: m of travel a transit may take to leave objects it starts within the margin of (see _escape).
 ESCAPE = 0.08
 #: m of real clearance kept meanwhile (no contact: the margin is for perception noise).
@@ -218,9 +224,12 @@ class MotionService:
         qs = [self._vec(arm, w) for w in waypoints]
         sc = scene if scene is not None else self.scene()
         known = sc.names()
-        plan = self.planner().plan_line(
-            arm, qs, sc, allow=[n for n in allow if n in known], label=label, speed_ratio=self.speed_ratio
-        )
+        allowed = [n for n in allow if n in known]
+        # a line allowed to touch something goes into or out of contact (a grasp's or place's
+        # approach and retreat, a user going down onto an object): at CONTACT_SPEED of the ratio,
+        # where a tracking lag is a finger on the object's edge (see CONTACT_SPEED)
+        ratio = self.speed_ratio * (CONTACT_SPEED if allowed else 1.0)
+        plan = self.planner().plan_line(arm, qs, sc, allow=allowed, label=label, speed_ratio=ratio)
         return self._traj(arm, plan, label, sc)
 
     def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:
