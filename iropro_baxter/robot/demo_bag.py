@@ -60,6 +60,9 @@ class BagRecording:
         except (OSError, rosbag.ROSBagException) as e:
             raise RecordingError(f"cannot write {path}: {e}") from None
         self._write(BEFORE, to_msg(before))
+        # Typed, never rospy.AnyMsg: rospy shares one subscription per topic and process, so an
+        # AnyMsg here would hand the robot IO's own callbacks undecoded messages. Decoding is
+        # shared with those; what recording adds is the bag write (~65 us of CPU per message).
         self._subs = [
             rospy.Subscriber(topic, kind, self._on_message, callback_args=topic, queue_size=1000)
             for topic, kind in topics.items()
