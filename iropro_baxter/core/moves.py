@@ -260,6 +260,33 @@ def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, lin
         _line_to(io, motion, arm, target, timeout)
 
 
+def leave_contact(
+    io: RobotIO, motion: MotionPort, arm: str, paths: Sequence[Sequence[Pose]], timeout: float = 15.0
+) -> bool:
+    """Follow the first of ``paths`` (each a list of poses, straight lines from where the arm is)
+    whose lines are all free but for what the arm touches now; False when none is. Every line of
+    a path is planned before the first moves. For an arm that cannot start a transit because its
+    gripper is still round what it let go: straight up is not always free (a tilted claw's
+    fingers under the CUBE above the one it put down), backing off along the tool axis may be."""
+    scene = motion.scene()
+    start_joints = io.joint_angles(arm)
+    touched = sorted(motion.touching(arm, start_joints, scene))
+    for path in paths:
+        plans: list[ArmTrajectory] = []
+        here, seed = io.endpoint_pose(arm), dict(start_joints)
+        try:
+            for end in path:
+                configs = line_joints(io, arm, here, end, seed, what="leaving contact")
+                plans.append(motion.line(arm, configs, scene, allow=touched, label=_where(end)))
+                here, seed = end, dict(configs[-1])
+        except Exception:  # noqa: BLE001 - an unreachable or blocked way out: try the next one
+            continue
+        for plan in plans:
+            io.follow_trajectory(arm, plan, timeout, PRECISE)
+        return True
+    return False
+
+
 def approach_candidates(pose: Pose, distance: float, grasp: bool) -> list[Pose]:
     """Where a straight line into ``pose`` may start, in order of preference. A release comes
     from above (the held object is set down onto its support): ``distance`` x APPROACH_FRACTIONS
@@ -363,6 +390,7 @@ __all__ = [
     "approach_candidates",
     "retreat_paths",
     "free_approach",
+    "leave_contact",
     "APPROACH_FRACTIONS",
     "SIDE_APPROACHES",
     "LINE_SPACING",

@@ -6,7 +6,8 @@ began with "sense steps" that moved both arms to fixed poses before detecting; w
 only when an arm is actually over the table, and safely: a planned, collision-checked joint
 motion to the arm's neutral pose (which lies outside the table crop) through the motion port.
 When the arm cannot start from where it is (its gripper still touches what it just let go), it
-first rises straight up 10 cm (a checked line, which may leave that contact), then goes.
+first leaves that contact along a checked straight line: up 10 cm, else back along a tilted tool
+or back a little and up (as a retreat leaves a grasp point), then goes.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import Callable, Optional
 
 from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES
 from ..core.errors import IroproError
-from ..core.moves import resume_arm, teleop_to
+from ..core.moves import leave_contact, resume_arm, retreat_paths, teleop_to
 from ..core.ports import MotionPort, RobotIO
 from ..core.world import Perceived
 
@@ -62,8 +63,12 @@ def _planned_to_neutral(
     label = "the neutral pose (out of the camera's view)"
     try:
         plan = motion.transit(arm, io.joint_angles(arm), _neutral(arm), motion.scene(), label=label)
-    except IroproError:
-        teleop_to(io, arm, up, quat, linear_steps=1, motion=motion)  # leave a contact straight up first
+    except IroproError as blocked:
+        # leave a contact first: straight up, else as a retreat leaves a grasp point (back along a
+        # tilted tool, back a little and up); the transit's error when there is no way out
+        here = io.endpoint_pose(arm)
+        if not leave_contact(io, motion, arm, [[(up, quat)], *retreat_paths(here, LIFT, holding=False)]):
+            raise blocked
         plan = motion.transit(arm, io.joint_angles(arm), _neutral(arm), motion.scene(), label=label)
     io.follow_trajectory(arm, plan, 15.0, NEAR_NEUTRAL)
 

@@ -94,3 +94,50 @@ def test_a_bad_or_unreachable_target_is_refused_before_moving(position, orientat
     with pytest.raises(ProgramError, match=words):
         teleop_to(arm, "left", position, orientation)
     assert arm.moves == []
+
+
+class BlockedAbove:
+    """A motion port whose lines are blocked when they rise above z = 0.05 (a CUBE over the
+    fingers); records what it planned and what it was allowed to touch."""
+
+    def __init__(self) -> None:
+        self.planned: list[tuple[tuple[float, ...], tuple[str, ...]]] = []
+
+    def scene(self, landmarks=None):  # type: ignore[no-untyped-def]
+        return None
+
+    def touching(self, arm, joints, scene=None):  # type: ignore[no-untyped-def]
+        return ("cube1",)
+
+    def line(self, arm, waypoints, scene=None, *, allow=(), label=""):  # type: ignore[no-untyped-def]
+        end = tuple(waypoints[-1][c] for c in "xyz")
+        if any(w["z"] > 0.05 for w in waypoints):
+            raise ProgramError(f"the straight move to {label} is blocked by cube2 on cube1")
+        self.planned.append((end, tuple(allow)))
+        return ("plan", end)
+
+
+class FollowingArm(PlainArm):
+    def __init__(self) -> None:
+        super().__init__()
+        self.followed: list[tuple[float, ...]] = []
+
+    def follow_trajectory(self, arm, motion, timeout, threshold):  # type: ignore[no-untyped-def]
+        self.followed.append(motion[1])
+        self.pose = (motion[1], self.pose[1])
+
+
+def test_leave_contact_takes_the_first_free_way_out_planned_whole_before_moving() -> None:
+    from iropro_baxter.core.moves import leave_contact
+
+    io, port = FollowingArm(), BlockedAbove()
+    q = io.pose[1]
+    up = [((0.5, 0.0, 0.1), q)]  # blocked: rises past the CUBE above
+    back_then_up = [((0.45, 0.0, 0.0), q), ((0.45, 0.0, 0.2), q)]  # its second line is blocked
+    back = [((0.4, 0.0, 0.0), q), ((0.4, 0.0, 0.04), q)]
+    assert leave_contact(io, port, "left", [up, back_then_up, back])  # type: ignore[arg-type]
+    assert io.followed == [(0.4, 0.0, 0.0), (0.4, 0.0, 0.04)]  # nothing of the blocked paths moved
+    assert all(allow == ("cube1",) for _, allow in port.planned)  # only what it touched at the start
+    io2 = FollowingArm()
+    assert not leave_contact(io2, BlockedAbove(), "left", [up])  # type: ignore[arg-type]
+    assert io2.followed == []
