@@ -35,7 +35,7 @@ from typing import Any, Iterator
 
 import numpy as np
 import pytest
-from browser import aim_camera, choose, chrome_path, click, drag_gizmo_world, field, open_page, tab
+from browser import aim_camera, chrome_path, click, drag_gizmo_world, field, open_page, tab
 
 from iropro_baxter.core.tabletop import TABLE
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
@@ -136,6 +136,7 @@ class Walk:
     def solve_and_execute(self, goals: list[tuple[str, str]], length: int, planner: str = "FF (fast)") -> list[str]:
         """Problems tab: + new problem, detect, the goals with the row editor, solve, execute (all clicks)."""
         page, pe = self.page, self.ctl.problems_ed
+        pick = Clicks(page)  # dropdowns with the long timeout (the page is slow under load)
         tab(page, "Problems")
         click(page, "+ new problem")
         tab(page, "1. Initial State")
@@ -145,11 +146,11 @@ class Walk:
         tab(page, "2. Goal State")
         for obj, where in goals:
             name = self.perceived(obj)
-            choose(page, "Goal: element 1", name)
-            choose(page, "element 2", where)
+            pick.choose("Goal: element 1", name)
+            pick.choose("element 2", where)
             click(page, "Add goal")
             page.get_by_role("button", name=f"✕  {name} is on {where}").wait_for(timeout=20_000)
-        choose(page, "Planner", planner)
+        pick.choose("Planner", planner)
         click(page, "Solve problem")
         tab(page, "3. Generated Plan")
         self.text("Baxter has found the following plan to reach your goal:")
@@ -157,7 +158,7 @@ class Walk:
         assert len(lines) == length, lines
         for line in lines:
             self.text(line.split(": ", 1)[1])
-        choose(page, "Execution", "Autonomous")
+        pick.choose("Execution", "Autonomous")
         click(page, "Execute")
         wait_until(lambda: self.app.jobs.busy(), 20.0, "the execution to start")
         self.idle(timeout=600)
