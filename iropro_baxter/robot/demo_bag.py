@@ -60,11 +60,14 @@ class BagRecording:
         except (OSError, rosbag.ROSBagException) as e:
             raise RecordingError(f"cannot write {path}: {e}") from None
         self._write(BEFORE, to_msg(before))
-        # Typed, never rospy.AnyMsg: rospy shares one subscription per topic and process, so an
-        # AnyMsg here would hand the robot IO's own callbacks undecoded messages. Decoding is
-        # shared with those; what recording adds is the bag write (~65 us of CPU per message).
+        # rospy shares one subscription per topic and process with the robot IO's own (Limb,
+        # Gripper): so typed, never rospy.AnyMsg (the IO's callbacks would get undecoded
+        # messages), and queue_size=None, which keeps the IO's queue_size=1 (a number here would
+        # replace it for good: the IO would read a backlog instead of the latest state). Decoding
+        # is shared; recording adds the bag write (~65 us of CPU per message). Like the IO, the
+        # recording skips messages its process had no time for.
         self._subs = [
-            rospy.Subscriber(topic, kind, self._on_message, callback_args=topic, queue_size=1000)
+            rospy.Subscriber(topic, kind, self._on_message, callback_args=topic, queue_size=None)
             for topic, kind in topics.items()
         ]
 

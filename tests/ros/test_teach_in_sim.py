@@ -94,6 +94,10 @@ def _check_the_bag_and_replay_it(lib: Library, io: RosRobotIO) -> None:
         assert counts.get(topic, 0) > 0, f"{topic} not recorded: {counts}"
     assert counts["/iropro/demonstration/before"] == counts["/iropro/demonstration/after"] == 1
     assert counts["/robot/joint_states"] > 10 * info["duration"]  # recorded all along, not sampled
+    # the recorder shares rospy's subscriptions with the robot IO and must leave its latest-only queue
+    manager = rospy.topics.get_topic_manager()
+    for topic in ("/robot/joint_states", "/robot/limb/right/endpoint_state", "/robot/end_effector/right_gripper/state"):
+        assert manager.get_subscriber_impl(topic).queue_size == 1, topic
 
     got: list[float] = []
     sub = rospy.Subscriber("/replay/robot/joint_states", JointState, lambda m: got.append(time.monotonic()))
