@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -74,8 +75,9 @@ def _under(ev: list[dict[str, Any]], i: int, kind: str, depth: int | None = None
     return [e for e in _descendants(ev, i) if e["kind"] == kind and (depth is None or e["depth"] == depth)]
 
 
-def steps_of(log: dict[str, Any]) -> list[dict[str, Any]]:
-    """The executed plan steps of one run's probe log, each with its phases in both clocks."""
+def steps_of(log: dict[str, Any], paths: bool = False) -> list[dict[str, Any]]:
+    """The executed plan steps of one run's probe log, each with its phases in both clocks (and
+    with ``paths`` the gripper's path lengths and carry height, by forward kinematics)."""
     ev = log["events"]
     top = [i for i, e in enumerate(ev) if e["depth"] == 0 and "t1" in e]
     progs = [k for k, i in enumerate(top) if ev[i]["kind"] == "program"]
@@ -92,7 +94,7 @@ def steps_of(log: dict[str, Any]) -> list[dict[str, Any]]:
         nxt = top[k + 1] if k + 1 < len(top) else None
         post = nxt if nxt is not None and ev[nxt]["kind"] == "detection" else None
         p = top[k]
-        out.append(_step(ev, p, pre, post, prev_final, float(log["info"].get("speed_ratio", 0.3)), n + 1))
+        out.append(_step(ev, p, pre, post, prev_final, float(log["info"].get("speed_ratio", 0.3)), n + 1, paths))
     return out
 
 
@@ -104,6 +106,7 @@ def _step(
     prev_final: dict[str, list[float]],
     speed_ratio: float,
     number: int,
+    paths: bool,
 ) -> dict[str, Any]:
     prog = ev[p]
     arm = prog["arm"]
@@ -134,6 +137,13 @@ def _step(
     row["floor_configs"] = configs = _floor_configs(ev, p, prog, first, moves, plans, prev_final)
     row["floor_moves"] = floor_moves(configs, speed_ratio) if len(configs) > 1 else []
     row["floor"] = sum(row["floor_moves"])
+    if paths:
+        row["path_m"] = sum(_travel(arm, e.get("path", []))[0] for e in moves)
+        row["floor_path_m"] = sum(
+            _travel(arm, [[x + (y - x) * k / 20 for x, y in zip(a, b)] for k in range(21)])[0]
+            for a, b in zip(configs, configs[1:])
+        )
+        row["carry_top_cm"] = _carry_top(ev, p, arm)
     if moves:
         prev_final[arm] = moves[-1]["final"] if "final" in moves[-1] else prev_final.get(arm, [])
     return row
@@ -172,6 +182,37 @@ def _floor_configs(
     return configs
 
 
+_FK: list[Any] = []
+
+
+def _travel(arm: str, configs: Sequence[Sequence[float]]) -> tuple[float, float]:
+    """The gripper endpoint's path length (m) through ``configs`` and its highest z (base frame),
+    by the motion layer's forward kinematics (the simulator's URDF)."""
+    if len(configs) < 1:
+        return 0.0, float("-inf")
+    if not _FK:
+        from iropro_baxter.core.baxter import RobotConfig
+        from iropro_baxter.motion.planner import planner_for
+
+        _FK.append(planner_for(RobotConfig(left="electric", right="suction")))
+    pts = [_FK[0].fk(arm, q)[0] for q in configs]
+    length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
+    return length, max(p[2] for p in pts)
+
+
+def _carry_top(ev: list[dict[str, Any]], p: int, arm: str) -> float:
+    """cm between the table top and the highest endpoint while the gripper holds something."""
+    from iropro_baxter.core.tabletop import TABLE
+
+    top, holding = float("-inf"), False
+    for e in _descendants(ev, p):
+        if e["kind"] == "gripper":
+            holding = e["label"] == "close" and bool(e.get("held"))
+        elif e["kind"] == "motion" and holding:
+            top = max(top, _travel(arm, e.get("path", []))[1])
+    return (top - TABLE.top_z) * 100 if top > float("-inf") else float("nan")
+
+
 def _near(a: Sequence[float], b: Sequence[float], tol: float = 1e-3) -> bool:
     return len(a) == len(b) and max(abs(x - y) for x, y in zip(a, b)) <= tol
 
@@ -189,7 +230,7 @@ def run(scenario: Path, realtime: bool, seed: int, keep: bool) -> tuple[dict[str
     probe = work / "robot_time.json"
     if not probe.is_file():
         raise SystemExit(f"{scenario}: no probe log in {work} (error: {res.get('error')})")
-    steps = steps_of(json.loads(probe.read_text()))
+    steps = steps_of(json.loads(probe.read_text()), paths=True)
     if not keep:
         shutil.rmtree(work, ignore_errors=True)
     return res, steps
@@ -199,8 +240,8 @@ def table(rows: list[tuple[str, str, dict[str, Any]]]) -> str:
     """Markdown: one row per step, robot clock; the floor and the breakdown."""
     lines = [
         "| mode | scenario | step | robot time (s) | floor (s) | ratio | motion (planned) | detection (park; "
-        "perception) | settle | gripper | planning (IK) | other | wall (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "perception) | settle | gripper | planning (IK) | other | wall (s) | gripper path m (floor) | carried to (cm) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for mode, name, s in rows:
         t = s["t"]
@@ -210,7 +251,7 @@ def table(rows: list[tuple[str, str, dict[str, Any]]]) -> str:
             f"| {ratio:.1f}x | {t['motion']:.1f} ({s['planned_motion']:.1f}; {s['motions']} moves) "
             f"| {t['detection']:.1f} ({t['park']:.1f}, {s['parks']} moves; {t['perception']:.1f}) "
             f"| {t['settle']:.1f} | {t['gripper']:.1f} | {t['planning']:.1f} ({t['ik']:.1f}) | {t['other']:.1f} "
-            f"| {s['w']['total']:.1f} |"
+            f"| {s['w']['total']:.1f} | {s['path_m']:.2f} ({s['floor_path_m']:.2f}) | {s['carry_top_cm']:.0f} |"
         )
     return "\n".join(lines)
 
@@ -223,9 +264,11 @@ def summary(rows: list[tuple[str, str, dict[str, Any]]]) -> str:
         total = sum(s["t"]["total"] for s in steps)
         floor = sum(s["floor"] for s in steps)
         shares = ", ".join(f"{c} {sum(s['t'][c] for s in steps) / total:.0%}" for c in CATEGORIES)
+        target = " (target <= 1.5x)" if mode == "wall" else ""
+        ratios = [s["t"]["total"] / s["floor"] for s in steps if s["floor"] > 0]
         out.append(
-            f"{mode}: {len(steps)} steps, robot time {total:.1f} s vs floor {floor:.1f} s = {total / floor:.1f}x "
-            f"(target <= 1.5x in wall-clock mode); shares: {shares}"
+            f"{mode}: {len(steps)} steps, robot time {total:.1f} s vs floor {floor:.1f} s = {total / floor:.1f}x"
+            f"{target}, per step {min(ratios):.1f}-{max(ratios):.1f}x; shares: {shares}"
         )
     return "\n".join(out)
 
@@ -247,6 +290,9 @@ def main() -> int:
         for f in files:
             res, steps = run(f, realtime, a.seed, a.keep)
             print(f"{mode} {res['scenario']}: {'PASS' if res['ok'] else 'FAIL'}, {len(steps)} steps", file=sys.stderr)
+            if not res["ok"]:
+                failed = [f"{c['what']}: {c['detail']}" for c in res.get("checks", []) if not c.get("ok")]
+                print(f"  {res.get('error') or ''} {'; '.join(failed)}"[:1500], file=sys.stderr)
             rows += [(mode, res["scenario"], s) for s in steps]
     print(table(rows))
     print()

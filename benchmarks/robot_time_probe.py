@@ -28,6 +28,8 @@ from typing import Any, Callable, Iterator
 import rospy
 
 OUT = "robot_time.json"
+#: s of planned time between the logged configurations of a motion (for the gripper's path length).
+PATH_DT = 0.05
 
 
 class Recorder:
@@ -66,6 +68,11 @@ class Recorder:
         return wrapper
 
     def dump(self) -> None:
+        for ev in self.events:
+            traj = ev.pop("trajectory", None)
+            if traj is not None:
+                d = float(traj.duration)
+                ev["path"] = [list(traj.at(min(k * PATH_DT, d)).positions) for k in range(int(d / PATH_DT) + 2)]
         self.out.write_text(json.dumps({"info": self.info, "events": self.events}))
 
 
@@ -93,6 +100,7 @@ class TimingIO:
             planned=float(motion.duration),
             start=_vec(motion.start(), names),
             final=_vec(motion.final(), names),
+            trajectory=motion.trajectory,  # sampled at dump(), off the robot's time
         ):
             self._io.follow_trajectory(arm, motion, timeout, threshold)
 
