@@ -166,8 +166,11 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
             stop.click()  # the first browser watches now: its STOP still works
             wait_for(lambda: stops == [1], what="the watcher's STOP")
         except Exception:
-            for i, pg in enumerate(pages):
-                pg.screenshot(path=str(tmp_path / f"failure{i}.png"))
+            for i, pg in enumerate(pages):  # best effort: a slow page must not hide the real failure
+                try:
+                    pg.screenshot(path=str(tmp_path / f"failure{i}.png"), timeout=10_000)
+                except Exception as shot:
+                    print(f"no screenshot of browser {i}: {shot}")
             print(f"\nscreenshots: {tmp_path}")
             raise
         finally:
