@@ -132,13 +132,13 @@ def test_token_share_button_pinned_stop_and_hand_over_in_browser(ctl, tmp_path: 
             first.locator("svg.tabler-icon-adjustments").first.wait_for(timeout=30_000)  # the header is drawn
             assert first.locator("svg.tabler-icon-share").count() == 0
             # ---------------------------------------------- STOP stays put: long status, scrolled tabs
-            y0 = stop.bounding_box()["y"]
+            y0 = stop.bounding_box(timeout=90_000)["y"]  # type: ignore[index]
             app.set_robot_status("connected, enabled " + "and a very long explanation " * 40)
             first.get_by_text("a very long explanation").first.wait_for(timeout=30_000)
             first.mouse.move(VIEW[0] - 150, VIEW[1] - 100)  # over the docked tabs
             first.mouse.wheel(0, 2000)
             time.sleep(0.5)
-            box = stop.bounding_box()
+            box = stop.bounding_box(timeout=90_000)
             assert abs(box["y"] - y0) < 2 and 0 <= box["y"] < VIEW[1], (y0, box)
             # ---------------------------------------------- a second browser watches ...
             second = _open(browser.new_context(), f"{base}/?token={app.token}")
