@@ -194,7 +194,15 @@ def _travel(arm: str, configs: Sequence[Sequence[float]]) -> tuple[float, float]
         from iropro_baxter.core.baxter import RobotConfig
         from iropro_baxter.motion.planner import planner_for
 
-        _FK.append(planner_for(RobotConfig(left="electric", right="suction")))
+        sys.stdout.flush()
+        saved, quiet = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+        os.dup2(quiet, 1)  # pybullet prints its argv on stdout: keep the table clean
+        try:
+            _FK.append(planner_for(RobotConfig(left="electric", right="suction")))
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+            os.close(quiet)
     pts = [_FK[0].fk(arm, q)[0] for q in configs]
     length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
     return length, max(p[2] for p in pts)
