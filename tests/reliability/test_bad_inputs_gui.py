@@ -291,7 +291,7 @@ GUI_ROWS = [
         problem,
         lambda c: P(c).apply_fix(0, 0),
         "debug",
-        ["no diagnosis", "solve a problem first"],
+        ["no diagnosis", "press solve problem", "first"],
         id="gui-apply-fix-without-diagnosis",
     ),
 ]
