@@ -22,6 +22,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from iropro_baxter.core.baxter import SIDES
+
 #: m: a link this close to a part of the robot counts as touching it (the field's reach is larger
 #: on a real robot; a small margin keeps ordinary poses such as neutral and untucked free).
 MARGIN = 0.01
@@ -48,8 +50,8 @@ class CollisionZones:
     def __init__(self, pb: Any, robot: int, link_index: dict[str, int], margin: float = MARGIN) -> None:
         self.pb, self.robot, self.margin = pb, robot, float(margin)
         self._body = {name: link_index[link] for name, link in BODY.items()}
-        self._outer = {s: _arm_links(link_index, s, NEAR_MOUNT) for s in ("left", "right")}
-        self._arm = {s: _arm_links(link_index, s, SHOULDER) for s in ("left", "right")}
+        self._outer = {s: _arm_links(link_index, s, NEAR_MOUNT) for s in SIDES}
+        self._arm = {s: _arm_links(link_index, s, SHOULDER) for s in SIDES}
 
     def _boxes(self, links: list[int]) -> dict[int, tuple[Any, Any]]:
         return {i: self.pb.getAABB(self.robot, i) for i in links}
@@ -66,7 +68,7 @@ class CollisionZones:
         boxes = self._boxes(sorted({i for s in self._arm for i in self._arm[s]} | set(self._body.values())))
         out: dict[str, tuple[bool, list[str]]] = {}
         arm_contact = self._arms_touch(boxes)
-        for side in ("left", "right"):
+        for side in SIDES:
             other = "right" if side == "left" else "left"
             names = [
                 part

@@ -22,9 +22,10 @@ import rospy
 from baxter_core_msgs.msg import CollisionAvoidanceState
 from std_msgs.msg import Empty
 
+from iropro_baxter.core.baxter import SIDES
+
 from .collision_avoidance import CollisionZones
 
-SIDES = ("left", "right")
 #: wall s a suppression lasts after its last message (the robot's is of this order: clients re-send at > 5 Hz)
 SUPPRESS_HOLD = 0.2
 

@@ -23,10 +23,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ...core.errors import IroproInputError
+
 METHODS = ("bezier", "bezier_with_velocity", "minjerk")
 
 
-class TrajectoryError(ValueError):
+class TrajectoryError(IroproInputError, ValueError):
     """The waypoints cannot be interpolated (bad times, sizes or values); the text says why."""
 
 
