@@ -102,6 +102,8 @@ class ScenePanel:
         motion, io = getattr(ex, "motion", None), getattr(ex, "io", None)
         if motion is None or io is None:
             return False
+        if getattr(io, "connected", True) is False:
+            return False  # drawing must not connect (and enable) the robot: the ROS link does that
         try:
             sc = motion.scene()
         except Exception:  # no robot yet, or it went away: draw the detection as it is

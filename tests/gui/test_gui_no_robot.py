@@ -64,7 +64,9 @@ def test_gui_starts_without_robot_and_connects_when_it_appears(tmp_path: Path) -
                 finally:
                     browser.close()
             assert gui.alive()
-            assert "iropro_gui: robot port connected" in _log(gui)
+            # the port connects in the background once the robot's state arrives (the status line
+            # shows the robot's own state, which may come first)
+            wait_until(lambda: "iropro_gui: robot port connected" in _log(gui), 60.0, "the GUI's robot port")
             wait_until(lambda: "lease taken by /iropro_gui" in _log(sim), 30.0, "the GUI's sim-time lease")
         finally:
             if sim is not None:
