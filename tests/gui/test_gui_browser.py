@@ -128,7 +128,7 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             fix.wait_for(timeout=10_000)
             page.screenshot(path=str(tmp_path / "gui.png"))
             fix.click()
-            page.get_by_text("Step 1 of 1").wait_for(timeout=20_000)  # solved after the fix: simulation
+            page.get_by_text("Step 1 of 1").first.wait_for(timeout=20_000)  # solved after the fix: simulation
             assert ed.plan_lines() == ["Action 1: action1(cube1, posC, posA)"]
             if os.environ.get("IROPRO_UPDATE_DOCS") == "1":  # never touch the checkout in CI
                 DOCS.parent.mkdir(exist_ok=True)
