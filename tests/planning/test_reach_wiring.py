@@ -93,7 +93,8 @@ def test_the_debug_view_says_which_position_is_out_of_reach(tmp_path: Path, plan
         add = debug.gui.add_markdown  # type: ignore[attr-defined]
         debug.gui.add_markdown = lambda text, *a, **k: (shown.append(text), add(text, *a, **k))[1]  # type: ignore[attr-defined]
         debug.diag.refresh()  # type: ignore[attr-defined]
-        assert f"- {POS_B}" in shown and not any("reachable" in t for t in shown)
+        lines = [line for text in shown for line in text.splitlines()]  # the reasons come as one list
+        assert f"- {POS_B}" in lines and not any("reachable" in t for t in shown)
     finally:
         app.close()
     lib.close()
