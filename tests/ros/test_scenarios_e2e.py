@@ -17,10 +17,15 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-# User-study task 1 and Table I tasks 1 and 5 (the issue asks for 1 and 5); the rest run in
-# `make bench`. Task 1's old flake (a CUBE let go mid-swing, or popped out of the opening claw)
+# User-study task 1 here; Table I tasks 1 and 5 (an earlier issue asked for them in CI) are slow
+# since this round; everything runs in `make bench`. Task 1's old flake (a CUBE let go mid-swing, or popped out of the opening claw)
 # is fixed by letting the arm settle before a grasp or release and by the claw backing off first.
-CI_SCENARIOS = ["study1_move_base", "table1_task1_tower3", "table1_task5_house"]
+CI_SCENARIOS = ["study1_move_base"]
+#: In `make test-all` (and `make bench`, 10 seeds): `make test` must stay under 20 minutes on 2 cores
+#: and the GUI, action-server and recording tests of this round took their ~100 s; study task 1 (on
+#: three addresses), the GUI's study task 1 and the load-independence run keep a full
+#: teach-plan-execute run in it.
+SLOW_SCENARIOS = ["table1_task1_tower3", "table1_task5_house"]
 #: Study task 1 runs as on two machines (README "A real Baxter, or the simulator on another
 #: machine"): the simulator's processes under one loopback address, perception and the scenario
 #: (planner, executor, Teacher) under another, the master on a third (the runner's 127.0.0.1).
@@ -40,7 +45,7 @@ def node_hosts(workdir: str) -> dict[str, set[str]]:
 pytestmark = pytest.mark.ros
 
 
-@pytest.mark.parametrize("name", CI_SCENARIOS)
+@pytest.mark.parametrize("name", CI_SCENARIOS + [pytest.param(n, marks=pytest.mark.slow) for n in SLOW_SCENARIOS])
 def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
     out = subprocess.run(
         [sys.executable, "-m", "iropro_testbed.cli", "run", str(ROOT / "scenarios" / f"{name}.yaml"), "--json"],
