@@ -7,6 +7,12 @@ conftest files are not meant to be imported.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from typing import Iterator
+
 from iropro_baxter.core.actions.schema import ActionSchema, Parameter
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.world import Atom, Literal, State
@@ -182,3 +188,18 @@ def towers(n: int) -> tuple[Domain, Problem]:
     for i, c in enumerate(names):
         stacks.setdefault(POS4[i % 4], []).append((c, "cube"))
     return MOVE, Problem(f"towers{n}", scene(POS4, stacks), tower_goal("pA", list(reversed(names))))
+
+
+@contextmanager
+def cpu_hogs(n: int, settle: float = 0.5) -> Iterator[list[subprocess.Popen[bytes]]]:
+    """``n`` busy-looping processes for the block (a loaded machine), given ``settle`` s to take
+    the cores; killed and reaped after it."""
+    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+    time.sleep(settle)
+    try:
+        yield procs
+    finally:
+        for p in procs:
+            p.kill()
+        for p in procs:
+            p.wait(10)

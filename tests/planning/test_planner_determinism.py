@@ -9,12 +9,11 @@ wall-time budget: under CPU load it used to give up earlier and return FF's plan
 from __future__ import annotations
 
 import subprocess
-import sys
 import time
 from typing import Iterator
 
 import pytest
-from paper_tasks import hanoi, paper_tasks, towers
+from paper_tasks import cpu_hogs, hanoi, paper_tasks, towers
 
 from iropro_baxter.core.planning import Outcome, Planner
 from iropro_baxter.core.planning.backends import FF_SEARCH
@@ -41,15 +40,8 @@ def _plans(planner: Planner) -> dict[tuple[str, str], tuple[list[str], str]]:
 
 @pytest.fixture
 def busy() -> Iterator[list[subprocess.Popen[bytes]]]:
-    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(4)]
-    time.sleep(0.5)  # let them take the cores
-    try:
+    with cpu_hogs(4) as procs:  # 0.5 s to take the cores
         yield procs
-    finally:
-        for p in procs:
-            p.kill()
-        for p in procs:
-            p.wait(10)
 
 
 @pytest.fixture

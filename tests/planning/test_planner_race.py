@@ -9,12 +9,10 @@ two outcomes and the large-task path twice beside 2 busy processes and wants ide
 from __future__ import annotations
 
 import subprocess
-import sys
-import time
 from typing import Iterator
 
 import pytest
-from paper_tasks import hanoi, towers
+from paper_tasks import cpu_hogs, hanoi, towers
 
 from iropro_baxter.core.planning import Outcome, Planner
 from iropro_baxter.core.planning.codes import WorkerStatus
@@ -99,15 +97,8 @@ def test_optimal_tries_blind_first_on_a_large_state_space() -> None:
 
 @pytest.fixture
 def two_hogs() -> Iterator[list[subprocess.Popen[bytes]]]:
-    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
-    time.sleep(0.3)
-    try:
+    with cpu_hogs(2, 0.3) as procs:
         yield procs
-    finally:
-        for p in procs:
-            p.kill()
-        for p in procs:
-            p.wait(10)
 
 
 CASES = [
