@@ -21,6 +21,11 @@ loaded machine, a fast simulation) or the loop stalls, the arm follows the same 
 more slowly, never faster than planned (which would make the speed-limited joints lag unevenly
 and leave the checked path). The stream ends with POSITION commands of the last
 point until the arm is within the threshold (as ``move_joints``).
+
+Under sim time the stream paces the simulator (:meth:`~iropro_baxter.robot.sim_lease.SimLease.pace`):
+the simulator steps one tick past each set-point and waits for the next, so a motion takes in
+sim time what it was planned to take, whatever the machine's load (before, the free-running
+simulator passed several ticks per set-point, and a 1 s motion took several seconds of sim time).
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ from .gripper import Gripper
 from .ik import IK
 from .limb import ARRIVAL_THRESHOLD, Limb, MotionHalted, MotionTimeout
 from .robot import Robot
+from .sim_lease import Pacer, current_lease
 
 #: Hz of the set-point stream (the SDK's trajectory action server also streams at 100 Hz).
 STREAM_RATE = 100.0
@@ -155,6 +161,17 @@ def stream_trajectory(
     _check_speed(motion, speed_ratio)
     if limb.halted:
         raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
+    lease = current_lease()
+    if lease is None:
+        _stream(limb, motion, timeout, None)
+    else:
+        with lease.pace() as pacer:
+            _stream(limb, motion, timeout, pacer)
+    limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
+
+
+def _stream(limb: Limb, motion: ArmTrajectory, timeout: float, pacer: Optional[Pacer]) -> None:
+    """The set-point loop of :func:`stream_trajectory` (``pacer``: sim time, hold the clock to it)."""
     traj, names = motion.trajectory, list(motion.names)
     t0, wall0 = rospy.get_time(), time.monotonic()
     ros_last, t = t0, 0.0
@@ -185,5 +202,16 @@ def stream_trajectory(
                 f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
                 {},
             )
-        time.sleep(period)
-    limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
+        if pacer is None:
+            time.sleep(period)
+        else:
+            pacer.acted(now)  # the simulator may step one tick past this set-point
+            _wait_clock_past(now, period)
+
+
+def _wait_clock_past(t: float, wall_max: float) -> None:
+    """Until ROS time is past ``t`` or ``wall_max`` s of wall clock went by (then the loop checks
+    the heartbeat and halts again, and re-sends the set-point if the clock stands still)."""
+    end = time.monotonic() + wall_max
+    while rospy.get_time() <= t and time.monotonic() < end:
+        time.sleep(0.0005)

@@ -11,6 +11,14 @@ publishes, on ``/baxter_sim/lease`` (``iropro_msgs/SimLease``), the sim time it 
 caught up. The simulator's side (expiry of a silent lease after 2 s of wall clock, so a killed
 client never freezes it) is ``baxter_sim/clock_lease.py``.
 
+**Pacing a stream** (:meth:`SimLease.pace`): a set-point stream (``robot/io.py``
+``stream_trajectory``) must see every tick of the robot's clock, or its motion runs slower in sim
+time than it was planned (the simulator ran up to ~16x real time past a loop that sends a
+set-point every 10 ms of wall clock). While a :class:`Pacer` is held, the lease reports the time
+the stream has acted on, less the simulator's lead plus one tick, instead of the time this process
+has seen: the simulator steps one tick past each set-point and waits for the next. A lockstep
+only while a stream runs, so waits elsewhere keep the free-running clock.
+
 Only in sim-time mode: with wall-clock time (a real robot, ``sim.launch`` by default) taking a
 lease does nothing, and nothing is published. A lease is per process (:func:`hold_sim_lease` is
 idempotent) and released when ROS shuts down.
@@ -34,6 +42,11 @@ LEASE_TOPIC = "/baxter_sim/lease"
 STEP = 0.02
 #: s of wall clock between keep-alives while the clock stands still (the simulator's grace is 2 s).
 KEEPALIVE = 0.25
+#: s of sim time the simulator may run beyond a lease (its ``~lease_lead``; read from
+#: ``/baxter_sim/lease_lead`` when the simulator set it, else this default).
+LEAD = 0.04
+#: s of sim time of one simulator tick (100 Hz physics and control).
+TICK = 0.01
 
 
 class SimLease:
@@ -50,6 +63,9 @@ class SimLease:
         self._lock = threading.Lock()
         self._sent: Optional[float] = None  # observed time of the last renewal
         self._released = False
+        self._caps: dict[int, float] = {}  # pacer id -> sim time it lets the simulator reach
+        self._next_cap = 0
+        self.lead = float(rospy.get_param("/baxter_sim/lease_lead", LEAD))
         with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
             warnings.simplefilter("ignore", SyntaxWarning)
             self._pub = rospy.Publisher(topic, LeaseMsg, queue_size=None, tcp_nodelay=True)
@@ -70,7 +86,7 @@ class SimLease:
         returns from now on (rospy's own subscriber shares this connection and runs first)."""
         now = msg.clock.to_sec()
         with self._lock:
-            if self._released:
+            if self._released or self._caps:  # a pacer reports its own time
                 return
             if self._sent is not None and self._sent <= now < self._sent + self.step:
                 return
@@ -92,6 +108,30 @@ class SimLease:
                     except rospy.ROSException:  # shutting down
                         return
 
+    def pace(self) -> "Pacer":
+        """A :class:`Pacer` for one set-point stream (use as a context manager)."""
+        with self._lock:
+            self._next_cap += 1
+            return Pacer(self, self._next_cap)
+
+    def _set_cap(self, key: int, reach: Optional[float]) -> None:
+        """Let the simulator reach sim time ``reach`` for pacer ``key`` (None: that pacer is done)."""
+        with self._lock:
+            if self._released:
+                return
+            if reach is None:
+                self._caps.pop(key, None)
+            else:
+                self._caps[key] = reach
+            observed = min(self._caps.values()) - self.lead if self._caps else rospy.get_time()
+            if observed == self._sent:
+                return
+            self._sent = observed
+            try:
+                self._publish(observed)
+            except rospy.ROSException:  # shutting down
+                pass
+
     def release(self) -> None:
         """End the lease now (the simulator runs free of this process); idempotent."""
         with self._lock:
@@ -106,6 +146,31 @@ class SimLease:
             self._sub.unregister()
         except Exception:  # rospy already tore its topics down
             pass
+
+
+class Pacer:
+    """Holds the simulator's clock to one stream's progress; see :meth:`SimLease.pace`.
+
+    >>> with lease.pace() as pacer:
+    ...     while streaming:
+    ...         send_set_point(); pacer.acted(rospy.get_time())  # the simulator may step one tick
+    """
+
+    def __init__(self, lease: SimLease, key: int) -> None:
+        self._lease, self._key = lease, key
+
+    def acted(self, at: float) -> None:
+        """The stream has sent what it had to send at sim time ``at``: one more tick may pass."""
+        self._lease._set_cap(self._key, at + TICK + 1e-6)
+
+    def close(self) -> None:
+        self._lease._set_cap(self._key, None)
+
+    def __enter__(self) -> "Pacer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 _lease: Optional[SimLease] = None
@@ -125,3 +190,8 @@ def hold_sim_lease() -> Optional[SimLease]:
         if _lease is None:
             _lease = SimLease()
         return _lease
+
+
+def current_lease() -> Optional[SimLease]:
+    """This process's lease if it took one (:func:`hold_sim_lease`), else None; never takes one."""
+    return _lease

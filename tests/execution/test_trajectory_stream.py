@@ -131,3 +131,61 @@ def test_after_a_stall_the_stream_resumes_where_it_was_never_faster_than_planned
     assert sorted(steps)[-2] <= per_tick + 1e-6, sorted(steps)[-3:]
     assert len(pts) >= m.duration / rio.MAX_ADVANCE  # the stall delayed the motion, nothing skipped
     assert limb.arrived == [m.final()]
+
+
+class SteppedSim:
+    """A simulator under a lease: free-running (5 ticks per stream tick) until the stream paces
+    it, then exactly one 10 ms tick past each ``acted`` time, as baxter_sim's LeaseBook allows."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+        self.reach: float | None = None  # latest time the pacer lets the clock show
+        self.caps: list[float] = []
+        self.closed = False
+
+    def get_time(self) -> float:
+        if self.reach is None:
+            self.now += 0.05
+        elif self.now + 0.01 <= self.reach + 1e-9:
+            self.now = round(self.now + 0.01, 6)
+        return self.now
+
+    # the lease side: SimLease.pace() -> Pacer
+    def pace(self) -> "SteppedSim":
+        return self
+
+    def __enter__(self) -> "SteppedSim":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.closed = True
+        self.reach = None
+
+    def acted(self, at: float) -> None:
+        self.caps.append(at)
+        self.reach = at + 0.01
+
+
+def test_under_a_sim_lease_the_stream_paces_the_clock_and_runs_as_planned_in_sim_time(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Under sim time the stream holds the simulator to itself: one tick of the robot's clock per
+    set-point, so the motion takes its planned duration in sim time (without the pacer, the same
+    free-running clock makes it MAX_ADVANCE of plan per 50 ms of clock: 2.5x slower)."""
+    sim = SteppedSim()
+    monkeypatch.setattr(rio, "current_lease", lambda: sim)
+    monkeypatch.setattr(rio.rospy, "get_time", sim.get_time)
+    monkeypatch.setattr(rio.rospy, "is_shutdown", lambda: False)
+    monkeypatch.setattr(rio.time, "sleep", lambda s: None)
+    limb, m = FakeLimb(), _motion()
+    start = sim.now
+    rio.stream_trajectory(limb, m, 0.6, timeout=5.0)  # type: ignore[arg-type]
+    elapsed = sim.now - start
+    assert elapsed == pytest.approx(m.duration, abs=0.1)  # sim time as planned (+ the first free tick)
+    assert np.diff(sim.caps) == pytest.approx(0.01)  # one set-point per 10 ms tick of the clock
+    assert sim.closed and limb.arrived == [m.final()]
+    # the same clock with no pacer: the stream falls 2.5x behind in sim time, never faster
+    free = SteppedSim()
+    monkeypatch.setattr(rio, "current_lease", lambda: None)
+    monkeypatch.setattr(rio.rospy, "get_time", free.get_time)
+    start = free.now
+    rio.stream_trajectory(FakeLimb(), m, 0.6, timeout=5.0)  # type: ignore[arg-type]
+    assert free.now - start > 2.0 * m.duration

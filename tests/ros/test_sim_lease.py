@@ -132,3 +132,59 @@ def test_wall_clock_mode_has_no_leases(sim, ros_node: str) -> None:  # type: ign
     assert hold_sim_lease() is None
     _pubs, subs, _srvs = rosgraph.Master("/probe").getSystemState()
     assert LEASE_TOPIC not in [topic for topic, _nodes in subs]
+
+
+STREAMER = r"""
+import json, time
+import rosgraph, rospy
+master = rosgraph.Master("/streamer")
+end = time.monotonic() + 90
+while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
+    assert time.monotonic() < end, "the simulator did not start"
+    time.sleep(0.1)
+rospy.init_node("streamer", disable_signals=True)
+assert not rospy.rostime.is_wallclock()
+from iropro_baxter import compose
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.ports import ArmTrajectory
+from iropro_baxter.core.trajectory import time_parameterize
+io = compose.ros_robot_io()                      # takes this process's lease
+names = tuple(rm.arm_joint_names("left"))
+out = []
+for k in range(3):
+    here = [io.joint_angles("left")[n] for n in names]
+    there = [v + (0.25 if k % 2 == 0 else -0.25) for v in here]
+    there[0] += 0.2 if k % 2 == 0 else -0.2
+    motion = ArmTrajectory("left", names, time_parameterize([tuple(here), tuple(there)], 0.3), "test")
+    t0, w0 = rospy.get_time(), time.monotonic()
+    io.follow_trajectory("left", motion)
+    out.append({"planned": motion.duration, "sim": rospy.get_time() - t0, "wall": time.monotonic() - w0})
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_a_streamed_trajectory_takes_its_planned_time_in_sim_time(tmp_path: Path) -> None:
+    """Under sim time the set-point stream paces the simulator (robot/sim_lease.py ``pace``): a
+    motion takes its planned duration of sim time plus the arrival wait, not a multiple of it
+    (the free-running simulator passed ~5-15 ticks per 10 ms wall tick of the stream, which
+    advanced at most two ticks of plan: a 2 s motion took 10-20 s of sim time)."""
+    with PrivateMaster(tmp_path / "ros") as master:
+        sim = Proc(
+            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect:=false"],
+            master.env,
+            tmp_path / "sim.log",
+        )
+        try:
+            run = subprocess.run(
+                [sys.executable, "-c", STREAMER], env=master.env, capture_output=True, text=True, timeout=240
+            )
+        finally:
+            sim.stop()
+    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
+    assert line, run.stdout[-2000:] + run.stderr[-3000:]
+    moves = json.loads(line[0][len("RESULT ") :])
+    print(moves)
+    for m in moves:
+        assert m["planned"] > 1.0, m
+        # planned time + arrival within the SDK threshold (a few ticks) + one tick per set-point late
+        assert m["planned"] <= m["sim"] <= 1.15 * m["planned"] + 0.3, m
