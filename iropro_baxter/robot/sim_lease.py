@@ -108,7 +108,7 @@ class SimLease:
                     except rospy.ROSException:  # shutting down
                         return
 
-    def pace(self) -> "Pacer":
+    def pace(self) -> Pacer:
         """A :class:`Pacer` for one set-point stream (use as a context manager)."""
         with self._lock:
             self._next_cap += 1
@@ -166,7 +166,7 @@ class Pacer:
     def close(self) -> None:
         self._lease._set_cap(self._key, None)
 
-    def __enter__(self) -> "Pacer":
+    def __enter__(self) -> Pacer:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -151,10 +151,10 @@ class SteppedSim:
         return self.now
 
     # the lease side: SimLease.pace() -> Pacer
-    def pace(self) -> "SteppedSim":
+    def pace(self) -> SteppedSim:
         return self
 
-    def __enter__(self) -> "SteppedSim":
+    def __enter__(self) -> SteppedSim:
         return self
 
     def __exit__(self, *exc: object) -> None:
