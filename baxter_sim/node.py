@@ -41,6 +41,8 @@ from .clock_lease import LEASE_TOPIC, LeaseBook
 from .config import SimConfig
 
 SOFTWARE_VERSION = "1.2.0"
+#: Parameters a reset reads again (SimNode.reset); the others need a restart (grippers, Kinect size...).
+RESET_PARAMS = ("scene", "seed", "kinect_noise", "kinect_seed")
 #: place_object puts objects at most this far from the base along x and y (metres).
 PLACE_LIMIT_M = 3.0
 
@@ -110,10 +112,10 @@ class SimNode:
             f"{'sim time' if cfg.sim_time else 'wall clock'}; robot starts disabled"
         )
 
-    def _make_world(self) -> Any:
+    def _make_world(self, start_tick: int = 0) -> Any:
         from .world import SimWorld
 
-        return SimWorld(self.client, self.scene, self.robot_cfg)
+        return SimWorld(self.client, self.scene, self.robot_cfg, start_tick=start_tick)
 
     def _stamp(self) -> rospy.Time:
         return rospy.Time.from_sec(self.world.time) if self.cfg.sim_time else rospy.Time.now()
@@ -137,16 +139,40 @@ class SimNode:
             "joints": self.latest_joints,
         }
 
-    def reset(self) -> None:
-        """Back to the scene's start: objects, arms at neutral, robot disabled, grippers fresh."""
-        from .robot_state import RobotStateMachine
+    def reset(self) -> str:
+        """Back to a scene's start: objects, arms at neutral, robot disabled, grippers fresh.
 
+        The scene is read again from ``~scene`` and ``~seed`` and the Kinect's noise from
+        ``~kinect_noise`` and ``~kinect_seed``, so one running simulator serves a sequence of
+        scenarios (``iropro run`` sets them, then resets: no restart per run). A bad scene is
+        refused with its reason and the old world stays. The clock does not go back: the new
+        world starts at the old one's time (clients see one monotonic ``/clock``, and a cloud
+        or a lease from before the reset is older than anything after it).
+        """
+        from .robot_state import RobotStateMachine
+        from .scene import load_scene
+
+        params = rospy.get_param("~", {})
+        cfg = SimConfig.from_params({k: v for k, v in params.items() if k in RESET_PARAMS})
+        scene = load_scene(Path(cfg.scene))  # SceneError/ValueError: refused before anything changes
+        if cfg.seed >= 0:
+            scene = dataclasses.replace(scene, seed=cfg.seed)
+        self.cfg = dataclasses.replace(self.cfg, **{k: getattr(cfg, k) for k in RESET_PARAMS if k in params})
+        self.scene = scene
+        start = self.world.tick0 + self.world.ticks + 1
         self.client.resetSimulation()
-        self.world = self._make_world()
+        self.world = self._make_world(start)
         self.bridge.world = self.world
         self.bridge.robot = RobotStateMachine()
         self.grippers.reset(self.world)
-        rospy.loginfo("baxter_sim: scene reset")
+        if self.kinect is not None:
+            self.kinect.reseed(self.cfg.kinect_noise, self.cfg.kinect_seed)
+        text = (
+            f"scene {Path(self.cfg.scene).name} (seed {self.scene.seed}) reset at sim time {self.world.time:.2f}; "
+            f"robot disabled, arms at neutral"
+        )
+        rospy.loginfo(f"baxter_sim: {text}")
+        return text
 
     def place_object(self, name: str, x: float, y: float) -> str:
         """Put object ``name`` upright on the table at (x, y), as a person would by hand."""

@@ -23,6 +23,7 @@ simulator's own clock is its last ``/clock``, never ahead of the tick's stamp, s
 
 from __future__ import annotations
 
+import dataclasses
 import queue
 from concurrent.futures import Future
 from typing import Any, Callable
@@ -96,6 +97,11 @@ class KinectBridge:
             ]
         )
         self._srv = rospy.Service(RENDER_SERVICE, Trigger, self._on_render)
+
+    def reseed(self, noise: bool, seed: int) -> None:
+        """The noise model of a fresh scene (reset): the same seed gives the same depth noise
+        whatever ran before (main thread, between ticks)."""
+        self.camera = dataclasses.replace(self.camera, noise=NoiseModel(enabled=noise, seed=seed))
 
     def _on_render(self, _req: Any) -> TriggerResponse:
         fut: Future = Future()

@@ -152,7 +152,7 @@ class MainThreadServices:
     def serve(
         self,
         truth: Callable[[], dict],
-        reset: Callable[[], None],
+        reset: Callable[[], str | None],
         place: Callable[[str, float, float], str] | None = None,
     ) -> None:
         """Answer pending requests (main thread)."""
@@ -169,7 +169,6 @@ class MainThreadServices:
                 elif what == "truth":
                     fut.set_result((True, json.dumps(truth())))
                 else:
-                    reset()
-                    fut.set_result((True, "scene and robot reset"))
+                    fut.set_result((True, reset() or "scene and robot reset"))
             except Exception as e:
                 fut.set_exception(e)

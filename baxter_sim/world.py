@@ -114,13 +114,17 @@ class SimWorld:
         scene: Scene | None = None,
         robot: rm.RobotConfig = rm.RobotConfig(),  # noqa: B008 (frozen dataclass: immutable default)
         substeps: int = SUBSTEPS,
+        start_tick: int = 0,
     ) -> None:
         self.pb = client
         self.scene = scene if scene is not None else parse_scene({})
         self.config = robot
         self.substeps = int(substeps)
-        self.time = 0.0
+        #: ticks before this world (a reset world goes on from the old one's time: the clock of
+        #: a running simulator never goes back, see SimNode.reset)
+        self.tick0 = int(start_tick)
         self.ticks = 0
+        self.time = self.tick0 * self.dt
         self.enabled = True
         gui = client.getConnectionInfo()["connectionMethod"] == pybullet.GUI
         pb = client
@@ -449,7 +453,7 @@ class SimWorld:
         for suction in self.suctions.values():
             suction.update(self.bodies)
         self.ticks += 1
-        self.time = self.ticks * self.dt
+        self.time = (self.tick0 + self.ticks) * self.dt
 
     # ------------------------------------------------------------------ readout
     def joint_state(self) -> tuple[list[str], list[float], list[float], list[float]]:

@@ -196,22 +196,27 @@ def main(argv: list[str] | None = None) -> int:
     last = max((s.seed if args.seed is None else args.seed) for _, s in loaded) + args.repeat - 1
     if last > MAX_SEED:
         return _refuse(f"--seed/--repeat: the last run's seed would be {last}; seeds go up to {MAX_SEED}")
-    from iropro_testbed.scenario.runner import run_scenario
+    import tempfile
+
+    from iropro_testbed.scenario.runner import machine_env, run_scenario
+    from iropro_testbed.scenario.stack import RunStack
 
     signal.signal(signal.SIGTERM, _terminated)
     results = []
-    for p, s in loaded:
-        for k in range(args.repeat):
-            seed = (s.seed if args.seed is None else args.seed) + k
-            print(f"iropro: running {s.name} (seed {seed}) ...", file=sys.stderr, flush=True)
-            r = run_scenario(p, seed=seed, realtime=args.realtime)
-            print(
-                f"iropro: {s.name} seed {seed}: {'PASS' if r['ok'] else 'FAIL'} in {r['wall_s']:.0f} s"
-                f" (logs: {r['workdir']})",
-                file=sys.stderr,
-                flush=True,
-            )
-            results.append(r)
+    # one master, simulator and perception node for every run of this invocation (reset per run)
+    with RunStack(Path(tempfile.mkdtemp(prefix="iropro_stack_")), args.realtime, machine_env) as stack:
+        for p, s in loaded:
+            for k in range(args.repeat):
+                seed = (s.seed if args.seed is None else args.seed) + k
+                print(f"iropro: running {s.name} (seed {seed}) ...", file=sys.stderr, flush=True)
+                r = run_scenario(p, seed=seed, realtime=args.realtime, stack=stack)
+                print(
+                    f"iropro: {s.name} seed {seed}: {'PASS' if r['ok'] else 'FAIL'} in {r['wall_s']:.0f} s"
+                    f" (logs: {r['workdir']})",
+                    file=sys.stderr,
+                    flush=True,
+                )
+                results.append(r)
     print(json.dumps(results, indent=1) if args.json else _table(results))
     return 0 if all(r["ok"] for r in results) else 1
 

@@ -19,7 +19,10 @@ every second until a fresh cloud comes, so one lost or early-stamped render cost
 Params: ``~cloud_topic`` (/camera/depth_registered/points), ``~target_frame`` (base),
 ``~trigger_service`` (/camera/render, '' = none), ``~timeout`` (5 s), ``~future_tolerance`` (0.5 s),
 ``~config`` (YAML file of :class:`PerceptionConfig` fields, '' = defaults). Topics: ``/iropro/landmarks`` (Landmarks,
-latched), ``/iropro/landmark_markers`` (MarkerArray). Service: ``/iropro/detect`` (DetectWorld).
+latched), ``/iropro/landmark_markers`` (MarkerArray). Services: ``/iropro/detect`` (DetectWorld),
+``/iropro/perception/reload`` (std_srvs/Trigger: read ``~config`` again and start afresh, no object
+names or cloud remembered; for a changed table set-up, and for ``iropro run``, which reuses one
+perception node for a sequence of scenarios).
 """
 
 from __future__ import annotations
@@ -51,6 +54,8 @@ from ..core.world import Perceived
 from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
 from ..robot.sim_lease import hold_sim_lease
 
+#: Service that re-reads ``~config`` and forgets every name and cloud (PerceptionNode.reload).
+RELOAD_SERVICE = "/iropro/perception/reload"
 #: s between repeated render requests while no fresh cloud has come.
 RERENDER_S = 1.0
 COLOURS = {"position": (1.0, 1.0, 1.0, 0.6), "unknown": (0.6, 0.6, 0.6, 0.6)}
@@ -62,9 +67,7 @@ class PerceptionNode:
         self.timeout = request_timeout(rospy.get_param("~timeout", 5.0), 5.0, "~timeout")
         self.future_tolerance = float(rospy.get_param("~future_tolerance", FUTURE_TOLERANCE_S))
         self.trigger = rospy.get_param("~trigger_service", "/camera/render")
-        path = rospy.get_param("~config", "")
-        cfg = PerceptionConfig.from_dict(yaml.safe_load(Path(path).read_text()) if path else None)
-        self.perceiver = Perceiver(cfg, self.target)
+        self.perceiver = self._perceiver()
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self._tfl = tf2_ros.TransformListener(self.tf)
         self._cond = threading.Condition()
@@ -82,7 +85,30 @@ class PerceptionNode:
         self.pub_lm = rospy.Publisher("/iropro/landmarks", Landmarks, queue_size=1, latch=True)
         self.pub_markers = rospy.Publisher("/iropro/landmark_markers", MarkerArray, queue_size=1, latch=True)
         rospy.Service(DETECT_SERVICE, DetectWorld, self._on_detect)
+        rospy.Service(RELOAD_SERVICE, Trigger, self._on_reload)
         rospy.loginfo(f"perception: serving {DETECT_SERVICE} (target frame {self.target})")
+
+    def _perceiver(self) -> Perceiver:
+        """A fresh :class:`Perceiver` from ``~config`` (ValueError/OSError name what is wrong)."""
+        path = rospy.get_param("~config", "")
+        cfg = PerceptionConfig.from_dict(yaml.safe_load(Path(path).read_text()) if path else None)
+        return Perceiver(cfg, self.target)
+
+    def _on_reload(self, _req: Any) -> Any:
+        """``~config`` read again; the names, the last cloud and its answer forgotten (a refused
+        config leaves everything as it was)."""
+        from std_srvs.srv import TriggerResponse
+
+        try:
+            perceiver = self._perceiver()
+        except Exception as e:  # a bad file: say why, keep serving the old config
+            return TriggerResponse(success=False, message=f"config not reloaded: {type(e).__name__}: {e}")
+        with self._busy:
+            with self._cond:
+                self.perceiver, self._cloud, self._last, self._rejected = perceiver, None, None, ""
+        path = rospy.get_param("~config", "") or "defaults"
+        rospy.loginfo(f"perception: reloaded ({path}); no names or clouds remembered")
+        return TriggerResponse(success=True, message=f"perception reloaded from {path}")
 
     def _on_cloud(self, msg: Any) -> None:
         reason = future_reason(msg.header.stamp.to_sec(), rospy.Time.now().to_sec(), self.future_tolerance)
@@ -185,8 +211,8 @@ class PerceptionNode:
             return DetectWorldResponse(success=False, message=str(e))
         deadline = start + timeout
         after = None if req.allow_cached else arrival
-        if after is not None:
-            threading.Thread(target=self._request_render, args=(after, deadline), daemon=True).start()
+        if after is not None or self._cloud is None:  # no cloud at all yet (or since a reload): render one
+            threading.Thread(target=self._request_render, args=(arrival, deadline), daemon=True).start()
         if not self._busy.acquire(timeout=max(0.0, deadline - time.monotonic())):
             return DetectWorldResponse(
                 success=False,

@@ -1,10 +1,11 @@
-"""``iropro run SCENARIO...``: each run gets its own roscore, simulator and perception node.
+"""``iropro run SCENARIO...``: every run on one ROS stack, reset for it, in a child process of its own.
 
 The parent process starts a private master on a free port, ``sim.launch`` (sim-time mode unless
-``--realtime``) with the scenario's scene and ``perception.launch``, then runs the scenario in a
-*child* process (rospy can initialise one node per process, and sim time must be set before
-it) that prints its result as JSON. Results become a table; the exit status is 0 iff every
-expectation of every run held.
+``--realtime``) and ``perception.launch`` once (:class:`~iropro_testbed.scenario.stack.RunStack`),
+resets the simulator to each run's scene and perception to its config, then runs the scenario in
+a *child* process (rospy can initialise one node per process, and sim time must be set before
+it) with an empty library; the child prints its result as JSON. Results become a table; the
+exit status is 0 iff every expectation of every run held.
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ from typing import Any
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
-from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
 from iropro_testbed.scenario.format import Scenario, load_scenario
+from iropro_testbed.scenario.stack import RunStack, perception_config
 
 CHILD_TIMEOUT = 1800.0
 
@@ -148,102 +149,73 @@ def _scene_file(scenario: Scenario, seed: int, out: Path) -> Path:
     return out
 
 
-def _perception_config(scenario: Scenario, out: Path) -> str:
-    """The scene's marked positions, given to perception as a user would configure them."""
-    positions = scenario.scene.get("positions")
-    if not positions:
-        return ""
-    out.write_text(yaml.safe_dump({"positions": [{"name": p["name"], "x": p["x"], "y": p["y"]} for p in positions]}))
-    return str(out)
-
-
 def scene_positions(scenario: Scenario) -> dict[str, tuple[float, float]] | None:
     positions = scenario.scene.get("positions")
     return {p["name"]: (float(p["x"]), float(p["y"])) for p in positions} if positions else None
 
 
 def run_scenario(
-    path: Path, seed: int | None = None, realtime: bool = False, keep: bool = False, log: Any = None
+    path: Path,
+    seed: int | None = None,
+    realtime: bool = False,
+    keep: bool = False,
+    log: Any = None,
+    stack: RunStack | None = None,
 ) -> dict[str, Any]:
-    """One run with its own master and stack; returns the child's result (or an error result)."""
+    """One run on ``stack`` (reset for it), or on a stack of its own when None; returns the
+    child's result (or an error result)."""
     scenario = load_scenario(path)
     seed = scenario.seed if seed is None else seed
     work = Path(tempfile.mkdtemp(prefix=f"iropro_{scenario.name}_"))
     t0 = time.monotonic()
-    with PrivateMaster(work / "ros") as master:
+    own = stack is None
+    if stack is None:
+        stack = RunStack(work, realtime, machine_env)
+    try:
         scene = _scene_file(scenario, seed, work / "scene.yaml")
-        sim = Proc(
+        env = stack.prepare(scene, perception_config(scenario, work / "perception.yaml"), scenario, seed)
+        stack.link_logs(work)
+        out = subprocess.run(
             [
-                "roslaunch",
-                "iropro_baxter",
-                "sim.launch",
-                f"scene:={scene}",
-                f"sim_time:={str(not realtime).lower()}",
-                "tf:=false",
-                "kinect_rate:=0",
-                f"kinect_noise:={str(scenario.noise).lower()}",
-                f"kinect_seed:={seed}",
+                sys.executable,
+                "-m",
+                "iropro_testbed.scenario.runner",
+                "--child",
+                str(path),
+                str(seed),
+                str(work / "library.db"),
             ],
-            machine_env(master.env, "sim"),
-            work / "sim.log",
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=CHILD_TIMEOUT,
         )
-        perc: Proc | None = None
-        try:
-            # one roslaunch at a time: two starting together on a fresh master race on /run_id
-            _wait_for(master, sim, "/ExternalTools/left/PositionKinematicsNode/IKService", "the simulator")
-            perc = Proc(
-                [
-                    "roslaunch",
-                    "iropro_baxter",
-                    "perception.launch",
-                    f"config:={_perception_config(scenario, work / 'perception.yaml')}",
-                ],
-                machine_env(master.env, "stack"),
-                work / "perception.log",
-            )
-            _wait_for(master, perc, "/iropro/detect", "perception")
-            env = machine_env(master.env, "stack")
-            out = subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "iropro_testbed.scenario.runner",
-                    "--child",
-                    str(path),
-                    str(seed),
-                    str(work / "library.db"),
-                ],
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=CHILD_TIMEOUT,
-            )
-            (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis
-            lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
-            if lines:
-                result = json.loads(lines[-1])
-            else:
-                result = {
-                    "scenario": scenario.name,
-                    "seed": seed,
-                    "ok": False,
-                    "checks": [],
-                    "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}",
-                }
-        except subprocess.TimeoutExpired:
+        (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis
+        lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
+        if lines:
+            result = json.loads(lines[-1])
+        else:
             result = {
                 "scenario": scenario.name,
                 "seed": seed,
                 "ok": False,
                 "checks": [],
-                "error": f"timed out after {CHILD_TIMEOUT:.0f} s",
+                "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}",
             }
-        except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
-            result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
-        finally:
-            if perc is not None:
-                perc.stop()
-            sim.stop()
+    except subprocess.TimeoutExpired:
+        result = {
+            "scenario": scenario.name,
+            "seed": seed,
+            "ok": False,
+            "checks": [],
+            "error": f"timed out after {CHILD_TIMEOUT:.0f} s",
+        }
+        stack.close()  # a child that hung may have left the stack in any state: the next run starts afresh
+    except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
+        result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
+    finally:
+        if own:
+            stack.close()
     result["wall_s"] = time.monotonic() - t0
     result["workdir"] = str(work)
     return result
@@ -264,23 +236,6 @@ def machine_env(env: dict[str, str], role: str) -> dict[str, str]:
     out = {k: v for k, v in env.items() if k != "ROS_HOSTNAME"}
     out["ROS_IP"] = ip
     return out
-
-
-def _wait_for(master: PrivateMaster, proc: Proc, service: str, what: str) -> None:
-    import rosgraph
-    import rosservice
-
-    os.environ.update(master.env)
-
-    def up() -> bool:
-        if not proc.alive():
-            raise RuntimeError(f"{what} exited:\n{proc.output()[-2000:]}")
-        try:
-            return service in rosservice.get_service_list()
-        except (rosservice.ROSServiceIOException, rosgraph.masterapi.Error):
-            return False
-
-    wait_until(up, 120.0, f"{what} to start ({service})", period=0.5)
 
 
 def _child_main(argv: list[str]) -> int:

@@ -1,7 +1,7 @@
 """End to end in the simulator: `iropro run` teaches an action by demonstration, plans and executes.
 
-Each run starts its own roscore, sim (sim time) and perception node, so this does not use the
-session's simulator. CI runs the scenarios listed in CI_SCENARIOS (the issue asks for at least one
+Each `iropro run` starts its own roscore, sim (sim time) and perception node (one stack for all
+the runs of one invocation), so this does not use the session's simulator. CI runs the scenarios listed in CI_SCENARIOS (the issue asks for at least one
 full teach-plan-execute task); `make bench` runs all of them 10 times.
 """
 
@@ -45,20 +45,27 @@ def node_hosts(workdir: str) -> dict[str, set[str]]:
 pytestmark = pytest.mark.ros
 
 
-@pytest.mark.parametrize("name", CI_SCENARIOS + [pytest.param(n, marks=pytest.mark.slow) for n in SLOW_SCENARIOS])
-def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
-    out = subprocess.run(
-        [sys.executable, "-m", "iropro_testbed.cli", "run", str(ROOT / "scenarios" / f"{name}.yaml"), "--json"],
+def _run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "iropro_testbed.cli", "run", *args, "--json"],
         capture_output=True,
         text=True,
         timeout=1200,
-        env={**os.environ, **TWO_MACHINES.get(name, {})},
+        env={**os.environ, **(env or {})},
     )
+
+
+@pytest.fixture(scope="module")
+def alone(ros_master) -> dict:  # type: ignore[no-untyped-def]  # ros_master: for its environment only
+    """Study task 1, seed 1, alone on a stack of its own (and on three addresses)."""
+    out = _run(str(ROOT / "scenarios" / "study1_move_base.yaml"), "--seed", "1", env=TWO_MACHINES["study1_move_base"])
     assert out.stdout.strip(), out.stderr[-3000:]
-    results = json.loads(out.stdout)
-    r = results[0]
+    return {"returncode": out.returncode, "results": json.loads(out.stdout)}
+
+
+def _passed(name: str, r: dict, returncode: int) -> None:
     assert r["ok"], json.dumps(r, indent=1)[-3000:]
-    assert out.returncode == 0
+    assert returncode == 0
     assert r["plan_lengths"] and r["execution_sim_s"] > 0
     if name in TWO_MACHINES:
         ips = TWO_MACHINES[name]
@@ -68,9 +75,36 @@ def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for it
         assert hosts.get("/rosout") == {"127.0.0.1"}, hosts  # the master's machine
 
 
-def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) -> None:
-    """A scenario whose expectation is false must fail with exit status 1 (no plan for an
-    impossible goal: the BASE cannot be on itself)."""
+def test_study1_passes_end_to_end_on_three_addresses(alone: dict) -> None:
+    _passed("study1_move_base", alone["results"][0], alone["returncode"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SLOW_SCENARIOS)
+def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
+    out = _run(str(ROOT / "scenarios" / f"{name}.yaml"))
+    assert out.stdout.strip(), out.stderr[-3000:]
+    _passed(name, json.loads(out.stdout)[0], out.returncode)
+
+
+def _outcome(r: dict) -> dict:
+    """What a run's result says about the robot and the library (not its timings or folders)."""
+    return {
+        "ok": r["ok"],
+        "error": r.get("error"),
+        "plan_lengths": r.get("plan_lengths"),
+        "checks": [(c["what"], c["ok"]) for c in r["checks"]],
+        "actions": r.get("actions"),
+        "watched": r.get("watched"),
+        "disturbed": [d["text"] for d in r.get("disturbed", [])],
+    }
+
+
+def test_a_failing_run_fails_and_the_next_run_on_the_same_stack_is_as_if_alone(tmp_path: Path, alone: dict) -> None:
+    """`iropro run A B` runs both on one stack (simulator reset to B's scene, perception reloaded,
+    a new empty library). A fails (its expectation is false: no plan for an impossible goal,
+    after a demonstration that moved the BASE and taught an action), so the exit status is 1;
+    B, study task 1 after it, must give what study task 1 gives alone on a stack of its own."""
     import yaml
 
     s = yaml.safe_load((ROOT / "scenarios" / "study1_move_base.yaml").read_text())
@@ -78,16 +112,16 @@ def test_iropro_run_reports_a_failing_expectation(tmp_path: Path, ros_master) ->
     s["operations"] = [s["operations"][0], {"solve": {"name": "p", "goals": ["on base1 base1"], "execute": "none"}}]
     f = tmp_path / "impossible.yaml"
     f.write_text(yaml.safe_dump(s))
-    out = subprocess.run(
-        [sys.executable, "-m", "iropro_testbed.cli", "run", str(f), "--json"],
-        capture_output=True,
-        text=True,
-        timeout=1200,
-    )
+    out = _run(str(f), str(ROOT / "scenarios" / "study1_move_base.yaml"), "--seed", "1")
     assert out.returncode == 1, out.stdout + out.stderr[-2000:]
-    r = json.loads(out.stdout)[0]
-    assert not r["ok"]
-    assert any(not c["ok"] and "plan found" in c["what"] for c in r["checks"]), r
+    failed, after = json.loads(out.stdout)
+    assert not failed["ok"]
+    assert any(not c["ok"] and "plan found" in c["what"] for c in failed["checks"]), failed
+    stack = Path(after["workdir"], "sim.log").resolve().parent
+    assert stack == Path(failed["workdir"], "sim.log").resolve().parent  # one stack for both
+    assert "reused for study1-move-base seed 1" in (stack / "stack.log").read_text()
+    assert _outcome(after) == _outcome(alone["results"][0])
+    assert after["ok"], json.dumps(after, indent=1)[-3000:]
 
 
 def test_sigterm_stops_the_whole_run(ros_master) -> None:
