@@ -9,6 +9,10 @@ row, and an operator typed r/c/x on a terminal. Here every step is
 3. *run* the action's keyframe program;
 4. *detect* again and check the step's effects (:func:`~iropro_baxter.core.planning.simulate.check_effects`).
 
+The detection after a step that succeeded is also the next step's detection before it: nothing
+moved in between (issue 18: it repeated a ~1 s perception call per step). After a pause (the
+user decided, maybe after touching the scene) the next step detects afresh.
+
 Any problem (precondition false, program error such as a missed grasp, effect not perceived,
 perception failure) becomes a :class:`Failure` with a plain-language reason, and execution pauses
 on the ``decide`` callback: retry the step, replan from the perceived state, skip it, or abort.
@@ -186,8 +190,9 @@ class PlanExecutor:
         if self.progress:
             self.progress(i, n, msg)
 
-    def _perceive(self, init: State) -> tuple[Perceived, State]:
-        p = self.detect()
+    def _perceive(self, init: State, reuse: bool = False) -> tuple[Perceived, State]:
+        """A detection now, or with ``reuse`` the latest one when nothing moved since it."""
+        p = self._last if reuse and self._last is not None else self.detect()
         self._last = p
         return p, with_statics(p.state, init)
 
@@ -206,7 +211,7 @@ class PlanExecutor:
         """Detect, bind, (confirm,) run, detect, check. Returns (failure or None, perceived state after)."""
         label = str(step)
         try:
-            before, state = self._perceive(init)
+            before, state = self._perceive(init, reuse=True)  # the last step's "after", if it succeeded
         except Exception as e:  # perception is a remote service: any error is a reason to pause
             if self._cancel.is_set():  # e.g. clearing the camera's view was halted
                 raise StepCancelled(0, "stopped by the user") from e
@@ -308,6 +313,7 @@ class PlanExecutor:
                     raise _Abort(f"stopped: {failure.english()}; start a new execution when the robot is back")
                 self._say(k, n, f"paused: {failure.english()}")
                 decision = self.decide(failure)
+                self._last = None  # the pause took time (the user may have changed the scene): detect afresh
                 report.decisions.append((k, decision))
                 if decision is Decision.RETRY:
                     attempts += 1

@@ -43,7 +43,8 @@ def test_two_steps_closed_loop_reach_the_goal_with_progress() -> None:
     r = ex.execute(problem, PLAN)
     assert r.success and r.goal_holds and r.done == ["(move c1 posA posB)", "(move c2 posC posA)"]
     assert not r.failures and not calls["decide"]
-    assert world.detections == 1 + 4  # setup, then before and after each step (the last one is the final scene)
+    # setup, before step 1, after step 1 (also before step 2: nothing moved), after step 2 (the final scene)
+    assert world.detections == 1 + 3
     assert (1, 2, "step 1 of 2: (move c1 posA posB)") in calls["progress"]
     assert any(i == 2 and "checking the effects" in m for i, _, m in calls["progress"])
     assert Atom("on", ("c2", "posA")) in r.final.state.atoms
@@ -67,6 +68,30 @@ def test_no_effect_is_noticed_and_retry_succeeds() -> None:
     f = calls["decide"][0]
     assert f.kind == "effects" and "expected 'c1 is on posB' but it is not so" in f.reason
     assert r.success and len(world.runs) == 3 and r.decisions == [(1, Decision.RETRY)]
+    # setup; step 1: before, after (no effect); the pause, so the retry detects afresh: before,
+    # after (= before step 2); after step 2 (the final scene)
+    assert world.detections == 1 + 5
+
+
+def test_after_a_pause_the_scene_is_detected_afresh() -> None:
+    """The user decides on a failure (maybe after putting an object back by hand): the retry
+    binds to a detection made after the decision, not to the one before it."""
+    world, ex, problem, calls = setup()
+    world.before_run = missed_grasp
+
+    def decide(f: Failure) -> Decision:
+        world.before_run = None
+        world.support["c1"] = "posC"  # moved by hand while paused; c2 is in the way there, so move it
+        world.support["c2"] = "posA"
+        return Decision.RETRY
+
+    ex.decide = decide
+    r = ex.execute(problem, PLAN[:1])
+    # the retry saw c1 on posC (the detection after the failure, before the pause, had it on
+    # posA): it cannot start, and it did not run the program on the stale binding
+    assert len(world.runs) == 1 and r.aborted, r.english()
+    assert [f.kind for f in r.failures] == ["execution", "precondition", "precondition"], r.english()
+    assert "c1 is not on posA" in r.failures[1].reason, r.english()
 
 
 def test_object_moved_by_hand_mid_plan_is_replanned_to_success() -> None:
