@@ -88,12 +88,16 @@ class GoalArranger:
             for n, o in sorted(objs.items()):
                 if o.shape == "mark":
                     continue
+                # drei's PivotControls applies translation_limits to the drag's own offset from
+                # where the control was created, not to the world position: give the table's
+                # edges relative to this proxy (absolute ones made the first x drag jump 40 cm).
+                cx, cy = float(o.center[0]), float(o.center[1])
                 c = scene.add_transform_controls(
                     f"{ROOT}/{n}",
                     scale=0.1,
                     active_axes=(True, True, False),
                     disable_rotations=True,
-                    translation_limits=((x0, x1), (y0, y1), (-10.0, 10.0)),
+                    translation_limits=((x0 - cx, x1 - cx), (y0 - cy, y1 - cy), (-10.0, 10.0)),
                     depth_test=False,
                     position=o.center,
                 )
@@ -113,6 +117,12 @@ class GoalArranger:
     def _table_limits(self) -> tuple[tuple[float, float], tuple[float, float]]:
         (cx, cy), (sx, sy) = TABLE.center_xy, TABLE.size
         return (cx - sx / 2, cx + sx / 2), (cy - sy / 2, cy + sy / 2)
+
+    def _on_table(self, xy: Any) -> tuple[float, float]:
+        """``xy`` clamped onto the table: the browser's limits are relative to where a handle
+        started, and a snap moves it after that, so the server makes sure."""
+        (x0, x1), (y0, y1) = self._table_limits()
+        return min(max(float(xy[0]), x0), x1), min(max(float(xy[1]), y0), y1)
 
     def _remove_nodes(self) -> None:
         for h in list(self._nodes) + list(self._controls.values()):
@@ -150,7 +160,7 @@ class GoalArranger:
             c = self._controls.get(name)
             if c is None:
                 return ""
-            where = xy if xy is not None else tuple(c.position)[:2]
+            where = self._on_table(xy if xy is not None else tuple(c.position)[:2])
             self.now, d = drop(self.now, name, where, self.app.scene.table_top_z, stackable=self._stackable)
             for n, h in self._controls.items():
                 h.position = self.now[n].center

@@ -77,6 +77,37 @@ def aim_camera(client, target, offset=(0.3, -0.4, 0.25)) -> None:  # type: ignor
     client.camera.look_at = tuple(target)
 
 
+_CAMERA_JS = """(name) => {
+  const m = window.__viserMutable, cam = m.camera, ref = m.nodeRefFromName[name];
+  const obj = ref && (ref.isObject3D ? ref : ref.current);
+  if (!cam || !obj) return null;
+  cam.updateMatrixWorld(); obj.updateWorldMatrix(true, false);
+  const p = obj.getWorldPosition(cam.position.clone());
+  return [cam.position.x, cam.position.y, cam.position.z, cam.position.distanceTo(p)];
+}"""
+
+
+def wait_camera(page, node: str, distance: float, timeout: float = 90.0) -> None:  # type: ignore[no-untyped-def]
+    """Wait until the browser's camera is ``distance`` m from ``node`` and has stopped moving.
+
+    Why: a camera set from the server (:func:`aim_camera`, a view button) reaches the page with a
+    delay and may glide there over several frames; a drag projected before it has arrived
+    presses on empty table (seen under load, when a frame takes a second).
+    """
+    import math
+    import time
+
+    t0, last = time.monotonic(), None
+    while True:
+        now = page.evaluate(_CAMERA_JS, node)
+        if now is not None and last is not None and abs(now[3] - distance) < 0.005:
+            if math.dist(now[:3], last[:3]) < 1e-4:
+                return
+        assert time.monotonic() - t0 < timeout, f"the browser's camera never settled {distance} m from {node}: {now}"
+        last = now
+        time.sleep(0.3)
+
+
 def drag_gizmo_axis(
     page,
     node: str,
@@ -164,3 +195,54 @@ def wait_for(pred, timeout: float = 20.0, what: str = "condition") -> None:  # t
     while not pred():
         assert time.monotonic() - t0 < timeout, f"timed out waiting for {what}"
         time.sleep(0.05)
+
+
+# ---------------------------------------------------------------- labels as the page draws them
+#: JS: page-pixel boxes (left, top, right, bottom) of viser labels, from the browser's own camera
+#: and font. viser draws a screen-size label with a 12 CSS px em in its system font stack, its
+#: background the text's advance width plus 0.2 line heights, anchored at its bottom centre
+#: (viser/client/src/label: LabelRenderer.tsx, labelLayout.ts, GlyphAtlas.ts).
+_LABEL_BOXES_JS = """(labels) => {
+  const m = window.__viserMutable, cam = m.camera, r = m.canvas.getBoundingClientRect();
+  const ctx = document.createElement('canvas').getContext('2d');
+  ctx.font = '12px -apple-system, BlinkMacSystemFont, "Segoe UI", "Roboto", "Helvetica Neue", Arial, sans-serif';
+  const probe = ctx.measureText('Mgj');
+  const lh = probe.fontBoundingBoxAscent + probe.fontBoundingBoxDescent, pad = 0.2 * lh;
+  cam.updateMatrixWorld();
+  const out = {};
+  for (const [name, text] of labels) {
+    const pose = m.nodePoseData[name];
+    let parent = name.slice(0, name.lastIndexOf('/'));
+    while (parent && !m.nodeRefFromName[parent]) parent = parent.slice(0, parent.lastIndexOf('/'));
+    const pref = m.nodeRefFromName[parent || ''];
+    const pobj = pref && (pref.isObject3D ? pref : pref.current);
+    if (!pose || !pobj) { out[name] = null; continue; }
+    pobj.updateWorldMatrix(true, false);
+    const v = new cam.position.constructor(...pose.position).applyMatrix4(pobj.matrixWorld).project(cam);
+    const x = r.left + (v.x + 1) / 2 * r.width, y = r.top + (1 - v.y) / 2 * r.height;
+    const w = ctx.measureText(text).width + pad, h = lh + pad;
+    out[name] = [x - w / 2, y - h, x + w / 2, y];
+  }
+  return out;
+}"""
+
+
+def label_boxes(page, labels: dict[str, str]) -> dict[str, tuple[float, float, float, float]]:  # type: ignore[no-untyped-def]
+    """Page-pixel boxes of the labels ``{scene node: text}`` as the browser draws them now."""
+    out = page.evaluate(_LABEL_BOXES_JS, [[n, t] for n, t in labels.items()])
+    missing = sorted(n for n, b in out.items() if b is None)
+    if missing:
+        raise AssertionError(f"labels not in the browser yet: {missing}")
+    return {n: tuple(b) for n, b in out.items()}
+
+
+def overlapping_labels(boxes: dict[str, tuple[float, float, float, float]]) -> list[tuple[str, str]]:
+    """Pairs of label boxes that overlap (touching edges do not count)."""
+    names = sorted(boxes)
+    out = []
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            p, q = boxes[a], boxes[b]
+            if p[0] < q[2] and q[0] < p[2] and p[1] < q[3] and q[1] < p[3]:
+                out.append((a, b))
+    return out

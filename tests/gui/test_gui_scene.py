@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from browser import aim_camera, chrome_path, drag_gizmo_world, open_page, scene_nodes, tab, wait_for
+from browser import aim_camera, chrome_path, drag_gizmo_axis, open_page, scene_nodes, wait_camera, wait_for
 from teachkit_fakes import FakeRobotWorld
 from test_controller import teach_move
 
@@ -32,6 +32,11 @@ def click(page, name: str) -> None:  # type: ignore[no-untyped-def]
     page.get_by_role("button", name=name, exact=True).locator("visible=true").first.click(
         timeout=PAGE_MS, no_wait_after=True
     )
+
+
+def _tab(page, name: str) -> None:  # type: ignore[no-untyped-def]
+    """Open the visible tab ``name`` (as :func:`click`: a long timeout, no navigation wait)."""
+    page.get_by_role("tab", name=name).locator("visible=true").first.click(timeout=PAGE_MS, no_wait_after=True)
 
 
 @pytest.fixture
@@ -106,6 +111,14 @@ def test_goal_from_the_scene_then_preview_on_ghosts(gui, ctl) -> None:  # type: 
     _settle(app, "base1 drawn on posB", lambda: _at(app, "base1", "posB"))
     assert pe.add_fact("base1", False, "stackable", "posA")  # perception adds these; the fake world does not
     assert sp.arranger.start()
+    # the browser clamps a drag's offset from where its control was made: limits relative to it
+    (lx, ly, _) = sp.arranger._controls["base1"].translation_limits
+    assert lx[0] < -0.3 and lx[1] > 0.3 and ly[0] < -0.7 and ly[1] > 0.7, (lx, ly)
+    assert (
+        sp.arranger.dropped("base1", (5.0, -0.33))
+        == "base1 is on the table, on no position: the goal says nothing about it"
+    )
+    assert tuple(sp.arranger._controls["base1"].position)[0] < 1.11  # kept on the table
     assert sp.arranger.dropped("base1", (0.70, 0.21)) == "base1 (BASE) cannot be stacked on roof1 (ROOF): put back"
     assert sp.arranger.dropped("base1", (0.66, -0.30)) == "base1 is on posA"
     assert "base1 is on posA" in sp.arranger.facts.content
@@ -126,12 +139,13 @@ def test_goal_from_the_scene_then_preview_on_ghosts(gui, ctl) -> None:  # type: 
 
 
 @pytest.mark.browser
-# Out of `make test` (in `make test-all`) until it passes: the mouse drag of a goal proxy has not
-# yet dropped it on posM in a real browser (the headless arrange test above covers the logic).
-@pytest.mark.slow
 def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    """Typed shapes before any demonstration, a standard view, a real drag of a proxy onto posM
-    that becomes the goal, and the plan preview's Step, as a user clicks them."""
+    """Typed shapes before any demonstration, a standard view, a real drag of a proxy onto posA
+    that becomes the goal, and the plan preview's Step, as a user clicks them.
+
+    The drag never passed while the proxies had absolute table limits: drei's PivotControls
+    clamps the drag's offset from where the control was made, so the first x drag jumped by at
+    least the table's near edge (0.4 m) off the table."""
     pw = pytest.importorskip("playwright.sync_api")
     if chrome_path() is None:
         pytest.skip("chromium-headless-shell not installed (make setup)")
@@ -168,24 +182,33 @@ def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path
             pe.new()
             assert pe.detect()
             _settle(app, "base1 on posB", lambda: _at(app, "base1", "posB"))
-            tab(page, "Goal from the scene")
+            _tab(page, "Goal from the scene")
             click(page, "Arrange the goal")
             wait_for(lambda: sp.arranger.active, what="the proxies")
             node = "/world/arrange/base1"
             page.wait_for_function(f"() => '{node}' in window.__viserMutable.nodeRefFromName", timeout=PAGE_MS)
             start = np.array(sp.arranger._controls["base1"].position, float)
             aim_camera(client, start, offset=(0.35, 0.0, 0.45))
-            page.wait_for_timeout(1200)
-            target = np.array([*DEFAULT_POSITIONS["posM"], start[2]])
-            drag_gizmo_world(page, node, (1.0, 0.0, 0.0, 0.0), target - start, scale=0.1)
-            wait_for(lambda: "base1 is on posM" in sp.arranger.facts.content, what="the drop on posM")
+            wait_camera(page, node, float(np.hypot(0.35, 0.45)), timeout=PAGE_MS / 1000)
+            target = np.array([*DEFAULT_POSITIONS["posA"], start[2]])  # posM has cube1 on it
+            phases: list[str] = []
+            sp.arranger._controls["base1"].on_update(lambda e: phases.append(e.phase))
+            # across the table first (no position within reach there), then towards the robot onto posA
+            drag_gizmo_axis(page, node, 1, float(target[1] - start[1]), scale=0.1)
+            wait_for(lambda: "end" in phases, timeout=PAGE_MS / 1000, what="the first drag's release")
+            assert "on no position" in sp.arranger.text.content, sp.arranger.text.content
+            assert float(sp.arranger._controls["base1"].position[0]) == pytest.approx(start[0], abs=0.01)
+            drag_gizmo_axis(page, node, 0, float(target[0] - start[0]), scale=0.1)
+            wait_for(lambda: phases.count("end") == 2, timeout=PAGE_MS / 1000, what="the second drag's release")
+            wait_for(lambda: "base1 is on posA" in sp.arranger.facts.content, what="the drop on posA")
+            assert tuple(sp.arranger._controls["base1"].position)[:2] == pytest.approx(DEFAULT_POSITIONS["posA"])
             shot("arranged")
             click(page, "Use as goal")
-            wait_for(lambda: [g.english() for g in pe.goals()] == ["base1 is on posM"], what="the goal")
+            wait_for(lambda: [g.english() for g in pe.goals()] == ["base1 is on posA"], what="the goal")
             # ------------------------------------------------ the plan preview
             assert pe.solve("ff"), ctl.message("plan")
             client.camera.position, client.camera.look_at = (1.95, 0.0, 0.4), (0.7, 0.0, -0.24)
-            tab(page, "Plan preview")
+            _tab(page, "Plan preview")
             click(page, "Preview the plan")
             wait_for(lambda: sp.preview.active, what="the preview")
             page.wait_for_function("() => '/world/ghost/objects/base1' in window.__viserMutable.nodeRefFromName")
@@ -193,12 +216,12 @@ def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path
             click(page, "Step")
             wait_for(lambda: sp.preview.index == 1, timeout=30, what="the preview's step")
             page.get_by_text("Step 1 of 1").first.wait_for(timeout=PAGE_MS)
-            ghost = page.evaluate(
-                "() => { const r = window.__viserMutable.nodeRefFromName['/world/ghost/objects/base1'];"
-                " const o = r.isObject3D ? r : r.current; o.updateWorldMatrix(true, false);"
-                " const v = o.getWorldPosition(o.position.clone()); return [v.x, v.y]; }"
+            ghost = page.evaluate(  # in /world's frame: three.js's own world is y-up under viser's root
+                "() => { const n = window.__viserMutable.nodeRefFromName, get = (k) => n[k].isObject3D ? n[k] : n[k].current;"
+                " const o = get('/world/ghost/objects/base1'), w = get('/world'); o.updateWorldMatrix(true, false);"
+                " const v = w.worldToLocal(o.getWorldPosition(o.position.clone())); return [v.x, v.y]; }"
             )
-            assert np.allclose(ghost, DEFAULT_POSITIONS["posM"], atol=0.005), ghost
+            assert np.allclose(ghost, DEFAULT_POSITIONS["posA"], atol=0.005), ghost
             shot("preview-after-step")
             click(page, "Close preview")
             wait_for(lambda: not sp.preview.active, what="the preview to close")
