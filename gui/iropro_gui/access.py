@@ -225,15 +225,43 @@ def install_seat(
     infra._handle_incoming_message = guarded
 
 
+#: A watcher's gizmo messages: its drag is refused, so its gizmo must go back to the server's pose.
+DRAG_MESSAGES = frozenset(
+    {"TransformControlsUpdateMessage", "TransformControlsDragStartMessage", "TransformControlsDragEndMessage"}
+)
+
+
 def resync(server: Any, client_id: int, message: Any) -> None:
-    """Send a refused GUI edit's element back to that client as the server has it."""
+    """Send a refused GUI edit's element, or a refused drag's gizmo, back to that client as the
+    server has it.
+
+    Why the gizmo: the browser moves a transform control on its own while the mouse drags it and
+    only tells the server; a refused drag never reaches viser, so nothing would tell the watcher's
+    page that its gizmo did not move. The server's pose is the one every other browser shows
+    (the teaching gizmo: where the gripper is), sent to that client only.
+    """
     from viser import _messages
 
-    if type(message).__name__ != "GuiUpdateMessage":
+    kind = type(message).__name__
+    client = server.get_clients().get(client_id)
+    if client is None:
+        return
+    if kind in DRAG_MESSAGES:
+        gizmo = server.scene._handle_from_transform_controls_name.get(getattr(message, "name", None))
+        if gizmo is None or gizmo._impl.removed:
+            return
+        owner = getattr(message, "owner", "")
+        for out in (
+            _messages.SetOrientationMessage(gizmo.name, tuple(float(c) for c in gizmo._impl.wxyz)),
+            _messages.SetPositionMessage(gizmo.name, tuple(float(c) for c in gizmo._impl.position)),
+        ):
+            out.owner = owner  # the variant the browser dragged (the shared scene's: "")
+            client._websock_connection.queue_message(out)
+        return
+    if kind != "GuiUpdateMessage":
         return
     handle = server.gui._gui_input_handle_from_uuid.get(message.uuid)
-    client = server.get_clients().get(client_id)
-    if handle is None or client is None:
+    if handle is None:
         return
     for prop in message.updates:
         if hasattr(handle._impl, prop):

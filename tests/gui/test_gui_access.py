@@ -210,3 +210,55 @@ def test_stop_and_view_only_buttons_are_open_to_watchers() -> None:
         assert other._impl.uuid not in opened
     finally:
         app.close()
+
+
+def test_a_watchers_refused_gizmo_drag_goes_back_onto_the_gripper(gui, ctl, world, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """A watcher's browser moves its gizmo while it drags, and the server drops the drag: the
+    server must send that browser the gizmo's pose (on the gripper) so that it snaps back, and
+    nothing moves; the driver's same drag does reach viser (the control)."""
+    import asyncio
+
+    import numpy as np
+    from viser import _messages
+
+    app, panels = gui
+    demo = panels["actions"].demo
+    assert ctl.create_domain("watch") and ctl.actions_ed.start_demo("move", "right"), ctl.message("demo")
+    demo.place_gizmo()
+    grip = world.endpoint_pose("right")[0]
+    assert np.allclose(demo.gizmo.position, grip)
+    sent: dict[int, list] = {1: [], 2: []}
+
+    class Client:  # what resync and the refusal use of a viser ClientHandle
+        def __init__(self, cid: int) -> None:
+            self.client_id = cid
+            self._websock_connection = type("C", (), {"queue_message": lambda _, m: sent[cid].append(m)})()
+
+        def add_notification(self, **kw: object) -> None:
+            sent[self.client_id].append(("notification", kw["title"]))
+
+    clients = {1: Client(1), 2: Client(2)}
+    monkeypatch.setattr(app.server, "get_clients", lambda: clients)
+    app.seat.join(1)
+    app.seat.join(2)  # 1 drives, 2 watches
+    guarded = app.server._websock_server._handle_incoming_message
+    away = tuple(float(c) for c in np.add(grip, (0.05, 0.02, -0.03)))
+    drag = [
+        _messages.TransformControlsDragStartMessage("/world/teleop"),
+        _messages.TransformControlsUpdateMessage("/world/teleop", (0.92, 0.0, 0.0, 0.38), away),
+        _messages.TransformControlsDragEndMessage("/world/teleop"),
+    ]
+    jobs = len(app.jobs.history)
+    for m in drag:
+        asyncio.run(guarded(2, m))
+    assert np.allclose(demo.gizmo.position, grip) and np.allclose(demo.gizmo.wxyz, (1.0, 0.0, 0.0, 0.0))
+    assert ("notification", "You are watching") in sent[2]
+    poses = [m for m in sent[2] if isinstance(m, (_messages.SetPositionMessage, _messages.SetOrientationMessage))]
+    assert len(poses) == 2 * len(drag) and {m.name for m in poses} == {"/world/teleop"}
+    last_p = next(m for m in reversed(poses) if isinstance(m, _messages.SetPositionMessage))
+    last_q = next(m for m in reversed(poses) if isinstance(m, _messages.SetOrientationMessage))
+    assert np.allclose(last_p.position, grip) and np.allclose(last_q.wxyz, (1.0, 0.0, 0.0, 0.0))
+    assert last_p.owner == "" and sent[1] == []  # the shared scene's gizmo, to the watcher only
+    assert len(app.jobs.history) == jobs and not app.jobs.busy()  # no "Moving the arm" for a watcher
+    asyncio.run(guarded(1, drag[1]))  # the driver's drag reaches viser: the gizmo follows it
+    assert np.allclose(demo.gizmo.position, away)
