@@ -18,6 +18,7 @@ from iropro_baxter.teaching.review import Review, action_sentence, ignoring, rev
 
 from .assist import Assist
 from .controller import Topic, next_name
+from .jobs import note_refusal
 
 if TYPE_CHECKING:
     from .controller import Controller
@@ -202,11 +203,12 @@ class ActionEditor:
                 self.ctl.emit(Topic.DETECTED)
             if not verdict.ok and not accept:
                 self.pending = (after, verdict)
-                self.ctl.say(
-                    "demo",
+                text = (
                     f"Not saved yet: {verdict.words()} Press 'Redo from the last pose' (put it back by hand first), "
-                    "or 'Accept anyway' to learn only what you carried.",
+                    "or 'Accept anyway' to learn only what you carried."
                 )
+                self.ctl.say("demo", text)
+                note_refusal(text)  # the status line says it too, not "not done (see the message)"
                 self.ctl.emit(Topic.DEMO)
                 return False
             if verdict.disturbed:

@@ -11,6 +11,11 @@ through "Turn" mode (a single ring about the vertical) or the panel's buttons.
 The gizmo sits on the *measured* endpoint (``<side>_gripper``, the point the recorder saves), and
 is put back there after every move, so it never drifts from the drawn gripper by what a move
 did not reach.
+
+The drop line's label moves with the gripper, so the scene's label layout does not place it: it
+hangs below the line's lowest point where it covers no laid-out label, else higher up the line
+(:meth:`~iropro_gui.scene_view.SceneView.label_spot`), else it is not shown (the tab says the
+distance anyway).
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ SCALE = 0.18
 DROP_COLOR = (255, 140, 0)
 
 Surface = Callable[[Sequence[float]], tuple[float, Optional[str]]]
+#: Where on the drop line (bottom, top, text) its label overlaps no other label; None: nowhere.
+LabelSpot = Callable[[Sequence[float], Sequence[float], str], Optional[Sequence[float]]]
 
 
 class TeachGizmo:
@@ -48,6 +55,8 @@ class TeachGizmo:
         self.grip_q: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
         self.turning = False
         self.surface: Surface = lambda p: (p[2], None)
+        self.label_spot: LabelSpot = lambda bottom, top, text: bottom
+        self._label_free = False
         self.drop = scene.add_line_segments(
             "/world/teach_drop",
             points=np.zeros((1, 2, 3), np.float32),
@@ -68,7 +77,7 @@ class TeachGizmo:
     def visible(self, on: bool) -> None:
         self.handle.visible = on
         self.drop.visible = on
-        self.drop_label.visible = on
+        self.drop_label.visible = on and self._label_free
 
     def set_turning(self, on: bool) -> None:
         """Turn mode: the arrows go and one ring about the vertical appears (and back)."""
@@ -102,8 +111,12 @@ class TeachGizmo:
         d = max(0.0, float(p[2]) - z)
         self.drop.points = np.array([[[p[0], p[1], p[2]], [p[0], p[1], z]]], np.float32)
         text = f"{cm(d)} down to {name}" if name else f"{cm(d)} down to the table"
-        self.drop_label.position = (float(p[0]), float(p[1]), float(z))
-        self.drop_label.text = text
+        spot = self.label_spot((float(p[0]), float(p[1]), float(z)), tuple(float(c) for c in p[:3]), text)
+        if spot is not None:  # the label goes up the line as far as it must to cover no other label
+            self.drop_label.position = tuple(float(c) for c in spot)
+            self.drop_label.text = text
+        self._label_free = spot is not None  # nowhere free: no label (the tab says the distance)
+        self.drop_label.visible = self._label_free and self.handle.visible
         return text
 
     # ------------------------------------------------------------ events (viser threads)

@@ -23,13 +23,15 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from iropro_baxter.core.geometry import Pose, xyzw_to_wxyz
-from iropro_baxter.core.label_layout import DEFAULT_VIEW, Placement, View, layout_labels
+from iropro_baxter.core.label_layout import DEFAULT_VIEW, GAP, Placement, View, label_size, layout_labels, overlaps
 from iropro_baxter.core.planning_scene import PlanningScene
 from iropro_baxter.core.scene_model import TYPE_COLORS, SceneObject, scene_objects
 from iropro_baxter.core.tabletop import MARK_DIMS, TABLE
 from iropro_baxter.core.world import Landmark
 
 from .shapes import draw, draw_label
+
+Vec = tuple[float, float, float]
 
 __all__ = ["SceneView", "TYPE_COLORS", "landmarks_from_positions", "apply_default_camera"]
 
@@ -261,6 +263,30 @@ class SceneView:
         self.placements = places
         for name, pl in places.items():
             self._labels[name] = draw_label(scene, f"/world/labels/{name}", pl)
+
+    def label_spot(self, bottom: Sequence[float], top: Sequence[float], text: str, steps: int = 12) -> Optional[Vec]:
+        """The lowest point of the segment ``bottom`` → ``top`` where a label of ``text`` hanging
+        below it (anchored at its top centre) overlaps none of the laid-out labels, in the
+        layout's view; None when every point would.
+
+        Why: the teaching gizmo's drop label ("4.5 cm down to posM") moves with the gripper, so it
+        is not part of the layout; at the surface it covered the label of what lies there or
+        next to it (posB's, while placing on posM).
+        """
+        with self._lock:
+            view, placed = self._view, [pl.box for pl in self.placements.values()]
+        w, h = label_size(text)
+        b, t = np.asarray(bottom, float), np.asarray(top, float)
+        for k in range(steps + 1):
+            p = b + (t - b) * k / steps
+            try:
+                u, v, _ = view.project(p)
+            except Exception:  # behind this view's camera: no place on screen to check
+                return None
+            box = (u - w / 2, v - h, u + w / 2, v)
+            if not any(overlaps(box, q, GAP) for q in placed):
+                return (float(p[0]), float(p[1]), float(p[2]))
+        return None
 
     def label_places(self) -> dict[str, Placement]:
         """Name → where its label is drawn (tests compare them on screen)."""

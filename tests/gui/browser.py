@@ -210,7 +210,7 @@ _LABEL_BOXES_JS = """(labels) => {
   const lh = probe.fontBoundingBoxAscent + probe.fontBoundingBoxDescent, pad = 0.2 * lh;
   cam.updateMatrixWorld();
   const out = {};
-  for (const [name, text] of labels) {
+  for (const [name, text, hang] of labels) {
     const pose = m.nodePoseData[name];
     let parent = name.slice(0, name.lastIndexOf('/'));
     while (parent && !m.nodeRefFromName[parent]) parent = parent.slice(0, parent.lastIndexOf('/'));
@@ -221,15 +221,19 @@ _LABEL_BOXES_JS = """(labels) => {
     const v = new cam.position.constructor(...pose.position).applyMatrix4(pobj.matrixWorld).project(cam);
     const x = r.left + (v.x + 1) / 2 * r.width, y = r.top + (1 - v.y) / 2 * r.height;
     const w = ctx.measureText(text).width + pad, h = lh + pad;
-    out[name] = [x - w / 2, y - h, x + w / 2, y];
+    out[name] = hang ? [x - w / 2, y, x + w / 2, y + h] : [x - w / 2, y - h, x + w / 2, y];
   }
   return out;
 }"""
 
 
-def label_boxes(page, labels: dict[str, str]) -> dict[str, tuple[float, float, float, float]]:  # type: ignore[no-untyped-def]
-    """Page-pixel boxes of the labels ``{scene node: text}`` as the browser draws them now."""
-    out = page.evaluate(_LABEL_BOXES_JS, [[n, t] for n, t in labels.items()])
+def label_boxes(
+    page, labels: dict[str, str], hanging: dict[str, str] | None = None
+) -> dict[str, tuple[float, float, float, float]]:  # type: ignore[no-untyped-def]
+    """Page-pixel boxes of the labels ``{scene node: text}`` as the browser draws them now
+    (anchored at their bottom centre; ``hanging`` ones at their top centre)."""
+    rows = [[n, t, False] for n, t in labels.items()] + [[n, t, True] for n, t in (hanging or {}).items()]
+    out = page.evaluate(_LABEL_BOXES_JS, rows)
     missing = sorted(n for n, b in out.items() if b is None)
     if missing:
         raise AssertionError(f"labels not in the browser yet: {missing}")

@@ -11,6 +11,7 @@ from iropro_baxter.core.geometry import quat_from_euler, tool_axis
 from iropro_baxter.core.world import Atom
 from iropro_baxter.teaching.targets import heading
 from iropro_gui.assist import ABOVE, DOWN, PLACE, pick
+from iropro_gui.jobs import JobRunner, JobState
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS
 
 
@@ -59,6 +60,10 @@ def test_a_knocked_object_stops_the_save_until_accepted(ctl, world) -> None:  # 
     msg = ctl.message("demo")
     assert msg.startswith("Not saved yet: cube1 (CUBE) moved 5.0 cm but was not carried.") and ed.demonstrating
     assert "Redo from the last pose" in msg and ed.pending is not None and ctl.actions() == []
+    runner = JobRunner()  # pressed as the button does: the status line says why, not "see the message"
+    job = runner.submit("Detecting the effects and learning the action", lambda job: ed.finish_demo())
+    assert job.wait(10) and job.state is JobState.FAILED and job.error == msg == ctl.message("demo")
+    runner.shutdown()
     assert ed.finish_demo(accept=True), ctl.message("demo")
     a = ctl.library.action("study", "move-base")
     assert [p.name for p in a.schema.parameters] == ["obj", "from", "to"]  # no parameter for the knocked CUBE

@@ -265,3 +265,28 @@ def test_the_teaching_arms_gripper_frame_is_drawn_where_the_motion_layer_puts_th
         assert not view.gripper_frame.visible
     finally:
         server.stop()
+
+
+def test_the_drop_label_goes_up_its_line_off_the_other_labels(gui) -> None:  # type: ignore[no-untyped-def]
+    """Placing on posM, the drop label at posM's surface covered posB's label (the walkthrough's
+    screenshot): it must sit where its box overlaps no laid-out label in the layout's view."""
+    from iropro_baxter.core.label_layout import DEFAULT_VIEW, label_size, overlaps
+
+    app, _ = gui
+    _settle(app, "the position marks' labels", lambda: {"posB", "posM"} <= set(app.scene.label_places()))
+    text = "4.5 cm down to posM"
+    w, h = label_size(text)
+
+    def box(p):  # type: ignore[no-untyped-def]
+        u, v, _ = DEFAULT_VIEW.project(p)
+        return (u - w / 2, v - h, u + w / 2, v)
+
+    boxes = [pl.box for pl in app.scene.label_places().values()]
+    pb = app.scene.label_places()["posB"].position  # a drop line ending just above posB's label's foot
+    bottom = (pb[0], pb[1], pb[2] + 0.01)
+    top = (bottom[0], bottom[1], bottom[2] + 0.15)
+    assert any(overlaps(box(bottom), b) for b in boxes)  # where it used to hang: over posB's label
+    spot = app.scene.label_spot(bottom, top, text)
+    assert spot is not None and spot[2] > bottom[2] and spot[:2] == pytest.approx(bottom[:2])
+    assert not any(overlaps(box(spot), b) for b in boxes)
+    assert app.scene.label_spot(bottom, bottom, text) is None  # no room on a line of no length: no label

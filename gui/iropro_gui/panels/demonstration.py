@@ -92,6 +92,7 @@ class DemonstrationTab:
         self.steps = Section(gui, tab, "What will be saved", 5, self._build_steps)
         self.teach = TeachGizmo(app.server.scene, self._released, self._dragged)
         self.teach.surface = self._surface
+        self.teach.label_spot = app.scene.label_spot  # the drop label kept off the scene's labels
         self.gizmo = self.teach.handle  # the viser handle (tests drag it and read its pose)
         self._binding: dict[str, Any] = {}
         self.refresh()
