@@ -324,7 +324,7 @@ def task1(walk: Walk) -> Walk:
     ed = w.ctl.actions_ed
     # ------------------------------------------------ a new user
     w.text("Welcome to Baxter's Programming Interface!")
-    field(page, "New user name").fill("study")
+    field(page, "New user name").fill("study", timeout=120_000)  # the first frames are slow (meshes)
     field(page, "New user name").press("Enter", timeout=120_000)  # the first frames are slow under load
     wait_until(lambda: w.panels["home"].new_name.value == "study", 10.0, "the name to reach the server")
     click(page, "+ Create")
