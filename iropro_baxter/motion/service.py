@@ -45,6 +45,12 @@ CONTACT_SPEED = 0.5
 ESCAPE = 0.08
 #: m of real clearance kept meanwhile (no contact: the margin is for perception noise).
 GAP = 0.002
+#: m the arm may overlap the robot's own collision model (head spheres, torso) at the start of a
+#: transit that leaves it at once (see _escape_body). The body is checked without margin, so a
+#: motion planned to end at 0.1 mm from the head ends touching it after tracking (0.5 deg of
+#: arrival tolerance is 2-3 mm at the upper elbow): table1 task 2 seed 8 ended its retreat above
+#: a 4-CUBE tower 0.3 mm inside a head sphere and could not leave for the camera's view.
+BODY_TOLERANCE = 0.005
 
 _LO = np.array([rm.ARM_LIMITS[j][0] for j in rm.ARM_SUFFIXES])
 _HI = np.array([rm.ARM_LIMITS[j][1] for j in rm.ARM_SUFFIXES])
@@ -179,7 +185,7 @@ class MotionService:
             plan = mp.plan(arm, qs, qg, sc, allow=(), budget=self.budget, label=label, speed_ratio=self.speed_ratio)
         except StartInCollision:
             near = self.touching(arm, dict(zip(rm.arm_joint_names(arm), qs)), sc)
-            q_out = self._escape(arm, qs, qg, sc, near) if near else None
+            q_out = self._escape(arm, qs, qg, sc, near) if near else self._escape_body(arm, qs, qg, sc)
             if q_out is None:
                 raise
             rest = mp.plan(arm, q_out, qg, sc, allow=(), budget=self.budget, label=label, speed_ratio=self.speed_ratio)
@@ -210,6 +216,33 @@ class MotionService:
                 return here
             if travelled > ESCAPE or nearest.distance < GAP or mp.check(arm, here, sc, allow=near) is not None:
                 return None
+        return None
+
+    def _escape_body(
+        self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene
+    ) -> Optional[tuple[float, ...]]:
+        """The first free configuration on the straight joint segment towards ``qg`` when the
+        start only grazes the robot's own body (at most BODY_TOLERANCE deep, the arm's pose is
+        exact from its encoders) and every configuration before it, within ESCAPE m of travel,
+        grazes nothing else and no deeper; else None."""
+        mp = self.planner()
+        c0 = mp.check(arm, qs, sc)
+        if c0 is None or not c0.robot_obstacle or c0.distance < -BODY_TOLERANCE:
+            return None
+        mp.checker.sync(sc)
+        lever = mp.checker.lever_arms(arm, sc.held_by(arm))
+        travelled, deepest = 0.0, c0.distance
+        prev = np.asarray(qs, dtype=float)
+        for _, q in JointPath([qs, qg]).points(lever.tolist(), mp.step / 2):
+            travelled += float(np.dot(lever, np.abs(q - prev)))
+            prev = q
+            here = tuple(float(v) for v in q)
+            c = mp.check(arm, here, sc)
+            if c is None:
+                return here
+            if travelled > ESCAPE or not c.robot_obstacle or c.obstacle != c0.obstacle or c.distance < deepest - 1e-4:
+                return None
+            deepest = min(deepest, c.distance)
         return None
 
     def line(
