@@ -139,6 +139,9 @@ def test_goal_from_the_scene_then_preview_on_ghosts(gui, ctl) -> None:  # type: 
 
 
 @pytest.mark.browser
+# In `make test-all`, not `make test`, for its time: it passes, but every mouse move waits for a
+# software-GL frame (212-230 s at load 6-11 on the 2-core machine).
+@pytest.mark.slow
 def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     """Typed shapes before any demonstration, a standard view, a real drag of a proxy onto posA
     that becomes the goal, and the plan preview's Step, as a user clicks them.
@@ -153,7 +156,11 @@ def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path
     sp = panels["scene"]
     shots: list[Path] = []
 
+    docs = os.environ.get("IROPRO_UPDATE_DOCS") == "1"
+
     def shot(name: str) -> None:
+        if not docs:  # a 1400x900 screenshot of software GL takes seconds; on failure "last.png" is kept
+            return
         page.wait_for_timeout(600)
         shots.append(tmp_path / f"{len(shots) + 1}-{name}.png")
         page.screenshot(path=str(shots[-1]), timeout=PAGE_MS)
@@ -194,11 +201,11 @@ def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path
             phases: list[str] = []
             sp.arranger._controls["base1"].on_update(lambda e: phases.append(e.phase))
             # across the table first (no position within reach there), then towards the robot onto posA
-            drag_gizmo_axis(page, node, 1, float(target[1] - start[1]), scale=0.1)
+            drag_gizmo_axis(page, node, 1, float(target[1] - start[1]), scale=0.1, steps=3)
             wait_for(lambda: "end" in phases, timeout=PAGE_MS / 1000, what="the first drag's release")
             assert "on no position" in sp.arranger.text.content, sp.arranger.text.content
             assert float(sp.arranger._controls["base1"].position[0]) == pytest.approx(start[0], abs=0.01)
-            drag_gizmo_axis(page, node, 0, float(target[0] - start[0]), scale=0.1)
+            drag_gizmo_axis(page, node, 0, float(target[0] - start[0]), scale=0.1, steps=3)
             wait_for(lambda: phases.count("end") == 2, timeout=PAGE_MS / 1000, what="the second drag's release")
             wait_for(lambda: "base1 is on posA" in sp.arranger.facts.content, what="the drop on posA")
             assert tuple(sp.arranger._controls["base1"].position)[:2] == pytest.approx(DEFAULT_POSITIONS["posA"])
@@ -233,7 +240,7 @@ def test_scene_views_arrange_and_preview_in_the_browser(gui, ctl, tmp_path: Path
                 pass
             browser.close()
     print(f"scene browser test: {time.monotonic() - t0:.1f} s")  # ~30 s on a quiet 2-core machine
-    if os.environ.get("IROPRO_UPDATE_DOCS") == "1":
+    if docs:
         DOCS.mkdir(parents=True, exist_ok=True)
         for s in shots:
             shutil.copy(s, DOCS / f"scene-{s.name}")
