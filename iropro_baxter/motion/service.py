@@ -196,12 +196,17 @@ class MotionService:
             )
         return self._traj(arm, plan, label, sc)
 
-    def _escape(
-        self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene, near: Sequence[str]
+    def _walk_out(
+        self,
+        arm: str,
+        qs: Sequence[float],
+        qg: Sequence[float],
+        sc: PlanningScene,
+        ok: Callable[[Any, tuple[float, ...]], bool],
     ) -> Optional[tuple[float, ...]]:
-        """The first configuration on the straight joint segment towards ``qg`` (within ESCAPE m
-        of travel) that is free, if every configuration before it keeps a real gap of GAP to the
-        objects in ``near`` and the margin to everything else; else None."""
+        """The first free configuration on the straight joint segment from ``qs`` towards ``qg``,
+        within ESCAPE m of travel, if ``ok`` accepts the collision at every configuration before
+        it; else None (shared by :meth:`_escape` and :meth:`_escape_body`)."""
         mp = self.planner()
         mp.checker.sync(sc)
         lever = mp.checker.lever_arms(arm, sc.held_by(arm))
@@ -211,39 +216,41 @@ class MotionService:
             travelled += float(np.dot(lever, np.abs(q - prev)))
             prev = q
             here = tuple(float(v) for v in q)
-            nearest = mp.check(arm, here, sc)
-            if nearest is None:
+            c = mp.check(arm, here, sc)
+            if c is None:
                 return here
-            if travelled > ESCAPE or nearest.distance < GAP or mp.check(arm, here, sc, allow=near) is not None:
+            if travelled > ESCAPE or not ok(c, here):
                 return None
         return None
+
+    def _escape(
+        self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene, near: Sequence[str]
+    ) -> Optional[tuple[float, ...]]:
+        """The first free configuration towards ``qg`` (:meth:`_walk_out`), if every configuration
+        before it keeps a real gap of GAP to the objects in ``near`` and the margin to everything else."""
+        mp = self.planner()
+        return self._walk_out(
+            arm, qs, qg, sc, lambda c, q: c.distance >= GAP and mp.check(arm, q, sc, allow=near) is None
+        )
 
     def _escape_body(
         self, arm: str, qs: Sequence[float], qg: Sequence[float], sc: PlanningScene
     ) -> Optional[tuple[float, ...]]:
-        """The first free configuration on the straight joint segment towards ``qg`` when the
-        start only grazes the robot's own body (at most BODY_TOLERANCE deep, the arm's pose is
-        exact from its encoders) and every configuration before it, within ESCAPE m of travel,
-        grazes nothing else and no deeper; else None."""
-        mp = self.planner()
-        c0 = mp.check(arm, qs, sc)
+        """The first free configuration towards ``qg`` (:meth:`_walk_out`) when the start only
+        grazes the robot's own body (at most BODY_TOLERANCE deep, the arm's pose is exact from its
+        encoders) and every configuration before it grazes the same part, no deeper."""
+        c0 = self.planner().check(arm, qs, sc)
         if c0 is None or not c0.robot_obstacle or c0.distance < -BODY_TOLERANCE:
             return None
-        mp.checker.sync(sc)
-        lever = mp.checker.lever_arms(arm, sc.held_by(arm))
-        travelled, deepest = 0.0, c0.distance
-        prev = np.asarray(qs, dtype=float)
-        for _, q in JointPath([qs, qg]).points(lever.tolist(), mp.step / 2):
-            travelled += float(np.dot(lever, np.abs(q - prev)))
-            prev = q
-            here = tuple(float(v) for v in q)
-            c = mp.check(arm, here, sc)
-            if c is None:
-                return here
-            if travelled > ESCAPE or not c.robot_obstacle or c.obstacle != c0.obstacle or c.distance < deepest - 1e-4:
-                return None
-            deepest = min(deepest, c.distance)
-        return None
+        deepest = [c0.distance]
+
+        def ok(c: Any, _q: tuple[float, ...]) -> bool:
+            if not c.robot_obstacle or c.obstacle != c0.obstacle or c.distance < deepest[0] - 1e-4:
+                return False
+            deepest[0] = min(deepest[0], c.distance)
+            return True
+
+        return self._walk_out(arm, qs, qg, sc, ok)
 
     def line(
         self,
