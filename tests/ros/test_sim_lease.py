@@ -91,7 +91,9 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
-def test_a_starved_lease_holder_holds_the_clock(tmp_path: Path) -> None:
+def _beside_sim_time_sim(tmp_path: Path, *args: str) -> tuple[dict, str]:
+    """Run ``python -c args...`` beside a sim-time simulator on a private roscore; its RESULT
+    line (parsed) and the simulator's log."""
     with PrivateMaster(tmp_path / "ros") as master:
         sim = Proc(
             ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect:=false"],
@@ -100,14 +102,18 @@ def test_a_starved_lease_holder_holds_the_clock(tmp_path: Path) -> None:
         )
         try:
             run = subprocess.run(
-                [sys.executable, "-c", DRIVER, HOLDER], env=master.env, capture_output=True, text=True, timeout=240
+                [sys.executable, "-c", *args], env=master.env, capture_output=True, text=True, timeout=240
             )
         finally:
             sim.stop()
         log = (tmp_path / "sim.log").read_text(errors="replace")
     line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
     assert line, run.stdout[-2000:] + run.stderr[-3000:]
-    r = json.loads(line[0][len("RESULT ") :])
+    return json.loads(line[0][len("RESULT ") :]), log
+
+
+def test_a_starved_lease_holder_holds_the_clock(tmp_path: Path) -> None:
+    r, log = _beside_sim_time_sim(tmp_path, DRIVER, HOLDER)
     print(r)  # the numbers, for the reliability table (pytest -s)
     # stopped 0.6 s of wall clock: /clock moved at most the lead (40 ms) + one tick of rounding
     assert max(r["stopped"]) <= 0.051, r
@@ -168,21 +174,7 @@ def test_a_streamed_trajectory_takes_its_planned_time_in_sim_time(tmp_path: Path
     motion takes its planned duration of sim time plus the arrival wait, not a multiple of it
     (the free-running simulator passed ~5-15 ticks per 10 ms wall tick of the stream, which
     advanced at most two ticks of plan: a 2 s motion took 10-20 s of sim time)."""
-    with PrivateMaster(tmp_path / "ros") as master:
-        sim = Proc(
-            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect:=false"],
-            master.env,
-            tmp_path / "sim.log",
-        )
-        try:
-            run = subprocess.run(
-                [sys.executable, "-c", STREAMER], env=master.env, capture_output=True, text=True, timeout=240
-            )
-        finally:
-            sim.stop()
-    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
-    assert line, run.stdout[-2000:] + run.stderr[-3000:]
-    moves = json.loads(line[0][len("RESULT ") :])
+    moves, _ = _beside_sim_time_sim(tmp_path, STREAMER)
     print(moves)
     for m in moves:
         assert m["planned"] > 1.0, m
