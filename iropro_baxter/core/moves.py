@@ -23,6 +23,7 @@ import math
 from typing import Iterable, Mapping, Optional, Sequence
 
 from .actions.program import ProgramError
+from .errors import IroproRobotError
 from .geometry import Pose, angle_between, back_along_tool, tool_axis
 from .ports import ArmTrajectory, Joints, MotionPort, RobotIO
 from .poses import is_vertical, line_waypoints
@@ -249,14 +250,20 @@ def _planned_teleop(io: RobotIO, motion: MotionPort, arm: str, target: Pose, lin
             return
     now = io.joint_angles(arm)
     holding = scene is not None and bool(scene.held_by(arm))
-    goal, sol = _approach(io, motion, arm, target, holding, now, scene) if linear_steps > 0 else (target, None)
+    line: Optional[ArmTrajectory] = None
+    if linear_steps > 0:
+        goal, sol, line = _approach(io, motion, arm, target, holding, now, scene)
+    else:
+        goal, sol = target, None
     sol = sol if sol is not None else io.solve_ik(arm, goal, now)
     if sol is None:
         raise ProgramError(_unreachable(arm, goal[0]))
     at = io.endpoint_pose(arm)
     if not linear_steps or math.dist(at[0], goal[0]) > 0.005 or angle_between(at[1], goal[1]) > 0.05:
         io.follow_trajectory(arm, motion.transit(arm, now, sol, scene, label=_where(goal)), timeout, PRECISE)
-    if linear_steps > 0:
+    if line is not None:
+        io.follow_trajectory(arm, line, timeout, PRECISE)
+    elif linear_steps > 0:
         _line_to(io, motion, arm, target, timeout)
 
 
@@ -346,19 +353,44 @@ def free_approach(
 
 def _approach(
     io: RobotIO, motion: MotionPort, arm: str, target: Pose, holding: bool, seed: Mapping[str, float], scene: object
-) -> tuple[Pose, Optional[Joints]]:
+) -> tuple[Pose, Optional[Joints], Optional[ArmTrajectory]]:
     """Where a long teleoperation line comes in from (:func:`approach_candidates`: above the
-    target when carrying something, else along the tool axis)."""
+    target when carrying something, else along the tool axis), its joints, and the line in,
+    planned from those joints before anything moves.
+
+    The first candidate whose configuration is free *and* whose line in is free wins. The line
+    is planned from the approach configuration as planned, not re-solved from wherever the arm
+    arrives: a line that keeps the body margin by a hair from the one would break it from the
+    other (the arm arrives within PRECISE, 0.004 rad, which moves a forearm by millimetres: a
+    side grasp at posM came within the torso's margin in 1 of 5 arrivals, table1 task 4).
+    When no candidate's line is free, the first line's error is raised (nothing has moved);
+    when no candidate is free at all, the first solved one is returned without a line (its
+    transit then fails naming what blocks it)."""
     at_target = io.solve_ik(arm, target, seed)  # the approach continues into the target's configuration
-    found = free_approach(
-        io,
-        motion,
-        arm,
-        approach_candidates(target, TELEOP_APPROACH, not holding),
-        at_target if at_target is not None else seed,
-        scene,
-    )
-    return (found[0], found[1]) if found is not None else (back_along_tool(target, TELEOP_APPROACH), None)
+    cands = approach_candidates(target, TELEOP_APPROACH, not holding)
+    ik_seed = at_target if at_target is not None else seed
+    first: Optional[tuple[Pose, Joints]] = None
+    line_error: Optional[Exception] = None
+    for goal in cands:
+        sol = io.solve_ik(arm, goal, ik_seed)
+        if sol is None:
+            continue
+        first = first or (goal, dict(sol))
+        if motion.blocked_by(arm, sol, scene) is not None:  # type: ignore[arg-type]
+            continue
+        try:
+            configs = line_joints(io, arm, goal, target, sol, what="teleoperation")
+            touched = set(motion.touching(arm, configs[0], scene)) | set(motion.touching(arm, configs[-1], scene))  # type: ignore[arg-type]
+            line = motion.line(arm, configs, scene, allow=sorted(touched), label=_where(target))  # type: ignore[arg-type]
+        except (IroproRobotError, ProgramError) as e:
+            line_error = line_error or e
+            continue
+        return goal, dict(sol), line
+    if line_error is not None:
+        raise line_error
+    if first is not None:
+        return first[0], first[1], None
+    return back_along_tool(target, TELEOP_APPROACH), None, None
 
 
 def _line_to(io: RobotIO, motion: MotionPort, arm: str, target: Pose, timeout: float) -> None:

@@ -1,0 +1,92 @@
+"""A planned teleoperation (the scripted user's and the GUI gizmo's moves, ``core/moves.py``)
+plans its straight line in from the approach configuration before the arm moves, so where
+exactly the arm arrives (within the 0.004 rad tolerance) cannot break a line that keeps the
+body margin by a hair, and a blocked line fails before the transit starts.
+
+The scene is table1 task 4 seed 6 as perceived: the side grasp (gripper tilted 1.3 rad) of the
+CUBE on posM, whose line in passes the left forearm millimetres from the torso. Re-solved from
+the arm's arrival, that line was refused in 5 of 20 noisy arrivals."""
+
+from __future__ import annotations
+
+import random
+from typing import Any, Mapping, Optional
+
+import pytest
+
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.geometry import Pose, gripper_down_tilted
+from iropro_baxter.core.moves import teleop_to
+from iropro_baxter.core.planning_scene import Box, PlanningScene
+from iropro_baxter.core.ports import ArmTrajectory
+from iropro_baxter.motion.errors import LineBlocked
+from iropro_baxter.motion.service import MotionService, TrackedIO
+
+SIDE = gripper_down_tilted(0.0, 1.3)
+TARGET = (0.655, 0.048, -0.188)  # the lower half of the CUBE on posM, under its centre
+OBJECTS = {  # perceived (centre, quaternion xyzw, support)
+    "obj1": ((0.6548, 0.0480, -0.1926), (0.0, 0.0, 0.7066, 0.7076), "posM"),
+    "obj2": ((0.6559, 0.2467, -0.1936), (0.0, 0.0, -0.7022, 0.7120), "posC"),
+    "obj3": ((0.6563, 0.2456, -0.1422), (0.0, 0.0, -0.7032, 0.7110), "obj2"),
+}
+
+
+class NoisyIO:
+    """The simulator's IK solver as a robot whose arm arrives up to ``noise`` rad off each joint."""
+
+    def __init__(self, solver: Any, noise: float, seed: int) -> None:
+        self.solver, self.noise, self.rng = solver, noise, random.Random(seed)
+        self.q = {s: dict(zip(rm.arm_joint_names(s), rm.NEUTRAL)) for s in rm.SIDES}
+        self.service: Optional[MotionService] = None
+        self.followed: list[str] = []
+
+    def joint_angles(self, arm: str) -> dict[str, float]:
+        return dict(self.q[arm])
+
+    def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
+        r = self.solver.solve(arm, pose[0], pose[1], user_seed=dict(seed) if seed else None)
+        return dict(r.joints) if r.valid else None
+
+    def endpoint_pose(self, arm: str) -> Pose:
+        assert self.service is not None
+        return self.service.endpoint(arm, self.q[arm])
+
+    def follow_trajectory(self, arm: str, motion: ArmTrajectory, timeout: float, threshold: float) -> None:
+        self.followed.append(motion.label)
+        self.q[arm] = {n: v + self.rng.uniform(-self.noise, self.noise) for n, v in motion.final().items()}
+
+    def gripper_type(self, arm: str) -> str:
+        return "electric" if arm == "left" else "suction"
+
+
+def _setup(solver: Any, noise: float, seed: int) -> tuple[NoisyIO, MotionService, TrackedIO]:
+    io = NoisyIO(solver, noise, seed)
+    svc = MotionService(io, robot=rm.RobotConfig())  # type: ignore[arg-type]
+    io.service = svc
+    objs = {n: Box(n, "cube", c, q, (0.066, 0.066, 0.05), sup) for n, (c, q, sup) in OBJECTS.items()}
+    base = PlanningScene(objects=objs, robot=rm.RobotConfig())
+    svc.scene = lambda landmarks=None: base.with_joints("left", svc._vec("left", None)).with_joints(  # type: ignore[method-assign]
+        "right", svc._vec("right", None)
+    )
+    return io, svc, TrackedIO(io, svc)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_side_grasp_line_survives_any_arrival_within_tolerance(solver, seed: int) -> None:  # type: ignore[no-untyped-def]
+    io, svc, tio = _setup(solver, noise=0.004, seed=seed)
+    teleop_to(tio, "left", TARGET, SIDE, linear_steps=4, motion=svc)
+    here = io.endpoint_pose("left")[0]
+    assert max(abs(a - b) for a, b in zip(here, TARGET)) < 0.02  # at the grasp (the noise of the last arrival aside)
+    assert len(io.followed) == 2  # one transit to the approach point, one line in
+
+
+def test_a_blocked_line_fails_before_the_transit_moves_the_arm(solver) -> None:  # type: ignore[no-untyped-def]
+    io, svc, tio = _setup(solver, noise=0.0, seed=0)
+
+    def refuse(*_a: Any, **_k: Any) -> ArmTrajectory:
+        raise LineBlocked("the straight move is blocked by the robot's torso (test)")
+
+    svc.line = refuse  # type: ignore[method-assign]
+    with pytest.raises(LineBlocked, match="torso"):
+        teleop_to(tio, "left", TARGET, SIDE, linear_steps=4, motion=svc)
+    assert io.followed == []  # nothing moved
