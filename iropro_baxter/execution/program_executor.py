@@ -24,7 +24,7 @@ ports only.
 from __future__ import annotations
 
 import threading
-from typing import Callable, Mapping, Optional
+from typing import AbstractSet, Callable, Mapping, Optional
 
 from ..core.actions.program import BASE, GripperStep, PoseKeyframe, Program, ProgramError
 from ..core.errors import Cancelled as StoppedByUser
@@ -123,13 +123,24 @@ class ProgramExecutor:
         return out
 
     def plan(
-        self, program: Program, frames: Mapping[str, Landmark], scene: Optional[PlanningScene] = None
+        self,
+        program: Program,
+        frames: Mapping[str, Landmark],
+        scene: Optional[PlanningScene] = None,
+        avoid: Optional[Mapping[int, AbstractSet[int]]] = None,
+        reference: Optional[Mapping[str, float]] = None,
     ) -> dict[int, Target]:
         """IK for every pose keyframe (and its approach point), seeded with the demonstrated joints;
-        ``scene``: where approach points are checked (see :meth:`_approach_point`)."""
+        ``scene``: where approach points are checked (see :meth:`_approach_point`).
+
+        Each keyframe takes the equivalent grip that moves the joints least from the one before
+        (the first from ``reference``, default where the arm is), leaving out the grips
+        ``avoid`` lists for its step index (see :meth:`_plan_with_grips`)."""
         targets: dict[int, Target] = {}
         steps = program.steps
-        reference = self.io.joint_angles(program.arm)  # the wrist turns as little as it can from here
+        avoid = avoid or {}
+        if reference is None:
+            reference = self.io.joint_angles(program.arm)  # the wrist turns as little as it can from here
         for i, s in enumerate(steps):
             if not isinstance(s, PoseKeyframe):
                 continue
@@ -137,7 +148,7 @@ class ProgramExecutor:
                 pose = target_pose(steps, i, frames)
             except ProgramError as e:
                 raise ExecutionError(i + 1, f"landmark missing: {e}", s.describe()) from None
-            best = self._solve_pose(
+            grips = self._grips(
                 program.arm,
                 pose,
                 s.seed or None,
@@ -145,7 +156,8 @@ class ProgramExecutor:
                 grip_turns(steps, i, frames),
                 pivot_of(s.reference, frames),
             )
-            if best is None:
+            options = [g for g in grips if g[0] not in avoid.get(i, ())]
+            if not options:
                 raise ExecutionError(
                     i + 1,
                     f"no IK solution: the {program.arm} arm cannot reach "
@@ -153,13 +165,13 @@ class ProgramExecutor:
                     "robot or teach the pose again",
                     s.describe(),
                 )
-            pose, sol = best
+            grip, pose, sol = options[0]
             reference = sol
             above = None
             grasp_point = i + 1 < len(steps) and isinstance(steps[i + 1], GripperStep)
             if grasp_point and s.reference != BASE and self.approach > 0:
                 above = self._approach_point(program.arm, i + 1, s.describe(), pose, sol, steps[i + 1].close, scene)  # type: ignore[union-attr]
-            targets[i] = Target(pose, sol, above)
+            targets[i] = Target(pose, sol, above, grip, len(options) - 1)
         return targets
 
     def _approach_point(
@@ -187,7 +199,7 @@ class ProgramExecutor:
             )
         return found[0], found[1]
 
-    def _solve_pose(
+    def _grips(
         self,
         arm: str,
         pose: Pose,
@@ -195,26 +207,32 @@ class ProgramExecutor:
         reference: Mapping[str, float],
         turns: tuple[float, ...],
         pivot: tuple[float, float],
-    ) -> Optional[tuple[Pose, dict[str, float]]]:
-        """IK for ``pose`` turned about the vertical through ``pivot`` by each of ``turns``, keeping
-        the solution that moves the joints least from ``reference``.
+    ) -> list[tuple[int, Pose, dict[str, float]]]:
+        """IK for ``pose`` turned about the vertical through ``pivot`` by each of ``turns``: the
+        solved grips as (index in :func:`~iropro_baxter.core.poses.grip_candidates`, pose, joints),
+        the one that moves the joints least from ``reference`` first (on a tie, the earlier turn).
 
         The turns are the symmetries of the object gripped (see :func:`~iropro_baxter.core.poses.grip_turns`): a CUBE gripped
         from any of its four sides, a box or ROOF from either of two, is gripped the same way.
         Without this choice a perceived yaw near ±90° from the demonstration makes the wrist turn
         most of a revolution (past its limit it unwinds the long way round, sweeping the arm
         through the scene), and a side grasp would have to come from wherever the CUBE's frame
-        happens to point.
+        happens to point. The others are what :meth:`_plan_with_grips` falls back to.
         """
-        best: Optional[tuple[float, Pose, dict[str, float]]] = None
-        for c in grip_candidates(pose, turns, pivot):  # a side grasp: only from the robot's side, as shown
+        solved: list[tuple[float, int, Pose, dict[str, float]]] = []
+        for j, c in enumerate(grip_candidates(pose, turns, pivot)):  # a side grasp: only from the robot's side
             sol = self.io.solve_ik(arm, c, seed)  # far from the demonstration the IO falls back to its own seeds
-            if sol is None:
-                continue
-            cost = largest_joint_step(reference, sol)[1]
-            if best is None or cost < best[0] - 1e-6:
-                best = (cost, c, sol)
-        return None if best is None else (best[1], best[2])
+            if sol is not None:
+                solved.append((largest_joint_step(reference, sol)[1], j, c, sol))
+        out: list[tuple[int, Pose, dict[str, float]]] = []
+        while solved:  # cheapest first; a later turn wins only when cheaper by more than 1e-6 rad
+            best = solved[0]
+            for g in solved[1:]:
+                if g[0] < best[0] - 1e-6:
+                    best = g
+            solved.remove(best)
+            out.append((best[1], best[2], best[3]))
+        return out
 
     # --------------------------------------------------------------- execution
     def run(
@@ -235,10 +253,52 @@ class ProgramExecutor:
             scene = self.motion.scene(landmarks)
         except IroproError as e:
             raise ExecutionError(0, f"the planning scene could not be built: {e}; nothing was moved") from e
-        targets = self.plan(program, frames, scene)
-        start = Start(0, self.io.joint_angles(program.arm), scene)
-        ops = self._plan_motions(program, targets, bound, start, moved=False)
+        targets, ops = self._plan_with_grips(program, frames, bound, scene)
         self._execute(program, targets, bound, ops, on_step)
+
+    def _plan_with_grips(
+        self,
+        program: Program,
+        frames: Mapping[str, Landmark],
+        binding: Mapping[str, str],
+        scene: Optional[PlanningScene],
+    ) -> tuple[dict[int, Target], list[Op]]:
+        """Every motion of ``program``, planned with the cheapest equivalent grips, else with others.
+
+        A grip half a turn from the cheapest (a ROOF's, a box's; a CUBE's quarter turns) grips the
+        object the same way, but its fingers and wrist are elsewhere: next to another object one
+        may be blocked where the other is free. So when a motion of a keyframe's grip cannot be
+        planned (its transit, approach line or retreat), that grip is ruled out for that keyframe
+        and the whole program is planned again with the next cheapest (the later keyframes
+        choose again from it), until one plan succeeds or that keyframe has no grip left. Then
+        the error is the first failure: the preferred grip's obstacle. Deterministic: the order
+        is the joint cost from where the arm is, never a time budget.
+        """
+        reference = self.io.joint_angles(program.arm)
+        avoid: dict[int, set[int]] = {}
+        first: Optional[PlanningFailed] = None
+        tried = 0
+        while True:
+            try:
+                targets = self.plan(program, frames, scene, avoid, reference)
+            except ExecutionError:
+                if first is None:
+                    raise
+                break  # another grip has no IK (say, at its approach point): the first failure stands
+            try:
+                return targets, plan_program(
+                    self.io, self.motion, program, targets, binding, Start(0, reference, scene), self.approach
+                )
+            except PlanningFailed as e:
+                first = first or e
+                t = targets.get(e.grip) if e.grip is not None else None
+                if t is None or t.spare == 0:
+                    break
+                avoid.setdefault(e.grip, set()).add(t.grip)
+                tried += 1
+        assert first is not None
+        also = f"; the {tried} other equivalent grip{'s' if tried > 1 else ''} tried failed too" if tried else ""
+        raise ExecutionError(first.keyframe, first.cause + also + "; nothing was moved", first.what) from first
 
     def _plan_motions(
         self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str], start: Start, moved: bool

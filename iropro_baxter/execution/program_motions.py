@@ -39,11 +39,16 @@ PASSING = 0.008726646
 
 
 class PlanningFailed(IroproRobotError):
-    """No checked motion for keyframe ``keyframe`` (1-based); ``cause`` says why (names the obstacle)."""
+    """No checked motion for keyframe ``keyframe`` (1-based); ``cause`` says why (names the obstacle).
 
-    def __init__(self, keyframe: int, cause: str, what: str) -> None:
+    ``grip``: the step index (0-based) of the pose keyframe whose chosen grip the failed motion
+    belongs to (the transit to it or to its approach point, its approach line, its retreat), so
+    the executor can plan again with another equivalent grip there; None when no grip choice
+    led to it."""
+
+    def __init__(self, keyframe: int, cause: str, what: str, grip: Optional[int] = None) -> None:
         super().__init__(cause)
-        self.keyframe, self.cause, self.what = keyframe, cause, what
+        self.keyframe, self.cause, self.what, self.grip = keyframe, cause, what, grip
 
 
 @dataclass(frozen=True)
@@ -77,11 +82,17 @@ Op = Union[Move, Grip]
 
 @dataclass(frozen=True)
 class Target:
-    """A pose keyframe solved: the pose, its joints and, for a grasp point, the approach point."""
+    """A pose keyframe solved: the pose, its joints and, for a grasp point, the approach point.
+
+    ``grip``: which of the equivalent grips (:func:`~iropro_baxter.core.poses.grip_candidates`,
+    by index) it is; ``spare``: how many other equivalent grips IK solved that were not tried yet
+    (cheaper ones first), what the executor falls back to when this one's motions are blocked."""
 
     pose: Pose
     joints: dict[str, float]
     above: Optional[tuple[Pose, dict[str, float]]]
+    grip: int = 0
+    spare: int = 0
 
 
 @dataclass
@@ -143,11 +154,13 @@ def plan_program(
     arm, steps = program.arm, program.steps
     st = replace(start, ops=list(start.ops))
 
-    def transit(k: int, what: str, goal: Mapping[str, float], label: str, threshold: float) -> None:
+    def transit(
+        k: int, what: str, goal: Mapping[str, float], label: str, threshold: float, grip: Optional[int] = None
+    ) -> None:
         try:
             m = motion.transit(arm, st.joints, goal, st.scene, label=label)
         except IroproRobotError as e:
-            raise PlanningFailed(k, str(e), what) from e
+            raise PlanningFailed(k, str(e), what, grip) from e
         st.ops.append(Move(k, what, m, threshold))
         st.joints = {**st.joints, **m.final()}
 
@@ -160,12 +173,13 @@ def plan_program(
         allow: Sequence[str],
         label: str,
         threshold: float,
+        grip: Optional[int],
     ) -> None:
         try:
             configs = line_joints(io, arm, a, b, seed, what=f"the straight move to {label}")
             m = motion.line(arm, configs, st.scene, allow=allow, label=label)
         except (IroproRobotError, ProgramError) as e:
-            raise PlanningFailed(k, str(e), what) from e
+            raise PlanningFailed(k, str(e), what, grip) from e
         st.ops.append(Move(k, what, m, threshold))
         st.joints = dict(configs[-1])
 
@@ -177,6 +191,7 @@ def plan_program(
         k, pose, joints, allow = st.retreat
         st.retreat = None
         label = f"the retreat from keyframe {k}"
+        grip = k - 1 if isinstance(steps[k - 1], PoseKeyframe) else None  # after a suction press: none
         here, ops0 = dict(st.joints), list(st.ops)
         fallback: Optional[tuple[list[Op], Joints]] = None
         error: Optional[PlanningFailed] = None
@@ -185,7 +200,7 @@ def plan_program(
             try:
                 start, seed = pose, joints
                 for end in path:
-                    line(k_now, "retreat", start, end, seed, allow, label, PASSING)
+                    line(k_now, "retreat", start, end, seed, allow, label, PASSING, grip)
                     start, seed = end, st.joints
             except PlanningFailed as e:
                 error = error or e
@@ -205,14 +220,14 @@ def plan_program(
         if isinstance(s, PoseKeyframe):
             t = targets[i]
             if t.above is None:
-                transit(k, s.describe(), t.joints, _label(program, i, binding, False), PRECISE)
+                transit(k, s.describe(), t.joints, _label(program, i, binding, False), PRECISE, i)
                 continue
             nxt = steps[i + 1]
             assert isinstance(nxt, GripperStep)
             ref = bound_name(program, i, binding)
             allow = contacts(st.scene, arm, t.pose, ref, nxt.close, st.holding)
-            transit(k, s.describe(), t.above[1], _label(program, i, binding, True), PASSING)
-            line(k, s.describe(), t.above[0], t.pose, st.joints, allow, _label(program, i, binding, False), PRECISE)
+            transit(k, s.describe(), t.above[1], _label(program, i, binding, True), PASSING, i)
+            line(k, s.describe(), t.above[0], t.pose, st.joints, allow, _label(program, i, binding, False), PRECISE, i)
             st.retreat = (k, t.pose, dict(st.joints), allow)
         elif isinstance(s, JointKeyframe):
             transit(k, s.describe(), dict(s.joints), f"keyframe {k}", PRECISE)
