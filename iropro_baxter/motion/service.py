@@ -32,7 +32,7 @@ from ..core.planning_scene import PlanningScene, from_perceived
 from ..core.ports import ArmTrajectory, RobotIO
 from ..core.trajectory import DEFAULT_SPEED_RATIO, JointPath, time_parameterize
 from ..core.world import Landmark, Perceived, State
-from .errors import StartInCollision
+from .errors import LineBlocked, StartInCollision
 from .planner import DEFAULT_BUDGET, MotionPlanner, planner_for
 
 #: Fraction of the speed ratio for lines into and out of contact. An arm in motion lags its
@@ -51,6 +51,12 @@ GAP = 0.002
 #: arrival tolerance is 2-3 mm at the upper elbow): table1 task 2 seed 8 ended its retreat above
 #: a 4-CUBE tower 0.3 mm inside a head sphere and could not leave for the camera's view.
 BODY_TOLERANCE = 0.005
+#: m of real clearance a line into or out of contact keeps from a *neighbouring* object it passes
+#: within the margin. The claw, open 7.8 cm round a ROOF's 4 cm side on posB, comes 7.6 mm from
+#: a CUBE on posM (iRoPro's default positions, seeds 4 and 10 of table1_task5/6_house_defaults)
+#: and either of its two grips does: the margin alone refused the grasp. Such a line runs at
+#: CONTACT_SPEED, where the lag is a few mm, and perception is off by 1-2 mm.
+NEAR_GAP = 0.005
 
 _LO = np.array([rm.ARM_LIMITS[j][0] for j in rm.ARM_SUFFIXES])
 _HI = np.array([rm.ARM_LIMITS[j][1] for j in rm.ARM_SUFFIXES])
@@ -269,7 +275,24 @@ class MotionService:
         # approach and retreat, a user going down onto an object): at CONTACT_SPEED of the ratio,
         # where a tracking lag is a finger on the object's edge (see CONTACT_SPEED)
         ratio = self.speed_ratio * (CONTACT_SPEED if allowed else 1.0)
-        plan = self.planner().plan_line(arm, qs, sc, allow=allowed, label=label, speed_ratio=ratio)
+        mp, near = self.planner(), []  # type: MotionPlanner, list[str]
+        first: Optional[LineBlocked] = None
+        while True:  # such a line may pass neighbours within the margin, NEAR_GAP from them
+            try:
+                plan = mp.plan_line(arm, qs, sc, allow=allowed + near, label=label, speed_ratio=ratio)
+                break
+            except LineBlocked as e:
+                first = first or e
+                if not allowed or e.obstacle not in sc.objects or e.obstacle in near or len(near) >= 4:
+                    raise first from None
+                near.append(e.obstacle)
+        if near:  # the nearest pair along the path not allowed: a neighbour, and NEAR_GAP from it
+            lever = mp.checker.lever_arms(arm, sc.held_by(arm))
+            for _, q in plan.trajectory.path.points(lever.tolist(), mp.step / 2):
+                c = mp.check(arm, tuple(float(v) for v in q), sc, allow=allowed)
+                if c is not None and (c.obstacle not in near or c.distance < NEAR_GAP):
+                    assert first is not None
+                    raise first from None
         return self._traj(arm, plan, label, sc)
 
     def endpoint(self, arm: str, joints: Mapping[str, float]) -> Pose:

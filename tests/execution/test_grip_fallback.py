@@ -4,8 +4,8 @@ the program again with the next cheapest grip the gripped object's symmetry allo
 Why: the executor picks among a symmetric object's grips (a box's or ROOF's two, a CUBE's four)
 only by the least joint motion, and a blocked line of that one failed the step although the
 other grip, which holds the object the same way, may be free. Two parts: the real motion layer
-in-process (pybullet checker, the simulator's IK) on a BASE gripped near one end, so a half turn
-moves the claw to the other end; and the kinematic wrist fake of ``test_wrist_turns`` with a
+in-process (pybullet checker, the simulator's IK) on a BASE gripped 1 cm off its centre, so a
+half turn moves the claw 2 cm; and the kinematic wrist fake of ``test_wrist_turns`` with a
 motion port that refuses chosen lines, for the order of a CUBE's four grips and a side grasp's
 single one.
 """
@@ -37,10 +37,10 @@ from iropro_baxter.execution.program_executor import ExecutionError, ProgramExec
 from iropro_testbed.ground_truth_world import perceived_from_truth  # noqa: E402
 
 BX, BY = POSITIONS["posM"]
-#: the claw across the BASE's 4 cm side, 3 cm from its centre along its length (towards -y or +y)
-NEAR_END = Program(
+#: the claw across the BASE's 4 cm side, 1 cm off its centre across it (its fingers open 7.8 cm)
+OFF_CENTRE = Program(
     "left",
-    (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.03, -0.02), top_down(-math.pi / 2))), GripperStep(True)),
+    (GripperStep(False), PoseKeyframe("obj", ((0.01, 0.0, -0.02), top_down(-math.pi / 2))), GripperStep(True)),
 )
 
 
@@ -54,10 +54,11 @@ def _world(objects: Mapping[str, tuple[str, tuple[float, float], int]]) -> Perce
     return perceived_from_truth(truth, POSITIONS)
 
 
-def _wall(name: str, dy: float) -> dict[str, tuple[str, tuple[float, float], int]]:
-    """Two CUBEs 2 mm beyond the end of the BASE on posM (``dy`` < 0: its -y end)."""
-    y = BY + math.copysign(0.055 + 0.002 + 0.033, dy)
-    return {f"{name}1": ("CUBE", (BX, y), 0), f"{name}2": ("CUBE", (BX, y), 1)}
+def _wall(name: str, side: float) -> dict[str, tuple[str, tuple[float, float], int]]:
+    """Two CUBEs beside the BASE on posM, 4.5 cm from it (``side`` < 0: towards the robot): the
+    outer finger of a grip 1 cm off-centre towards them ends 2.6 mm from them, of the other 2.3 cm."""
+    x = BX + math.copysign(0.02 + 0.045 + 0.033, side)
+    return {f"{name}1": ("CUBE", (x, BY), 0), f"{name}2": ("CUBE", (x, BY), 1)}
 
 
 @pytest.fixture(scope="module")
@@ -68,12 +69,12 @@ def solver() -> Iterator:  # type: ignore[type-arg]
 
 
 def _closed_at(solver, objects):  # type: ignore[no-untyped-def]
-    """(where the claw closed, the preferred grip's y) running NEAR_END on base1 among ``objects``."""
+    """(where the claw closed, the preferred grip, the arm) running OFF_CENTRE on base1 among ``objects``."""
     world = _world({"base1": ("BASE", (BX, BY), 0), **objects})
     arm, service, io = _rig(solver, world)
     ex = ProgramExecutor(io, motion=service)
-    frames = ex.resolve(NEAR_END, world.landmarks, {"obj": "base1"})
-    preferred = ex.plan(NEAR_END, frames, service.scene(world.landmarks))[1]
+    frames = ex.resolve(OFF_CENTRE, world.landmarks, {"obj": "base1"})
+    preferred = ex.plan(OFF_CENTRE, frames, service.scene(world.landmarks))[1]
     closed: list[tuple[float, ...]] = []
     gripper = arm.gripper
 
@@ -83,36 +84,105 @@ def _closed_at(solver, objects):  # type: ignore[no-untyped-def]
         return gripper(a, close)
 
     arm.gripper = spy  # type: ignore[method-assign]
-    ex.run(NEAR_END, world.landmarks, {"obj": "base1"})
+    ex.run(OFF_CENTRE, world.landmarks, {"obj": "base1"})
     return closed, preferred, arm
 
 
-def test_a_blocked_grip_falls_back_to_the_other_half_turn(solver) -> None:  # type: ignore[no-untyped-def]
-    # free: the cheaper of the two grips, 3 cm from the centre on one side (the -y side from neutral)
-    closed, preferred, _ = _closed_at(solver, {})
-    side = math.copysign(1.0, preferred.pose[0][1] - BY)
-    assert preferred.spare == 1 and abs(abs(preferred.pose[0][1] - BY) - 0.03) < 1e-6
-    assert len(closed) == 1 and closed[0][1] - BY == pytest.approx(0.03 * side, abs=0.004)
-    # a CUBE tower just beyond that end: the cheaper grip's finger would come within the margin
-    # of it on the way down, so the claw grips at the other end, as well as it would have
+@pytest.fixture(scope="module")
+def free(solver):  # type: ignore[no-untyped-def]
+    """OFF_CENTRE with nothing near: (where it closed, the preferred grip, the arm)."""
+    return _closed_at(solver, {})
+
+
+def test_a_blocked_grip_falls_back_to_the_other_half_turn(solver, free) -> None:  # type: ignore[no-untyped-def]
+    # free: the cheaper of the two grips, 1 cm off the centre on one side (towards the robot from neutral)
+    closed, preferred, _ = free
+    side = math.copysign(1.0, preferred.pose[0][0] - BX)
+    assert preferred.spare == 1 and abs(abs(preferred.pose[0][0] - BX) - 0.01) < 1e-6
+    assert len(closed) == 1 and closed[0][0] - BX == pytest.approx(0.01 * side, abs=0.004)
+    # a CUBE tower on that side: the cheaper grip's outer finger would come 2.6 mm from it on
+    # the way down, so the claw grips 1 cm off-centre the other way, as well as it would have
     closed, preferred2, arm = _closed_at(solver, _wall("wall", side))
     assert preferred2.pose == preferred.pose
-    assert len(closed) == 1 and closed[0][1] - BY == pytest.approx(-0.03 * side, abs=0.004)
+    assert len(closed) == 1 and closed[0][0] - BX == pytest.approx(-0.01 * side, abs=0.004)
     assert closed[0][2] == pytest.approx(TABLE.top_z + 0.04 - 0.02, abs=0.004)
     assert all(m.checked for m in arm.followed)
 
 
-def test_when_every_equivalent_grip_is_blocked_the_preferred_grips_obstacle_is_named(solver) -> None:  # type: ignore[no-untyped-def]
-    _, preferred, _ = _closed_at(solver, {})
-    side = math.copysign(1.0, preferred.pose[0][1] - BY)
+def test_when_every_equivalent_grip_is_blocked_the_preferred_grips_obstacle_is_named(solver, free) -> None:  # type: ignore[no-untyped-def]
+    _, preferred, _ = free
+    side = math.copysign(1.0, preferred.pose[0][0] - BX)
     world = _world({"base1": ("BASE", (BX, BY), 0), **_wall("near", side), **_wall("far", -side)})
     arm, service, io = _rig(solver, world)
     with pytest.raises(ExecutionError) as e:
-        ProgramExecutor(io, motion=service).run(NEAR_END, world.landmarks, {"obj": "base1"})
+        ProgramExecutor(io, motion=service).run(OFF_CENTRE, world.landmarks, {"obj": "base1"})
     msg = str(e.value)
     assert arm.events == [] and arm.followed == []
-    assert msg.startswith("keyframe 2") and "blocked by near2" in msg and "far" not in msg, msg
+    assert msg.startswith("keyframe 2") and "blocked by near" in msg and "far" not in msg, msg
     assert msg.endswith("; the 1 other equivalent grip tried failed too; nothing was moved"), msg
+
+
+def _roof_next_to_cube(roof_x: float) -> Perceived:
+    """table1_task5_house_defaults seed 4 before its first step: roof1 on base1 on posB, cube1 on
+    posM; the ROOF 3 mm off the BASE's centre towards the CUBE."""
+    d = {t: list(OBJECT_TYPES[t].dims) for t in ("BASE", "ROOF", "CUBE")}
+    z = TABLE.top_z
+    truth = {
+        "objects": {
+            "base1": {
+                "type": "BASE",
+                "position": [0.755, -0.01, z + 0.02],
+                "orientation": [0, 0, 0, 1],
+                "dims": d["BASE"],
+            },
+            "roof1": {
+                "type": "ROOF",
+                "position": [roof_x, -0.01, z + 0.065],
+                "orientation": [0, 0, 0, 1],
+                "dims": d["ROOF"],
+            },
+            "cube1": {
+                "type": "CUBE",
+                "position": [0.6593, -0.0247, z + 0.025],
+                "orientation": [0, 0, 0, 1],
+                "dims": d["CUBE"],
+            },
+        }
+    }
+    return perceived_from_truth(truth, {"posB": (0.76, -0.01), "posM": (0.656, -0.02), "posC": (0.656, 0.25)})
+
+
+#: the claw across the ROOF's 4 cm side, 7 mm below its top (the shipped scenarios' ROOF grasp)
+ROOF_PICK = Program(
+    "left",
+    (GripperStep(False), PoseKeyframe("obj", ((0.0, 0.0, -0.032), top_down(-math.pi / 2))), GripperStep(True)),
+)
+
+
+def test_a_roof_next_to_a_cube_is_grasped_keeping_near_gap_from_it(solver) -> None:  # type: ignore[no-untyped-def]
+    """The open claw round the ROOF comes 7.6 mm from cube1 with either of its two grips (the
+    claw is symmetric): within the 1 cm margin, so the margin alone refused the grasp. A line
+    into contact may pass a neighbour NEAR_GAP (5 mm) away; 3 mm away it is still refused."""
+    from iropro_baxter.motion.service import NEAR_GAP
+
+    world = _roof_next_to_cube(0.7523)
+    arm, service, io = _rig(solver, world)
+    ProgramExecutor(io, motion=service).run(ROOF_PICK, world.landmarks, {"obj": "roof1"})
+    down = next(m for m in arm.followed if m.label == "roof1")
+    mp, scene = service.planner(), service.scene(world.landmarks)
+    gaps = []
+    for pt in down.trajectory.sample(100.0):
+        c = mp.check("left", pt.positions, scene, allow=("roof1", "base1"))
+        gaps.append(1.0 if c is None else c.distance)
+        assert c is None or c.obstacle == "cube1", c
+    assert NEAR_GAP <= min(gaps) < 0.01  # within the margin at the bottom, never nearer than NEAR_GAP
+
+    world = _roof_next_to_cube(0.748)  # 4.3 mm nearer
+    arm, service, io = _rig(solver, world)
+    with pytest.raises(ExecutionError) as e:
+        ProgramExecutor(io, motion=service).run(ROOF_PICK, world.landmarks, {"obj": "roof1"})
+    assert "blocked by cube1" in str(e.value) and "the 1 other equivalent grip tried failed too" in str(e.value)
+    assert arm.followed == []
 
 
 # ------------------------------------------------------------------ kinematic: the order of the grips
