@@ -45,8 +45,11 @@ APPROACH_FRACTIONS = (1.0, 0.7, 0.5, 0.3)
 SIDE_APPROACHES = ((0.03, 0.05), (0.0, 0.06))
 #: m a tilted gripper rises after backing off a little, when it cannot back off far (retreat_paths).
 RISES = (0.10, 0.15, 0.20)
-#: (m on along its heading, m up) a tilted gripper's diagonal retreat (retreat_paths).
-SLIDE = (0.05, 0.15)
+#: (m on along its heading, m up) a tilted gripper's diagonal retreats (retreat_paths), lower
+#: first. The higher one is for a side release under a pile: the claw that set a 3-CUBE tower down
+#: by its bottom CUBE ends the 15 cm slide 9.5 mm above the top CUBE, inside its 1 cm margin,
+#: and every other way out leaves the fingers round the tower (table1 task 4, seeds 3 and 5).
+SLIDES = ((0.05, 0.15), (0.05, 0.22))
 
 
 def halt_arm(io: RobotIO, arm: str) -> bool:
@@ -316,9 +319,9 @@ def retreat_paths(pose: Pose, distance: float, holding: bool) -> list[list[Pose]
     """Where a grasp point is left to, as straight segments from ``pose``, in order of preference:
     straight up with an object (it must not drag over its support); without, back along the tool
     axis (the fingers slide out the way they came in), nearer when that far is blocked. A tilted
-    tool (a side grasp or release) may also back off a little and then rise (RISES) out of a
-    pile its open fingers straddle: close to the robot it cannot back off far enough without its
-    forearm meeting the torso."""
+    tool (a side grasp or release) may also slide on along its heading and up (SLIDES), or back
+    off a little and then rise (RISES), out of a pile its open fingers straddle: close to the
+    robot it cannot back off far enough without its forearm meeting the torso."""
     (x, y, z), q = pose
     if holding:
         return [[((x, y, z + distance * f), q)] for f in APPROACH_FRACTIONS]
@@ -326,8 +329,8 @@ def retreat_paths(pose: Pose, distance: float, holding: bool) -> list[list[Pose]
     if not is_vertical(q):
         a = tool_axis(q)
         n = math.hypot(a[0], a[1]) or 1.0
-        fx, fy = a[0] / n * SLIDE[0], a[1] / n * SLIDE[0]  # on along the heading, out of the robot's way
-        out.append([((x + fx, y + fy, z + SLIDE[1]), q)])
+        for on, up in SLIDES:  # on along the heading, out of the robot's way
+            out.append([((x + a[0] / n * on, y + a[1] / n * on, z + up), q)])
         (bx, by, bz), _ = back_along_tool(pose, SIDE_APPROACHES[0][0])
         out += [[((bx, by, bz), q), ((bx, by, bz + up), q)] for up in RISES]
     return out
