@@ -16,6 +16,14 @@ than ``~future_tolerance`` (0.5 s) ahead of this node's clock is refused on arri
 reason logged (it would be "newer" than every later request). The render request is repeated
 every second until a fresh cloud comes, so one lost or early-stamped render costs a second.
 
+Self-filter: the robot's own arms are removed from every cloud before segmentation
+(:mod:`iropro_baxter.core.perception.self_filter`): the node follows ``/robot/joint_states``
+(every name it has seen, so the real robot's separate claw messages count too) and poses the
+arms' URDF solids (``/robot_description``, else the product URDF) at the joints of the sample
+nearest the cloud's stamp. ``/tf`` of the arm links is not used: only robot_state_publisher
+provides it and ``iropro run`` starts none. No joint states at all (a recorded cloud, no robot):
+no self-filter, logged once. ``~self_filter`` (true) turns it off.
+
 Params: ``~cloud_topic`` (/camera/depth_registered/points), ``~target_frame`` (base),
 ``~trigger_service`` (/camera/render, '' = none), ``~timeout`` (5 s), ``~future_tolerance`` (0.5 s),
 ``~config`` (YAML file of :class:`PerceptionConfig` fields, '' = defaults). Topics: ``/iropro/landmarks`` (Landmarks,
@@ -27,6 +35,8 @@ perception node for a sequence of scenarios).
 
 from __future__ import annotations
 
+import bisect
+import collections
 import sys
 import threading
 import time
@@ -38,10 +48,11 @@ import tf2_ros
 import yaml
 from iropro_msgs.msg import Landmarks
 from iropro_msgs.srv import DetectWorld, DetectWorldResponse
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import JointState, PointCloud2
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..core.baxter import build_urdf
 from ..core.perception import (
     FUTURE_TOLERANCE_S,
     Perceiver,
@@ -50,6 +61,7 @@ from ..core.perception import (
     future_reason,
     request_timeout,
 )
+from ..core.perception.robot_body import RobotBody, Shape
 from ..core.world import Perceived
 from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
 from ..robot.sim_lease import hold_sim_lease
@@ -58,6 +70,9 @@ from ..robot.sim_lease import hold_sim_lease
 RELOAD_SERVICE = "/iropro/perception/reload"
 #: s between repeated render requests while no fresh cloud has come.
 RERENDER_S = 1.0
+#: s of joint-state history kept to pose the arms at a cloud's stamp.
+JOINT_HISTORY_S = 2.0
+JOINT_STATES = "/robot/joint_states"
 COLOURS = {"position": (1.0, 1.0, 1.0, 0.6), "unknown": (0.6, 0.6, 0.6, 0.6)}
 
 
@@ -68,6 +83,14 @@ class PerceptionNode:
         self.future_tolerance = float(rospy.get_param("~future_tolerance", FUTURE_TOLERANCE_S))
         self.trigger = rospy.get_param("~trigger_service", "/camera/render")
         self.perceiver = self._perceiver()
+        self.body: RobotBody | None = None
+        if rospy.get_param("~self_filter", True):
+            self.body = RobotBody.from_urdf(rospy.get_param("/robot_description", "") or build_urdf())
+            rospy.Subscriber(JOINT_STATES, JointState, self._on_joints, queue_size=50)
+        self._jlock = threading.Lock()
+        self._joints: dict[str, float] = {}  # every joint name seen, its latest position
+        self._history: collections.deque[tuple[float, dict[str, float]]] = collections.deque()
+        self._warned_joints = False
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self._tfl = tf2_ros.TransformListener(self.tf)
         self._cond = threading.Condition()
@@ -109,6 +132,34 @@ class PerceptionNode:
         path = rospy.get_param("~config", "") or "defaults"
         rospy.loginfo(f"perception: reloaded ({path}); no names or clouds remembered")
         return TriggerResponse(success=True, message=f"perception reloaded from {path}")
+
+    def _on_joints(self, msg: Any) -> None:
+        """Merge a joint-state message (any subset of names) and keep a stamped copy."""
+        t = msg.header.stamp.to_sec()
+        with self._jlock:
+            self._joints.update(zip(msg.name, (float(v) for v in msg.position)))
+            while self._history and (self._history[0][0] < t - JOINT_HISTORY_S or self._history[-1][0] > t):
+                self._history.popleft()  # old, or a clock that jumped back (a reset)
+            self._history.append((t, dict(self._joints)))
+
+    def robot_at(self, stamp: float) -> list[Shape]:
+        """The arms' solids at the joint sample nearest ``stamp`` (none known: no filter)."""
+        if self.body is None:
+            return []
+        with self._jlock:
+            if not self._history:
+                joints = None
+            else:
+                times = [h[0] for h in self._history]
+                i = bisect.bisect_left(times, stamp)
+                near = min((k for k in (i - 1, i) if 0 <= k < len(times)), key=lambda k: abs(times[k] - stamp))
+                joints = self._history[near][1]
+        if joints is None:
+            if not self._warned_joints:
+                rospy.logwarn(f"perception: no {JOINT_STATES} yet: the robot's own points are not filtered")
+                self._warned_joints = True
+            return []
+        return self.body.shapes(joints)
 
     def _on_cloud(self, msg: Any) -> None:
         reason = future_reason(msg.header.stamp.to_sec(), rospy.Time.now().to_sec(), self.future_tolerance)
@@ -198,7 +249,11 @@ class PerceptionNode:
             return self._last[1]
         frame = cloud.header.frame_id.lstrip("/")
         stamp = cloud.header.stamp
-        p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline)
+        robot = self.robot_at(stamp.to_sec())
+        p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline, robot)
+        t = self.perceiver.timings
+        if robot:
+            rospy.logdebug(f"perception: self-filter removed {t.self_points} points in {t.self_filter * 1000:.0f} ms")
         self._last = (cloud, p)
         return p
 

@@ -16,6 +16,10 @@ from typing import Any, Mapping
 from .. import tabletop
 from ..world import DEFAULT_TYPES, TypeHierarchy
 from .cloud import PerceptionError
+from .self_filter import SELF_FILTER_PADDING
+
+#: m: the largest self-filter padding a config may set ("a few cm at most").
+MAX_SELF_FILTER_PADDING = 0.05
 
 UNKNOWN = "unknown"
 POSITION = "position"
@@ -78,9 +82,15 @@ class PerceptionConfig:
     type_parents: Mapping[str, str | None] = field(default_factory=lambda: {**DEFAULT_TYPES, UNKNOWN: "object"})
     same_object_distance: float = 0.02  # an object that moved less than this keeps its name
     max_points: int = 307_200  # a larger cloud is thinned to this many valid points (see bounds.py)
+    self_filter_padding: float = SELF_FILTER_PADDING  # m round the arms' solids (see self_filter.py)
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if not (0.0 <= self.self_filter_padding <= MAX_SELF_FILTER_PADDING):
+            raise PerceptionError(
+                f"self_filter_padding must be between 0 and {MAX_SELF_FILTER_PADDING} m, got "
+                f"{self.self_filter_padding}: more would remove the objects next to a gripper"
+            )
         h = self.hierarchy
         for t in list(self.type_table) + [UNKNOWN, POSITION]:
             h.check(t, "perception type")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -21,6 +21,8 @@ from . import segment as sg
 from .bounds import MAX_CLUSTERS, check_deadline, thin
 from .cloud import PerceptionError, frame_of, unpack_xyzrgb
 from .model import POSITION, UNKNOWN, PerceptionConfig, classify
+from .robot_body import Shape
+from .self_filter import inside
 from .state import Placed, assign_names, build_state, infer_atoms, position_landmarks
 
 
@@ -31,6 +33,8 @@ class Timings:
     unpack: float = 0.0
     segmentation: float = 0.0
     inference: float = 0.0
+    self_filter: float = 0.0  # part of segmentation: removing the robot's own points
+    self_points: int = 0  # how many points the self-filter removed
 
 
 @dataclass
@@ -47,9 +51,16 @@ class Perceiver:
         self.previous = {}
 
     def detect(
-        self, cloud: Any, transforms: Mapping[str, Pose], stamp: float = 0.0, deadline: float | None = None
+        self,
+        cloud: Any,
+        transforms: Mapping[str, Pose],
+        stamp: float = 0.0,
+        deadline: float | None = None,
+        robot: Sequence[Shape] = (),
     ) -> Perceived:
-        """``transforms[frame]`` is the pose of the cloud's frame in ``target_frame``.
+        """``transforms[frame]`` is the pose of the cloud's frame in ``target_frame``; ``robot``
+        the arms' solids at the cloud's moment (:meth:`RobotBody.shapes`, in ``target_frame``):
+        points inside them, grown by ``config.self_filter_padding``, are removed first.
 
         Raises :class:`PerceptionError` for an empty or all-NaN cloud, a frame with no
         transform, a scene without a table, or when the monotonic clock passes ``deadline``
@@ -69,10 +80,16 @@ class Perceiver:
             )
         xyz, rgb = unpack_xyzrgb(cloud)
         self.timings.unpack = time.perf_counter() - t0
-        return self.detect_points(xyz, rgb, pose, stamp, deadline)
+        return self.detect_points(xyz, rgb, pose, stamp, deadline, robot)
 
     def detect_points(
-        self, xyz: np.ndarray, rgb: np.ndarray, pose: Pose, stamp: float = 0.0, deadline: float | None = None
+        self,
+        xyz: np.ndarray,
+        rgb: np.ndarray,
+        pose: Pose,
+        stamp: float = 0.0,
+        deadline: float | None = None,
+        robot: Sequence[Shape] = (),
     ) -> Perceived:
         """Same as :meth:`detect` for (N, 3) points already unpacked (camera frame ``pose``)."""
         t0 = time.perf_counter()
@@ -92,6 +109,10 @@ class Perceiver:
         pts = sg.transform(xyz, quat_to_matrix(pose[1]), np.asarray(pose[0]))
         box = np.all((pts >= np.asarray(cfg.crop_min)) & (pts <= np.asarray(cfg.crop_max)), axis=1)
         pts, col = pts[box], col[box]
+        ts = time.perf_counter()
+        own = inside(pts, robot, cfg.self_filter_padding) if robot else np.zeros(len(pts), dtype=bool)
+        pts, col = pts[~own], col[~own]
+        self.timings.self_filter, self.timings.self_points = time.perf_counter() - ts, int(own.sum())
         plane, _ = sg.fit_table(
             pts, np.random.default_rng(cfg.seed), cfg.table_max_tilt_deg, cfg.table_max_dist, cfg.table_min_points
         )
