@@ -154,18 +154,29 @@ def ros_robot_io(enable: bool = True) -> RosRobotIO:
 
 
 def perception_world(
-    io: RobotIO, detect: Optional[Detect] = None, timeout: float = DETECT_TIMEOUT, motion: Optional[MotionPort] = None
+    io: RobotIO,
+    detect: Optional[Detect] = None,
+    timeout: float = DETECT_TIMEOUT,
+    motion: Optional[MotionPort] = None,
+    self_filtered: bool = True,
 ) -> WorldSource:
     """The perception node's ``/iropro/detect`` (or ``detect``, e.g. a logging wrapper of it),
-    each time after moving an arm that is over the table out of the camera's view (planned
-    through ``motion`` when given)."""
+    with an arm moved out of the camera's way (planned through ``motion`` when given) only when
+    it hides or touches a landmark that matters or holds something: the node removes the arms'
+    own points (its self-filter). ``self_filtered=False`` (a ``detect`` that sees the arms as
+    objects) parks every arm over the table before every detection."""
     from .robot.clear_view import ClearViewWorld
 
     if detect is None:
         from .robot.perception import detect_world
 
         detect = functools.partial(detect_world, timeout=timeout)
-    return ClearViewWorld(io, detect, motion)
+    view = None
+    if self_filtered:
+        from .robot.perception import arm_view
+
+        view = arm_view
+    return ClearViewWorld(io, detect, motion, view)
 
 
 # ------------------------------------------------------------------ the whole stack

@@ -1,24 +1,31 @@
-"""Keep the arms out of the Kinect's view before a detection.
+"""Keep the arms out of the Kinect's way before a detection, only when they are in the way.
 
-Why: the camera sees the robot's own arm as well as the objects. An arm left above the table
-after a demonstration or a plan step shows up as a tall column of "objects". iRoPro's programs
-began with "sense steps" that moved both arms to fixed poses before detecting; we do the same,
-only when an arm is actually over the table, and safely: a planned, collision-checked joint
-motion to the arm's neutral pose (which lies outside the table crop) through the motion port.
-When the arm cannot start from where it is (its gripper still touches what it just let go), it
-first leaves that contact along a checked straight line: up 10 cm, else back along a tilted tool
-or back a little and up (as a retreat leaves a grasp point), then goes.
+Why: the camera sees the robot's own arm as well as the objects. The perception node removes
+the arms' own points (its self-filter, :mod:`iropro_baxter.core.perception.self_filter`), so an
+arm may stay where it is, unless it hides what the detection must see or lies against it
+(:mod:`iropro_baxter.core.perception.occlusion` states the rule: a marked position or an object
+of the previous or the current detection). Such an arm is moved to its neutral pose (outside
+the table crop), safely: a planned, collision-checked joint motion through the motion port, and
+the detection is made again. When the arm cannot start from where it is (its gripper still
+touches what it just let go), it first leaves that contact along a checked straight line: up
+10 cm, else back along a tilted tool or back a little and up (as a retreat leaves a grasp
+point), then goes. An arm that holds something is always moved (the self-filter knows the
+arm, not what it carries). Without a view of the arms (kinematic fakes, no camera TF) every arm
+over the table is moved, as iRoPro's "sense steps" did.
 """
 
 from __future__ import annotations
 
-from typing import Callable, Optional
+from typing import Callable, Collection, Iterable, Optional
+
+import rospy
 
 from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES
 from ..core.errors import IroproError
 from ..core.moves import leave_contact, resume_arm, retreat_paths, teleop_to
+from ..core.perception.occlusion import ArmView, Occlusion
 from ..core.ports import MotionPort, RobotIO
-from ..core.world import Perceived
+from ..core.world import Landmark, Perceived
 
 #: Region above the table in which an arm endpoint hides objects from the camera (base frame, m).
 TABLE_REGION = ((0.25, 1.2), (-0.7, 0.7), (-0.4, 0.35))
@@ -28,6 +35,7 @@ NEAR_NEUTRAL = 0.02
 
 
 def arm_over_table(position: tuple[float, float, float]) -> bool:
+    """Whether an endpoint at ``position`` (base) is above the table, in the camera's view."""
     return all(lo <= c <= hi for c, (lo, hi) in zip(position, TABLE_REGION))
 
 
@@ -41,20 +49,25 @@ def clear_view(io: RobotIO, arms: tuple[str, ...] = SIDES, motion: Optional[Moti
     before moving); without (kinematic fakes) it is a lift and a joint move, unchecked."""
     moved = []
     for arm in arms:
-        pos, quat = io.endpoint_pose(arm)
-        if not arm_over_table((pos[0], pos[1], pos[2])):
-            continue
-        resume_arm(io, arm)  # a detection the user asked for after a STOP may move the arm again
-        if motion is None:
-            try:
-                teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
-            except Exception:
-                pass  # no straight way up (e.g. at the top of the workspace): go to neutral directly
-            io.move_joints(arm, _neutral(arm), 15.0, NEAR_NEUTRAL)
-        else:
-            _planned_to_neutral(io, motion, arm, (pos[0], pos[1], pos[2] + LIFT), quat)
-        moved.append(arm)
+        pos, _ = io.endpoint_pose(arm)
+        if arm_over_table((pos[0], pos[1], pos[2])):
+            park(io, arm, motion)
+            moved.append(arm)
     return moved
+
+
+def park(io: RobotIO, arm: str, motion: Optional[MotionPort] = None) -> None:
+    """Move ``arm`` to its neutral pose, out of the camera's view (see :func:`clear_view`)."""
+    pos, quat = io.endpoint_pose(arm)
+    resume_arm(io, arm)  # a detection the user asked for after a STOP may move the arm again
+    if motion is None:
+        try:
+            teleop_to(io, arm, (pos[0], pos[1], pos[2] + LIFT), quat, linear_steps=3)
+        except Exception:
+            pass  # no straight way up (e.g. at the top of the workspace): go to neutral directly
+        io.move_joints(arm, _neutral(arm), 15.0, NEAR_NEUTRAL)
+    else:
+        _planned_to_neutral(io, motion, arm, (pos[0], pos[1], pos[2] + LIFT), quat)
 
 
 def _planned_to_neutral(
@@ -74,14 +87,87 @@ def _planned_to_neutral(
 
 
 class ClearViewWorld:
-    """A world source that clears the camera's view before each detection (through ``motion``
-    when given: see :func:`clear_view`)."""
+    """A world source that moves an arm out of the camera's way before a detection when it must.
 
-    def __init__(self, io: RobotIO, detect: Callable[[], Perceived], motion: Optional[MotionPort] = None) -> None:
+    ``view`` gives the camera's position and the arms' model (called once, at the first
+    detection; None, or a view that cannot be had, parks every arm over the table before every
+    detection, as before the self-filter). With a view, a detection is made with the arms where
+    they are; an arm that holds something, or occludes a landmark that matters
+    (:meth:`ArmView.occlusions` over the marked positions and the objects of the previous and of
+    this detection), is parked (:func:`park`, through ``motion`` when given) and the detection
+    repeated. An arm that already occludes one of the previous detection's landmarks is parked
+    before the first detection, which saves a perception call. ``parked`` holds the last
+    detection's reasons (tests, logs).
+    """
+
+    def __init__(
+        self,
+        io: RobotIO,
+        detect: Callable[[], Perceived],
+        motion: Optional[MotionPort] = None,
+        view: Optional[Callable[[], ArmView]] = None,
+    ) -> None:
         self.io, self._detect, self.motion = io, detect, motion
+        self._view_of, self._view = view, None  # type: Optional[Callable[[], ArmView]], Optional[ArmView]
+        self._last: Optional[Perceived] = None
+        self.parked: list[Occlusion | str] = []
+
+    def view(self) -> Optional[ArmView]:
+        """The arm view, fetched once (None: park every arm over the table)."""
+        if self._view is None and self._view_of is not None:
+            try:
+                self._view = self._view_of()
+            except Exception as e:  # no camera TF, no robot model: the old, always-safe way
+                rospy.logwarn(f"clear view: parking every arm over the table before every detection ({e})")
+                self._view_of = None
+        return self._view
 
     def detect(self) -> Perceived:
-        clear_view(self.io, motion=self.motion)
-        return self._detect()
+        view = self.view()
+        if view is None:
+            self.parked = [f"{a} arm over the table" for a in clear_view(self.io, motion=self.motion)]
+            return self._remember(self._detect())
+        self.parked = []
+        before = list(self._last.landmarks.values()) if self._last is not None else []
+        first = self._in_the_way(view, before, ())
+        if first:
+            self._park(first)
+        p = self._detect()
+        again = self._in_the_way(view, [*before, *p.landmarks.values()], {_arm_of(w) for w in first})
+        if not again:
+            return self._remember(p)
+        self._park(again)
+        return self._remember(self._detect())
 
     __call__ = detect
+
+    def _remember(self, p: Perceived) -> Perceived:
+        self._last = p
+        return p
+
+    def _in_the_way(
+        self, view: ArmView, landmarks: Iterable[Landmark], parked: Collection[str]
+    ) -> list[Occlusion | str]:
+        """Why each arm not ``parked`` already must move (it holds something, or its first occlusion)."""
+        lms = list(landmarks)
+        scene = self.motion.scene() if self.motion is not None else None
+        held = scene.held_by if scene is not None else None
+        why: list[Occlusion | str] = []
+        for arm in (a for a in SIDES if a not in parked):
+            if held is not None and held(arm):
+                why.append(f"the {arm} arm holds {', '.join(a.box.name for a in held(arm))}")
+                continue
+            if lms:
+                why += view.occlusions(self.io.joint_angles(arm), lms, arms=(arm,))[:1]
+        return why
+
+    def _park(self, why: list[Occlusion | str]) -> None:
+        arms = [a for a in SIDES if any(_arm_of(w) == a for w in why)]
+        for arm in arms:
+            rospy.loginfo(f"clear view: parking the {arm} arm ({'; '.join(str(w) for w in why if _arm_of(w) == arm)})")
+            park(self.io, arm, self.motion)
+        self.parked += why
+
+
+def _arm_of(why: Occlusion | str) -> str:
+    return why.arm if isinstance(why, Occlusion) else why.split()[1]

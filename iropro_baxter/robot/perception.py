@@ -6,7 +6,7 @@ the same mapping between the ROS messages and the core types, and the core has n
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Optional
 
 import rospy
 from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
@@ -15,7 +15,10 @@ from iropro_msgs.msg import Landmark as LandmarkMsg
 from iropro_msgs.msg import WorldState
 from iropro_msgs.srv import DetectWorld
 
+from ..core.baxter import build_urdf
 from ..core.errors import IroproPerceptionError
+from ..core.perception.occlusion import ArmView
+from ..core.perception.robot_body import RobotBody
 from ..core.world import Atom, Landmark, Perceived, State
 
 DETECT_SERVICE = "/iropro/detect"
@@ -74,3 +77,38 @@ def detect_world(
     if not resp.success:
         raise PerceptionFailed(f"{service}: {resp.message}")
     return from_msg(resp.state)
+
+
+#: The cloud's frame of an openni Kinect (and of baxter_sim's): the camera's optical centre.
+CAMERA_FRAME = "camera_rgb_optical_frame"
+
+
+def arm_view(
+    frame: str = CAMERA_FRAME, target: str = "base", timeout: float = 2.0, urdf: Optional[str] = None
+) -> ArmView:
+    """The camera's position (its TF ``target`` → ``frame``) and the arms' model (``urdf``, else
+    ``/robot_description``, else the product URDF) for the clear-view world's occlusion rule.
+
+    Raises :class:`PerceptionFailed` naming the frame when its TF does not come within
+    ``timeout`` (wall clock: a stopped sim clock must not hang it).
+    """
+    import time
+
+    import tf2_ros
+
+    buf = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
+    listener = tf2_ros.TransformListener(buf)
+    deadline = time.monotonic() + timeout
+    try:
+        while not buf.can_transform(target, frame, rospy.Time(0)):
+            if time.monotonic() > deadline:
+                raise PerceptionFailed(
+                    f"no TF from {target!r} to the camera frame {frame!r} within {timeout:.1f} s: is the camera's "
+                    "TF published (sim.launch kinect:=true, or the Kinect's static transform)?"
+                )
+            time.sleep(0.02)
+        p = buf.lookup_transform(target, frame, rospy.Time(0)).transform.translation
+    finally:
+        listener.unregister()
+    text = urdf if urdf is not None else rospy.get_param("/robot_description", "") or build_urdf()
+    return ArmView(RobotBody.from_urdf(str(text)), (p.x, p.y, p.z))
