@@ -181,9 +181,9 @@ def instrument(stack: Any, run_dir: Path) -> Any:
         with rec.phase("program", arm=program.arm, joints=_arm_joints(px.io)):
             run(program, landmarks, binding, on_step)
 
-    def timed_plan(program: Any, frames: Any, scene: Any = None) -> Any:
+    def timed_plan(program: Any, frames: Any, scene: Any = None, *more: Any, **kw: Any) -> Any:
         with rec.phase("planning", "keyframe IK") as ev:
-            targets = plan(program, frames, scene)
+            targets = plan(program, frames, scene, *more, **kw)
             names = arm_joint_names(program.arm)
             steps = program.steps
             ev["targets"] = [
