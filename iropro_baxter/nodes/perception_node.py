@@ -91,6 +91,7 @@ class PerceptionNode:
         self._joints: dict[str, float] = {}  # every joint name seen, its latest position
         self._history: collections.deque[tuple[float, dict[str, float]]] = collections.deque()
         self._warned_joints = False
+        self._waited, self._timing = 0.0, ""  # the last detection's wait and stage times (log)
         self.tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self._tfl = tf2_ros.TransformListener(self.tf)
         self._cond = threading.Condition()
@@ -242,18 +243,25 @@ class PerceptionNode:
         Caller holds ``_busy``. A cloud the previous detection already processed gives its
         result again (the same names, no work) unless names are to be forgotten.
         """
+        t0 = time.monotonic()
         cloud = self._wait_cloud(after, deadline, timeout)
+        self._waited = time.monotonic() - t0
         if forget:
             self.perceiver.forget()
         elif self._last is not None and self._last[0] is cloud:
+            self._timing = f"waited {self._waited:.3f} s; the previous request's cloud, its answer again"
             return self._last[1]
         frame = cloud.header.frame_id.lstrip("/")
         stamp = cloud.header.stamp
+        t1 = time.monotonic()
         robot = self.robot_at(stamp.to_sec())
         p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline, robot)
         t = self.perceiver.timings
-        if robot:
-            rospy.logdebug(f"perception: self-filter removed {t.self_points} points in {t.self_filter * 1000:.0f} ms")
+        self._timing = (
+            f"waited {self._waited:.3f} s for a cloud stamped after the request, pipeline {time.monotonic() - t1:.3f} s "
+            f"(unpack {t.unpack:.3f}, segmentation {t.segmentation:.3f} incl. self-filter {t.self_filter:.3f} "
+            f"removing {t.self_points} points, inference {t.inference:.3f})"
+        )
         self._last = (cloud, p)
         return p
 
@@ -287,6 +295,7 @@ class PerceptionNode:
             self._busy.release()
         msg = to_msg(p, self.target)
         self.publish(p, msg.header)
+        rospy.loginfo(f"perception: detect answered in {time.monotonic() - start:.3f} s: {self._timing}")
         n = sum(1 for lm in p.landmarks.values() if lm.type != "position")
         return DetectWorldResponse(success=True, message=f"{n} object(s)", state=msg)
 
