@@ -6,11 +6,13 @@
   <arg name="trigger_service" default="/camera/render"/>  <!-- emulator's render-now; '' for a real Kinect -->
   <arg name="timeout" default="5.0"/>
   <arg name="config" default=""/>                          <!-- YAML of PerceptionConfig fields -->
+  <arg name="self_filter" default="true"/>                 <!-- remove the arms' own points (/robot/joint_states) -->
   <node pkg="iropro_baxter" type="perception" name="perception" output="screen">
     <param name="cloud_topic" value="$(arg cloud_topic)"/>
     <param name="target_frame" value="$(arg target_frame)"/>
     <param name="trigger_service" value="$(arg trigger_service)"/>
     <param name="timeout" value="$(arg timeout)"/>
     <param name="config" value="$(arg config)"/>
+    <param name="self_filter" value="$(arg self_filter)"/>
   </node>
 </launch>

@@ -40,11 +40,11 @@ SAMPLE_SPACING = 0.01
 #: primitives): a sight line that close to the arm may already end on it.
 SIGHT_MARGIN = 0.01
 #: Fraction of a landmark's visible samples an arm may hide. Measured (the simulated Kinect
-#: with its noise, 10 scenes of 1-3-object stacks, 353 claw or suction poses 5-15 cm above an
+#: with its noise, 10 scenes of 1-3-object stacks, 405 claw or suction poses 5-15 cm above an
 #: object, straight or 3 cm off): with the arm left in place and its points filtered, every
-#: detection in which no arm touched a landmark and none hid more than 50% of one gave the same
+#: detection in which no arm touched a landmark and none hid more than 80% of one gave the same
 #: world as with the arms parked (types, poses within 3 cm, every atom); wrong ones all had a
-#: landmark 85-100% hidden or touched. 25% keeps a factor 2 from there. A claw 10 cm above what
+#: landmark 85-100% hidden or touched. 25% keeps a factor 3 from there. A claw 10 cm above what
 #: it placed hides 3-15% of it; an arm reaching across the table hides what is under its forearm.
 MAX_HIDDEN = 0.25
 

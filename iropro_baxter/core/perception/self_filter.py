@@ -28,30 +28,46 @@ def _local(points: np.ndarray, s: Shape) -> np.ndarray:
     return (points - s.pos) @ s.rot
 
 
+def _in_box(pts: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    return np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
+
+
 def inside(points: np.ndarray, shapes: Sequence[Shape], padding: float = SELF_FILTER_PADDING) -> np.ndarray:
     """Boolean mask of the (N, 3) ``points`` (base frame) inside any of ``shapes`` grown by ``padding``.
 
     A box grows by ``padding`` along each axis, a cylinder in radius and at both ends, a sphere in
-    radius. Points far from a shape are rejected by its bounding sphere first (cost ~ points near
-    the arm, not the whole cloud).
+    radius. Points outside the box round all shapes of an arm are rejected first, then those
+    outside each shape's bounding box: the cost grows with the points near the arm, not with the
+    cloud (a VGA cloud with no arm in it costs one pass of comparisons per arm).
     """
     if padding < 0 or not np.isfinite(padding):
         raise ValueError(f"self-filter padding must be a finite distance >= 0 m, got {padding}")
-    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    pts = np.asarray(points).reshape(-1, 3)
     hit = np.zeros(len(pts), dtype=bool)
+    by_arm: dict[str, list[Shape]] = {}
     for s in shapes:
-        near = np.flatnonzero(np.sum((pts - s.pos) ** 2, axis=1) <= (s.bound + padding) ** 2)
-        if len(near) == 0:
+        by_arm.setdefault(s.arm, []).append(s)
+    for solids in by_arm.values():
+        reach = np.array([s.bound + padding for s in solids])[:, None]
+        centres = np.array([s.pos for s in solids])
+        los, his = centres - reach, centres + reach
+        cand = _in_box(pts, los.min(axis=0), his.max(axis=0))
+        if len(cand) == 0:
             continue
-        p = _local(pts[near], s)
-        hx, hy, hz = (h + padding for h in s.half)
-        if s.kind == "box":
-            ok = (np.abs(p[:, 0]) <= hx) & (np.abs(p[:, 1]) <= hy) & (np.abs(p[:, 2]) <= hz)
-        elif s.kind == "cylinder":
-            ok = (p[:, 0] ** 2 + p[:, 1] ** 2 <= hx**2) & (np.abs(p[:, 2]) <= hz)
-        else:
-            ok = np.sum(p**2, axis=1) <= hx**2
-        hit[near[ok]] = True
+        sub = pts[cand].astype(np.float64)
+        for s, lo, hi in zip(solids, los, his):
+            near = _in_box(sub, lo, hi)
+            if len(near) == 0:
+                continue
+            p = _local(sub[near], s)
+            hx, hy, hz = (h + padding for h in s.half)
+            if s.kind == "box":
+                ok = (np.abs(p[:, 0]) <= hx) & (np.abs(p[:, 1]) <= hy) & (np.abs(p[:, 2]) <= hz)
+            elif s.kind == "cylinder":
+                ok = (p[:, 0] ** 2 + p[:, 1] ** 2 <= hx**2) & (np.abs(p[:, 2]) <= hz)
+            else:
+                ok = np.sum(p**2, axis=1) <= hx**2
+            hit[cand[near[ok]]] = True
     return hit
 
 
