@@ -32,6 +32,8 @@ TABLE_REGION = ((0.25, 1.2), (-0.7, 0.7), (-0.4, 0.35))
 LIFT = 0.10
 #: rad: how close to neutral the arm must come (it only has to be out of the camera's view).
 NEAR_NEUTRAL = 0.02
+#: rad: a joint that changed more than this between two detections means the arm was used.
+MOVED = 0.01
 
 
 def arm_over_table(position: tuple[float, float, float]) -> bool:
@@ -96,7 +98,13 @@ class ClearViewWorld:
     (:meth:`ArmView.occlusions` over the marked positions and the objects of the previous and of
     this detection), is parked (:func:`park`, through ``motion`` when given) and the detection
     repeated. An arm that already occludes one of the previous detection's landmarks is parked
-    before the first detection, which saves a perception call. ``parked`` holds the last
+    before the first detection, which saves a perception call.
+
+    Two arms: an arm left over the table may be in the other arm's way (the suction arm above
+    posB blocked the claw's path to posA in Table I task 5), and which arm moves next is not
+    known here. So an arm stays over the table only while the other one has not moved since this
+    world's first detection (a demonstration or a plan step with the other arm moves it); once
+    both arms work, every arm over the table is parked as before. ``parked`` holds the last
     detection's reasons (tests, logs).
     """
 
@@ -111,6 +119,8 @@ class ClearViewWorld:
         self._view_of, self._view = view, None  # type: Optional[Callable[[], ArmView]], Optional[ArmView]
         self._last: Optional[Perceived] = None
         self.parked: list[Occlusion | str] = []
+        self._joints: dict[str, dict[str, float]] = {}  # both arms after the last detection
+        self.used: set[str] = set()  # arms that moved between two detections
 
     def view(self) -> Optional[ArmView]:
         """The arm view, fetched once (None: park every arm over the table)."""
@@ -128,6 +138,7 @@ class ClearViewWorld:
             self.parked = [f"{a} arm over the table" for a in clear_view(self.io, motion=self.motion)]
             return self._remember(self._detect())
         self.parked = []
+        self._note_moves()
         before = list(self._last.landmarks.values()) if self._last is not None else []
         first = self._in_the_way(view, before, ())
         if first:
@@ -143,7 +154,15 @@ class ClearViewWorld:
 
     def _remember(self, p: Perceived) -> Perceived:
         self._last = p
+        self._joints = {arm: dict(self.io.joint_angles(arm)) for arm in SIDES}  # after any park of ours
         return p
+
+    def _note_moves(self) -> None:
+        """Add the arms that moved since the last detection (more than :data:`MOVED` rad) to ``used``."""
+        for arm, before in self._joints.items():
+            now = self.io.joint_angles(arm)
+            if any(abs(float(now.get(n, v)) - v) > MOVED for n, v in before.items()):
+                self.used.add(arm)
 
     def _in_the_way(
         self, view: ArmView, landmarks: Iterable[Landmark], parked: Collection[str]
@@ -156,6 +175,11 @@ class ClearViewWorld:
         for arm in (a for a in SIDES if a not in parked):
             if held is not None and held(arm):
                 why.append(f"the {arm} arm holds {', '.join(a.box.name for a in held(arm))}")
+                continue
+            others = sorted(self.used - {arm})
+            pos, _ = self.io.endpoint_pose(arm)
+            if others and arm_over_table((pos[0], pos[1], pos[2])):
+                why.append(f"the {arm} arm is over the table and the {others[0]} arm works too (it may need the space)")
                 continue
             if lms:
                 why += view.occlusions(self.io.joint_angles(arm), lms, arms=(arm,))[:1]

@@ -180,3 +180,16 @@ def test_without_a_view_every_arm_over_the_table_is_parked(how: str, parks: list
     assert parks == ["left"]  # the right arm is at neutral, off the table
     world.detect()
     assert parks == ["left"]  # now at neutral
+
+
+def test_once_both_arms_work_an_arm_over_the_table_is_parked(view: ArmView, parks: list[str]) -> None:
+    """The arm left over the table may block the other arm's next motion (Table I task 5)."""
+    io = FakeIO(ABOVE_POSC)
+    world, _ = _world(io, view, [_perceived(BASE_ON_POSC, CUBE)])
+    world.detect()
+    assert parks == [] and world.used == set()  # the claw stays: only it works so far
+    mirrored = rm.for_side("right", [ABOVE_POSC[n] for n in rm.arm_joint_names("left")])
+    io.joints["right"] = dict(zip(rm.arm_joint_names("right"), mirrored))  # the suction arm worked
+    world.detect()
+    assert world.used == {"right"} and parks == ["left"]
+    assert str(world.parked[0]) == "the left arm is over the table and the right arm works too (it may need the space)"
