@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -27,7 +28,8 @@ def test_forward_kinematics_matches_pybullet(body: RobotBody, tmp_path) -> None:
     pybullet = pytest.importorskip("pybullet")
     from pybullet_utils.bullet_client import BulletClient
 
-    path = rm.write_urdf(tmp_path / "baxter.urdf")
+    path = tmp_path / "baxter.urdf"  # without visuals: pybullet loads it in ms instead of seconds
+    path.write_text(re.sub(r"<visual>.*?</visual>", "", rm.build_urdf(), flags=re.S))
     pb = BulletClient(pybullet.DIRECT)
     try:
         rid = pb.loadURDF(str(path), useFixedBase=True)
