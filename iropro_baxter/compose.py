@@ -153,26 +153,39 @@ def ros_robot_io(enable: bool = True) -> RosRobotIO:
     return RosRobotIO(enable=enable)
 
 
+#: Environment variable: "1" makes :func:`perception_world` keep the arms where they are unless
+#: they are in the way (the default until every shipped scenario passes with it).
+KEEP_ARMS_ENV = "IROPRO_KEEP_ARMS"
+
+
 def perception_world(
     io: RobotIO,
     detect: Optional[Detect] = None,
     timeout: float = DETECT_TIMEOUT,
     motion: Optional[MotionPort] = None,
-    self_filtered: bool = True,
+    keep_arms: Optional[bool] = None,
 ) -> WorldSource:
     """The perception node's ``/iropro/detect`` (or ``detect``, e.g. a logging wrapper of it),
-    with an arm moved out of the camera's way (planned through ``motion`` when given) only when
-    it hides or touches a landmark that matters or holds something: the node removes the arms'
-    own points (its self-filter). ``self_filtered=False`` (a ``detect`` that sees the arms as
-    objects) parks every arm over the table before every detection."""
+    after moving an arm that is over the table out of the camera's view (planned through
+    ``motion`` when given).
+
+    ``keep_arms=True`` (None: the :data:`KEEP_ARMS_ENV` environment variable is "1") detects
+    with the arms where they are and moves only an arm in the way (it holds something, both arms
+    work, or it touches or hides a landmark that matters: :class:`ClearViewWorld`); the node's
+    self-filter removes the arms' own points. Off by default: tower5 seed 1 failed its "nothing
+    else disturbed" check twice with it and passed twice without (README Benchmarks)."""
+    import os
+
     from .robot.clear_view import ClearViewWorld
 
     if detect is None:
         from .robot.perception import detect_world
 
         detect = functools.partial(detect_world, timeout=timeout)
+    if keep_arms is None:
+        keep_arms = os.environ.get(KEEP_ARMS_ENV, "") == "1"
     view = None
-    if self_filtered:
+    if keep_arms:
         from .robot.perception import arm_view
 
         view = arm_view
