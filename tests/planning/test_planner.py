@@ -106,6 +106,29 @@ def test_physical_check_flags_missing_clear(planner: Planner) -> None:
     assert '"literal": "(clear ?to)"' in json.dumps(r.diagnosis.to_dict())  # diagnosis_json keeps the PDDL text
 
 
+def test_an_action_taught_off_position_used_on_a_position_names_the_second_demonstration(planner) -> None:
+    """Taught on an object that stood on nothing, an action has no ``on ?obj ?from``: applied to
+    an object on a position it leaves that fact, the object is "on 2 things at once" and the plan
+    is refused. The diagnosis says what to teach (an outside tester's house from ``xy:``)."""
+    from iropro_baxter.core.actions.schema import ActionSchema, Parameter
+    from iropro_baxter.core.world import Atom
+
+    put = ActionSchema(
+        "put",
+        (Parameter("obj", "object"), Parameter("to", "element")),
+        frozenset({L("clear", "?obj"), L("clear", "?to")}),
+        frozenset({Atom("on", ("?obj", "?to"))}),
+        frozenset({Atom("clear", ("?to",))}),
+    )
+    d = Domain("loose", actions=(put,))
+    init = scene(POS4[:2], {"pA": [("c1", "cube")], "pB": []})
+    r = planner.plan(d, Problem("off", init, frozenset({L("on", "c1", "pB")})))
+    assert r.outcome is Outcome.INVALID_PLAN
+    assert "things at once" in r.message
+    fixes = [f for x in r.diagnosis.findings for f in x.fixes]
+    assert any(f.kind is FixKind.TEACH_ACTION and f.action == "put" and "stands on a position" in f.text for f in fixes)
+
+
 def test_modes() -> None:
     assert [p["search"] for p in phases_for("auto")] == ["auto"]  # the worker picks the searches by size
     assert [p["search"] for p in phases_for("ff")] == ["ff"]

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 from itertools import product
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 from ..actions.schema import ActionSchema, GroundAction
 from ..baxter import SIDES
@@ -522,4 +522,37 @@ def diagnose_invalid_plan(domain: Domain, problem: Problem, check: PlanCheck, st
                             )
                         )
                 break
+        findings += _taken_off_nothing(a, check.problems)
     return Diagnosis("The planner's plan is not safe to execute:", tuple(_dedup(findings)))
+
+
+def _taken_off_nothing(action: ActionSchema, problems: Sequence[str]) -> list[Finding]:
+    """An action taught on an object that stood on nothing (no ``on ?obj ?from`` precondition)
+    applied to an object that stands on something: it does not delete that ``on`` fact, so the
+    object ends up "on 2 things at once" (README, "Objects off the marked positions"). No
+    precondition can say "on nothing" in this domain; a second demonstration from a position can."""
+    if not any("things at once" in t for t in problems):
+        return []
+    moved = [e.args[0] for e in sorted(action.add_effects) if e.predicate == "on"]
+    from_pre = {lit.atom.args[0] for lit in action.preconditions if lit.atom.predicate == "on" and lit.positive}
+    out = []
+    for obj in moved:
+        if obj in from_pre:
+            continue
+        name = obj.lstrip("?")
+        out.append(
+            Finding(
+                FindingCode.MISSING_PRECONDITION,
+                f"{action.name} was taught on an object that stood on nothing, so it does not know to take "
+                f"its {name} off what it stands on",
+                (
+                    Fix(
+                        FixKind.TEACH_ACTION,
+                        "demonstrate the same move once more on an object that stands on a position, as a "
+                        "second action: the planner then uses that one for objects on a position",
+                        action.name,
+                    ),
+                ),
+            )
+        )
+    return out
