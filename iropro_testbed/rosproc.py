@@ -61,7 +61,11 @@ class Proc:
 
     def __init__(self, args: list[str], env: dict[str, str], log: Path) -> None:
         self.log_path = log
-        self._log = open(log, "wb")
+        # appended, not overwritten: a process started again in the same folder (a scenario
+        # stack replacing a dead simulator) must not erase the traceback of the one that died
+        self._log = open(log, "ab")
+        self._log.write(f"=== {time.strftime('%H:%M:%S')} {' '.join(args)}\n".encode())
+        self._log.flush()
         self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
 
     def alive(self) -> bool:

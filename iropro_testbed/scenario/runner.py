@@ -214,8 +214,11 @@ def run_scenario(
     except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
         result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
     finally:
+        dead = stack.dead_parts()
         if own:
             stack.close()
+    if dead and not result.get("ok"):  # the likely cause, not its symptom ("timed out waiting for /robot/state")
+        result["error"] = f"{' and '.join(dead)} died during the run; " + str(result.get("error") or "")
     result["wall_s"] = time.monotonic() - t0
     result["workdir"] = str(work)
     return result
@@ -238,12 +241,20 @@ def machine_env(env: dict[str, str], role: str) -> dict[str, str]:
     return out
 
 
+def _name_of(path: Path) -> str:
+    """The scenario's ``name:`` (what its passing runs' rows show), else the file's stem."""
+    try:
+        return str(load_scenario(path).name)
+    except Exception:  # noqa: BLE001 - the file itself is what failed
+        return path.stem
+
+
 def _child_main(argv: list[str]) -> int:
     path, seed, lib = Path(argv[0]), int(argv[1]), Path(argv[2])
     try:
         res = run_one(path, seed, lib)
     except Exception as e:  # reported as a failed run with the reason
-        res = {"scenario": path.stem, "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
+        res = {"scenario": _name_of(path), "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
     print(json.dumps(res), flush=True)
     return 0
 

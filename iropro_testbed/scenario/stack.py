@@ -62,6 +62,10 @@ class RunStack:
                 return self._machine_env(self.master_env, "stack")
             except (RuntimeError, TimeoutError, OSError) as e:  # a broken stack: start a new one
                 self._note(f"reset failed ({e}); starting a new stack")
+        elif self.dead_parts():  # the run before left a dead part: say so where the next reader looks
+            self._note(
+                f"{' and '.join(self.dead_parts())} had died; starting a new stack (its log keeps the old output)"
+            )
         self.close()
         self._start(scene, perception_config, scenario, seed)
         return self._machine_env(self.master_env, "stack")
@@ -87,6 +91,11 @@ class RunStack:
 
     def alive(self) -> bool:
         return all(p is not None and p.alive() for p in (self.sim, self.perception)) and self.master is not None
+
+    def dead_parts(self) -> list[str]:
+        """The parts started that are no longer running, with their log, in words ("the simulator (sim.log)")."""
+        parts = (("the simulator", self.sim), ("perception", self.perception))
+        return [f"{what} ({p.log_path.name})" for what, p in parts if p is not None and not p.alive()]
 
     def close(self) -> None:
         """Stop perception, the simulator and the master (idempotent)."""
