@@ -62,10 +62,8 @@ class RunStack:
                 return self._machine_env(self.master_env, "stack")
             except (RuntimeError, TimeoutError, OSError) as e:  # a broken stack: start a new one
                 self._note(f"reset failed ({e}); starting a new stack")
-        elif self.dead_parts():  # the run before left a dead part: say so where the next reader looks
-            self._note(
-                f"{' and '.join(self.dead_parts())} had died; starting a new stack (its log keeps the old output)"
-            )
+        elif dead := self.dead_parts():  # the run before left a dead part: say so where the next reader looks
+            self._note(f"{' and '.join(dead)} had died; starting a new stack (its log keeps the old output)")
         self.close()
         self._start(scene, perception_config, scenario, seed)
         return self._machine_env(self.master_env, "stack")
