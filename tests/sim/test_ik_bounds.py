@@ -84,12 +84,18 @@ def test_more_than_max_poses_is_answered_invalid_at_once_with_one_entry_per_pose
 
 
 def test_a_request_ends_within_its_budget_and_says_why_poses_were_left(server: IKServer, logs: list[str]) -> None:
+    # The budget is set from this machine's own speed, so the request always outlasts it: a fixed
+    # budget let a fast CI machine solve all MAX_POSES hard poses inside it (nothing was left).
+    t = time.monotonic()
+    server._call("left", request(*[HARD] * 3))
+    per_pose = (time.monotonic() - t) / 3
+    server.worker.budget = budget = max(0.2, per_pose * MAX_POSES / 4)
     t = time.monotonic()
     resp = server._call("left", request(*[HARD] * MAX_POSES))
     took = time.monotonic() - t
-    assert 1.5 < took < 2.0 + 1.0, took  # budget 2 s, plus at most one pose in progress
+    assert budget <= took < budget + max(1.0, 5 * per_pose), (took, budget)  # plus one pose in progress
     assert len(resp.isValid) == MAX_POSES and not any(resp.isValid)
-    assert any("budget ran out" in m and "at most 100 poses" in m for m in logs), logs
+    assert any("budget ran out" in m and f"at most {MAX_POSES} poses" in m for m in logs), logs
 
 
 def test_a_small_request_is_not_held_up_by_a_large_one(server: IKServer) -> None:
