@@ -47,6 +47,10 @@ Quat = tuple[float, float, float, float]
 SUBSTEPS: int = 1
 TORQUE_SUBSTEPS: int = 4  # explicit torques on Baxter's light wrists need a finer step (400 Hz)
 HEAD_MAX_SPEED: float = 2.0  # rad/s at speed_ratio 1 (the URDF's 10000 is a placeholder)
+#: Contact solver iterations per step. At 30 a 5-CUBE tower kept swaying ~1 mm/s for seconds after a
+#: CUBE was let go on top (tower5 failed its "nothing else disturbed" check); 100 settles it to
+#: ~0.1 mm (tests/sim/test_tall_stack.py) for ~0.2 ms more physics per tick (bench_sim_core.py).
+SOLVER_ITERATIONS: int = 100
 CONTACT_BREAKING_THRESHOLD: float = 0.02  # pybullet's default: contact points are kept up to this distance
 #: Objects at rest (Bullet: < ~0.2 m/s for 2 s) stop being simulated until something touches
 #: them: six resting objects' table contacts otherwise cost ~40 % of a step.
@@ -133,7 +137,7 @@ class SimWorld:
         pb.setPhysicsEngineParameter(
             fixedTimeStep=self.dt / self.substeps,
             numSubSteps=0,
-            numSolverIterations=30,
+            numSolverIterations=SOLVER_ITERATIONS,
             deterministicOverlappingPairs=1,
         )
         self._n_sub = self.substeps
