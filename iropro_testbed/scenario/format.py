@@ -21,6 +21,7 @@ from typing import Any, Mapping
 from iropro_baxter.core.baxter import SIDES
 from iropro_baxter.core.errors import IroproInputError
 from iropro_baxter.core.names import NameError_, check_name
+from iropro_baxter.core.planning.diagnosis import FindingCode
 from iropro_baxter.core.safe_yaml import InputFileError, load_yaml, read_text
 from iropro_baxter.core.world import DEFAULT_PREDICATES, DEFAULT_TYPES, WorldError
 from iropro_baxter.core.world import parse_literal as read_literal
@@ -99,6 +100,8 @@ class SolveProblem:
     expect_plan: bool = True
     expect_length: int | None = None  # exact plan length, when given
     max_length: int | None = None
+    #: finding codes (``FindingCode`` words) the diagnosis of a plan not found must all contain
+    expect_diagnosis: tuple[str, ...] = ()
 
 
 Operation = Demonstrate | EditConditions | ChangeType | CopyAction | SolveProblem
@@ -292,7 +295,7 @@ def _operation(op: Any, path: str) -> Operation:
     b = _map(
         body,
         p,
-        {"name", "goals", "planner", "execute", "expect_plan", "expect_length", "max_length"},
+        {"name", "goals", "planner", "execute", "expect_plan", "expect_length", "max_length", "expect_diagnosis"},
         {"name", "goals"},
     )
     goals = _literals(b["goals"], f"{p}.goals")
@@ -305,15 +308,34 @@ def _operation(op: Any, path: str) -> Operation:
     for k in ("expect_length", "max_length"):
         if k in b and (not isinstance(b[k], int) or isinstance(b[k], bool) or b[k] < 0):
             raise ScenarioError(f"{p}.{k}: expected a non-negative whole number")
+    expect_plan = _bool(b.get("expect_plan", True), f"{p}.expect_plan")
+    codes = _diagnosis_codes(b.get("expect_diagnosis", []), f"{p}.expect_diagnosis")
+    if codes and expect_plan:
+        raise ScenarioError(
+            f"{p}.expect_diagnosis: a diagnosis is only given when no plan is found; add 'expect_plan: false'"
+        )
     return SolveProblem(
         _name(b["name"], f"{p}.name"),
         goals,
         b.get("planner", "auto"),
         b.get("execute", "autonomous"),
-        _bool(b.get("expect_plan", True), f"{p}.expect_plan"),
+        expect_plan,
         b.get("expect_length"),
         b.get("max_length"),
+        codes,
     )
+
+
+def _diagnosis_codes(value: Any, p: str) -> tuple[str, ...]:
+    """``expect_diagnosis``: one code or a list of them, each a :class:`FindingCode` word."""
+    known = sorted(c.value for c in FindingCode)
+    items = [value] if isinstance(value, str) else value
+    if not isinstance(items, list):
+        raise ScenarioError(f"{p}: expected a code or a list of codes, e.g. [out_of_reach]")
+    for i, c in enumerate(items):
+        if c not in known:
+            raise ScenarioError(f"{p}[{i}]: {_show(c)} is not a diagnosis code; use one of {', '.join(known)}")
+    return tuple(items)
 
 
 def _check_scene(scene: Mapping[str, Any]) -> None:

@@ -422,6 +422,14 @@ class Session:
             has_plan == op.expect_plan,
             in_scene_names(f"{outcome}: {result.message}{why}", scene_of),
         )
+        if op.expect_diagnosis and not has_plan:
+            got = [str(c) for c in diagnosis.codes()] if diagnosis is not None else []
+            missing = [c for c in op.expect_diagnosis if c not in got]
+            self.check(
+                f"{op.name}: diagnosis",
+                not missing,
+                f"codes {', '.join(got) or 'none'}" + (f" (missing {', '.join(missing)})" if missing else ""),
+            )
         if not has_plan:
             return
         n = len(result.steps)

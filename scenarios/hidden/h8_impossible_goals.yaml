@@ -27,10 +27,12 @@ operations:
       name: base-to-posC
       goals: [on base1 posC]
       expect_plan: false
+      expect_diagnosis: out_of_reach
   - solve:
       name: cube-on-roof
       goals: [on cube1 roof1]
       expect_plan: false
+      expect_diagnosis: blocked_precondition   # stackable cube1 roof1 never holds
   - solve:
       name: already-true
       goals: [on base1 posA, on cube1 posM]

@@ -45,6 +45,13 @@ def test_good_minimal() -> None:
     assert isinstance(s.operations[0], Demonstrate) and s.demonstrations == 1 and s.edits == 0
 
 
+def test_expect_diagnosis_takes_one_code_or_a_list() -> None:
+    for value, codes in (("out_of_reach", ("out_of_reach",)), (["type_mismatch", "no_achiever"], ("type_mismatch", "no_achiever"))):
+        solve = {"name": "p", "goals": ["on b1 posB"], "expect_plan": False, "expect_diagnosis": value}
+        op = parse_scenario(_with(["operations", 1, "solve"], solve)).operations[1]
+        assert isinstance(op, SolveProblem) and op.expect_diagnosis == codes
+
+
 def _with(path: list, value) -> dict:  # type: ignore[no-untyped-def]
     import copy
 
@@ -71,6 +78,16 @@ def _with(path: list, value) -> dict:  # type: ignore[no-untyped-def]
         (["operations", 1, "solve", "goals"], ["on b1 pos/B"], "not a condition"),
         (["operations", 1, "solve", "planner"], "magic", "use auto, ff or optimal"),
         (["operations", 1], {"solve": {"name": "p", "goals": ["on a b"]}, "copy": {}}, "one operation per list item"),
+        (
+            ["operations", 1, "solve"],
+            {"name": "p", "goals": ["on b1 posB"], "expect_plan": False, "expect_diagnosis": ["out_of_rech"]},
+            "operations[1].solve.expect_diagnosis[0]: 'out_of_rech' is not a diagnosis code; use one of",
+        ),
+        (
+            ["operations", 1, "solve"],
+            {"name": "p", "goals": ["on b1 posB"], "expect_diagnosis": "out_of_reach"},
+            "only given when no plan is found; add 'expect_plan: false'",
+        ),
         (["world", "seed"], -1, "world.seed"),
         (["world"], {"scene": "x"}, "world.scene: expected a baxter_sim scene"),
         (["operations"], [], "operations: expected a non-empty list"),
