@@ -46,7 +46,10 @@ def test_good_minimal() -> None:
 
 
 def test_expect_diagnosis_takes_one_code_or_a_list() -> None:
-    for value, codes in (("out_of_reach", ("out_of_reach",)), (["type_mismatch", "no_achiever"], ("type_mismatch", "no_achiever"))):
+    for value, codes in (
+        ("out_of_reach", ("out_of_reach",)),
+        (["type_mismatch", "no_achiever"], ("type_mismatch", "no_achiever")),
+    ):
         solve = {"name": "p", "goals": ["on b1 posB"], "expect_plan": False, "expect_diagnosis": value}
         op = parse_scenario(_with(["operations", 1, "solve"], solve)).operations[1]
         assert isinstance(op, SolveProblem) and op.expect_diagnosis == codes
