@@ -20,7 +20,7 @@ from typing import Callable, Collection, Iterable, Optional
 
 import rospy
 
-from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES
+from ..core.baxter import ARM_SUFFIXES, NEUTRAL, SIDES, joint_limits
 from ..core.errors import IroproError
 from ..core.moves import leave_contact, resume_arm, retreat_paths, teleop_to
 from ..core.perception.occlusion import ArmView, Occlusion
@@ -34,6 +34,15 @@ LIFT = 0.10
 NEAR_NEUTRAL = 0.02
 #: rad: a joint that changed more than this between two detections means the arm was used.
 MOVED = 0.01
+#: How an arm that hides or touches a landmark first swings aside before it is parked at neutral:
+#: its shoulder yaw (``s0``) turned by k × SWING_STEP rad, k = 1..SWING_STEPS, outwards first,
+#: the rest of the arm as it is (so the swing is a short, predictable joint move, with no IK
+#: branch to jump). Measured (tests/motion/test_swing_aside.py): 0.1-0.2 rad clears the claw 10 cm above
+#: posC or posB, a 0.45-0.7 s move where neutral is 2.7-3.2 s away.
+SWING_STEP = 0.1
+SWING_STEPS = 8
+#: rad: how close to the swing's goal the arm must come (the rule is asked again at its joints).
+NEAR_SWING = 0.01
 
 
 def arm_over_table(position: tuple[float, float, float]) -> bool:
@@ -98,7 +107,9 @@ class ClearViewWorld:
     (:meth:`ArmView.occlusions` over the marked positions and the objects of the previous and of
     this detection), is parked (:func:`park`, through ``motion`` when given) and the detection
     repeated. An arm that already occludes one of the previous detection's landmarks is parked
-    before the first detection, which saves a perception call.
+    before the first detection, which saves a perception call. An arm that only hides or touches landmarks first
+    swings aside at the shoulder (:data:`SWING_STEP`), checked by the same rule before it moves:
+    a fraction of the way to neutral. One that is still in the way after the detection is parked.
 
     Two arms: an arm left over the table may be in the other arm's way (the suction arm above
     posB blocked the claw's path to posA in Table I task 5), and which arm moves next is not
@@ -141,13 +152,13 @@ class ClearViewWorld:
         self._note_moves()
         before = list(self._last.landmarks.values()) if self._last is not None else []
         first = self._in_the_way(view, before, ())
-        if first:
-            self._park(first)
+        neutral = self._park(first, view, before, swing=True) if first else set()
         p = self._detect()
-        again = self._in_the_way(view, [*before, *p.landmarks.values()], {_arm_of(w) for w in first})
+        lms = [*before, *p.landmarks.values()]
+        again = self._in_the_way(view, lms, neutral)  # an arm that swung aside is asked again
         if not again:
             return self._remember(p)
-        self._park(again)
+        self._park(again, view, lms, swing=not first)  # swung and still in the way: neutral
         return self._remember(self._detect())
 
     __call__ = detect
@@ -185,12 +196,47 @@ class ClearViewWorld:
                 why += view.occlusions(self.io.joint_angles(arm), lms, arms=(arm,))[:1]
         return why
 
-    def _park(self, why: list[Occlusion | str]) -> None:
-        arms = [a for a in SIDES if any(_arm_of(w) == a for w in why)]
-        for arm in arms:
-            rospy.loginfo(f"clear view: parking the {arm} arm ({'; '.join(str(w) for w in why if _arm_of(w) == arm)})")
+    def _park(self, why: list[Occlusion | str], view: ArmView, landmarks: list[Landmark], swing: bool) -> set[str]:
+        """Move each arm of ``why`` out of the way: an arm that only hides or touches landmarks
+        swings aside when it can (``swing``; :meth:`_swing_aside`), any other is parked at
+        neutral. Returns the arms parked at neutral."""
+        neutral: set[str] = set()
+        for arm in [a for a in SIDES if any(_arm_of(w) == a for w in why)]:
+            reasons = [w for w in why if _arm_of(w) == arm]
+            text = "; ".join(str(w) for w in reasons)
+            if swing and all(isinstance(w, Occlusion) for w in reasons) and self._swing_aside(arm, view, landmarks):
+                rospy.loginfo(f"clear view: the {arm} arm swung aside ({text})")
+                continue
+            rospy.loginfo(f"clear view: parking the {arm} arm ({text})")
             park(self.io, arm, self.motion)
+            neutral.add(arm)
         self.parked += why
+        return neutral
+
+    def _swing_aside(self, arm: str, view: ArmView, landmarks: list[Landmark]) -> bool:
+        """Turn ``arm``'s shoulder yaw by the smallest swing (see :data:`SWING_STEP`) at which the
+        rule finds it occludes none of ``landmarks`` and a checked transit gets there from here.
+        False (nothing moved) when none does, or without a motion port (fakes park as before)."""
+        if self.motion is None or not landmarks:
+            return False
+        here = self.io.joint_angles(arm)
+        s0 = f"{arm}_s0"
+        lo, hi = joint_limits(s0)[:2]
+        outwards = 1.0 if arm == "left" else -1.0  # the left arm's own side is +y
+        scene = self.motion.scene()
+        for k in range(1, SWING_STEPS + 1):
+            for sign in (outwards, -outwards):
+                goal = {**here, s0: here[s0] + sign * k * SWING_STEP}
+                if not lo <= goal[s0] <= hi or view.occlusions(goal, landmarks, arms=(arm,)):
+                    continue
+                try:
+                    plan = self.motion.transit(arm, here, goal, scene, label="a pose out of the camera's view")
+                except IroproError:
+                    continue  # blocked that way (or the gripper still touches what it let go)
+                resume_arm(self.io, arm)
+                self.io.follow_trajectory(arm, plan, 15.0, NEAR_SWING)
+                return True
+        return False
 
 
 def _arm_of(why: Occlusion | str) -> str:
