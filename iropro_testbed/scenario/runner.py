@@ -26,10 +26,12 @@ from iropro_testbed.scenario.format import Scenario, load_scenario
 from iropro_testbed.scenario.stack import RunStack, perception_config
 
 CHILD_TIMEOUT = 1800.0
+_T_MAIN = time.monotonic()  # when this module was imported: a child's start-up ends here
 
 
 def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     """The child: play the scenario on the running stack (ROS environment already set)."""
+    t_setup = time.monotonic()
     import rospy
 
     from iropro_baxter import compose
@@ -43,9 +45,11 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     scenario = load_scenario(path)
     positions = scene_positions(scenario)
     truth_kw = {"positions": positions} if positions else {}
+    t_node = time.monotonic()
     rospy.init_node("iropro_scenario", disable_signals=True)
     Robot().enable(timeout=30.0)
     io = compose.ros_robot_io()
+    t_stack = time.monotonic()
 
     log = open(library_path.parent / "detections.jsonl", "a")
 
@@ -78,6 +82,11 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
         os.environ.setdefault("IROPRO_MOTION_LOG", str(library_path.parent / "motions.jsonl"))
     # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
     stack = _instrumented(compose.ros_stack(library_path, io=io, detect=detect_logged), library_path.parent)
+    setup = [
+        ["child: ROS and product imports", t_node - t_setup],
+        ["child: ROS node, robot enabled", t_stack - t_node],
+        ["child: the product's stack (planner, motion, perception client)", time.monotonic() - t_stack],
+    ]
     try:
         session = Session(
             scenario,
@@ -87,9 +96,13 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
             now=rospy.get_time,
             seed=seed,
         )
-        return session.run().to_dict()
+        res = session.run().to_dict()
     finally:
+        t_close = time.monotonic()
         stack.close()
+    res["phases_s"] = [[k, round(v, 3)] for k, v in setup] + res["phases_s"]
+    res["phases_s"].append(["child: close", round(time.monotonic() - t_close, 3)])
+    return res
 
 
 #: Environment variable ``FILE.py:FUNC`` (benchmarks only): FUNC(stack, run_dir) returns the
@@ -175,6 +188,8 @@ def run_scenario(
         scene = _scene_file(scenario, seed, work / "scene.yaml")
         env = stack.prepare(scene, perception_config(scenario, work / "perception.yaml"), scenario, seed)
         stack.link_logs(work)
+        t_child = time.monotonic()
+        prepare_s = t_child - t0
         out = subprocess.run(
             [
                 sys.executable,
@@ -194,6 +209,13 @@ def run_scenario(
         lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
         if lines:
             result = json.loads(lines[-1])
+            t_main, t_out = result.pop("monotonic", (t_child, t_child))  # CLOCK_MONOTONIC: one clock per machine
+            result["phases_s"] = [
+                ["stack: start or reset", round(prepare_s, 3)],
+                ["child: Python start-up and imports", round(t_main - t_child, 3)],
+                *result.get("phases_s", []),
+                ["child: exit (rospy shutdown)", round(time.monotonic() - t_out, 3)],
+            ]
         else:
             result = {
                 "scenario": scenario.name,
@@ -249,17 +271,18 @@ def _name_of(path: Path) -> str:
         return path.stem
 
 
-def _child_main(argv: list[str]) -> int:
+def _child_main(argv: list[str], t_main: float) -> int:
     path, seed, lib = Path(argv[0]), int(argv[1]), Path(argv[2])
     try:
         res = run_one(path, seed, lib)
     except Exception as e:  # reported as a failed run with the reason
         res = {"scenario": _name_of(path), "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
+    res["monotonic"] = [t_main, time.monotonic()]  # the parent times start-up and exit from these
     print(json.dumps(res), flush=True)
     return 0
 
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--child"]:
-        sys.exit(_child_main(sys.argv[2:]))
+        sys.exit(_child_main(sys.argv[2:], _T_MAIN))
     raise SystemExit("use `iropro run SCENARIO...`")

@@ -68,6 +68,9 @@ class SessionResult:
     error: str = ""
     disturbed: list[dict[str, Any]] = field(default_factory=list)  # see iropro_testbed/scenario/disturbed.py
     watched: list[str] = field(default_factory=list)  # the windows checked and what each moved
+    #: wall seconds of each operation, in order ("demonstrate NAME", "solve NAME" incl. execution,
+    #: ...) and of the closing checks: where a run's time goes (issue 18's seconds-per-run target)
+    phases_s: list[tuple[str, float]] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -89,7 +92,17 @@ class SessionResult:
             "execution_wall_s": self.execution_wall_s,
             "disturbed": self.disturbed,
             "watched": self.watched,
+            "phases_s": [[k, round(v, 3)] for k, v in self.phases_s],
         }
+
+
+def _phase_name(op: Any) -> str:
+    """``demonstrate stack-claw``, ``solve tower5``, ``edit move``: an operation in a timing row."""
+    kind = {"Demonstrate": "demonstrate", "EditConditions": "edit", "ChangeType": "change_type"}.get(
+        type(op).__name__, "copy" if type(op).__name__ == "CopyAction" else "solve"
+    )
+    name = getattr(op, "name", None) or getattr(op, "action", "")
+    return f"{kind} {name}".strip()
 
 
 def in_scene_names(text: str, scene_of: dict[str, str]) -> str:
@@ -160,12 +173,17 @@ class Session:
         try:
             self.watch.start()
             for i, op in enumerate(self.s.operations):
-                if isinstance(op, Demonstrate):
-                    self._watched_demonstration(op)
-                else:
-                    getattr(self, "_" + type(op).__name__)(op)
+                t0 = time.monotonic()
+                try:
+                    if isinstance(op, Demonstrate):
+                        self._watched_demonstration(op)
+                    else:
+                        getattr(self, "_" + type(op).__name__)(op)
+                finally:
+                    self.result.phases_s.append((_phase_name(op), time.monotonic() - t0))
         except Exception as e:  # the scenario fails with the reason; the table shows it
             self.result.error = f"{type(e).__name__}: {e}"
+        t0 = time.monotonic()
         self._check_disturbed()
         self._after_edits()
         e = self.s.expect
@@ -177,6 +195,7 @@ class Session:
             )
         if e.edits is not None:
             self.check("edits", self.s.edits == e.edits, f"{self.s.edits} (expected {e.edits})")
+        self.result.phases_s.append(("final checks", time.monotonic() - t0))
         return self.result
 
     def _after_edits(self) -> None:

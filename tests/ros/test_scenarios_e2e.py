@@ -79,6 +79,17 @@ def test_study1_passes_end_to_end_on_three_addresses(alone: dict) -> None:
     _passed("study1_move_base", alone["results"][0], alone["returncode"])
 
 
+def test_a_run_says_where_its_wall_time_went(alone: dict) -> None:
+    """``phases_s``: stack start, child start-up, each operation, exit; together the run's wall time."""
+    r = alone["results"][0]
+    names = [k for k, _ in r["phases_s"]]
+    assert names[0] == "stack: start or reset" and names[-1] == "child: exit (rospy shutdown)"
+    assert "demonstrate move-suction" in names and "solve to-posB" in names
+    assert all(v >= 0 for _, v in r["phases_s"])
+    total = sum(v for _, v in r["phases_s"])
+    assert 0.9 * r["wall_s"] <= total <= r["wall_s"] + 0.01, (total, r["wall_s"])
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", SLOW_SCENARIOS)
 def test_iropro_run_passes(name: str, ros_master) -> None:  # ros_master: for its environment only
