@@ -6,14 +6,16 @@ and benchmarks may, to get real joint configurations for gripper poses.
 
 from __future__ import annotations
 
+import random
 import tempfile
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Mapping, Optional, Sequence
 
 from baxter_sim.ik import IKSolver
 from iropro_baxter.core import baxter as rm
-from iropro_baxter.core.geometry import gripper_down_tilted
+from iropro_baxter.core.geometry import Pose, gripper_down_tilted
 from iropro_baxter.core.planning_scene import Box, PlanningScene
+from iropro_baxter.core.ports import ArmTrajectory
 from iropro_baxter.core.tabletop import OBJECT_TYPES, TABLE
 
 TABLE_TOP = TABLE.top_z
@@ -62,3 +64,33 @@ def stack(
 
 def scene_of(objects: dict[str, Box], robot: rm.RobotConfig | None = None) -> PlanningScene:
     return PlanningScene(objects=objects, robot=robot or rm.RobotConfig())
+
+
+class SolverIO:
+    """The simulator's IK solver as a robot (claw left, suction right) whose arm arrives up to
+    ``noise`` rad off each joint of where it is sent; ``service`` (set by the test) gives the
+    endpoint by forward kinematics. ``followed``: (label, duration) of every motion streamed."""
+
+    def __init__(self, solver: IKSolver, noise: float = 0.0, seed: int = 0) -> None:
+        self.solver, self.noise, self.rng = solver, noise, random.Random(seed)
+        self.q = {s: dict(zip(rm.arm_joint_names(s), rm.for_side(s, rm.NEUTRAL))) for s in rm.SIDES}
+        self.service: Any = None
+        self.followed: list[tuple[str, float]] = []
+
+    def joint_angles(self, arm: str) -> dict[str, float]:
+        return dict(self.q[arm])
+
+    def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
+        r = self.solver.solve(arm, pose[0], pose[1], user_seed=dict(seed) if seed else None)
+        return dict(r.joints) if r.valid else None
+
+    def endpoint_pose(self, arm: str) -> Pose:
+        assert self.service is not None, "set io.service to the MotionService first"
+        return self.service.endpoint(arm, self.q[arm])
+
+    def follow_trajectory(self, arm: str, motion: ArmTrajectory, timeout: float, threshold: float) -> None:
+        self.followed.append((motion.label, motion.duration))
+        self.q[arm] = {n: v + self.rng.uniform(-self.noise, self.noise) for n, v in motion.final().items()}
+
+    def gripper_type(self, arm: str) -> str:
+        return "electric" if arm == "left" else "suction"

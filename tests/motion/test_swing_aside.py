@@ -5,15 +5,15 @@ Kinect; turning its shoulder yaw a little clears the view, a fraction of the way
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Optional
+from typing import Any
 
 import pytest
+from motionkit import SolverIO
 
 from iropro_baxter.core import baxter as rm
-from iropro_baxter.core.geometry import Pose, top_down
+from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.perception.occlusion import ArmView
 from iropro_baxter.core.perception.robot_body import RobotBody
-from iropro_baxter.core.ports import ArmTrajectory
 from iropro_baxter.core.tabletop import DEFAULT_POSITIONS, MARK_DIMS, OBJECT_TYPES, TABLE
 from iropro_baxter.core.world import Landmark, Perceived, State
 from iropro_baxter.motion.service import MotionService
@@ -26,34 +26,6 @@ POSITIONS = [
 CUBE_B = Landmark("cube1", "cube", (0.76, -0.01, TOP + 0.025), dims=OBJECT_TYPES["CUBE"].dims)
 ABOVE_B = ((0.76, -0.01, TOP + 0.15), top_down(0.0))  # 10 cm above cube1's top
 NEUTRAL = dict(zip(rm.arm_joint_names("left"), rm.NEUTRAL))
-
-
-class KinematicIO:
-    """The simulator's IK solver as a robot that arrives exactly where it is sent."""
-
-    def __init__(self, solver: Any) -> None:
-        self.solver = solver
-        self.q = {s: dict(zip(rm.arm_joint_names(s), rm.for_side(s, rm.NEUTRAL))) for s in rm.SIDES}
-        self.service: Optional[MotionService] = None
-        self.followed: list[tuple[str, float]] = []
-
-    def joint_angles(self, arm: str) -> dict[str, float]:
-        return dict(self.q[arm])
-
-    def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
-        r = self.solver.solve(arm, pose[0], pose[1], user_seed=dict(seed) if seed else None)
-        return dict(r.joints) if r.valid else None
-
-    def endpoint_pose(self, arm: str) -> Pose:
-        assert self.service is not None
-        return self.service.endpoint(arm, self.q[arm])
-
-    def follow_trajectory(self, arm: str, motion: ArmTrajectory, timeout: float, threshold: float) -> None:
-        self.followed.append((motion.label, motion.duration))
-        self.q[arm] = motion.final()
-
-    def gripper_type(self, arm: str) -> str:
-        return "electric" if arm == "left" else "suction"
 
 
 @pytest.fixture(scope="module")
@@ -70,10 +42,10 @@ PERCEIVED = Perceived(
 )
 
 
-def _after_a_place(solver: Any, view: ArmView) -> tuple[KinematicIO, MotionService, cv.ClearViewWorld, list[int]]:
+def _after_a_place(solver: Any, view: ArmView) -> tuple[SolverIO, MotionService, cv.ClearViewWorld, list[int]]:
     """A world whose previous detection was made with the arm at neutral; the claw now waits
     10 cm above the CUBE it put on posB."""
-    io = KinematicIO(solver)
+    io = SolverIO(solver)
     svc = MotionService(io, robot=rm.RobotConfig(), latest=lambda: PERCEIVED)  # type: ignore[arg-type]
     io.service = svc
     calls: list[int] = []

@@ -9,13 +9,13 @@ the arm's arrival, that line was refused in 5 of 20 noisy arrivals."""
 
 from __future__ import annotations
 
-import random
-from typing import Any, Mapping, Optional
+from typing import Any
 
 import pytest
+from motionkit import SolverIO
 
 from iropro_baxter.core import baxter as rm
-from iropro_baxter.core.geometry import Pose, gripper_down_tilted
+from iropro_baxter.core.geometry import gripper_down_tilted
 from iropro_baxter.core.moves import teleop_to
 from iropro_baxter.core.planning_scene import Box, PlanningScene
 from iropro_baxter.core.ports import ArmTrajectory
@@ -31,36 +31,8 @@ OBJECTS = {  # perceived (centre, quaternion xyzw, support)
 }
 
 
-class NoisyIO:
-    """The simulator's IK solver as a robot whose arm arrives up to ``noise`` rad off each joint."""
-
-    def __init__(self, solver: Any, noise: float, seed: int) -> None:
-        self.solver, self.noise, self.rng = solver, noise, random.Random(seed)
-        self.q = {s: dict(zip(rm.arm_joint_names(s), rm.NEUTRAL)) for s in rm.SIDES}
-        self.service: Optional[MotionService] = None
-        self.followed: list[str] = []
-
-    def joint_angles(self, arm: str) -> dict[str, float]:
-        return dict(self.q[arm])
-
-    def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
-        r = self.solver.solve(arm, pose[0], pose[1], user_seed=dict(seed) if seed else None)
-        return dict(r.joints) if r.valid else None
-
-    def endpoint_pose(self, arm: str) -> Pose:
-        assert self.service is not None
-        return self.service.endpoint(arm, self.q[arm])
-
-    def follow_trajectory(self, arm: str, motion: ArmTrajectory, timeout: float, threshold: float) -> None:
-        self.followed.append(motion.label)
-        self.q[arm] = {n: v + self.rng.uniform(-self.noise, self.noise) for n, v in motion.final().items()}
-
-    def gripper_type(self, arm: str) -> str:
-        return "electric" if arm == "left" else "suction"
-
-
-def _setup(solver: Any, noise: float, seed: int) -> tuple[NoisyIO, MotionService, TrackedIO]:
-    io = NoisyIO(solver, noise, seed)
+def _setup(solver: Any, noise: float, seed: int) -> tuple[SolverIO, MotionService, TrackedIO]:
+    io = SolverIO(solver, noise, seed)
     svc = MotionService(io, robot=rm.RobotConfig())  # type: ignore[arg-type]
     io.service = svc
     objs = {n: Box(n, "cube", c, q, (0.066, 0.066, 0.05), sup) for n, (c, q, sup) in OBJECTS.items()}
