@@ -256,18 +256,26 @@ class Suction:
         return None
 
     def update(self, bodies: Mapping[str, int]) -> None:
-        """Per-tick vacuum build-up; attach once the sensor passes half of the sealed value."""
-        if not self.on or self._cid is not None:
+        """Per-tick vacuum: the object is attached on the first tick the cup seals on it, and the
+        sensor then rises to the sealed value over a few ticks.
+
+        Why attach at once: any reading above free air passes the SDK's default threshold (18 %,
+        46 counts; the first sealed tick reads 64), so a client may take the object as held from
+        that tick on. Attaching only at half the sealed value left one tick in which a seal that
+        broke again (a cup resting a hair above the top face) read "vacuum" with nothing held: a
+        demonstration then carried nothing (house-rebuild-from-posM seed 5)."""
+        if not self.on:
+            return
+        if self._cid is not None:
+            self.vacuum = min(VACUUM_SEALED, self.vacuum + VACUUM_RISE)
             return
         body = self._sealing_on()
         if body is None:
             self.vacuum = VACUUM_LEAK
             return
-        self.vacuum = min(VACUUM_SEALED, max(self.vacuum, VACUUM_LEAK) + VACUUM_RISE)
-        if self.vacuum >= VACUUM_SEALED // 2:
-            self._cid = _weld(self.pb, self.robot, self.cup, body, 200.0)
-            self.attached = self.names[body]
-            self.vacuum = VACUUM_SEALED
+        self._cid = _weld(self.pb, self.robot, self.cup, body, 200.0)
+        self.attached = self.names[body]
+        self.vacuum = min(VACUUM_SEALED, VACUUM_LEAK + VACUUM_RISE)
 
     def feedback(self) -> SuctionFeedback:
         return SuctionFeedback(int(self.vacuum), self.attached)

@@ -94,6 +94,24 @@ def test_suction_lifts_flat_tops_and_release_drops(world_factory: Callable[..., 
     assert w.objects()[obj].position[2] - w.objects()[obj].dims[2] / 2 == pytest.approx(w.scene.table.top_z, abs=0.005)
 
 
+def test_a_suction_reading_above_the_threshold_means_held(world_factory: Callable[..., SimWorld]) -> None:
+    """From the first tick a seal reads above the SDK's default threshold (18 % of 255), the
+    object is attached: a client never reads "vacuum" while nothing is held."""
+    w = world_factory(SCENE)
+    x, y, z = w.objects()["cube_r"].position
+    top = z + w.objects()["cube_r"].dims[2] / 2
+    move_to(w, "right", (x, y, top + 0.06))
+    linear_move(w, "right", (x, y, top + 0.06), (x, y, top - 0.002), steps=6)
+    w.set_suction("right", True)
+    readings = []
+    for _ in range(6):
+        w.step()
+        fb = w.suction_feedback("right")
+        readings.append(fb.vacuum_sensor)
+        assert fb.vacuum_sensor * 100 / 255 <= 18 or fb.attached_object == "cube_r", readings
+    assert readings[0] * 100 / 255 > 18 and readings[-1] > readings[0]  # sealed at once, then rising
+
+
 def test_suction_does_not_hold_roof(world_factory: Callable[..., SimWorld]) -> None:
     w = world_factory(SCENE)
     vac, dz = suction_pick(w, "roof_r")
