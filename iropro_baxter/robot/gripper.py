@@ -222,30 +222,6 @@ class Gripper:
             pass  # still moving after `timeout`: report what it holds now
         return self.gripping()
 
-    def settled_vacuum(self, still_for: float = 0.05, timeout: float = 0.5) -> bool:
-        """After a blocking suction close: whether the cup holds, i.e. the vacuum has stayed above
-        the threshold for ``still_for`` seconds (ROS time), at most ``timeout``.
-
-        Why not :meth:`vacuum` straight away: the blocking close returns at the first reading
-        above the threshold, and a cup that touched the top face and lost the seal again (resting
-        a hair above it, or a bounce) reads "vacuum" for a tick with nothing held. Any drop while
-        waiting counts as not held; the caller presses the cup deeper and closes again."""
-        since: Optional[float] = None
-
-        def settled() -> bool:
-            nonlocal since
-            if not self.vacuum():
-                raise _SealLost()
-            now = rospy.get_time()
-            since = now if since is None else since
-            return now - since >= still_for
-
-        try:
-            wait_for(settled, timeout, f"{self.side} suction cup to hold", heartbeat=self.heartbeat)
-        except (_SealLost, RobotTimeout):
-            return False
-        return True
-
     # ---------------------------------------------------------------- status
     def position(self) -> float:
         return float(self.state().position)
@@ -276,7 +252,3 @@ class Gripper:
 
     def blowing(self) -> bool:
         return bool(self._suction().get("blowing", False))
-
-
-class _SealLost(Exception):
-    """The vacuum dropped while :meth:`Gripper.settled_vacuum` waited (internal)."""

@@ -93,7 +93,7 @@ class RosRobotIO:
         if not close:
             return g.open(block=True)
         g.close(block=True, timeout=3.0)
-        return g.settled_vacuum() if g.type() == "suction" else g.settled_grip()
+        return g.vacuum() if g.type() == "suction" else g.settled_grip()
 
     def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
         return self.ik.solve(arm, pose[0], pose[1], seed=dict(seed) if seed else self.joint_angles(arm))

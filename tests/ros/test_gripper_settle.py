@@ -51,38 +51,3 @@ def test_grip_reported_a_few_ticks_after_the_close_returned_counts(ros_node: str
 def test_fingers_stopped_on_nothing_is_a_miss(ros_node: str) -> None:
     g = _played([(0.03, 0, 0)])
     assert not g.settled_grip(timeout=1.0, still_for=0.1)
-
-
-def _played_suction(readings: list[tuple[float, bool]]) -> Gripper:
-    """A right suction Gripper whose ``vacuum`` follows ``readings`` = [(seconds after start, vacuum)]."""
-    g = Gripper.__new__(Gripper)
-    g.side, g._lock, g.heartbeat = "right", threading.Lock(), Heartbeat("played")
-    g._state = EndEffectorState(state='{"vacuum": true, "sucking": true}')
-
-    def play() -> None:
-        t0 = time.monotonic()
-        for at, vacuum in readings:
-            time.sleep(max(0.0, t0 + at - time.monotonic()))
-            with g._lock:
-                g._state = EndEffectorState(state=f'{{"vacuum": {str(vacuum).lower()}, "sucking": true}}')
-            g.heartbeat.beat()
-        while time.monotonic() < t0 + 3.0:
-            g.heartbeat.beat()
-            time.sleep(0.02)
-
-    threading.Thread(target=play, daemon=True).start()
-    return g
-
-
-def test_a_seal_that_breaks_right_after_the_close_is_not_a_hold(ros_node: str) -> None:
-    """The blocking close returned on one reading above the threshold; the next says free air."""
-    g = _played_suction([(0.05, False)])
-    assert g.vacuum()  # what the IO read before: "held", with nothing on the cup
-    assert not g.settled_vacuum(still_for=1.0, timeout=2.0)  # the drop comes well inside still_for
-
-
-def test_a_seal_that_holds_is_a_hold(ros_node: str) -> None:
-    g = _played_suction([(0.05, True)])
-    t0 = time.monotonic()
-    assert g.settled_vacuum(still_for=0.2, timeout=2.0)
-    assert time.monotonic() - t0 >= 0.2  # it waited for the seal to last
