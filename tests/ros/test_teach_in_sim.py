@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any, Optional
 
 import pytest
 
@@ -22,7 +23,7 @@ from iropro_baxter.core.actions.program import PoseKeyframe
 from iropro_baxter.core.geometry import top_down
 from iropro_baxter.core.library import Library
 from iropro_baxter.core.moves import teleop_to
-from iropro_baxter.core.world import Atom, Literal
+from iropro_baxter.core.world import Atom, Literal, Perceived
 from iropro_baxter.robot.io import RosRobotIO
 from iropro_testbed.ground_truth_world import DEFAULT_POSITIONS, TABLE_Z, GroundTruthWorld
 from iropro_testbed.sim_tools import ground_truth
@@ -44,29 +45,38 @@ def _demonstrate_move(
     name: str = "move-base",
     grasp_dz: float | None = None,
     q: tuple = Q,
+    motion: Any = None,
 ) -> None:
     """The 'user': open, go above obj, down to the grasp, save, grip, lift, over dest, down, save, release.
 
     ``grasp_dz`` is the grasp height above the object's centre (default: its top face, for suction).
+    With ``motion`` (the product's motion port) every move is planned over the scene, as the GUI's
+    gizmo does; without, the moves are unchecked joint moves (a scene with nothing in their way).
     """
     t.begin_demonstration("house", name, arm)
     t.gripper(close=False)
     o = ground_truth()["objects"][obj]
     x, y, z = o["position"]
     top = z + (o["dims"][2] / 2 if grasp_dz is None else grasp_dz)
-    teleop_to(io, arm, (x, y, io.endpoint_pose(arm)[0][2]), q)  # across high up (no sweep through objects)
-    teleop_to(io, arm, (x, y, top + 0.10), q, linear_steps=2)
-    teleop_to(io, arm, (x, y, top), q, linear_steps=4)
+
+    def move(p: tuple[float, float, float], steps: int = 0) -> None:
+        teleop_to(io, arm, p, q, linear_steps=steps if motion is None else 4, motion=motion)
+
+    if motion is None:
+        move((x, y, io.endpoint_pose(arm)[0][2]))  # across high up (no sweep through objects)
+        move((x, y, top + 0.10), 2)
+    move((x, y, top), 4)
     t.save_pose()
     assert t.gripper(close=True), f"the {arm} gripper did not grip {obj} during the demonstration"
-    teleop_to(io, arm, (x, y, top + 0.10), q, linear_steps=3)
+    move((x, y, top + 0.10), 3)
     dx, dy = DEFAULT_POSITIONS[dest]
     place = TABLE_Z + o["dims"][2] / 2 + (top - z) + 0.005
-    teleop_to(io, arm, (dx, dy, place + 0.10), q)
-    teleop_to(io, arm, (dx, dy, place), q, linear_steps=4)
+    if motion is None:
+        move((dx, dy, place + 0.10))
+    move((dx, dy, place), 4)
     t.save_pose()
     t.gripper(close=False)
-    teleop_to(io, arm, (dx, dy, place + 0.10), q, linear_steps=3)
+    move((dx, dy, place + 0.10), 3)
 
 
 def _check_the_bag_and_replay_it(lib: Library, io: RosRobotIO) -> None:
@@ -192,6 +202,18 @@ MOVE_SCENE = Path(__file__).parent.parent / "data" / "move_scene.yaml"
 MOVE_POSITIONS = {**DEFAULT_POSITIONS, "posD": (0.5, -0.24), "posE": (0.55, -0.02)}
 
 
+class _Latest:
+    """A world source that remembers its last detection (the motion port's planning scene)."""
+
+    def __init__(self, world: GroundTruthWorld) -> None:
+        self.world = world
+        self.last: Optional[Perceived] = None
+
+    def detect(self) -> Perceived:
+        self.last = self.world.detect()
+        return self.last
+
+
 @pytest.fixture(scope="module")
 def move_sim(sim, ros_master, tmp_path_factory):  # type: ignore[no-untyped-def]
     """The simulator with move_scene.yaml for this module's last test (one simulator per master:
@@ -210,15 +232,20 @@ def test_issue_demo_posA_to_posB_replayed_posE_to_posM_then_a_cube_after_a_type_
     move_sim, tmp_path: Path
 ) -> None:
     """Keep this test last in the module (its fixture swaps the session simulator)."""
+    from iropro_baxter import compose
     from iropro_baxter.core.actions import edits
 
     lib = Library(tmp_path / "library.db")
     lib.create_domain("house")
-    io = RosRobotIO()
-    world = GroundTruthWorld(MOVE_POSITIONS)
-    t = Teacher(lib, io, world)
+    world = _Latest(GroundTruthWorld(MOVE_POSITIONS))
+    # the user's moves and the replays are planned over the detected scene, as in the product
+    # (compose): the unchecked joint moves of the user swept cube1 off posD on some runs
+    io, motion = compose.motion_service(RosRobotIO(), latest=lambda: world.last)
+    t = Teacher(lib, io, world, executor=compose.program_executor(io, motion))
     assert Atom("on", ("base1", "posA")) in world.detect().state.atoms
-    _demonstrate_move(t, io, "base1", "posB")
+    _demonstrate_move(t, io, "base1", "posB", motion=motion)  # type: ignore[arg-type]
+    cube_after_demo = ground_truth()["objects"]["cube1"]
+    assert math.dist(cube_after_demo["position"][:2], MOVE_POSITIONS["posD"]) < 0.03, ("demo", cube_after_demo)
     action = t.finish()
     s = action.schema
     assert s.signature() == "move-base(BASE, POSITION, POSITION)"
