@@ -172,8 +172,8 @@ def perception_world(
     ``keep_arms=True`` (None: the :data:`KEEP_ARMS_ENV` environment variable is "1") detects
     with the arms where they are and moves only an arm in the way (it holds something, both arms
     work, or it touches or hides a landmark that matters: :class:`ClearViewWorld`); the node's
-    self-filter removes the arms' own points. Off by default: tower5 failed its "nothing else
-    disturbed" check with it at seeds 1 (twice) and 2, and passed at both without (README Perception)."""
+    self-filter removes the arms' own points. Off by default until the shipped scenarios' 10-seed
+    table has been run with it (README Perception, "When an arm is still parked")."""
     import os
 
     from .robot.clear_view import ClearViewWorld
