@@ -236,9 +236,12 @@ def run_scenario(
     except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
         result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
     finally:
+        t_end = time.monotonic()
         dead = stack.dead_parts()
         if own:
             stack.close()
+    if "phases_s" in result:  # what is left: the health check, and stopping a stack of its own
+        result["phases_s"].append(["stack: check" + (" and stop" if own else ""), round(time.monotonic() - t_end, 3)])
     if dead and not result.get("ok"):  # the likely cause, not its symptom ("timed out waiting for /robot/state")
         result["error"] = f"{' and '.join(dead)} died during the run; " + str(result.get("error") or "")
     result["wall_s"] = time.monotonic() - t0

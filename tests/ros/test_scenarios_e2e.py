@@ -83,11 +83,11 @@ def test_a_run_says_where_its_wall_time_went(alone: dict) -> None:
     """``phases_s``: stack start, child start-up, each operation, exit; together the run's wall time."""
     r = alone["results"][0]
     names = [k for k, _ in r["phases_s"]]
-    assert names[0] == "stack: start or reset" and names[-1] == "child: exit (rospy shutdown)"
+    assert names[0] == "stack: start or reset" and names[-1] == "stack: check"  # `iropro run` stops it after
     assert "demonstrate move-suction" in names and "solve to-posB" in names
     assert all(v >= 0 for _, v in r["phases_s"])
     total = sum(v for _, v in r["phases_s"])
-    assert 0.9 * r["wall_s"] <= total <= r["wall_s"] + 0.01, (total, r["wall_s"])
+    assert r["wall_s"] - 0.5 <= total <= r["wall_s"] + 0.01, (total, r["wall_s"])  # only rounding and bookkeeping left
 
 
 @pytest.mark.slow
