@@ -96,13 +96,19 @@ class SessionResult:
         }
 
 
+#: The scenario file's word for each operation (``phases_s`` rows).
+_OP_WORD = {
+    Demonstrate: "demonstrate",
+    EditConditions: "edit",
+    ChangeType: "change_type",
+    CopyAction: "copy",
+    SolveProblem: "solve",
+}
+
+
 def _phase_name(op: Any) -> str:
     """``demonstrate stack-claw``, ``solve tower5``, ``edit move``: an operation in a timing row."""
-    kind = {"Demonstrate": "demonstrate", "EditConditions": "edit", "ChangeType": "change_type"}.get(
-        type(op).__name__, "copy" if type(op).__name__ == "CopyAction" else "solve"
-    )
-    name = getattr(op, "name", None) or getattr(op, "action", "")
-    return f"{kind} {name}".strip()
+    return f"{_OP_WORD[type(op)]} {getattr(op, 'name', None) or op.action}"
 
 
 def in_scene_names(text: str, scene_of: dict[str, str]) -> str:

@@ -76,7 +76,10 @@ def _passed(name: str, r: dict, returncode: int) -> None:
 
 
 def test_study1_passes_end_to_end_on_three_addresses(alone: dict) -> None:
-    _passed("study1_move_base", alone["results"][0], alone["returncode"])
+    r = alone["results"][0]
+    _passed("study1_move_base", r, alone["returncode"])  # ok, exit 0, and each node on its address
+    assert r["plan_lengths"] == [1] and r["plans"] == [["(move-suction obj1 posM posB)"]], r["plans"]
+    assert all(c["ok"] for c in r["checks"]) and "to-posB: goal in ground truth" in [c["what"] for c in r["checks"]]
 
 
 def test_a_run_says_where_its_wall_time_went(alone: dict) -> None:
