@@ -8,13 +8,14 @@ import io
 from pathlib import Path
 
 import pytest
-from paper_tasks import POS4, hanoi, move, paper_tasks, scene, towers, unsolvable_house
+from paper_tasks import POS4, move, paper_tasks, scene, towers, unsolvable_house
 
 from iropro_baxter.core.actions.schema import ActionSchema, Parameter
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.pddl import to_pddl
 from iropro_baxter.core.planning import Outcome, Planner, fastground
-from iropro_baxter.core.planning.worker import FAST_MIN_OBJECTS, translate
+from iropro_baxter.core.planning.race import Step
+from iropro_baxter.core.planning.worker import _spawner, translate
 from iropro_baxter.core.world import Atom, Literal
 
 fd = pytest.importorskip("fast_downward.translate.main")
@@ -73,12 +74,27 @@ def test_outside_the_fragment_falls_back(tmp_path: Path) -> None:
     assert fastground.pddl_to_sas(_task(d, p, tmp_path)) is None  # a negative precondition: FD's translator
 
 
-def test_large_problems_take_the_fast_path_and_plan(planner: Planner, tmp_path: Path) -> None:
-    d, p = towers(FAST_MIN_OBJECTS - 4)  # n CUBEs + 4 positions
+def test_plain_strips_problems_of_every_size_take_the_fast_path_and_plan(planner: Planner, tmp_path: Path) -> None:
+    d, p = towers(9)  # 9 CUBEs + 4 positions
     t = to_pddl(d, p)
     _, _, log, ops = translate(t.domain_text, t.problem_text, tmp_path)
     assert ops == 9 * 12 * 11 and "Completing instantiation" not in log  # FD's grounding did not run
     res = planner.plan(d, p, "ff", timeout=30)
     assert res.outcome is Outcome.PLAN and res.check is not None and res.check.ok
-    small = to_pddl(*hanoi(8))  # 11 objects: paper-sized tasks stay on FD's translator, as before
-    assert "Completing instantiation" in translate(small.domain_text, small.problem_text, tmp_path)[2]
+    small = to_pddl(*paper_tasks()["swap2"][:2])  # paper-sized tasks too (issue 18: paper p50)
+    assert "Completing instantiation" not in translate(small.domain_text, small.problem_text, tmp_path)[2]
+    res = planner.plan(*paper_tasks()["swap2"][:2], "auto", timeout=30)
+    assert res.outcome is Outcome.PLAN and len(res.steps) == 3
+
+
+def test_a_search_runs_under_the_requested_memory_cap(tmp_path: Path) -> None:
+    t = to_pddl(*towers(9))  # a blind A* here searches for seconds: time to read its limits
+    sas = translate(t.domain_text, t.problem_text, tmp_path)[0]
+    proc = _spawner(sas, 300)(Step("optimal", "astar(blind())", "blind"), tmp_path / "plan")
+    try:
+        limits = Path(f"/proc/{proc.pid}/limits").read_text()
+    finally:
+        proc.kill()
+        proc.wait()
+    line = next(ln for ln in limits.splitlines() if ln.startswith("Max address space"))
+    assert line.split()[3:5] == [str(300 << 20)] * 2  # soft and hard, in bytes

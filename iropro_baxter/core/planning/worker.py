@@ -26,8 +26,8 @@ A phase's ``search`` is a mode (``ff``, ``optimal``, ``auto``: the searches are 
 the translated task's size, :func:`search_phase`) or an explicit Fast Downward search string,
 optionally with a ``work_budget``. Budgets are in *work units* (evaluated states × cost of one
 evaluation, :mod:`.race`), never in seconds, so that the same task gives the same answer on a
-busy and on an idle machine. Problems of :data:`FAST_MIN_OBJECTS` or more objects are translated
-by :mod:`.fastground` when they are plain STRIPS.
+busy and on an idle machine. Plain STRIPS problems are translated by :mod:`.fastground`, anything
+else by Fast Downward's translator.
 
 Run as ``python -m iropro_baxter.core.planning.worker``.
 """
@@ -68,10 +68,6 @@ from .race import (
 from .race import BLIND_EVAL_COST as BLIND_EVAL_COST  # (tests and callers name these from here)
 from .race import phase_status as _phase_status  # noqa: F401
 
-#: Problems with at least this many objects are translated by :mod:`.fastground` (3x faster at
-#: 15 CUBEs, the same operators as FD's translator); smaller ones by FD's translator, exactly as
-#: before (paper tasks, Hanoi up to 8 disks and 4-position towers up to 8 CUBEs keep their plans).
-FAST_MIN_OBJECTS = 13
 #: Seconds between two heartbeats while a request is worked on.
 HEARTBEAT_S = 0.2
 #: A request's deadline may not exceed this (the client caps timeouts lower; this guards the protocol).
@@ -111,8 +107,10 @@ def translate(domain: str, problem: str, workdir: Path) -> tuple[Path, int, str,
         options.set_options([str(dom), str(prob), "--sas-file", str(sas), "--invariant-generation-max-time", "3600"])
         task = pddl_parser.open(domain_filename=str(dom), problem_filename=str(prob))
         normalize.normalize(task)
-        fast = len(task.objects) >= FAST_MIN_OBJECTS
-        sas_task = fastground.pddl_to_sas(task) if fast else None
+        # plain STRIPS (every task our writer makes without negative preconditions): the fast
+        # grounding, 2-3x faster on paper tasks and at 15 CUBEs, the same operators; else FD's own
+        sas_task = fastground.pddl_to_sas(task)
+        fast = sas_task is not None
         if sas_task is None:
             sas_task = fd_main.pddl_to_sas(task)
         with open(sas, "w") as f:
@@ -194,8 +192,9 @@ def translate_bounded(
     return {"status": None, "states": states, "operators": ops, "unsolvable": unsolvable}
 
 
-def _limit(mem_mb: int) -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (mem_mb << 20, mem_mb << 20))
+def _limit(mem_mb: int, pid: int = 0) -> None:
+    """Cap the address space of process ``pid`` (0: this one) at ``mem_mb``."""
+    resource.prlimit(pid, resource.RLIMIT_AS, (mem_mb << 20, mem_mb << 20))
 
 
 def configuration(search: str, states: int) -> tuple[str, str]:
@@ -220,14 +219,13 @@ def _spawner(sas: Path, mem_mb: int) -> Spawn:
             args += ["--evaluator", e]
         args += ["--search", step.conf, "--internal-plan-file", str(plan_file)]
         with open(sas) as stdin:
-            return subprocess.Popen(
-                args,
-                stdin=stdin,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.STDOUT,
-                cwd=sas.parent,
-                preexec_fn=lambda: _limit(mem_mb),
-            )
+            p = subprocess.Popen(args, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=sas.parent)
+        # The memory cap is set on the running child, not in a ``preexec_fn``: that forces a
+        # fork of this large process (8-10 ms per search, measured) where Popen otherwise
+        # uses vfork (< 1 ms). The child reads its input for milliseconds before it grows.
+        with contextlib.suppress(ProcessLookupError):  # (it may have exited already)
+            _limit(mem_mb, p.pid)
+        return p
 
     return spawn
 
