@@ -23,6 +23,7 @@ from .codes import WorkerStatus
 from .diagnosis import Diagnosis, Finding, diagnose, diagnose_invalid_plan, goal_problems
 from .limits import PlanRequestError, check_objects, check_text, check_timeout
 from .pool import WorkerPool
+from .shorten import shorten
 from .validate import PlanCheck, validate_plan
 
 
@@ -52,6 +53,7 @@ class PlanResult:
     total_s: float = 0.0
     task: PddlTask | None = None
     check: PlanCheck | None = None
+    found_steps: int = 0  # the search's plan length, before :func:`~.shorten.shorten`
 
     @property
     def ok(self) -> bool:
@@ -202,11 +204,16 @@ class Planner:
         except PlanParseError as e:
             res.outcome, res.message = Outcome.ERROR, str(e)
             return res
+        res.found_steps = len(steps)
+        if not raw.search.startswith("astar("):  # a greedy search's detours (an optimal plan has none)
+            steps = shorten(domain, problem, steps)
         check = validate_plan(domain, problem, steps)
         res.steps, res.check = steps, check
         if check.ok:
             res.outcome = Outcome.GOAL_TRUE if not steps else Outcome.PLAN
             res.message = f"{len(steps)}-step plan" if steps else "the goal is already satisfied"
+            if len(steps) < res.found_steps:
+                res.message += f" (the search's {res.found_steps} steps with the detours taken out)"
         else:
             bad = steps[check.failed_step].action if check.failed_step is not None else None
             res.outcome, res.message = Outcome.INVALID_PLAN, "; ".join(check.problems)
