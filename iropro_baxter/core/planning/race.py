@@ -33,11 +33,14 @@ from .codes import MEMORY_CODES, TIMEOUT_CODES, UNSOLVABLE_CODES, FDExitCode, Wo
 #: FF's algorithm (planners.md §8): enforced hill-climbing on h_FF with helpful actions, then
 #: FF's own complete fallback, greedy best-first search on h_FF with all actions.
 FF_SEARCH = "iterated([ehc(h, preferred=[h]), eager_greedy([h])], continue_on_solve=false)"
-#: The fallback alone (ff mode on larger tasks, see ff_step). Measured side by side
-#: (benchmarks/bench_planner.py): with preferred operators it finds longer plans (towers15: 60 vs
-#: 46 steps, towers20: 125 vs 85) and is slower at 20 CUBEs (26 s vs 3 s); LAMA-first: 109 and
-#: 373 steps.
-FF_FALLBACK = "eager_greedy([h])"
+#: FF mode's search on larger tasks (see ff_step): greedy best-first search on h_FF with all
+#: actions, lazy (a state's h_FF is computed when it is expanded, not when generated). Measured
+#: side by side on 4-position towers of 10-20 CUBEs (session 10, plans after
+#: :mod:`.shorten`): the same plan lengths as the eager search it replaced at 12-20 CUBEs, 28 vs
+#: 44 steps at 10 and 39 vs 66 at 11 CUBEs, where it also took 0.4-0.5 s instead of 1.4-2.6 s;
+#: 20 CUBEs 3.6 vs 5.1 s (both 83 steps). With preferred operators plans are longer
+#: (towers15: 60-66 vs 46 steps; towers16: 50-156 vs 44); LAMA-first: 109 and 373 steps at 15/20.
+FF_FALLBACK = "lazy_greedy([h])"
 #: Work units of one blind-A* evaluation (see the module docstring).
 BLIND_EVAL_COST = 13
 #: Work units per operator of one h_FF evaluation (LM-cut: 1).
