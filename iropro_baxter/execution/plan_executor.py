@@ -288,10 +288,17 @@ class PlanExecutor:
             return None
 
     # ------------------------------------------------------------- whole plan
-    def execute(self, problem: Problem, steps: Sequence[PlanStep]) -> ExecutionReport:
-        """Execute ``steps`` (a plan for ``problem``) closed loop; never raises for robot failures."""
+    def execute(
+        self, problem: Problem, steps: Sequence[PlanStep], perceived: Optional[Perceived] = None
+    ) -> ExecutionReport:
+        """Execute ``steps`` (a plan for ``problem``) closed loop; never raises for robot failures.
+
+        ``perceived``: the detection ``problem`` was made from, when nothing can have moved since
+        (a script that plans and executes at once): the first step binds to it instead of
+        detecting again (about 1 s of robot time). Leave it out whenever a person decided in
+        between (the GUI's Execute button): then the first step detects afresh."""
         self._cancel.clear()
-        self._last = None
+        self._last = perceived
         report = ExecutionReport()
         todo, init, i, attempts = list(steps), problem.init, 0, 0
         last_state = init

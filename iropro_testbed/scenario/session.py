@@ -476,7 +476,7 @@ class Session:
             )
         ex.run_program = self._watched_runner(ex.run_program, domain, actions)  # "nothing else is disturbed"
         s0, w0 = self.now(), time.monotonic()
-        report = ex.execute(problem, result.steps)
+        report = ex.execute(problem, result.steps, perceived)  # planned from it just now: nothing moved
         self.result.execution_sim_s += self.now() - s0
         self.result.execution_wall_s += time.monotonic() - w0
         self.check(f"{op.name}: executed", report.success, in_scene_names(one_line(report.english()), scene_of))

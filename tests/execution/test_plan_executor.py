@@ -50,6 +50,15 @@ def test_two_steps_closed_loop_reach_the_goal_with_progress() -> None:
     assert Atom("on", ("c2", "posA")) in r.final.state.atoms
 
 
+def test_the_detection_a_plan_was_made_from_is_the_first_step_s_detection() -> None:
+    world, ex, problem, calls = setup()
+    seen = world.detect()  # what a script plans from, executing at once
+    r = ex.execute(problem, PLAN, seen)
+    assert r.success and r.done == ["(move c1 posA posB)", "(move c2 posC posA)"]
+    # setup, the script's detection; after step 1 (also before step 2), after step 2: none before step 1
+    assert world.detections == 2 + 2
+
+
 def test_missed_grasp_pauses_with_a_clear_reason_and_abort_stops() -> None:
     world, ex, problem, calls = setup()
     world.before_run = missed_grasp
