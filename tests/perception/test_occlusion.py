@@ -65,6 +65,19 @@ def test_partly_hidden_counts_against_max_hidden() -> None:
         occlusions(EYE, [rod], [CUBE], max_hidden=1.0)
 
 
+def test_landmarks_asked_together_get_the_answers_they_get_one_by_one() -> None:
+    """The rule tests every landmark's samples in one batch per arm: each answer must be the
+    one that landmark gets alone (hidden, touched, clear), whatever else is in the batch."""
+    mid = tuple((np.asarray(EYE) + np.asarray(CUBE.position)) / 2)
+    arms = [_cyl(mid, r=0.06), _cyl((0.656, 0.25, -0.15), r=0.03, half=0.03)]
+    arms.append(Shape("r", "right", "box", (0.3, 0.004, 0.004), np.eye(3), np.array([0.62, -0.02, -0.07])))
+    lms = [POSC, CUBE, BASE_ON_POSC]
+    alone = sorted((o for lm in lms for o in occlusions(EYE, arms, [lm])), key=lambda o: (o.arm, o.landmark))
+    together = occlusions(EYE, arms, lms)
+    assert together == alone
+    assert {o.reason.split()[0] for o in together} == {"hides", "is"}  # both kinds are in the batch
+
+
 @pytest.fixture(scope="module")
 def view() -> ArmView:
     from baxter_sim.camera import optical_pose

@@ -24,6 +24,7 @@ detection repeated (:class:`iropro_baxter.robot.clear_view.ClearViewWorld`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
@@ -84,17 +85,36 @@ def box_faces(lm: Landmark) -> list[tuple[np.ndarray, np.ndarray]]:
     return faces
 
 
-def visible_samples(lm: Landmark, eye: Sequence[float]) -> np.ndarray:
-    """Samples of the faces of ``lm`` that face ``eye`` (its top always: it gives the height)."""
+def visible_samples(
+    lm: Landmark, eye: Sequence[float], faces: list[tuple[np.ndarray, np.ndarray]] | None = None
+) -> np.ndarray:
+    """Samples of the faces of ``lm`` that face ``eye`` (its top always: it gives the height);
+    ``faces``: :func:`box_faces` of ``lm`` if already made."""
     e = np.asarray(eye, dtype=np.float64)
     c = np.asarray(lm.position, dtype=np.float64)
     out = []
-    for normal, pts in box_faces(lm):
+    for normal, pts in faces if faces is not None else box_faces(lm):
         centre = pts.mean(axis=0)
         top = normal[2] > 0.9
         if top or (abs(normal[2]) < 0.5 and float(np.dot(normal, e - centre)) > 0.0):
             out.append(pts)
     return np.concatenate(out) if out else c[None, :]
+
+
+@functools.lru_cache(maxsize=256)
+def _samples(
+    position: tuple[float, float, float],
+    orientation: tuple[float, float, float, float],
+    dims: tuple[float, float, float],
+    eye: tuple[float, float, float],
+) -> tuple[np.ndarray, np.ndarray]:
+    """(whole surface, visible) samples of a landmark box, kept: the clear-view world asks about
+    the same landmarks for every swing it tries (read-only arrays)."""
+    lm = Landmark("", "", position, orientation, dims)
+    faces = box_faces(lm)
+    whole, visible = np.concatenate([pts for _, pts in faces]), visible_samples(lm, eye, faces)
+    whole.flags.writeable = visible.flags.writeable = False
+    return whole, visible
 
 
 def occlusions(
@@ -105,22 +125,37 @@ def occlusions(
     max_hidden: float = MAX_HIDDEN,
 ) -> list[Occlusion]:
     """Every (arm, landmark) where an arm of ``shapes`` occludes a landmark (see the module rule),
-    sorted by arm then landmark name; empty when the arms may stay where they are."""
+    sorted by arm then landmark name; empty when the arms may stay where they are.
+
+    All landmarks' samples go through the contact and sight tests in one call per arm (the
+    per-call cost of the vectorised tests, not the samples, dominated: 10 landmarks took ~45 ms
+    one by one, and the clear-view world asks this up to 17 times when it swings an arm)."""
     if not 0.0 <= max_hidden < 1.0:
         raise ValueError(f"max_hidden must be a fraction in [0, 1), got {max_hidden}")
     by_arm: dict[str, list[Shape]] = {}
     for s in shapes:
         by_arm.setdefault(s.arm, []).append(s)
+    lms = sorted(landmarks, key=lambda m: m.name)
+    if not lms or not by_arm:
+        return []
+    surfaces, seen = [], []
+    for lm in lms:
+        whole, visible = _samples(lm.position, lm.orientation, lm.dims, tuple(float(v) for v in eye))
+        surfaces.append(whole)
+        seen.append(visible)
+    surface_at = np.cumsum([0] + [len(p) for p in surfaces])
+    seen_at = np.cumsum([0] + [len(p) for p in seen])
+    all_surface, all_seen = np.concatenate(surfaces), np.concatenate(seen)
     found: list[Occlusion] = []
-    for lm in sorted(landmarks, key=lambda m: m.name):
-        surface = np.concatenate([pts for _, pts in box_faces(lm)])
-        seen = visible_samples(lm, eye)
-        for arm in sorted(by_arm):
-            solids = by_arm[arm]
-            if inside(surface, solids, padding + SAMPLE_SPACING).any():
+    for arm in sorted(by_arm):
+        solids = by_arm[arm]
+        near = inside(all_surface, solids, padding + SAMPLE_SPACING)
+        hid = segments_hit(eye, all_seen, solids, SIGHT_MARGIN)
+        for k, lm in enumerate(lms):
+            if near[surface_at[k] : surface_at[k + 1]].any():
                 found.append(Occlusion(arm, lm.name, f"is within {padding * 100:.0f} cm of"))
                 continue
-            hidden = float(segments_hit(eye, seen, solids, SIGHT_MARGIN).mean())
+            hidden = float(hid[seen_at[k] : seen_at[k + 1]].mean())
             if hidden > max_hidden:
                 found.append(Occlusion(arm, lm.name, f"hides {hidden:.0%} of"))
     return sorted(found, key=lambda o: (o.arm, o.landmark))
