@@ -150,7 +150,8 @@ def scaling(planner: Planner, sizes: list[int], fd_cap: float, reps: int) -> Non
     """ff / auto / optimal vs FD's satisficing configurations on 4-position towers, per size.
 
     ``ratio`` = ff's time / the fastest FD configuration's (<= 1.0 is the target); ``auto/best``
-    = auto's time / min(ff, optimal) (<= 1.2). Times are p50 of ``reps`` runs up to 2 s, else one run."""
+    = auto's time / min(ff, optimal) (<= 1.2). Times are p50s: ff and auto of max(3, ``reps``) interleaved
+    runs, optimal of ``reps`` runs up to 2 s, else one run."""
     names = list(FD_SAT)
     head = " ".join(f"{n:>14}" for n in names)
     print(
@@ -161,10 +162,16 @@ def scaling(planner: Planner, sizes: list[int], fd_cap: float, reps: int) -> Non
         d, p = towers(n)
         t = to_pddl(d, p)
         row: dict[str, tuple[PlanResult, float]] = {}
-        for mode, limit in (("ff", 60.0), ("auto", 60.0), ("optimal", 20.0)):
-            runs = [_timed(planner, (d, p), mode, limit)]
-            while runs[0][1] < 2.0 and len(runs) < reps:
-                runs.append(_timed(planner, (d, p), mode, limit))
+        # ff and auto interleaved, at least 3 runs each: their ratio is the target, and on a
+        # shared machine one run of each differs by ±30 % from load alone
+        timed: dict[str, list[tuple[PlanResult, float]]] = {"ff": [], "auto": [], "optimal": []}
+        for _ in range(max(3, reps)):
+            for mode in ("ff", "auto"):
+                timed[mode].append(_timed(planner, (d, p), mode, 60.0))
+        timed["optimal"].append(_timed(planner, (d, p), "optimal", 20.0))
+        while timed["optimal"][0][1] < 2.0 and len(timed["optimal"]) < reps:
+            timed["optimal"].append(_timed(planner, (d, p), "optimal", 20.0))
+        for mode, runs in timed.items():
             runs.sort(key=lambda r: r[1])
             row[mode] = runs[len(runs) // 2]
         fd = {k: fd_driver(t.domain_text, t.problem_text, a, fd_cap) for k, a in FD_SAT.items()}
