@@ -19,7 +19,9 @@ from iropro_baxter import compose
 from iropro_baxter.core.actions.program import GripperStep, PoseKeyframe, Program
 from iropro_baxter.core.domain import Domain, Problem
 from iropro_baxter.core.geometry import top_down
+from iropro_baxter.core.pddl.plans import PlanStep
 from iropro_baxter.core.planning.planner import Planner
+from iropro_baxter.core.planning.validate import validate_plan
 from iropro_baxter.core.world import Atom, Literal, Perceived
 from iropro_baxter.execution.plan_executor import Decision, Failure, PlanExecutor
 from iropro_baxter.execution.program_executor import ProgramExecutor
@@ -152,10 +154,16 @@ def test_object_moved_by_hand_mid_plan_is_detected_and_replanned_to_success(fres
     ex, planner = _executor(
         world.detect, lambda f: decisions.append(f) or Decision.REPLAN, progress, _positions_only(_domain())
     )
+    # the swap through posB with base1 moved first (one of the two optimal plans: which one the
+    # planner returns is its tie-break, and only this one needs cube1 on posA at step 2)
+    steps = [
+        PlanStep("move", ("base1", "posM", "posB")),
+        PlanStep("move", ("cube1", "posA", "posM")),
+        PlanStep("move", ("base1", "posB", "posA")),
+    ]
+    assert validate_plan(ex.domain, problem, steps).ok
     try:
-        res = planner.plan(ex.domain, problem, "auto", 10.0)
-        assert res.ok and len(res.steps) == 3, [str(s) for s in res.steps]
-        report = ex.execute(problem, res.steps)
+        report = ex.execute(problem, steps)
     finally:
         planner.close()
     assert moved and decisions and decisions[0].step == 2, report.english()
