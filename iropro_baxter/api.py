@@ -91,6 +91,9 @@ class Teacher:
         existing = [a.name.lower() for a in self.library.actions(domain)]  # also checks the domain exists
         if name.lower() in existing:
             raise TeachingError(f"{name} already exists. Please choose a different name.")
+        will_move = getattr(self.world, "will_move", None)  # the other arm out of this one's way
+        if will_move is not None:
+            will_move(arm)
         before = self.world.detect()
         if not any(lm.type != "position" for lm in before.landmarks.values()):  # positions are always there
             raise TeachingError("No objects detected: put the objects on the table and detect again")

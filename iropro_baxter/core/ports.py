@@ -136,7 +136,11 @@ class GripperKind(Protocol):
 
 
 class WorldSource(Protocol):
-    """Anything that can perceive the scene now (perception, the test bed's ground truth, a fake)."""
+    """Anything that can perceive the scene now (perception, the test bed's ground truth, a fake).
+
+    One may also have ``will_move(arm) -> bool`` (the clear-view world): told which arm is about
+    to be used by a demonstration or a plan step, so that its next detection moves the other arm
+    out of the way (True: it will, so an earlier detection must not be reused)."""
 
     def detect(self) -> Perceived: ...
 

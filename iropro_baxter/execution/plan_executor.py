@@ -171,6 +171,7 @@ class PlanExecutor:
         stop_robot: Callable[[], None] = lambda: None,
         max_attempts: int = 3,
         max_replans: int = 3,
+        will_move: Optional[Callable[[str], bool]] = None,
     ) -> None:
         self.domain, self.detect, self.run_program = domain, detect, run_program
         self.programs = {k.lower(): v for k, v in programs.items()}
@@ -179,6 +180,9 @@ class PlanExecutor:
         self.max_attempts, self.max_replans = max_attempts, max_replans
         self._cancel = threading.Event()
         self._last: Optional[Perceived] = None  # the latest detection, if nothing moved since
+        #: told each step's arm before its detection; True: the world source will move the other
+        #: arm out of its way, so the step detects afresh (ClearViewWorld.will_move)
+        self.will_move = will_move
 
     def cancel(self) -> None:
         """Stop: the running program halts at its next motion boundary (arms hold), no further step starts."""
@@ -210,8 +214,10 @@ class PlanExecutor:
     def _attempt(self, index: int, total: int, step: PlanStep, init: State) -> tuple[Optional[Failure], State]:
         """Detect, bind, (confirm,) run, detect, check. Returns (failure or None, perceived state after)."""
         label = str(step)
+        program = self.programs.get(step.action.lower())
+        clear = program is not None and self.will_move is not None and self.will_move(program.arm)
         try:
-            before, state = self._perceive(init, reuse=True)  # the last step's "after", if it succeeded
+            before, state = self._perceive(init, reuse=not clear)  # the last step's "after", if it succeeded
         except Exception as e:  # perception is a remote service: any error is a reason to pause
             if self._cancel.is_set():  # e.g. clearing the camera's view was halted
                 raise StepCancelled(0, "stopped by the user") from e
@@ -235,7 +241,6 @@ class PlanExecutor:
                 "cannot start: " + "; ".join(l.negate().english() for l in unmet) + " (as perceived now)",
                 perceived=before,
             ), state
-        program = self.programs.get(step.action.lower())
         if program is None:
             return Failure(
                 index, label, FailureKind.EXECUTION, f"the action {step.action!r} has no taught program"

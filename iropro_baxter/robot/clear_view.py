@@ -163,6 +163,21 @@ class ClearViewWorld:
 
     __call__ = detect
 
+    def will_move(self, arm: str) -> bool:
+        """``arm`` is about to be used (a demonstration or a plan step with it): from now on it
+        counts as working, so the next detection parks the other arm if it is over the table,
+        where it may be in this arm's way (h9: the suction arm left above posM blocked the
+        claw's demonstration onto it). True when that will happen: the other arm is over the
+        table now, so a detection kept from before must not be reused."""
+        self.used.add(arm)
+        if self.view() is None:
+            return False
+        for other in (a for a in SIDES if a != arm):
+            pos, _ = self.io.endpoint_pose(other)
+            if arm_over_table((pos[0], pos[1], pos[2])):
+                return True
+        return False
+
     def _remember(self, p: Perceived) -> Perceived:
         self._last = p
         self._joints = {arm: dict(self.io.joint_angles(arm)) for arm in SIDES}  # after any park of ours

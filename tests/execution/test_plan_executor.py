@@ -59,6 +59,18 @@ def test_the_detection_a_plan_was_made_from_is_the_first_step_s_detection() -> N
     assert world.detections == 2 + 2
 
 
+def test_a_step_whose_arm_needs_the_other_out_of_the_way_detects_afresh() -> None:
+    """The world source is told each step's arm; when it answers that it will move the other arm
+    out of the way, the step does not reuse the previous step's detection."""
+    world, ex, problem, calls = setup()
+    told: list[str] = []
+    ex.will_move = lambda arm: told.append(arm) or len(told) == 2  # type: ignore[func-returns-value]
+    r = ex.execute(problem, PLAN)
+    assert r.success and told == [PROGRAM.arm, PROGRAM.arm]
+    # setup; step 1: before, after; step 2: before (afresh), after
+    assert world.detections == 1 + 4
+
+
 def test_missed_grasp_pauses_with_a_clear_reason_and_abort_stops() -> None:
     world, ex, problem, calls = setup()
     world.before_run = missed_grasp

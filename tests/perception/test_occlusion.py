@@ -206,3 +206,19 @@ def test_once_both_arms_work_an_arm_over_the_table_is_parked(view: ArmView, park
     world.detect()
     assert world.used == {"right"} and parks == ["left"]
     assert str(world.parked[0]) == "the left arm is over the table and the right arm works too (it may need the space)"
+
+
+def test_an_arm_about_to_be_used_makes_the_other_give_way(view: ArmView, parks: list[str]) -> None:
+    """h9: the suction arm left above posM after its demonstrations blocked the claw's
+    demonstration onto posM. Told that the right arm is about to work, the world parks the left
+    arm over the table at the next detection (and says so, so a kept detection is not reused)."""
+    io = FakeIO(ABOVE_POSC)
+    world, calls = _world(io, view, [_perceived(BASE_ON_POSC, CUBE)])
+    world.detect()
+    assert parks == [] and world.used == set()
+    assert world.will_move("left") is False  # nothing of the other arm's over the table
+    assert world.will_move("right") is True  # the claw over posC is in the suction arm's space
+    world.detect()
+    assert parks == ["left"] and len(calls) == 2  # parked before detecting: one perception call
+    assert str(world.parked[0]) == "the left arm is over the table and the right arm works too (it may need the space)"
+    assert world.will_move("right") is False  # parked now: nothing left in the way

@@ -111,6 +111,12 @@ class RememberingWorld:
     def landmarks(self) -> Optional[Mapping[str, Landmark]]:
         return None if self.last is None else self.last.landmarks
 
+    def will_move(self, arm: str) -> bool:
+        """The wrapped world's ``will_move`` (see :class:`~iropro_baxter.core.ports.WorldSource`);
+        False when it has none."""
+        inner = getattr(self.world, "will_move", None)
+        return bool(inner(arm)) if inner is not None else False
+
 
 class ReachAwarePlanner:
     """A task planner (the same ``plan``/``cancel``/``close``) that plans with reach facts.
