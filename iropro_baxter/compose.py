@@ -123,10 +123,12 @@ def plan_executor(
     confirm: Optional[Callable[[int, int, str], bool]] = None,
     progress: Optional[Callable[[int, int, str], None]] = None,
     stop_robot: Optional[Callable[[], None]] = None,
+    will_move: Optional[Callable[[str], bool]] = None,
 ) -> PlanExecutor:
     """A closed-loop executor of plans in ``domain``: programs run on ``runner``, replans go to
     ``planner`` (with ``mode`` and ``timeout``; None: no replanning), a cancel halts ``runner``
-    (or calls ``stop_robot``). ``programs`` is action name → program, or the taught actions."""
+    (or calls ``stop_robot``). ``programs`` is action name → program, or the taught actions.
+    ``will_move``: the world source's (``ClearViewWorld.will_move``), told each step's arm."""
     progs = dict(programs) if isinstance(programs, Mapping) else action_programs(programs)
     plan = None if planner is None else (lambda d, p: planner.plan(d, p, mode, timeout))
     kw: dict[str, Any] = {} if decide is None else {"decide": decide}
@@ -139,6 +141,7 @@ def plan_executor(
         confirm=confirm,
         progress=progress,
         stop_robot=stop_robot or runner.stop,
+        will_move=will_move,
         **kw,
     )
 
@@ -153,8 +156,9 @@ def ros_robot_io(enable: bool = True) -> RosRobotIO:
     return RosRobotIO(enable=enable)
 
 
-#: Environment variable: "1" makes :func:`perception_world` keep the arms where they are unless
-#: they are in the way (the default until every shipped scenario passes with it).
+#: Environment variable: "0" makes :func:`perception_world` park every arm over the table before
+#: every detection, as before the self-filter; unset or "1": keep the arms where they are unless
+#: they are in the way (the default since the shipped scenarios' 10-seed table passed with it).
 KEEP_ARMS_ENV = "IROPRO_KEEP_ARMS"
 
 
@@ -169,11 +173,12 @@ def perception_world(
     after moving an arm that is over the table out of the camera's view (planned through
     ``motion`` when given).
 
-    ``keep_arms=True`` (None: the :data:`KEEP_ARMS_ENV` environment variable is "1") detects
-    with the arms where they are and moves only an arm in the way (it holds something, both arms
-    work, or it touches or hides a landmark that matters: :class:`ClearViewWorld`); the node's
-    self-filter removes the arms' own points. Off by default until the shipped scenarios' 10-seed
-    table has been run with it (README Perception, "When an arm is still parked")."""
+    ``keep_arms=True`` (None, the default: unless the :data:`KEEP_ARMS_ENV` environment variable
+    is "0") detects with the arms where they are and moves only an arm in the way (it holds
+    something, both arms work, or it touches or hides a landmark that matters:
+    :class:`ClearViewWorld`); the node's self-filter removes the arms' own points. ``False``
+    parks every arm over the table before every detection (README Perception, "When an arm is
+    still parked")."""
     import os
 
     from .robot.clear_view import ClearViewWorld
@@ -183,7 +188,7 @@ def perception_world(
 
         detect = functools.partial(detect_world, timeout=timeout)
     if keep_arms is None:
-        keep_arms = os.environ.get(KEEP_ARMS_ENV, "") == "1"
+        keep_arms = os.environ.get(KEEP_ARMS_ENV, "1") != "0"
     view = None
     if keep_arms:
         from .robot.perception import arm_view
@@ -230,6 +235,7 @@ class Stack:
             planner=self.planner,
             mode=mode,
             timeout=timeout,
+            will_move=getattr(self.world, "will_move", None) if detect is None else None,
             **callbacks,
         )
 

@@ -141,3 +141,37 @@ def test_the_motion_port_serves_the_executor_and_sees_the_stack_worlds_latest_de
         assert s.planner.checker.collides == port.collides  # reach checks use the motion checker
     finally:
         lib.close()
+
+
+@pytest.mark.parametrize("env, keeps", [(None, True), ("1", True), ("0", False)])
+def test_the_world_source_keeps_the_arms_by_default(
+    env: str | None, keeps: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Arms stay where they are unless in the way (the shipped scenarios' 10-seed table passed
+    with it); IROPRO_KEEP_ARMS=0 parks every arm over the table before every detection."""
+    if env is None:
+        monkeypatch.delenv(compose.KEEP_ARMS_ENV, raising=False)
+    else:
+        monkeypatch.setenv(compose.KEEP_ARMS_ENV, env)
+    world = compose.perception_world(FakeRobotWorld({}), detect=lambda: None)  # type: ignore[arg-type,return-value]
+    assert (world._view_of is not None) is keeps  # type: ignore[attr-defined]
+    assert compose.perception_world(FakeRobotWorld({}), detect=lambda: None, keep_arms=False)._view_of is None  # type: ignore[arg-type,return-value,attr-defined]
+
+
+def test_the_arm_about_to_move_reaches_the_world_source_from_teacher_and_executor(tmp_path: Path) -> None:
+    """The clear-view world must hear which arm a demonstration or a plan step will use (h9):
+    through the stack's remembering wrapper, from the Teacher and from the plan executor."""
+    world = FakeRobotWorld({"cube1": ("cube", (0.6, 0.0))})
+    told: list[str] = []
+    world.will_move = lambda arm: told.append(arm) or False  # type: ignore[attr-defined]
+    lib = compose.open_library(tmp_path / "library.db")
+    try:
+        s = compose.build_stack(lib, world, world, RecordingPlanner())
+        lib.create_domain("blocks")
+        s.teacher.begin_demonstration("blocks", "move", "right")
+        s.teacher.cancel()
+        ex = s.plan_executor(DOMAIN, {"move": PROGRAM})
+        assert ex.will_move is not None and ex.will_move("left") is False
+        assert told == ["right", "left"]
+    finally:
+        lib.close()
