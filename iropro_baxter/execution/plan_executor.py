@@ -215,8 +215,8 @@ class PlanExecutor:
         """Detect, bind, (confirm,) run, detect, check. Returns (failure or None, perceived state after)."""
         label = str(step)
         program = self.programs.get(step.action.lower())
-        clear = program is not None and self.will_move is not None and self.will_move(program.arm)
-        try:
+        try:  # (asking the world source reads the arms' poses: a robot error is a perception failure too)
+            clear = program is not None and self.will_move is not None and self.will_move(program.arm)
             before, state = self._perceive(init, reuse=not clear)  # the last step's "after", if it succeeded
         except Exception as e:  # perception is a remote service: any error is a reason to pause
             if self._cancel.is_set():  # e.g. clearing the camera's view was halted
