@@ -10,10 +10,11 @@ preconditions and the physical checks still hold:
 1. **Action elimination** (greedy, as in Nakhost & Müller 2010): try dropping step *i*
    together with every later step that is no longer applicable without it; keep the drop if
    the goal still holds at the end.
-2. **Detour merge**: when step *i* and a later step *j* are the same action on the same object
-   (the first argument) and step *i*'s result is used by nothing in between, try one step in
-   place of both, binding *i*'s start and *j*'s destination (``move c1 pA pB`` ... ``move c1 pB
-   pC`` → ``move c1 pA pC``), where the domain and the types allow it.
+2. **Detour merge**: when step *j* is the next step of the same action on the same object (the
+   first argument) as step *i*, try one step in place of both, binding *i*'s start and *j*'s
+   destination (``move c1 pA pB`` ... ``move c1 pB pC`` → ``move c1 pA pC``); it is kept when
+   the types allow it and every step of the new plan is applicable where it stands (so nothing
+   in between needed the object at pB) and the goal still holds.
 
 Both are deterministic (a fixed scan order, no randomness, no clock): the same plan in gives
 the same plan out. An optimal plan cannot get shorter; the planner only runs this on plans that
@@ -113,4 +114,6 @@ def shorten(domain: Domain, problem: Problem, steps: list[PlanStep]) -> list[Pla
         b = _merge(domain, problem, ground, out)
         if not (a or b):
             break
+    if len(out) == len(steps):
+        return out  # nothing dropped: the plan as it came, already validated above
     return out if validate_plan(domain, problem, out).ok else list(steps)
