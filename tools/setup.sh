@@ -44,7 +44,10 @@ fi
 #    redone only when what it depends on changes
 rm -f "$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/iropro_baxter_dev.pth"
 EDIT_HASH="$(cat setup.py pyproject.toml package.xml requirements.txt | sha256sum | cut -d' ' -f1)-$(ls build/ros_py | tr '\n' ,)"
-if [ "$(cat "$STAMPS/editable" 2>/dev/null)" != "$EDIT_HASH" ] || [ ! -x "$VENV/bin/iropro" ]; then
+# and when the install points at another checkout (a venv shared with a git worktree whose
+# setup installed it from there): the package must come from this one
+points_here() { (cd / && "$VENV/bin/python" -c "import sys, iropro_baxter; sys.exit(not iropro_baxter.__file__.startswith('$ROOT/'))" 2>/dev/null); }
+if [ "$(cat "$STAMPS/editable" 2>/dev/null)" != "$EDIT_HASH" ] || [ ! -x "$VENV/bin/iropro" ] || ! points_here; then
   say "pip install -e . (editable: the checkout is what runs)"
   if ! "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e . \
       > "$STAMPS/editable.log" 2>&1; then
