@@ -181,11 +181,23 @@ def test_teach_move_base_with_suction_and_replay_elsewhere(fresh_sim, tmp_path: 
 
 
 def test_teach_move_roof_with_the_claw_and_replay(fresh_sim, tmp_path: Path) -> None:
+    """The user's moves are planned over the detected scene, as in the product: the unchecked
+    joint move from posC to posB carried the roof through base1 on posM (1.9-2.0 cm pushed on every
+    run, once in CI far enough that the demonstration seemed to move base1 too)."""
+    from iropro_baxter import compose
+
     lib = Library(tmp_path / "library.db")
     lib.create_domain("house")
-    io = RosRobotIO()
-    t = Teacher(lib, io, GroundTruthWorld())
-    _demonstrate_move(t, io, "roof1", "posB", arm="left", name="move-roof", grasp_dz=0.0, q=top_down(-math.pi / 2))
+    world = _Latest(GroundTruthWorld())
+    io, motion = compose.motion_service(RosRobotIO(), latest=lambda: world.last)
+    t = Teacher(lib, io, world, executor=compose.program_executor(io, motion))
+    base_before = ground_truth()["objects"]["base1"]["position"]
+    world.detect()
+    _demonstrate_move(
+        t, io, "roof1", "posB", arm="left", name="move-roof", grasp_dz=0.0, q=top_down(-math.pi / 2), motion=motion
+    )
+    pushed = math.dist(ground_truth()["objects"]["base1"]["position"], base_before)
+    assert pushed < 0.005, f"the demonstration pushed base1 by {pushed * 100:.1f} cm"
     action = t.finish()
     assert action.schema.signature() == "move-roof(ROOF, POSITION, POSITION)"
     assert action.program.arm == "left" and action.program.references() == ["obj", "to"]
