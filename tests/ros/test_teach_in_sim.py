@@ -148,7 +148,11 @@ def test_teach_move_base_with_suction_and_replay_elsewhere(fresh_sim, tmp_path: 
     lib.create_domain("house")
     io = RosRobotIO()
     t = Teacher(lib, io, GroundTruthWorld(), bags=BagRecorder())
+    others = {n: ground_truth()["objects"][n]["position"] for n in ("cube1", "roof1")}
     _demonstrate_move(t, io, "base1", "posB")
+    for n, before in others.items():
+        pushed = math.dist(ground_truth()["objects"][n]["position"], before)
+        assert pushed < 0.005, f"the demonstration pushed {n} by {pushed * 100:.1f} cm"
     action = t.finish()
     _check_the_bag_and_replay_it(lib, io)
 
