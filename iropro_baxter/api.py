@@ -33,6 +33,7 @@ from .core.ports import DemoRecorder, DemoRecording, RobotIO, WorldSource
 from .core.world import Perceived, WorldError
 from .execution.program_executor import ExecutionError, ProgramExecutor
 from .teaching.recorder import Recorder
+from .teaching.review import review
 
 log = logging.getLogger(__name__)
 
@@ -176,6 +177,9 @@ class Teacher:
                 if unknown
                 else ""
             )
+            knocked = [x.text for x in review(demo.before, after, program.steps).disturbed if x.name not in unknown]
+            if knocked:
+                hint += f"; not carried but changed: {' '.join(knocked)} Put it back and demonstrate again"
             raise TeachingError(f"the action was not saved: {e}{hint}") from None
         self.demo = None
         if demo.recording is not None:

@@ -132,3 +132,18 @@ def test_a_knocked_over_object_seen_as_unknown_is_named_in_the_refusal(setup) ->
     with pytest.raises(TeachingError, match=r"not saved: .*saw obj9 as 'unknown'.*knocked over"):
         t.finish()
     assert lib.actions("house") == []
+
+
+def test_an_object_pushed_during_the_demonstration_is_named_in_the_refusal(setup) -> None:  # type: ignore[no-untyped-def]
+    """The carry pushes the CUBE from posC next to posB: both objects now seem to stand on posB,
+    inference refuses, and the message says which object changed without being carried (the CI
+    failure of session 10 said only "You can't place two objects on one position")."""
+    w, lib, t = setup
+    demo_move(w, t, "posA", "posB")
+    x, y = DEFAULT_POSITIONS["posB"]
+    w.objects["cube1"]["position"][:2] = [x + 0.03, y]
+    with pytest.raises(
+        TeachingError, match=r"not saved: .*not carried but changed: cube1 \(CUBE\) moved [\d.]+ cm but was not carried"
+    ):
+        t.finish()
+    assert lib.actions("house") == []
