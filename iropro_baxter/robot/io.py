@@ -51,6 +51,13 @@ STREAM_RATE = 100.0
 MAX_ADVANCE = 2.0 / STREAM_RATE
 #: A trajectory faster than the velocity limits x the speed ratio by more than this is refused.
 SPEED_SLACK = 1.05
+#: s a close waits for the suction cup's vacuum. A cup on a flat top seals within a few ticks
+#: (the simulator: 1-4 ticks of 10 ms); one that has not sealed by then will not, and the caller
+#: presses and retries (the demonstration) or reports the missed grasp (the executor). Was 3 s:
+#: every unsealed close of a scripted demonstration cost 3 s of robot time.
+SUCTION_SEAL_TIMEOUT = 1.0
+#: s a claw close may take (fully open to closed on an object).
+CLAW_CLOSE_TIMEOUT = 3.0
 
 
 class RosRobotIO:
@@ -92,8 +99,9 @@ class RosRobotIO:
         g = self.gripper_of(arm)
         if not close:
             return g.open(block=True)
-        g.close(block=True, timeout=3.0)
-        return g.vacuum() if g.type() == "suction" else g.settled_grip()
+        suction = g.type() == "suction"
+        g.close(block=True, timeout=SUCTION_SEAL_TIMEOUT if suction else CLAW_CLOSE_TIMEOUT)
+        return g.vacuum() if suction else g.settled_grip()
 
     def solve_ik(self, arm: str, pose: Pose, seed: Optional[Mapping[str, float]]) -> Optional[dict[str, float]]:
         return self.ik.solve(arm, pose[0], pose[1], seed=dict(seed) if seed else self.joint_angles(arm))

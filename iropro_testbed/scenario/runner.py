@@ -214,7 +214,7 @@ def run_scenario(
                 ["stack: start or reset", round(prepare_s, 3)],
                 ["child: Python start-up and imports", round(t_main - t_child, 3)],
                 *result.get("phases_s", []),
-                ["child: exit (rospy shutdown)", round(time.monotonic() - t_out, 3)],
+                ["child: exit", round(time.monotonic() - t_out, 3)],
             ]
         else:
             result = {
@@ -285,7 +285,28 @@ def _child_main(argv: list[str], t_main: float) -> int:
     return 0
 
 
+def _exit_now(code: int) -> None:
+    """End the scenario process without rospy's shutdown, once its result is printed.
+
+    Why: rospy's shutdown unregisters every topic and service from the master one XML-RPC call
+    at a time, joins its threads and sleeps 0.1 s: 0.6-1.0 s of every run (issue 18). Nothing
+    needs it here: the next run's process registers under the same node name, and the master
+    then drops all of this one's registrations at once. What must happen does: the simulator
+    clock lease is released (else the simulator would wait its grace period for this process),
+    and the logs are flushed."""
+    import logging
+
+    lease_mod = sys.modules.get("iropro_baxter.robot.sim_lease")
+    lease = lease_mod.current_lease() if lease_mod is not None else None
+    if lease is not None:
+        lease.release()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--child"]:
-        sys.exit(_child_main(sys.argv[2:], _T_MAIN))
+        _exit_now(_child_main(sys.argv[2:], _T_MAIN))
     raise SystemExit("use `iropro run SCENARIO...`")

@@ -69,3 +69,15 @@ def rospy_sleep(seconds: float) -> None:
     import rospy
 
     rospy.sleep(seconds)
+
+
+def test_a_suction_close_over_nothing_reports_no_grasp(fresh_sim) -> None:
+    """The product's close (``RosRobotIO.gripper``) with the cup in the air: no seal within
+    ``SUCTION_SEAL_TIMEOUT``, so it reports nothing held (and the cup stops sucking on open)."""
+    from iropro_baxter.robot.io import RosRobotIO
+
+    io = RosRobotIO()
+    assert io.gripper("right", True) is False
+    assert ground_truth()["grasped"]["right"] is None
+    assert io.gripper("right", False)
+    assert not io.gripper_of("right").sucking()

@@ -180,3 +180,45 @@ def test_a_streamed_trajectory_takes_its_planned_time_in_sim_time(tmp_path: Path
         assert m["planned"] > 1.0, m
         # planned time + arrival within the SDK threshold (a few ticks) + one tick per set-point late
         assert m["planned"] <= m["sim"] <= 1.15 * m["planned"] + 0.3, m
+
+
+QUICK_EXIT = r"""
+import rospy, time
+rospy.init_node("quick", disable_signals=True)
+from iropro_baxter.robot.sim_lease import hold_sim_lease
+from iropro_testbed.scenario.runner import _exit_now
+assert hold_sim_lease() is not None
+time.sleep(1.0)
+_exit_now(3)
+"""
+
+EXIT_DRIVER = r"""
+import json, subprocess, sys, time
+import rospy
+from rosgraph_msgs.msg import Clock
+from iropro_msgs.msg import SimLease
+rospy.init_node("driver", disable_signals=True)
+clock = [None]
+rospy.Subscriber("/clock", Clock, lambda m: clock.__setitem__(0, m.clock.to_sec()), queue_size=1)
+leases = []
+rospy.Subscriber("/baxter_sim/lease", SimLease, lambda m: leases.append((m.holder, m.release)), queue_size=None)
+end = time.monotonic() + 90
+while clock[0] is None and time.monotonic() < end:
+    time.sleep(0.01)
+t0 = time.monotonic()
+code = subprocess.run([sys.executable, "-c", sys.argv[1]], timeout=60).returncode
+exit_s = time.monotonic() - t0
+e = clock[0]; time.sleep(0.5)
+print("RESULT " + json.dumps({"code": code, "exit_s": exit_s, "held": ("/quick", False) in leases,
+      "released": ("/quick", True) in leases, "after": clock[0] - e}), flush=True)
+"""
+
+
+def test_a_scenario_process_ending_without_rospy_shutdown_releases_its_lease(tmp_path: Path) -> None:
+    """The scenario runner's child ends with ``_exit_now`` (no rospy shutdown: 0.6-1.0 s saved
+    per run): its exit code is kept, its clock lease is released at once (the simulator does not
+    wait out the 2 s grace for it)."""
+    r, log = _beside_sim_time_sim(tmp_path, EXIT_DRIVER, QUICK_EXIT)
+    assert r["code"] == 3 and r["held"] and r["released"], r
+    assert "lease released by /quick" in log, log[-3000:]
+    assert r["after"] > 0.2, r  # the clock runs on at once
