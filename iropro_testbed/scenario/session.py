@@ -480,7 +480,10 @@ class Session:
         self.result.execution_sim_s += self.now() - s0
         self.result.execution_wall_s += time.monotonic() - w0
         self.check(f"{op.name}: executed", report.success, in_scene_names(one_line(report.english()), scene_of))
-        final = self.detect()
+        # what perception sees at the end: the executor's detection after its last step (nothing
+        # moved since; a detection of our own cost 0.3-0.9 s per solve), else a fresh one. Late
+        # physics (a tower settling after it) is what the ground-truth check below catches.
+        final = report.final if report.final is not None else self.detect()
         if self.s.expect.goal_perceived:
             unmet = [in_scene_names(str(g), scene_of) for g in goals if not final.state.holds(g)]
             self.check(f"{op.name}: goal perceived", not unmet, "unmet: " + ", ".join(unmet) if unmet else "")

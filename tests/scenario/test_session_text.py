@@ -152,3 +152,45 @@ def test_in_scene_names_replaces_whole_names_only() -> None:
     )
     assert in_scene_names("obj1", {}) == "obj1"
     assert one_line("a\n  - b\n\n    fix: c") == "a | - b | fix: c"
+
+
+def test_the_goal_perceived_check_uses_the_executors_last_detection(tmp_path: Path) -> None:
+    """study1 executed on the fake robot with the real planner: the check "goal perceived" judges
+    the executor's detection after its last step (nothing moved since) instead of detecting once
+    more. Detections: the demonstration's two, the solve's one (its first step reuses it), the
+    step's one after: four."""
+    doc = dict(STUDY1, expect={"demonstrations": 1, "goal_perceived": True, "goal_ground_truth": False})
+    scenario = parse_scenario(doc)
+    w = FakeRobotWorld({"base1": ("base", DEFAULT_POSITIONS["posA"])})
+    seen = PerceivedNames(w)
+    calls: list[float] = []
+    inner = seen.detect
+
+    def counted() -> Perceived:
+        calls.append(time.monotonic())
+        return inner()
+
+    seen.detect = counted  # type: ignore[method-assign]
+
+    def truth_raw() -> dict[str, Any]:
+        return {"objects": w.objects, "grasped": dict(w.held)}
+
+    with Library(tmp_path / "lib.db") as lib:
+        stack = compose.build_stack(lib, w, seen, reach=False)
+        try:
+            result = (
+                Session(
+                    scenario,
+                    stack=stack,
+                    truth=lambda: perceived_from_truth(truth_raw()),
+                    truth_raw=truth_raw,
+                    now=time.monotonic,
+                )
+                .run()
+                .to_dict()
+            )
+        finally:
+            stack.close()
+    assert result["ok"], result["checks"]
+    assert _detail(result, "to-posB: goal perceived") == ""
+    assert len(calls) == 4, len(calls)
