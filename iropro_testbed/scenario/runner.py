@@ -22,6 +22,7 @@ from typing import Any
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
+from iropro_testbed.scenario.forkserver import ForkServerError
 from iropro_testbed.scenario.format import Scenario, load_scenario
 from iropro_testbed.scenario.stack import RunStack, perception_config
 
@@ -100,6 +101,9 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     finally:
         t_close = time.monotonic()
         stack.close()
+        library = getattr(stack, "library", None)
+        if library is not None:  # opened by ros_stack from the path: closed here, so SQLite ends
+            library.close()  # its WAL cleanly (the process ends without interpreter clean-up)
     res["phases_s"] = [[k, round(v, 3)] for k, v in setup] + res["phases_s"]
     res["phases_s"].append(["child: close", round(time.monotonic() - t_close, 3)])
     return res
@@ -190,23 +194,10 @@ def run_scenario(
         stack.link_logs(work)
         t_child = time.monotonic()
         prepare_s = t_child - t0
-        out = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "iropro_testbed.scenario.runner",
-                "--child",
-                str(path),
-                str(seed),
-                str(work / "library.db"),
-            ],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=CHILD_TIMEOUT,
-        )
-        (work / "child.log").write_text(out.stderr)  # the scenario process's own log, for diagnosis
-        lines = [l for l in out.stdout.splitlines() if l.startswith("{")]
+        argv = [str(path), str(seed), str(work / "library.db")]
+        stdout, stderr = _run_child(stack, argv, env, work, forked=not own)
+        (work / "child.log").write_text(stderr)  # the scenario process's own log, for diagnosis
+        lines = [l for l in stdout.splitlines() if l.startswith("{")]
         if lines:
             result = json.loads(lines[-1])
             t_main, t_out = result.pop("monotonic", (t_child, t_child))  # CLOCK_MONOTONIC: one clock per machine
@@ -222,7 +213,7 @@ def run_scenario(
                 "seed": seed,
                 "ok": False,
                 "checks": [],
-                "error": f"the run crashed: {(out.stderr or out.stdout)[-1500:]}",
+                "error": f"the run crashed: {(stderr or stdout)[-1500:]}",
             }
     except subprocess.TimeoutExpired:
         result = {
@@ -247,6 +238,28 @@ def run_scenario(
     result["wall_s"] = time.monotonic() - t0
     result["workdir"] = str(work)
     return result
+
+
+def _run_child(stack: RunStack, argv: list[str], env: dict[str, str], work: Path, forked: bool) -> tuple[str, str]:
+    """The scenario's process, its stdout and stderr: forked from the stack's fork server on a
+    stack reused across runs (:mod:`.forkserver`: the imports are paid once per stack), else
+    (a stack of its own, or a fork server that failed) started afresh as before. Raises
+    ``subprocess.TimeoutExpired`` after :data:`CHILD_TIMEOUT` s (the child killed)."""
+    if forked:
+        server = stack.fork_server(env)
+        if server is not None:
+            out, err = work / "child.out", work / "child.err"
+            try:
+                server.run(argv, out, err, CHILD_TIMEOUT)
+                text = out.read_text(errors="replace"), err.read_text(errors="replace")
+                out.unlink(missing_ok=True)
+                err.unlink(missing_ok=True)
+                return text
+            except ForkServerError as e:
+                stack.drop_fork_server(str(e))
+    cmd = [sys.executable, "-m", "iropro_testbed.scenario.runner", "--child", *argv]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=CHILD_TIMEOUT)
+    return done.stdout, done.stderr
 
 
 #: Two-address mode, as on two machines (README "A real Baxter, or the simulator on another
@@ -280,6 +293,7 @@ def _child_main(argv: list[str], t_main: float) -> int:
         res = run_one(path, seed, lib)
     except Exception as e:  # reported as a failed run with the reason
         res = {"scenario": _name_of(path), "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
+    res["child_start"] = "forked" if os.environ.get("IROPRO_RUN_FORKED") == "1" else "started"
     res["monotonic"] = [t_main, time.monotonic()]  # the parent times start-up and exit from these
     print(json.dumps(res), flush=True)
     return 0

@@ -10,7 +10,9 @@ ready for each run instead:
   stream start afresh; its clock goes on, it never goes back);
 * perception reloads its config (``/iropro/perception/reload``: the run's marked positions, no
   object names or clouds remembered);
-* the scenario itself runs in a new child process with a new, empty library, as before.
+* the scenario itself runs in a new child process with a new, empty library, as before; the
+  child is forked from the stack's fork server (``forkserver.py``: the child's imports are paid
+  once per stack, not per run).
 
 So every run starts from a fresh world and an empty library, whatever ran before
 (``tests/ros/test_stack_reuse.py`` runs a scenario after a failing one and alone and compares).
@@ -28,6 +30,7 @@ from typing import Any
 import yaml
 
 from iropro_testbed.rosproc import PrivateMaster, Proc, wait_until
+from iropro_testbed.scenario.forkserver import ForkServer, ForkServerError
 from iropro_testbed.scenario.format import Scenario
 
 IK_SERVICE = "/ExternalTools/left/PositionKinematicsNode/IKService"
@@ -50,6 +53,32 @@ class RunStack:
         self.sim: Proc | None = None
         self.perception: Proc | None = None
         self.starts = 0  # how many times the stack was (re)started: 1 for a healthy sequence
+        self._forks: ForkServer | None = None
+        self._no_forks = os.environ.get("IROPRO_RUN_FORK", "1") == "0"  # 0: start every child afresh
+
+    def fork_server(self, env: dict[str, str]) -> ForkServer | None:
+        """The fork server for children with ``env`` (started on first use, again when the
+        stack's environment changed: a new master); None when it cannot start or is turned off
+        (``IROPRO_RUN_FORK=0``): the runner then starts each child afresh."""
+        if self._no_forks:
+            return None
+        if self._forks is not None and self._forks.env != env:
+            self._forks.close()
+            self._forks = None
+        if self._forks is None:
+            try:
+                self._forks = ForkServer(env)
+            except (ForkServerError, OSError) as e:
+                self.drop_fork_server(f"it did not start: {e}")
+                return None
+        return self._forks
+
+    def drop_fork_server(self, why: str) -> None:
+        """Stop using the fork server (said in ``stack.log``); children start afresh from now on."""
+        self._note(f"fork server: {why}; starting each run's process afresh")
+        if self._forks is not None:
+            self._forks.close()
+        self._forks, self._no_forks = None, True
 
     # ------------------------------------------------------------------ per run
     def prepare(self, scene: Path, perception_config: str, scenario: Scenario, seed: int) -> dict[str, str]:
@@ -96,7 +125,10 @@ class RunStack:
         return [f"{what} ({p.log_path.name})" for what, p in parts if p is not None and not p.alive()]
 
     def close(self) -> None:
-        """Stop perception, the simulator and the master (idempotent)."""
+        """Stop the fork server, perception, the simulator and the master (idempotent)."""
+        if self._forks is not None:
+            self._forks.close()
+            self._forks = None
         for proc in (self.perception, self.sim):
             if proc is not None:
                 proc.stop()

@@ -57,8 +57,10 @@ def _run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedP
 
 @pytest.fixture(scope="module")
 def alone(ros_master) -> dict:  # type: ignore[no-untyped-def]  # ros_master: for its environment only
-    """Study task 1, seed 1, alone on a stack of its own (and on three addresses)."""
-    out = _run(str(ROOT / "scenarios" / "study1_move_base.yaml"), "--seed", "1", env=TWO_MACHINES["study1_move_base"])
+    """Study task 1, seed 1, alone on a stack of its own (and on three addresses), its process
+    started afresh (``IROPRO_RUN_FORK=0``: not forked from the stack's fork server)."""
+    env = {**TWO_MACHINES["study1_move_base"], "IROPRO_RUN_FORK": "0"}
+    out = _run(str(ROOT / "scenarios" / "study1_move_base.yaml"), "--seed", "1", env=env)
     assert out.stdout.strip(), out.stderr[-3000:]
     return {"returncode": out.returncode, "results": json.loads(out.stdout)}
 
@@ -118,7 +120,8 @@ def test_a_failing_run_fails_and_the_next_run_on_the_same_stack_is_as_if_alone(t
     """`iropro run A B` runs both on one stack (simulator reset to B's scene, perception reloaded,
     a new empty library). A fails (its expectation is false: no plan for an impossible goal,
     after a demonstration that moved the BASE and taught an action), so the exit status is 1;
-    B, study task 1 after it, must give what study task 1 gives alone on a stack of its own."""
+    B, study task 1 after it, must give what study task 1 gives alone on a stack of its own. Both
+    are forked from the stack's fork server; the run alone was started afresh."""
     import yaml
 
     s = yaml.safe_load((ROOT / "scenarios" / "study1_move_base.yaml").read_text())
@@ -134,6 +137,9 @@ def test_a_failing_run_fails_and_the_next_run_on_the_same_stack_is_as_if_alone(t
     stack = Path(after["workdir"], "sim.log").resolve().parent
     assert stack == Path(failed["workdir"], "sim.log").resolve().parent  # one stack for both
     assert "reused for study1-move-base seed 1" in (stack / "stack.log").read_text()
+    # forked from the fork server, yet what a freshly started process gives alone
+    assert failed["child_start"] == after["child_start"] == "forked"
+    assert alone["results"][0]["child_start"] == "started"
     assert _outcome(after) == _outcome(alone["results"][0])
     assert after["ok"], json.dumps(after, indent=1)[-3000:]
 
