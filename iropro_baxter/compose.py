@@ -319,7 +319,12 @@ def ros_stack(
         from .robot.demo_bag import BagRecorder
 
         bags = BagRecorder()
-    return build_stack(lib, io, world, planner, reach, port, bags)
+    stack = build_stack(lib, io, world, planner, reach, port, bags)
+    if planner is None:  # our own planner: its worker starts now, beside whatever comes first
+        warm = getattr(stack.planner, "warm", None)
+        if warm is not None:
+            warm()
+    return stack
 
 
 __all__ = [

@@ -43,7 +43,10 @@ from iropro_testbed.scenario.format import (
 
 DOMAIN = "scenario"
 SAFE_LIFT = 0.10  # m above a keyframe when travelling between keyframes
-SUCTION_PRESS = 0.004  # m a scripted user presses a suction cup down when it did not seal
+#: m a scripted user presses a suction cup onto the object's perceived top face before closing
+#: (as a person pushes a cup on; a cup stopped on the perceived top rested a hair above the true
+#: one on every run, did not seal, and cost a failed close of 1 s), and again when it did not seal.
+SUCTION_PRESS = 0.004
 
 
 @dataclass
@@ -350,6 +353,8 @@ class Session:
                 closes_next = (
                     k + 1 < len(op.steps) and isinstance(op.steps[k + 1], GripperStep) and op.steps[k + 1].close
                 )
+                if closes_next and gripper_kind(self.io, op.arm) == "suction":
+                    target = (target[0], target[1], target[2] - SUCTION_PRESS)
                 self._move(
                     op.arm, target, gripper_down_tilted(st.yaw, st.pitch), along_tool=st.pitch > 0.3 and closes_next
                 )
@@ -369,22 +374,20 @@ class Session:
         self._taught[action.name] = (self.result.checks[-1], action.schema.signature())
 
     def _press_and_retry(self, arm: str, reference: str) -> bool:
-        """A suction cup that did not seal: like a person, press it a few millimetres onto the
-        object, save that pose instead and close again (perceived tops are off by a millimetre
-        or two). The failed close and the pose above are taken out of the demonstration."""
+        """A suction cup that did not seal although it was pressed on (:data:`SUCTION_PRESS`):
+        like a person, press it that much deeper, save that pose instead and close again
+        (perceived tops are off by a millimetre or two; 8 mm below the perceived top at the
+        most). The failed close and the pose it was tried at are taken out of the demonstration."""
         if gripper_kind(self.io, arm) != "suction":
             return False
-        for _ in range(2):
-            steps = len(self.teacher.demo.recorder.program.steps)
-            self.teacher.delete_step(steps - 1)  # the close that did not hold
-            self.teacher.delete_step(steps - 2)  # the pose it was tried at
-            self.io.gripper(arm, False)
-            (x, y, z), q = self.io.endpoint_pose(arm)
-            teleop_to(self.io, arm, (x, y, z - SUCTION_PRESS), q, linear_steps=2, motion=self.motion)
-            self.teacher.save_pose(reference=reference)
-            if self.teacher.gripper(close=True):
-                return True
-        return False
+        steps = len(self.teacher.demo.recorder.program.steps)
+        self.teacher.delete_step(steps - 1)  # the close that did not hold
+        self.teacher.delete_step(steps - 2)  # the pose it was tried at
+        self.io.gripper(arm, False)
+        (x, y, z), q = self.io.endpoint_pose(arm)
+        teleop_to(self.io, arm, (x, y, z - SUCTION_PRESS), q, linear_steps=2, motion=self.motion)
+        self.teacher.save_pose(reference=reference)
+        return bool(self.teacher.gripper(close=True))
 
     def _EditConditions(self, op: EditConditions) -> None:
         types = self.lib.domain(DOMAIN).types

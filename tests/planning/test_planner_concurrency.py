@@ -158,3 +158,17 @@ def test_close_during_a_request_ends_it_with_an_error_not_a_hang() -> None:
         res, took = running.result(timeout=10)
     assert res.outcome is Outcome.ERROR and "closed while planning" in res.message and took < 2.0
     assert all(not c.alive for c in planner.worker.clients)  # nothing restarted after close
+
+
+def test_warm_starts_one_worker_in_the_background_and_the_first_plan_uses_it() -> None:
+    """``Planner.warm`` (called by ``compose.ros_stack``): one worker process starts at once,
+    without waiting for it; the first request then uses that worker instead of starting one."""
+    planner = Planner(workers=2)
+    try:
+        planner.warm()
+        assert planner.worker.starts == 1 and planner.worker.clients[0].alive
+        assert not planner.worker.clients[1].alive
+        assert planner.plan(*SWAP).ok
+        assert planner.worker.starts == 1
+    finally:
+        planner.close()

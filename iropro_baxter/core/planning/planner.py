@@ -76,6 +76,10 @@ class Planner:
     def close(self) -> None:
         self.worker.stop()
 
+    def warm(self) -> None:
+        """Start a worker in the background now (see :meth:`WorkerPool.warm`)."""
+        self.worker.warm()
+
     def cancel(self) -> None:
         """Cancel every planning call in flight or queued (pass ``cancel=`` to stop just one)."""
         self.worker.cancel()

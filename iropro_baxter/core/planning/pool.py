@@ -71,6 +71,13 @@ class WorkerPool:
         for c in self.clients:
             c.start()
 
+    def warm(self) -> None:
+        """Start the first worker's process without waiting for it: the first request (made
+        seconds later, e.g. after a demonstration) then finds it ready instead of paying its
+        start (0.3 s quiet: the interpreter and the translator's imports)."""
+        if self.clients:
+            self.clients[0].spawn()
+
     def stop(self) -> None:
         """Stop every worker (a later request starts them again)."""
         for c in self.clients:
