@@ -165,8 +165,8 @@ def scaling(planner: Planner, sizes: list[int], fd_cap: float, reps: int) -> Non
         # ff and auto interleaved, at least 3 runs each: their ratio is the target, and on a
         # shared machine one run of each differs by ±30 % from load alone
         timed: dict[str, list[tuple[PlanResult, float]]] = {"ff": [], "auto": [], "optimal": []}
-        for _ in range(max(3, reps)):
-            for mode in ("ff", "auto"):
+        for k in range(max(3, reps)):
+            for mode in ("ff", "auto") if k % 2 == 0 else ("auto", "ff"):  # neither always runs first
                 timed[mode].append(_timed(planner, (d, p), mode, 60.0))
         timed["optimal"].append(_timed(planner, (d, p), "optimal", 20.0))
         while timed["optimal"][0][1] < 2.0 and len(timed["optimal"]) < reps:
