@@ -27,6 +27,8 @@ import time
 from pathlib import Path
 from typing import IO, Any, Optional
 
+from iropro_baxter.core.errors import IroproError
+
 #: What the child imports (``runner.run_one``'s imports and what they pull in), loaded once here.
 PRELOAD = (
     "numpy",
@@ -46,7 +48,7 @@ PRELOAD = (
 FORKED = "IROPRO_RUN_FORKED"
 
 
-class ForkServerError(RuntimeError):
+class ForkServerError(IroproError, RuntimeError):
     """The fork server is not usable (start-up failed, or it died); run the child the old way."""
 
 
