@@ -49,7 +49,13 @@ FORKED = "IROPRO_RUN_FORKED"
 
 
 class ForkServerError(IroproError, RuntimeError):
-    """The fork server is not usable (start-up failed, or it died); run the child the old way."""
+    """The fork server is not usable (start-up failed, or it died before the child started):
+    run the child the old way."""
+
+
+class ForkServerDied(ForkServerError):
+    """The fork server died while its child ran: the child was killed, the run is lost (it
+    must not be run again on a world the lost child may have changed)."""
 
 
 def _serve(inp: IO[str], out: IO[str]) -> None:
@@ -150,6 +156,9 @@ class ForkServer:
                 _kill(pid)
                 self._read(30.0, "exit")  # the server reaps it
                 raise subprocess.TimeoutExpired(argv, timeout)
+        except ForkServerError as e:
+            _kill(pid)
+            raise ForkServerDied(f"the fork server died during the run ({e}); its process was killed") from None
         except BaseException:  # a timeout, Ctrl-C or SIGTERM of the runner: the child goes too
             _kill(pid)
             raise

@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
-from iropro_testbed.scenario.forkserver import ForkServerError
+from iropro_testbed.scenario.forkserver import ForkServerDied, ForkServerError
 from iropro_testbed.scenario.format import Scenario, load_scenario
 from iropro_testbed.scenario.stack import RunStack, perception_config
 
@@ -224,7 +224,7 @@ def run_scenario(
             "error": f"timed out after {CHILD_TIMEOUT:.0f} s",
         }
         stack.close()  # a child that hung may have left the stack in any state: the next run starts afresh
-    except (RuntimeError, TimeoutError) as e:  # the stack did not start: a failed run, with the reason
+    except (RuntimeError, TimeoutError) as e:  # the stack did not start, or the child was lost: a failed run
         result = {"scenario": scenario.name, "seed": seed, "ok": False, "checks": [], "error": str(e)[-1500:]}
     finally:
         t_end = time.monotonic()
@@ -255,7 +255,10 @@ def _run_child(stack: RunStack, argv: list[str], env: dict[str, str], work: Path
                 out.unlink(missing_ok=True)
                 err.unlink(missing_ok=True)
                 return text
-            except ForkServerError as e:
+            except ForkServerDied as e:  # lost mid-run: a failed run (never run twice on one reset)
+                stack.drop_fork_server(str(e))
+                raise RuntimeError(str(e)) from None
+            except ForkServerError as e:  # before the child started: start it the old way
                 stack.drop_fork_server(str(e))
     cmd = [sys.executable, "-m", "iropro_testbed.scenario.runner", "--child", *argv]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=CHILD_TIMEOUT)

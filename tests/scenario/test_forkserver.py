@@ -85,3 +85,39 @@ def test_closing_the_server_kills_the_child_it_runs(tmp_path: Path) -> None:
     time.sleep(0.2)
     with pytest.raises(ProcessLookupError):
         os.kill(child, 0)
+
+
+def test_a_server_that_dies_mid_run_loses_that_run_and_its_child(tmp_path: Path) -> None:
+    """Killed while its child runs: the run raises ForkServerDied (the runner reports a failed
+    run; it must not run the scenario again on a world the child may have changed) and the
+    child is killed too."""
+    import threading
+    import time
+
+    from iropro_testbed.scenario.forkserver import ForkServerDied
+
+    s = ForkServer(_no_master())
+    errors: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            s.run([STUDY1, "1", str(tmp_path / "lib.db")], tmp_path / "o", tmp_path / "e", 60.0)
+        except BaseException as e:  # noqa: BLE001 - what the run ended with is the test
+            errors.append(e)
+
+    t = threading.Thread(target=run)
+    t.start()
+    deadline = time.monotonic() + 30
+    while s._child is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    child = s._child
+    assert child is not None and s.proc is not None
+    s.proc.kill()
+    t.join(30)
+    assert not t.is_alive() and len(errors) == 1 and isinstance(errors[0], ForkServerDied), errors
+    time.sleep(0.2)
+    from iropro_testbed.proctree import is_zombie
+
+    # killed (its new parent may not have reaped it yet: a zombie is a dead process)
+    assert not Path(f"/proc/{child}").exists() or is_zombie(child)
+    s.close()
