@@ -172,3 +172,25 @@ def test_warm_starts_one_worker_in_the_background_and_the_first_plan_uses_it() -
         assert planner.worker.starts == 1
     finally:
         planner.close()
+
+
+def test_a_worker_warmed_long_before_its_first_request_is_used(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The GUI warms its worker at start-up and plans minutes later: the worker's "ready" line,
+    written long before, must be read although its start deadline has passed (it was taken for
+    "did not start within 20 s": the GUI's first Solve failed)."""
+    import select
+
+    from iropro_baxter.core.planning import backends
+
+    monkeypatch.setattr(backends, "START_TIMEOUT_S", 0.5)
+    planner = Planner(workers=1)
+    try:
+        planner.warm()
+        proc = planner.worker.clients[0]._proc
+        assert proc is not None and proc.stdout is not None
+        assert select.select([proc.stdout], [], [], 60.0)[0], "the warmed worker never said it was ready"
+        time.sleep(0.6)  # its start deadline (0.5 s after the spawn) is past
+        assert planner.plan(*SWAP).ok
+        assert planner.worker.starts == 1
+    finally:
+        planner.close()

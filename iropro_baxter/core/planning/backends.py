@@ -175,15 +175,17 @@ class WorkerClient:
         return True
 
     def _poll_line(self, p: subprocess.Popen[bytes], until: float) -> dict[str, Any] | None:
-        """The next line from ``p``, None if none came by ``until``; EOFError if it closed."""
+        """The next line from ``p``, None if none came by ``until``; EOFError if it closed.
+
+        What ``p`` wrote already is read even when ``until`` has passed: a worker warmed long
+        before its first request (``WorkerPool.warm``) said "ready" minutes ago, and its start
+        deadline is long gone."""
         assert p.stdout is not None
         fd = p.stdout.fileno()
         while b"\n" not in self._buf:
             left = until - time.monotonic()
-            if left <= 0:
-                return None
             try:
-                r, _, _ = select.select([fd], [], [], min(left, 0.1))
+                r, _, _ = select.select([fd], [], [], min(max(left, 0.0), 0.1))
                 chunk = os.read(fd, 1 << 16) if r else None
             except (OSError, ValueError):  # closed under us (stop() from another thread)
                 raise EOFError from None
@@ -191,6 +193,8 @@ class WorkerClient:
                 if not chunk:
                     raise EOFError
                 self._buf += chunk
+            elif left <= 0:
+                return None
         line, self._buf = self._buf.split(b"\n", 1)
         try:
             return dict(json.loads(line))
