@@ -10,9 +10,10 @@ The child never shares a ROS node with anything: ``rospy.init_node`` runs in the
 
 Protocol (one JSON object per line): the runner writes ``{"argv": [...], "stdout": path,
 "stderr": path}``; the server forks, answers ``{"pid": n}``, waits for the child and answers
-``{"exit": code}`` (a negative code: killed by that signal). One run at a time. Any failure of
-the server itself (it died, or did not start) makes :class:`ForkServer` raise
-:class:`ForkServerError`, and the runner starts the child the old way.
+``{"exit": code}`` (a negative code: killed by that signal). One run at a time. A server that
+did not start, or died before the child started, makes :class:`ForkServer` raise
+:class:`ForkServerError` and the runner starts the child the old way; one that dies while its
+child runs raises :class:`ForkServerDied` (the child killed, the run reported as failed).
 """
 
 from __future__ import annotations

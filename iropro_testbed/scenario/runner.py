@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from iropro_baxter.core.baxter import SIDES
-from iropro_testbed.scenario.forkserver import ForkServerDied, ForkServerError
+from iropro_testbed.scenario.forkserver import FORKED, ForkServerDied, ForkServerError
 from iropro_testbed.scenario.format import Scenario, load_scenario
 from iropro_testbed.scenario.stack import RunStack, perception_config
 
@@ -296,7 +296,7 @@ def _child_main(argv: list[str], t_main: float) -> int:
         res = run_one(path, seed, lib)
     except Exception as e:  # reported as a failed run with the reason
         res = {"scenario": _name_of(path), "seed": seed, "ok": False, "checks": [], "error": f"{type(e).__name__}: {e}"}
-    res["child_start"] = "forked" if os.environ.get("IROPRO_RUN_FORKED") == "1" else "started"
+    res["child_start"] = "forked" if os.environ.get(FORKED) == "1" else "started"
     res["monotonic"] = [t_main, time.monotonic()]  # the parent times start-up and exit from these
     print(json.dumps(res), flush=True)
     return 0
