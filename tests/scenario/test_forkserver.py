@@ -8,6 +8,8 @@ from __future__ import annotations
 import json
 import os
 import subprocess
+import threading
+import time
 from pathlib import Path
 from typing import Iterator
 
@@ -59,44 +61,8 @@ def test_a_hung_child_is_killed_at_the_timeout_and_the_next_run_is_served(server
     assert _result(out)["seed"] == 2
 
 
-def test_closing_the_server_kills_the_child_it_runs(tmp_path: Path) -> None:
-    import threading
-    import time
-
-    s = ForkServer(_no_master())
-    errors: list[BaseException] = []
-
-    def run() -> None:
-        try:
-            s.run([STUDY1, "1", str(tmp_path / "lib.db")], tmp_path / "o", tmp_path / "e", 60.0)
-        except BaseException as e:  # noqa: BLE001 - the run ends with the server's close
-            errors.append(e)
-
-    t = threading.Thread(target=run)
-    t.start()
-    deadline = time.monotonic() + 30
-    while s._child is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    child = s._child
-    assert child is not None
-    s.close()
-    t.join(30)
-    assert not t.is_alive() and errors
-    time.sleep(0.2)
-    with pytest.raises(ProcessLookupError):
-        os.kill(child, 0)
-
-
-def test_a_server_that_dies_mid_run_loses_that_run_and_its_child(tmp_path: Path) -> None:
-    """Killed while its child runs: the run raises ForkServerDied (the runner reports a failed
-    run; it must not run the scenario again on a world the child may have changed) and the
-    child is killed too."""
-    import threading
-    import time
-
-    from iropro_testbed.scenario.forkserver import ForkServerDied
-
-    s = ForkServer(_no_master())
+def _hung_run(s: ForkServer, tmp_path: Path) -> tuple[threading.Thread, list[BaseException], int]:
+    """A run that hangs (no master, no robot) in a thread; its thread, what it raised, its child."""
     errors: list[BaseException] = []
 
     def run() -> None:
@@ -110,14 +76,39 @@ def test_a_server_that_dies_mid_run_loses_that_run_and_its_child(tmp_path: Path)
     deadline = time.monotonic() + 30
     while s._child is None and time.monotonic() < deadline:
         time.sleep(0.01)
-    child = s._child
-    assert child is not None and s.proc is not None
+    assert s._child is not None, "the child never started"
+    return t, errors, s._child
+
+
+def _gone(pid: int) -> bool:
+    """Killed: no such process, or a zombie (its new parent may not have reaped it yet)."""
+    from iropro_testbed.proctree import is_zombie
+
+    return not Path(f"/proc/{pid}").exists() or is_zombie(pid)
+
+
+def test_closing_the_server_kills_the_child_it_runs(tmp_path: Path) -> None:
+    s = ForkServer(_no_master())
+    t, errors, child = _hung_run(s, tmp_path)
+    s.close()
+    t.join(30)
+    assert not t.is_alive() and errors
+    time.sleep(0.2)
+    assert _gone(child)
+
+
+def test_a_server_that_dies_mid_run_loses_that_run_and_its_child(tmp_path: Path) -> None:
+    """Killed while its child runs: the run raises ForkServerDied (the runner reports a failed
+    run; it must not run the scenario again on a world the child may have changed) and the
+    child is killed too."""
+    from iropro_testbed.scenario.forkserver import ForkServerDied
+
+    s = ForkServer(_no_master())
+    t, errors, child = _hung_run(s, tmp_path)
+    assert s.proc is not None
     s.proc.kill()
     t.join(30)
     assert not t.is_alive() and len(errors) == 1 and isinstance(errors[0], ForkServerDied), errors
     time.sleep(0.2)
-    from iropro_testbed.proctree import is_zombie
-
-    # killed (its new parent may not have reaped it yet: a zombie is a dead process)
-    assert not Path(f"/proc/{child}").exists() or is_zombie(child)
+    assert _gone(child)
     s.close()
