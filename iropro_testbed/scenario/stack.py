@@ -63,8 +63,7 @@ class RunStack:
         if self._no_forks:
             return None
         if self._forks is not None and self._forks.env != env:
-            self._forks.close()
-            self._forks = None
+            self._stop_forks()
         if self._forks is None:
             try:
                 self._forks = ForkServer(env)
@@ -76,9 +75,13 @@ class RunStack:
     def drop_fork_server(self, why: str) -> None:
         """Stop using the fork server (said in ``stack.log``); children start afresh from now on."""
         self._note(f"fork server: {why}; starting each run's process afresh")
-        if self._forks is not None:
-            self._forks.close()
-        self._forks, self._no_forks = None, True
+        self._stop_forks()
+        self._no_forks = True
+
+    def _stop_forks(self) -> None:
+        forks, self._forks = self._forks, None
+        if forks is not None:
+            forks.close()
 
     # ------------------------------------------------------------------ per run
     def prepare(self, scene: Path, perception_config: str, scenario: Scenario, seed: int) -> dict[str, str]:
@@ -126,9 +129,7 @@ class RunStack:
 
     def close(self) -> None:
         """Stop the fork server, perception, the simulator and the master (idempotent)."""
-        if self._forks is not None:
-            self._forks.close()
-            self._forks = None
+        self._stop_forks()
         for proc in (self.perception, self.sim):
             if proc is not None:
                 proc.stop()
