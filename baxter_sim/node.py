@@ -43,6 +43,9 @@ from .config import SimConfig
 SOFTWARE_VERSION = "1.2.0"
 #: Parameters a reset reads again (SimNode.reset); the others need a restart (grippers, Kinect size...).
 RESET_PARAMS = ("scene", "seed", "kinect_noise", "kinect_seed")
+#: s of wall clock between repeats of the state topics while a lease holds the clock (the SDK
+#: client takes a state topic silent for 3 s for a lost robot).
+HELD_REPEAT_S = 0.5
 #: place_object puts objects at most this far from the base along x and y (metres).
 PLACE_LIMIT_M = 3.0
 
@@ -50,6 +53,22 @@ PLACE_LIMIT_M = 3.0
 def _cache_dir() -> Path:
     base = Path(os.environ.get("ROS_HOME", Path.home() / ".ros"))
     return base / "baxter_sim"
+
+
+def _own_clock() -> None:
+    """Stop this process listening to the ``/clock`` it publishes; the tick sets its time instead.
+
+    Why: under ``/use_sim_time`` rospy subscribes every node to ``/clock``, this one too. Each
+    tick then sent the clock to itself over TCP and woke a receive thread that competed with the
+    physics thread for the GIL: measured with py-spy, publishing ``/clock`` was 15 % of the
+    simulator's time, as much as the physics step. rospy keeps the subscriber in
+    ``rospy.impl.simtime`` (ROS 1 noetic and Debian 12's ros-comm alike)."""
+    from rospy.impl import simtime
+
+    sub = getattr(simtime, "_clock_sub", None)
+    if sub is not None:
+        sub.unregister()
+        simtime._clock_sub = None
 
 
 class SimNode:
@@ -62,6 +81,7 @@ class SimNode:
         from .ros_collision import CollisionAvoidanceBridge
         from .ros_grippers import GripperBridge
         from .ros_services import IKServer, MainThreadServices
+        from .ros_stream import StreamPlayer
         from .scene import load_scene
 
         self.cfg = cfg
@@ -77,6 +97,7 @@ class SimNode:
             rospy.set_param("/robot_description", build_urdf(self.robot_cfg, mesh_uri="file"))
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True) if cfg.sim_time else None
         if self.clock_pub:
+            _own_clock()
             self.clock_pub.publish(Clock(clock=rospy.Time(0)))
         self.leases: LeaseBook | None = None
         self._lease_event = threading.Event()
@@ -88,6 +109,7 @@ class SimNode:
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}
         self.bridge = SdkBridge(self.world, io_rate=cfg.io_rate, sync_publish=cfg.sim_time)
+        self.streams = StreamPlayer(self.bridge, sync_publish=cfg.sim_time)
         self.grippers = GripperBridge(
             self.world, {"left": cfg.left_gripper, "right": cfg.right_gripper}, sync_publish=cfg.sim_time
         )
@@ -160,6 +182,7 @@ class SimNode:
         self.cfg = dataclasses.replace(self.cfg, **{k: getattr(cfg, k) for k in RESET_PARAMS if k in params})
         self.scene = scene
         start = self.world.tick0 + self.world.ticks + 1
+        self.streams.abort_all("the simulator was reset")
         self.client.resetSimulation()
         self.world = self._make_world(start)
         self.bridge.world = self.world
@@ -194,6 +217,7 @@ class SimNode:
 
     def tick(self) -> None:
         self.bridge.apply_commands()
+        self.streams.step()
         self.grippers.apply_commands(self.world.time)
         self.services.serve(self.ground_truth, self.reset, self.place_object)
         self.grippers.step(self.world.time)
@@ -201,6 +225,7 @@ class SimNode:
         stamp = self._stamp()
         if self.clock_pub:
             self.clock_pub.publish(Clock(clock=stamp))
+            rospy.rostime._set_rostime(stamp)  # this node's own time: see _own_clock
         self.latest_joints = self.bridge.publish(stamp)
         self.grippers.publish(self.world.time, stamp)
         self.collision.tick(stamp)
@@ -237,6 +262,7 @@ class SimNode:
         if self.leases is None:
             return False
         waited = False
+        repeat_at = time.monotonic() + HELD_REPEAT_S
         while not rospy.is_shutdown():
             self._lease_event.clear()
             ok = self.leases.may_step(self.world.time + self.world.dt, time.monotonic())
@@ -246,6 +272,10 @@ class SimNode:
             waited = True
             self.services.serve(self.ground_truth, self.reset, self.place_object)
             self._lease_event.wait(0.005)
+            if time.monotonic() >= repeat_at:  # a held clock is not a lost robot (heartbeats are wall clock)
+                repeat_at = time.monotonic() + HELD_REPEAT_S
+                self.latest_joints = self.bridge.publish(self._stamp())
+                self.grippers.publish(self.world.time, self._stamp())
         return waited
 
     def spin(self) -> None:

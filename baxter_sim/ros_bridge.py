@@ -60,6 +60,8 @@ class SdkBridge:
         self._outputs = {name: False for name in IO_OUTPUTS}
         self._arm_names = {side: set(arm_joint_names(side)) for side in SIDES}
         self.requested_rate = 100
+        #: Called with the side after a valid joint command was applied (a stream player ends its stream).
+        self.on_joint_command: Callable[[str], None] | None = None
         self._make_pubs()
         self._make_subs()
 
@@ -84,6 +86,11 @@ class SdkBridge:
 
     def _sub(self, topic: str, typ: type, handler: Handler, **kw: Any) -> None:
         rospy.Subscriber(topic, typ, lambda m, h=handler: self._receive(h, m), **kw)
+
+    def subscribe(self, topic: str, typ: type, handler: Handler) -> None:
+        """Another bridge's topic through this inbox: its messages and the SDK commands are
+        handled in arrival order on the main thread (``ros_stream.py``)."""
+        self._sub(topic, typ, handler, queue_size=10, tcp_nodelay=True)
 
     def _receive(self, handler: Handler, msg: Any) -> None:
         """Subscriber callback (rospy's thread): queue for the main loop, bounded."""
@@ -154,6 +161,8 @@ class SdkBridge:
             arm.set_velocities(targets)
         else:
             arm.set_torques(targets)
+        if self.on_joint_command is not None:
+            self.on_joint_command(side)
 
     def _on_speed_ratio(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data):

@@ -320,11 +320,25 @@ def ros_stack(
 
         bags = BagRecorder()
     stack = build_stack(lib, io, world, planner, reach, port, bags)
+    _hold_clock_while_computing(stack)
     if planner is None:  # our own planner: its worker starts now, beside whatever comes first
         warm = getattr(stack.planner, "warm", None)
         if warm is not None:
             warm()
     return stack
+
+
+def _hold_clock_while_computing(stack: Stack) -> None:
+    """Under sim time, IK, motion planning and task planning run with the simulator's clock held
+    (``robot/sim_lease.py`` :class:`Hold`): the world stands still while the product thinks, as
+    it would if the product were infinitely fast, instead of the simulator stepping and publishing
+    hundreds of times a second of wall clock for nobody. With the wall clock: nothing changes."""
+    from .robot.sim_lease import hold_during
+
+    hold_during(stack.io, "solve_ik")
+    if stack.motion is not None:
+        hold_during(stack.motion, "transit", "line")
+    hold_during(stack.planner, "plan")
 
 
 __all__ = [

@@ -64,7 +64,7 @@ from ..core.perception import (
 from ..core.perception.robot_body import RobotBody, Shape
 from ..core.world import Perceived
 from ..robot.perception import DETECT_SERVICE, landmark_to_msg, to_msg
-from ..robot.sim_lease import hold_sim_lease
+from ..robot.sim_lease import clock_held, hold_sim_lease
 
 #: Service that re-reads ``~config`` and forgets every name and cloud (PerceptionNode.reload).
 RELOAD_SERVICE = "/iropro/perception/reload"
@@ -255,7 +255,8 @@ class PerceptionNode:
         stamp = cloud.header.stamp
         t1 = time.monotonic()
         robot = self.robot_at(stamp.to_sec())
-        p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline, robot)
+        with clock_held():  # pure computation on a cloud in hand: the simulator need not run meanwhile
+            p = self.perceiver.detect(cloud, self._transform(frame, stamp, deadline), stamp.to_sec(), deadline, robot)
         t = self.perceiver.timings
         self._timing = (
             f"waited {self._waited:.3f} s for a cloud stamped after the request, pipeline {time.monotonic() - t1:.3f} s "

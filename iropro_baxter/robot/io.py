@@ -34,6 +34,7 @@ import time
 from typing import Mapping, Optional
 
 import rospy
+from actionlib_msgs.msg import GoalStatus
 
 from ..core.geometry import Pose
 from ..core.ports import ArmTrajectory
@@ -43,6 +44,7 @@ from .ik import IK
 from .limb import ARRIVAL_THRESHOLD, Limb, MotionHalted, MotionTimeout
 from .robot import Robot
 from .sim_lease import Pacer, current_lease
+from .sim_stream import SimStreams, sim_streams
 
 #: Hz of the set-point stream (the SDK's trajectory action server also streams at 100 Hz).
 STREAM_RATE = 100.0
@@ -170,12 +172,43 @@ def stream_trajectory(
     if limb.halted:
         raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
     lease = current_lease()
-    if lease is None:
+    streams = sim_streams(limb.side) if lease is not None else None
+    if streams is not None:  # sim time: the simulator plays the same set-points itself
+        _play_in_sim(limb, motion, timeout, streams)
+    elif lease is None:
         _stream(limb, motion, timeout, None)
     else:
         with lease.pace() as pacer:
             _stream(limb, motion, timeout, pacer)
     limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
+
+
+def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: SimStreams) -> None:
+    """:func:`_stream`'s set-points sent at once to baxter_sim, which applies one per tick
+    (``robot/sim_stream.py``); the same checks while it plays: a halt (its hold command ends the
+    stream in the simulator), the heartbeat, shutdown and the wall-clock budget."""
+    duration = motion.trajectory.duration
+    wall_budget = 20.0 * duration + timeout
+    wall0 = time.monotonic()
+    stream_id = streams.send(motion, 1.0 / STREAM_RATE)
+    while True:
+        state = streams.wait(stream_id, 0.05)
+        if limb.halted:
+            raise MotionHalted(f"the {limb.side} arm was halted during its move; it holds its position")
+        if state is not None:
+            status, text = state
+            if status == GoalStatus.SUCCEEDED:
+                return
+            raise MotionTimeout(f"the simulator ended the {limb.side} arm's {duration:.1f} s trajectory: {text}", {})
+        limb.heartbeat.check()
+        if rospy.is_shutdown():
+            raise MotionTimeout("ROS shut down during a trajectory", {})
+        if time.monotonic() - wall0 > wall_budget:
+            raise MotionTimeout(
+                f"the {limb.side} arm's {duration:.1f} s trajectory did not finish in "
+                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
+                {},
+            )
 
 
 def _stream(limb: Limb, motion: ArmTrajectory, timeout: float, pacer: Optional[Pacer]) -> None:

@@ -29,10 +29,11 @@ idempotent) and released when ROS shuts down.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 import warnings
-from typing import Any, Optional
+from typing import Any, Iterator, Optional
 
 import rospy
 from rosgraph_msgs.msg import Clock
@@ -64,6 +65,7 @@ class SimLease:
         self._sent: Optional[float] = None  # observed time of the last renewal
         self._released = False
         self._caps: dict[int, float] = {}  # pacer id -> sim time it lets the simulator reach
+        self._holds: dict[int, float] = {}  # hold id -> the same, for a Hold (a stream comes first)
         self._next_cap = 0
         self.lead = float(rospy.get_param("/baxter_sim/lease_lead", LEAD))
         with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
@@ -86,7 +88,7 @@ class SimLease:
         returns from now on (rospy's own subscriber shares this connection and runs first)."""
         now = msg.clock.to_sec()
         with self._lock:
-            if self._released or self._caps:  # a pacer reports its own time
+            if self._released or self._caps or self._holds:  # a pacer or hold reports its own time
                 return
             if self._sent is not None and self._sent <= now < self._sent + self.step:
                 return
@@ -114,16 +116,27 @@ class SimLease:
             self._next_cap += 1
             return Pacer(self, self._next_cap)
 
-    def _set_cap(self, key: int, reach: Optional[float]) -> None:
-        """Let the simulator reach sim time ``reach`` for pacer ``key`` (None: that pacer is done)."""
+    def hold(self) -> Hold:
+        """A :class:`Hold` on the clock for one computation (use as a context manager)."""
+        with self._lock:
+            self._next_cap += 1
+            return Hold(self, self._next_cap)
+
+    def _set_cap(self, key: int, reach: Optional[float], hold: bool = False) -> None:
+        """Let the simulator reach sim time ``reach`` for pacer (or ``hold``) ``key`` (None: it is done).
+
+        While a stream runs, only pacers count: a computation held on another thread (the GUI
+        plans while the arm moves) must not stop the stream's clock."""
         with self._lock:
             if self._released:
                 return
+            caps = self._holds if hold else self._caps
             if reach is None:
-                self._caps.pop(key, None)
+                caps.pop(key, None)
             else:
-                self._caps[key] = reach
-            observed = min(self._caps.values()) - self.lead if self._caps else rospy.get_time()
+                caps[key] = reach
+            active = self._caps or self._holds
+            observed = min(active.values()) - self.lead if active else rospy.get_time()
             if observed == self._sent:
                 return
             self._sent = observed
@@ -171,6 +184,61 @@ class Pacer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+class Hold:
+    """Holds the simulator's clock at the time this process has seen while a computation runs.
+
+    Why: a free-running simulator steps and publishes ``/clock`` and the robot's state topics
+    hundreds of times a second of wall clock. While a process only computes (the perception
+    pipeline on a cloud it already has), that is work nobody waits for: it took a core from the
+    computation and filled every subscriber's receive threads (a detection let 2.7 s of sim time
+    pass). Held, the simulator goes at most its lead (40 ms) beyond the time seen at entry and then
+    waits, repeating its state topics on the wall clock so no one takes it for a lost robot.
+    Only for work that does not itself wait for sim time to pass: that would wait for ever.
+
+    >>> with lease.hold():
+    ...     result = pipeline(cloud)
+    """
+
+    def __init__(self, lease: SimLease, key: int) -> None:
+        self._lease, self._key = lease, key
+
+    def __enter__(self) -> Hold:
+        self._lease._set_cap(self._key, rospy.get_time() + self._lease.lead, hold=True)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._lease._set_cap(self._key, None, hold=True)
+
+
+@contextlib.contextmanager
+def clock_held() -> Iterator[None]:
+    """:meth:`SimLease.hold` of this process's lease, or nothing (no lease: wall clock, a real robot)."""
+    lease = current_lease()
+    if lease is None:
+        yield
+        return
+    with lease.hold():
+        yield
+
+
+def hold_during(obj: Any, *names: str) -> None:
+    """Run ``obj``'s methods ``names`` with the clock held (:func:`clock_held`), on this instance.
+
+    For the product's pure computations behind a port (IK, motion and task planning: they call
+    services and workers on the wall clock, never wait for sim time). Nothing happens without a
+    lease (wall clock). A name ``obj`` does not have is an error: the caller's list is stale."""
+    if current_lease() is None:
+        return
+    for name in names:
+        method = getattr(obj, name)  # AttributeError names the stale entry
+
+        def held(*args: Any, _method: Any = method, **kwargs: Any) -> Any:
+            with clock_held():
+                return _method(*args, **kwargs)
+
+        setattr(obj, name, held)
 
 
 _lease: Optional[SimLease] = None
