@@ -27,6 +27,7 @@ and the joint commands around it are applied in the order they arrived, on the m
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -78,10 +79,13 @@ class StreamPlayer:
         self.bridge = bridge
         self._active: dict[str, _Stream] = {}
         self._allowed = {side: set(arm_joint_names(side)) for side in SIDES}
-        q = 1 if sync_publish else 10  # state changes are rare: a queue costs nothing here
-        self._pub = {
-            side: rospy.Publisher(STATE_TOPIC.format(side=side), GoalStatus, queue_size=q, latch=True) for side in SIDES
-        }
+        q = None if sync_publish else 10  # sim time: sent at once, the client waits for it
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)  # rospy's note on queue_size=None
+            self._pub = {
+                side: rospy.Publisher(STATE_TOPIC.format(side=side), GoalStatus, queue_size=q, latch=True)
+                for side in SIDES
+            }
         for side in SIDES:
             bridge.subscribe(STREAM_TOPIC.format(side=side), JointTrajectory, lambda m, s=side: self._on_stream(s, m))
         bridge.on_joint_command = self._on_command

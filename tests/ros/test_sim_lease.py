@@ -222,3 +222,96 @@ def test_a_scenario_process_ending_without_rospy_shutdown_releases_its_lease(tmp
     assert r["code"] == 3 and r["held"] and r["released"], r
     assert "lease released by /quick" in log, log[-3000:]
     assert r["after"] > 0.2, r  # the clock runs on at once
+
+
+PLAYER = r"""
+import json, os, threading, time
+import rosgraph, rospy
+master = rosgraph.Master("/player")
+end = time.monotonic() + 90
+while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
+    assert time.monotonic() < end, "the simulator did not start"
+    time.sleep(0.1)
+rospy.init_node("player", disable_signals=True)
+from actionlib_msgs.msg import GoalStatus
+from sensor_msgs.msg import JointState
+from iropro_baxter import compose
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.ports import ArmTrajectory
+from iropro_baxter.core.trajectory import time_parameterize
+from iropro_baxter.robot.limb import MotionHalted
+from iropro_baxter.robot.sim_lease import clock_held
+io = compose.ros_robot_io()
+names = tuple(rm.arm_joint_names("left"))
+states, seen = [], []
+rospy.Subscriber("/baxter_sim/limb/left/stream_state", GoalStatus, lambda m: states.append(m.status), queue_size=50)
+def on_joints(m):
+    pos = dict(zip(m.name, m.position)); vel = dict(zip(m.name, m.velocity))
+    seen.append((time.monotonic(), m.header.stamp.to_sec(), [pos[n] for n in names], max(abs(vel[n]) for n in names)))
+rospy.Subscriber("/robot/joint_states", JointState, on_joints, queue_size=100)
+def motion(sign, seconds=0.0):
+    here = [io.joint_angles("left")[n] for n in names]
+    there = [v + sign * 0.3 for v in here]
+    return ArmTrajectory("left", names, time_parameterize([tuple(here), tuple(there)], 0.3), "test")
+io.follow_trajectory("left", motion(1)); io.follow_trajectory("left", motion(-1))  # connect first
+out = {"moves": []}
+for k, mode in enumerate(["1", "0", "1", "0"]):   # back and forth: each pair starts at the same place
+    os.environ["IROPRO_SIM_STREAM"] = mode
+    m = motion(1 if k % 2 == 0 else -1)
+    n0, s0, t0 = len(seen), len(states), rospy.get_time()
+    io.follow_trajectory("left", m)
+    t1 = rospy.get_time()
+    path = [q for _w, t, q, _v in seen[n0:] if t0 <= t <= t1]
+    planned = [m.trajectory.at(i * 0.01).positions for i in range(int(m.duration / 0.01) + 2)]
+    off = max(min(max(abs(a - b) for a, b in zip(q, p)) for p in planned) for q in path)
+    out["moves"].append({"mode": mode, "planned": m.duration, "sim": t1 - t0, "off_path": off,
+                         "played": GoalStatus.SUCCEEDED in states[s0:]})
+    os.environ["IROPRO_SIM_STREAM"] = "1"
+    io.follow_trajectory("left", motion(-1 if k % 2 == 0 else 1))  # back to the pair's start
+# a halt while the simulator plays a stream: it ends the stream, the arm holds
+long = motion(1)
+err = []
+def run():
+    try:
+        io.follow_trajectory("left", long)
+    except MotionHalted as e:
+        err.append(str(e))
+s0 = len(states)
+th = threading.Thread(target=run); th.start()
+t0 = rospy.get_time()
+while rospy.get_time() < t0 + 0.4 * long.duration:
+    time.sleep(0.002)
+io.halt("left"); th.join(30)
+t_halt = rospy.get_time()
+while rospy.get_time() < t_halt + 0.3:
+    time.sleep(0.002)
+io.resume("left")
+out["halt"] = {"raised": err, "states": states[s0:], "speed_after": max(v for _w, t, _q, v in seen if t >= t_halt + 0.2)}
+# a held clock stands still, and the robot's state topics keep coming on the wall clock
+n0, c0 = len(seen), rospy.get_time()
+with clock_held():
+    time.sleep(1.6)
+    out["hold"] = {"clock_moved": rospy.get_time() - c0, "states_during": len(seen) - n0}
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp_path: Path) -> None:
+    """Sim time: the simulator plays the stream's set-points itself (``baxter_sim/ros_stream.py``).
+    The same motion played and streamed tick by tick takes the same sim time and stays on the
+    planned path; ``IROPRO_SIM_STREAM=0`` streams; a halt ends a played stream (PREEMPTED) and the
+    arm holds; a held clock (``sim_lease.clock_held``) stands still while the state topics repeat."""
+    out, _ = _beside_sim_time_sim(tmp_path, PLAYER)
+    print(out)
+    played, streamed = out["moves"][0::2], out["moves"][1::2]
+    assert all(m["played"] for m in played) and not any(m["played"] for m in streamed), out
+    for p, s in zip(played, streamed):
+        assert abs(p["sim"] - s["sim"]) <= 0.1, (p, s)
+        assert p["planned"] <= p["sim"] <= p["planned"] + 0.3, p
+        assert p["off_path"] < 0.02 and s["off_path"] < 0.02, (p, s)
+    halt = out["halt"]
+    assert halt["raised"] and "halted" in halt["raised"][0], halt
+    assert 2 in halt["states"], halt  # GoalStatus.PREEMPTED
+    assert halt["speed_after"] < 0.1, halt  # holding (tests/ros/test_safety.py times the stop itself)
+    assert out["hold"]["clock_moved"] <= 0.06, out["hold"]
+    assert out["hold"]["states_during"] >= 2, out["hold"]
