@@ -2,17 +2,19 @@
 """Every shipped scenario, N seeds each: success rate, planning time, plan length, execution time,
 and the objects disturbed (moved, tilted or dropped by a step that was not meant to move them).
 
-Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [SCENARIO.yaml ...]
+Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs 1] [SCENARIO.yaml ...]
 Each run is a full `iropro run` (own roscore, sim in sim-time mode, perception); see README.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
 import statistics
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -28,60 +30,79 @@ def disturbed_column(res: list[dict]) -> str:
     return f"{runs}/{len(res)} (max: {max(found)[1]})".replace("|", "/")
 
 
+def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]:
+    """One ``iropro run`` of ``f`` (``repeat`` seeds from ``seed``, one stack): its table row, the
+    failed runs in words, and whether every run passed."""
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "iropro_testbed.cli",
+            "run",
+            str(f),
+            "--repeat",
+            str(repeat),
+            "--seed",
+            str(seed),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    try:
+        res = json.loads(out.stdout)
+    except ValueError:
+        return f"| {f.stem} | no result | - | - | - | - | - |", [f"{f.name}: no result\n{out.stderr[-2000:]}"], False
+    ok = sum(r["ok"] for r in res)
+    lengths = sorted({n for r in res for n in r.get("plan_lengths", [])})
+    plan_t = [t for r in res for t in r.get("planning_s", [])]
+    sim_t = [r.get("execution_sim_s", 0.0) for r in res if r["ok"]]
+    wall_t = [r.get("execution_wall_s", 0.0) for r in res if r["ok"]]
+    med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"  # noqa: E731
+    row = (
+        f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
+        f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |"
+    )
+    failed = []
+    for r in res:
+        if not r["ok"]:
+            why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r["checks"] if not c["ok"])
+            failed.append(f"  {r['scenario']} seed {r['seed']}: {why[:300]}")
+    return row, failed, ok == len(res)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenarios", nargs="*", type=Path)
     ap.add_argument("--repeat", type=int, default=10)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="scenarios run at once, each on its own stack (outcomes do not depend on the load: "
+        "sim-time leases; the wall-clock columns then include the other runs' load)",
+    )
     a = ap.parse_args()
+    if a.jobs < 1:
+        ap.error(f"--jobs must be at least 1, got {a.jobs}")
     files = a.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
     rows = [
         "| scenario | success | plan length | planning p50 (s) | execution sim p50 (s) | execution wall p50 (s) "
         "| disturbed |",
         "|---|---|---|---|---|---|---|",
     ]
-    all_ok = True
-    for f in files:
-        out = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "iropro_testbed.cli",
-                "run",
-                str(f),
-                "--repeat",
-                str(a.repeat),
-                "--seed",
-                str(a.seed),
-                "--json",
-            ],
-            capture_output=True,
-            text=True,
-        )
-        try:
-            res = json.loads(out.stdout)
-        except ValueError:
-            print(f"{f.name}: no result\n{out.stderr[-2000:]}", file=sys.stderr)
-            all_ok = False
-            continue
-        ok = sum(r["ok"] for r in res)
-        all_ok &= ok == len(res)
-        lengths = sorted({n for r in res for n in r.get("plan_lengths", [])})
-        plan_t = [t for r in res for t in r.get("planning_s", [])]
-        sim_t = [r.get("execution_sim_s", 0.0) for r in res if r["ok"]]
-        wall_t = [r.get("execution_wall_s", 0.0) for r in res if r["ok"]]
-        med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"  # noqa: E731
-        rows.append(
-            f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
-            f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |"
-        )
-        for r in res:
-            if not r["ok"]:
-                why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r["checks"] if not c["ok"])
-                print(f"  {r['scenario']} seed {r['seed']}: {why[:300]}", file=sys.stderr)
-        print(rows[-1], file=sys.stderr, flush=True)
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        futures = [pool.submit(run_scenario, f, a.repeat, a.seed) for f in files]
+        for fut in concurrent.futures.as_completed(futures):
+            row, failed, _ok = fut.result()
+            print("\n".join([*failed, row]), file=sys.stderr, flush=True)
+        results = [fut.result() for fut in futures]  # the table in the files' order
+    rows += [row for row, _f, _ok in results]
     print("\n".join(rows))
-    return 0 if all_ok else 1
+    print(f"\n{len(files)} scenario(s) x {a.repeat} seed(s), {a.jobs} at a time: {time.monotonic() - t0:.0f} s")
+    return 0 if all(ok for _r, _f, ok in results) else 1
 
 
 if __name__ == "__main__":

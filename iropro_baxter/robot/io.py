@@ -174,7 +174,9 @@ def stream_trajectory(
     lease = current_lease()
     streams = sim_streams(limb.side) if lease is not None else None
     if streams is not None:  # sim time: the simulator plays the same set-points itself
-        _play_in_sim(limb, motion, timeout, streams)
+        assert lease is not None
+        with lease.playing():
+            _play_in_sim(limb, motion, timeout, streams)
     elif lease is None:
         _stream(limb, motion, timeout, None)
     else:

@@ -66,6 +66,7 @@ class SimLease:
         self._released = False
         self._caps: dict[int, float] = {}  # pacer id -> sim time it lets the simulator reach
         self._holds: dict[int, float] = {}  # hold id -> the same, for a Hold (a stream comes first)
+        self._playing = 0  # motions the simulator plays for this process (holds do not count then)
         self._next_cap = 0
         self.lead = float(rospy.get_param("/baxter_sim/lease_lead", LEAD))
         with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
@@ -88,7 +89,7 @@ class SimLease:
         returns from now on (rospy's own subscriber shares this connection and runs first)."""
         now = msg.clock.to_sec()
         with self._lock:
-            if self._released or self._caps or self._holds:  # a pacer or hold reports its own time
+            if self._released or self._caps or self._holding():  # a pacer or hold reports its own time
                 return
             if self._sent is not None and self._sent <= now < self._sent + self.step:
                 return
@@ -122,11 +123,28 @@ class SimLease:
             self._next_cap += 1
             return Hold(self, self._next_cap)
 
+    @contextlib.contextmanager
+    def playing(self) -> Iterator[None]:
+        """While the simulator plays a motion for this process (``robot/sim_stream.py``): holds
+        do not count, and the lease is renewed from ``/clock`` as usual."""
+        with self._lock:
+            self._playing += 1
+            self._report()
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._playing -= 1
+                self._report()
+
+    def _holding(self) -> bool:
+        return bool(self._holds) and not self._playing
+
     def _set_cap(self, key: int, reach: Optional[float], hold: bool = False) -> None:
         """Let the simulator reach sim time ``reach`` for pacer (or ``hold``) ``key`` (None: it is done).
 
-        While a stream runs, only pacers count: a computation held on another thread (the GUI
-        plans while the arm moves) must not stop the stream's clock."""
+        While a stream runs or a motion plays, holds do not count: a computation held on another
+        thread (the GUI plans while the arm moves) must not stop the motion's clock."""
         with self._lock:
             if self._released:
                 return
@@ -135,15 +153,22 @@ class SimLease:
                 caps.pop(key, None)
             else:
                 caps[key] = reach
-            active = self._caps or self._holds
-            observed = min(active.values()) - self.lead if active else rospy.get_time()
-            if observed == self._sent:
-                return
-            self._sent = observed
-            try:
-                self._publish(observed)
-            except rospy.ROSException:  # shutting down
-                pass
+            self._report()
+
+    def _report(self) -> None:
+        """Publish how far the simulator may run (caller holds the lock): to the slowest pacer,
+        else the earliest hold (none counts while a motion plays), else the time seen here."""
+        if self._released:
+            return
+        active = self._caps or (self._holds if self._holding() else {})
+        observed = min(active.values()) - self.lead if active else rospy.get_time()
+        if observed == self._sent:
+            return
+        self._sent = observed
+        try:
+            self._publish(observed)
+        except rospy.ROSException:  # shutting down
+            pass
 
     def release(self) -> None:
         """End the lease now (the simulator runs free of this process); idempotent."""

@@ -355,20 +355,25 @@ def wall_yaw(xy: np.ndarray, steps: int = 90) -> float:
     Why not the min-area rectangle: the visible part of a covered box is one or two walls, and
     the min-area rectangle of an L of two equal walls is a diagonal one. Here each candidate
     yaw's bounding box is scored by how far the points lie from its nearest edge (walls lie on
-    edges), on a 1° grid refined once to 0.1°.
+    edges), on a 1° grid refined once to 0.1°; all candidates of a grid at once (:func:`_edge_scores`).
     """
     sample = xy[:: max(1, len(xy) // 1500)].astype(np.float64)
+    coarse = np.arange(steps) * (math.pi / 2) / steps
+    best = float(coarse[int(np.argmin(_edge_scores(sample, coarse)))])
+    fine = best + np.arange(-10, 11) * math.radians(0.1)
+    return float(fine[int(np.argmin(_edge_scores(sample, fine)))]) % (math.pi / 2)
 
-    def score(t: float) -> float:
-        pu = sample @ np.array([math.cos(t), math.sin(t)])
-        pv = sample @ np.array([-math.sin(t), math.cos(t)])
-        (u0, u1), (v0, v1) = np.percentile(pu, (2, 98)), np.percentile(pv, (2, 98))
-        d = np.minimum.reduce([np.abs(pu - u0), np.abs(u1 - pu), np.abs(pv - v0), np.abs(v1 - pv)])
-        return float(d.mean())
 
-    best = min((i * (math.pi / 2) / steps for i in range(steps)), key=score)
-    fine = min((best + k * math.radians(0.1) for k in range(-10, 11)), key=score)
-    return fine % (math.pi / 2)
+def _edge_scores(sample: np.ndarray, yaws: np.ndarray) -> np.ndarray:
+    """Per yaw: the mean distance of the points to the nearest edge of their 2-98 % box in that
+    frame (one row per yaw, so each row's mean and percentiles are those of one yaw alone)."""
+    c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+    x, y = sample[:, 0][None, :], sample[:, 1][None, :]
+    pu, pv = x * c + y * s, y * c - x * s
+    (u0, u1), (v0, v1) = np.percentile(pu, (2, 98), axis=1), np.percentile(pv, (2, 98), axis=1)
+    du = np.minimum(np.abs(pu - u0[:, None]), np.abs(u1[:, None] - pu))
+    dv = np.minimum(np.abs(pv - v0[:, None]), np.abs(v1[:, None] - pv))
+    return np.asarray(np.minimum(du, dv).mean(axis=1))
 
 
 def footprint(pts: np.ndarray) -> tuple[float, float]:
