@@ -60,8 +60,8 @@ class SdkBridge:
         self._outputs = {name: False for name in IO_OUTPUTS}
         self._arm_names = {side: set(arm_joint_names(side)) for side in SIDES}
         self.requested_rate = 100
-        #: Called with the side after a valid joint command was applied (a stream player ends its stream).
-        self.on_joint_command: Callable[[str], None] | None = None
+        #: Called with the side and mode after a valid joint command was applied (``ros_stream.py``).
+        self.on_joint_command: Callable[[str, int], None] | None = None
         self._make_pubs()
         self._make_subs()
 
@@ -162,7 +162,7 @@ class SdkBridge:
         else:
             arm.set_torques(targets)
         if self.on_joint_command is not None:
-            self.on_joint_command(side)
+            self.on_joint_command(side, int(msg.mode))
 
     def _on_speed_ratio(self, side: str, msg: Float64) -> None:
         if not math.isfinite(msg.data):

@@ -15,8 +15,9 @@ Interface (baxter_sim only; a real Baxter has none, and clients stream themselve
   positions only, for joints of that arm; ``header.frame_id`` is the stream's id (any string).
 * ``/baxter_sim/limb/<side>/stream_state`` (actionlib_msgs/GoalStatus, out, latched):
   ``goal_id.id`` the stream's id; ACTIVE when it starts, SUCCEEDED once its last point was
-  applied (the arm then holds that set-point), PREEMPTED when a joint command for the arm came
-  first (a hold, a stop button, another client: the last command wins, as on the robot), ABORTED
+  applied (the arm then holds that set-point), PREEMPTED when a RAW_POSITION, VELOCITY or
+  TORQUE command for the arm came (a halt's hold, a stop, another controller; a POSITION command
+  is overridden by the tick's point, as a streaming client's next set-point would), ABORTED
   when the robot is disabled or the simulator reset, REJECTED for a malformed stream (``text``
   says what and how to fix it).
 
@@ -33,6 +34,7 @@ from typing import Any, Optional
 
 import rospy
 from actionlib_msgs.msg import GoalID, GoalStatus
+from baxter_core_msgs.msg import JointCommand
 from trajectory_msgs.msg import JointTrajectory
 
 from iropro_baxter.core.baxter import SIDES, arm_joint_names
@@ -110,9 +112,14 @@ class StreamPlayer:
         self._active[side] = _Stream(stream_id, list(msg.joint_names), [tuple(p.positions) for p in msg.points])
         self._state(side, stream_id, GoalStatus.ACTIVE)
 
-    def _on_command(self, side: str) -> None:
-        """A joint command for ``side`` was applied: it wins over the stream (as on the robot)."""
-        self._end(side, GoalStatus.PREEMPTED, f"a command on /robot/limb/{side}/joint_command came first")
+    def _on_command(self, side: str, mode: int) -> None:
+        """A joint command for ``side`` was applied. A RAW_POSITION, VELOCITY or TORQUE command
+        (a halt's hold, a stop, another controller) ends the stream. A POSITION command does not:
+        it is what the stream itself sends, this tick's point overrides it as a streaming client's
+        next set-point would, and one the client sent before the stream (its last arrival command)
+        may arrive after it, on another connection."""
+        if mode != JointCommand.POSITION_MODE:
+            self._end(side, GoalStatus.PREEMPTED, f"a command on /robot/limb/{side}/joint_command came first")
 
     def _end(self, side: str, status: int, text: str = "") -> None:
         s = self._active.pop(side, None)
