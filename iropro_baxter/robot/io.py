@@ -190,7 +190,6 @@ def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: Sim
     (``robot/sim_stream.py``); the same checks while it plays: a halt (its hold command ends the
     stream in the simulator), the heartbeat, shutdown and the wall-clock budget."""
     duration = motion.trajectory.duration
-    wall_budget = 20.0 * duration + timeout
     wall0 = time.monotonic()
     stream_id = streams.send(motion, 1.0 / STREAM_RATE)
     while True:
@@ -203,14 +202,22 @@ def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: Sim
                 return
             raise MotionTimeout(f"the simulator ended the {limb.side} arm's {duration:.1f} s trajectory: {text}", {})
         limb.heartbeat.check()
-        if rospy.is_shutdown():
-            raise MotionTimeout("ROS shut down during a trajectory", {})
-        if time.monotonic() - wall0 > wall_budget:
-            raise MotionTimeout(
-                f"the {limb.side} arm's {duration:.1f} s trajectory did not finish in "
-                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
-                {},
-            )
+        _check_going(limb.side, duration, wall0, timeout)
+
+
+def _check_going(side: str, duration: float, wall0: float, timeout: float) -> None:
+    """Raise MotionTimeout when ROS shut down, or when a ``duration`` s trajectory started at
+    ``wall0`` (monotonic) has taken more than 20 x its duration + ``timeout`` s of wall clock:
+    a clock that slow is a robot in trouble."""
+    if rospy.is_shutdown():
+        raise MotionTimeout("ROS shut down during a trajectory", {})
+    wall_budget = 20.0 * duration + timeout
+    if time.monotonic() - wall0 > wall_budget:
+        raise MotionTimeout(
+            f"the {side} arm's {duration:.1f} s trajectory did not finish in "
+            f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
+            {},
+        )
 
 
 def _stream(limb: Limb, motion: ArmTrajectory, timeout: float, pacer: Optional[Pacer]) -> None:
@@ -218,7 +225,6 @@ def _stream(limb: Limb, motion: ArmTrajectory, timeout: float, pacer: Optional[P
     traj, names = motion.trajectory, list(motion.names)
     t0, wall0 = rospy.get_time(), time.monotonic()
     ros_last, t = t0, 0.0
-    wall_budget = 20.0 * traj.duration + timeout  # a clock this slow is a robot in trouble
     period = 1.0 / STREAM_RATE
     while True:
         if limb.halted:
@@ -237,14 +243,7 @@ def _stream(limb: Limb, motion: ArmTrajectory, timeout: float, pacer: Optional[P
             raise MotionHalted(f"the {limb.side} arm was halted during its move; it holds its position")
         if t >= traj.duration:
             break
-        if rospy.is_shutdown():
-            raise MotionTimeout("ROS shut down during a trajectory", {})
-        if time.monotonic() - wall0 > wall_budget:
-            raise MotionTimeout(
-                f"the {limb.side} arm's {traj.duration:.1f} s trajectory did not finish in "
-                f"{wall_budget:.0f} s of wall clock (is the robot's clock running?)",
-                {},
-            )
+        _check_going(limb.side, traj.duration, wall0, timeout)
         if pacer is None:
             time.sleep(period)
         else:

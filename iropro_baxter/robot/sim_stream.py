@@ -28,7 +28,7 @@ from actionlib_msgs.msg import GoalStatus
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ..core.ports import ArmTrajectory
-from .sim_lease import current_lease
+from .sim_lease import clock_held, current_lease
 
 STREAM_TOPIC = "/baxter_sim/limb/{side}/stream"
 STATE_TOPIC = "/baxter_sim/limb/{side}/stream_state"
@@ -81,8 +81,9 @@ class SimStreams:
                 STATE_TOPIC.format(side=side), GoalStatus, self._on_state, queue_size=10, tcp_nodelay=True
             )
             end = time.monotonic() + CONNECT_S
-            while time.monotonic() < end and not self._up(side):
-                time.sleep(0.01)
+            with clock_held():  # connecting takes no sim time: the first motion starts where it would
+                while time.monotonic() < end and not self._up(side):
+                    time.sleep(0.01)
         return self._up(side)
 
     def _up(self, side: str) -> bool:

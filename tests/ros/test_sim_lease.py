@@ -140,15 +140,23 @@ def test_wall_clock_mode_has_no_leases(sim, ros_node: str) -> None:  # type: ign
     assert LEASE_TOPIC not in [topic for topic, _nodes in subs]
 
 
-STREAMER = r"""
+def _sim_node(name: str) -> str:
+    """The start of a script run beside the simulator: wait until it is up, then ``init_node(name)``."""
+    return f"""
 import json, time
 import rosgraph, rospy
-master = rosgraph.Master("/streamer")
+master = rosgraph.Master("/{name}")
 end = time.monotonic() + 90
 while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
     assert time.monotonic() < end, "the simulator did not start"
     time.sleep(0.1)
-rospy.init_node("streamer", disable_signals=True)
+rospy.init_node("{name}", disable_signals=True)
+"""
+
+
+STREAMER = (
+    _sim_node("streamer")
+    + r"""
 assert not rospy.rostime.is_wallclock()
 from iropro_baxter import compose
 from iropro_baxter.core import baxter as rm
@@ -167,6 +175,7 @@ for k in range(3):
     out.append({"planned": motion.duration, "sim": rospy.get_time() - t0, "wall": time.monotonic() - w0})
 print("RESULT " + json.dumps(out), flush=True)
 """
+)
 
 
 def test_a_streamed_trajectory_takes_its_planned_time_in_sim_time(tmp_path: Path) -> None:
@@ -224,15 +233,10 @@ def test_a_scenario_process_ending_without_rospy_shutdown_releases_its_lease(tmp
     assert r["after"] > 0.2, r  # the clock runs on at once
 
 
-PLAYER = r"""
-import json, os, threading, time
-import rosgraph, rospy
-master = rosgraph.Master("/player")
-end = time.monotonic() + 90
-while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
-    assert time.monotonic() < end, "the simulator did not start"
-    time.sleep(0.1)
-rospy.init_node("player", disable_signals=True)
+PLAYER = (
+    _sim_node("player")
+    + r"""
+import os, threading
 from actionlib_msgs.msg import GoalStatus
 from sensor_msgs.msg import JointState
 from iropro_baxter import compose
@@ -294,19 +298,22 @@ with clock_held():
     out["hold"] = {"clock_moved": rospy.get_time() - c0, "states_during": len(seen) - n0}
 print("RESULT " + json.dumps(out), flush=True)
 """
+)
 
 
 def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp_path: Path) -> None:
     """Sim time: the simulator plays the stream's set-points itself (``baxter_sim/ros_stream.py``).
-    The same motion played and streamed tick by tick takes the same sim time and stays on the
-    planned path; ``IROPRO_SIM_STREAM=0`` streams; a halt ends a played stream (PREEMPTED) and the
+    The same motion played and streamed tick by tick takes the same sim time (give or take the
+    simulator's lead) and stays on the planned path; ``IROPRO_SIM_STREAM=0`` streams; a halt ends a played stream (PREEMPTED) and the
     arm holds; a held clock (``sim_lease.clock_held``) stands still while the state topics repeat."""
     out, _ = _beside_sim_time_sim(tmp_path, PLAYER)
     print(out)
     played, streamed = out["moves"][0::2], out["moves"][1::2]
     assert all(m["played"] for m in played) and not any(m["played"] for m in streamed), out
     for p, s in zip(played, streamed):
-        assert abs(p["sim"] - s["sim"]) <= 0.1, (p, s)
+        # the simulator runs up to its 40 ms lead ahead of the client: the played stream may start
+        # that much later, and its end be seen that much later, than the lockstep stream's
+        assert -0.05 <= p["sim"] - s["sim"] <= 2 * 0.04 + 0.1, (p, s)
         assert p["planned"] <= p["sim"] <= p["planned"] + 0.3, p
         assert p["off_path"] < 0.02 and s["off_path"] < 0.02, (p, s)
     halt = out["halt"]
