@@ -2,7 +2,7 @@
 """Every shipped scenario, N seeds each: success rate, planning time, plan length, execution time,
 and the objects disturbed (moved, tilted or dropped by a step that was not meant to move them).
 
-Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs 1] [SCENARIO.yaml ...]
+Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs 2] [SCENARIO.yaml ...]
 Each run is a full `iropro run` (own roscore, sim in sim-time mode, perception); see README.
 """
 
@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -79,9 +80,10 @@ def main() -> int:
     ap.add_argument(
         "--jobs",
         type=int,
-        default=1,
-        help="scenarios run at once, each on its own stack (outcomes do not depend on the load: "
-        "sim-time leases; the wall-clock columns then include the other runs' load)",
+        default=min(2, os.cpu_count() or 1),
+        help="scenarios run at once, each on its own stack (default: 2, or 1 on a 1-core machine; "
+        "outcomes do not depend on the load: sim-time leases; the wall-clock columns then include "
+        "the other runs' load). Measured: 6 scenarios x 3 seeds in 147 s with 2, 188 s with 1",
     )
     a = ap.parse_args()
     if a.jobs < 1:
