@@ -14,7 +14,8 @@ Interface (baxter_sim only; a real Baxter has none, and clients stream themselve
 * ``/baxter_sim/limb/<side>/stream`` (trajectory_msgs/JointTrajectory, in): one point per tick,
   positions only, for joints of that arm; ``header.frame_id`` is the stream's id (any string).
 * ``/baxter_sim/limb/<side>/stream_state`` (actionlib_msgs/GoalStatus, out, latched):
-  ``goal_id.id`` the stream's id; ACTIVE when it starts, SUCCEEDED once its last point was
+  ``goal_id.id`` the stream's id; ACTIVE when it starts (``goal_id.stamp``: the sim time
+  at which its last point's tick ends), SUCCEEDED once its last point was
   applied (the arm then holds that set-point), PREEMPTED when a RAW_POSITION, VELOCITY or
   TORQUE command for the arm came (a halt's hold, a stop, another controller; a POSITION command
   is overridden by the tick's point, as a streaming client's next set-point would), ABORTED
@@ -92,10 +93,9 @@ class StreamPlayer:
             bridge.subscribe(STREAM_TOPIC.format(side=side), JointTrajectory, lambda m, s=side: self._on_stream(s, m))
         bridge.on_joint_command = self._on_command
 
-    def _state(self, side: str, stream_id: str, status: int, text: str = "") -> None:
-        self._pub[side].publish(
-            GoalStatus(goal_id=GoalID(stamp=rospy.Time.now(), id=stream_id), status=status, text=text)
-        )
+    def _state(self, side: str, stream_id: str, status: int, text: str = "", at: Optional[float] = None) -> None:
+        stamp = rospy.Time.from_sec(at) if at is not None else rospy.Time.now()
+        self._pub[side].publish(GoalStatus(goal_id=GoalID(stamp=stamp, id=stream_id), status=status, text=text))
 
     def _on_stream(self, side: str, msg: JointTrajectory) -> None:
         """A new stream (main thread, in arrival order): replaces the arm's current one."""
@@ -110,7 +110,10 @@ class StreamPlayer:
             return
         self._end(side, GoalStatus.PREEMPTED, "a new stream for the arm replaced it")
         self._active[side] = _Stream(stream_id, list(msg.joint_names), [tuple(p.positions) for p in msg.points])
-        self._state(side, stream_id, GoalStatus.ACTIVE)
+        # stamped with the sim time at which the last point's tick ends: the client holds the
+        # clock there until it has seen the end (robot/sim_stream.py)
+        end = self.bridge.world.time + len(msg.points) * self.bridge.world.dt
+        self._state(side, stream_id, GoalStatus.ACTIVE, at=end)
 
     def _on_command(self, side: str, mode: int) -> None:
         """A joint command for ``side`` was applied. A RAW_POSITION, VELOCITY or TORQUE command

@@ -175,8 +175,8 @@ def stream_trajectory(
     streams = sim_streams(limb.side) if lease is not None else None
     if streams is not None:  # sim time: the simulator plays the same set-points itself
         assert lease is not None
-        with lease.playing():
-            _play_in_sim(limb, motion, timeout, streams)
+        with lease.playing(), lease.pace() as pacer:
+            _play_in_sim(limb, motion, timeout, streams, pacer)
     elif lease is None:
         _stream(limb, motion, timeout, None)
     else:
@@ -185,13 +185,13 @@ def stream_trajectory(
     limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
 
 
-def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: SimStreams) -> None:
+def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: SimStreams, pacer: Pacer) -> None:
     """:func:`_stream`'s set-points sent at once to baxter_sim, which applies one per tick
     (``robot/sim_stream.py``); the same checks while it plays: a halt (its hold command ends the
     stream in the simulator), the heartbeat, shutdown and the wall-clock budget."""
     duration = motion.trajectory.duration
     wall0 = time.monotonic()
-    stream_id = streams.send(motion, 1.0 / STREAM_RATE)
+    stream_id = streams.send(motion, 1.0 / STREAM_RATE, pacer.reach)
     while True:
         state = streams.wait(stream_id, 0.05)
         if limb.halted:

@@ -89,15 +89,11 @@ class SimLease:
         returns from now on (rospy's own subscriber shares this connection and runs first)."""
         now = msg.clock.to_sec()
         with self._lock:
-            if self._released or self._caps or self._holding():  # a pacer or hold reports its own time
+            if self._released:
                 return
             if self._sent is not None and self._sent <= now < self._sent + self.step:
                 return
-            self._sent = now
-            try:
-                self._publish(now)
-            except rospy.ROSException:  # shutting down: the release says the rest
-                pass
+            self._report(now)  # a pacer's or hold's limit when lower than what was seen
 
     def _keep_alive(self) -> None:
         while not rospy.is_shutdown():
@@ -155,13 +151,16 @@ class SimLease:
                 caps[key] = reach
             self._report()
 
-    def _report(self) -> None:
-        """Publish how far the simulator may run (caller holds the lock): to the slowest pacer,
-        else the earliest hold (none counts while a motion plays), else the time seen here."""
+    def _report(self, now: Optional[float] = None) -> None:
+        """Publish how far the simulator may run (caller holds the lock): the time seen here
+        (``now``, else ``rospy.get_time()``), or less: to the slowest pacer, else the earliest hold
+        (none counts while a motion plays). Never more than the time seen: a motion the simulator
+        plays up to a pacer's ``reach`` still keeps within the lead of this process's clock."""
         if self._released:
             return
+        seen = rospy.get_time() if now is None else now
         active = self._caps or (self._holds if self._holding() else {})
-        observed = min(active.values()) - self.lead if active else rospy.get_time()
+        observed = min(min(active.values()) - self.lead, seen) if active else seen
         if observed == self._sent:
             return
         self._sent = observed
@@ -200,6 +199,11 @@ class Pacer:
     def acted(self, at: float) -> None:
         """The stream has sent what it had to send at sim time ``at``: one more tick may pass."""
         self._lease._set_cap(self._key, at + TICK + 1e-6)
+
+    def reach(self, until: float) -> None:
+        """The simulator may step up to sim time ``until`` and then waits (a motion it plays
+        itself ends there, ``robot/sim_stream.py``)."""
+        self._lease._set_cap(self._key, until + 1e-6)
 
     def close(self) -> None:
         self._lease._set_cap(self._key, None)

@@ -21,7 +21,7 @@ import os
 import threading
 import time
 import warnings
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import rospy
 from actionlib_msgs.msg import GoalStatus
@@ -58,6 +58,7 @@ class SimStreams:
     def __init__(self) -> None:
         self._cond = threading.Condition()
         self._states: dict[str, tuple[int, str]] = {}
+        self._on_active: dict[str, Callable[[float], None]] = {}
         self._pubs: dict[str, Any] = {}
         self._subs: dict[str, Any] = {}
         self._ids = itertools.count(1)
@@ -66,7 +67,10 @@ class SimStreams:
     def _on_state(self, msg: GoalStatus) -> None:
         with self._cond:
             self._states[msg.goal_id.id] = (int(msg.status), str(msg.text))
+            started = self._on_active.pop(msg.goal_id.id, None) if msg.status == GoalStatus.ACTIVE else None
             self._cond.notify_all()
+        if started is not None:
+            started(msg.goal_id.stamp.to_sec())
 
     def connected(self, side: str) -> bool:
         """Whether the simulator listens on ``side``'s stream topic and this process hears its
@@ -89,11 +93,16 @@ class SimStreams:
     def _up(self, side: str) -> bool:
         return self._pubs[side].get_num_connections() > 0 and self._subs[side].get_num_connections() > 0
 
-    def send(self, motion: ArmTrajectory, period: float) -> str:
-        """Send ``motion``'s set-points; returns the stream's id for :meth:`state`."""
+    def send(self, motion: ArmTrajectory, period: float, on_active: Callable[[float], None]) -> str:
+        """Send ``motion``'s set-points; returns the stream's id for :meth:`wait`. ``on_active``
+        gets the sim time at which the stream will end once the simulator has started it (on a
+        rospy thread): the caller holds the clock there (``Pacer.reach``), so the world does not
+        run on after the motion before this process has seen its end, however loaded it is."""
         msg = JointTrajectory(joint_names=list(motion.names))
         msg.header.frame_id = self._prefix + str(next(self._ids))
         msg.points = [JointTrajectoryPoint(positions=p) for p in set_points(motion, period)]
+        with self._cond:
+            self._on_active[msg.header.frame_id] = on_active
         self._pubs[motion.arm].publish(msg)
         return msg.header.frame_id
 
@@ -106,6 +115,7 @@ class SimStreams:
                 st = self._states.get(stream_id)
                 if st is not None and st[0] in ENDED:
                     del self._states[stream_id]
+                    self._on_active.pop(stream_id, None)
                     return st
                 left = end - time.monotonic()
                 if left <= 0:

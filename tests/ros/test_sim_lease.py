@@ -315,7 +315,9 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
         # that much later, and its end be seen that much later, than the lockstep stream's
         assert -0.05 <= p["sim"] - s["sim"] <= 2 * 0.04 + 0.1, (p, s)
         assert p["planned"] <= p["sim"] <= p["planned"] + 0.3, p
-        assert p["off_path"] < 0.02 and s["off_path"] < 0.02, (p, s)
+        # played: the plan's own set-points, one per tick (0.002 rad behind the path, load or not);
+        # the lockstep stream lags more, and more under load (0.007-0.023 rad seen)
+        assert p["off_path"] < 0.005 and p["off_path"] <= s["off_path"] + 0.001, (p, s)
     halt = out["halt"]
     assert halt["raised"] and "halted" in halt["raised"][0], halt
     assert 2 in halt["states"], halt  # GoalStatus.PREEMPTED
