@@ -271,6 +271,9 @@ class SimNode:
                 break
             waited = True
             self.services.serve(self.ground_truth, self.reset, self.place_object)
+            # commands and streams take effect at the next tick anyway; taking them now lets a
+            # client hold the clock until the simulator has its stream (robot/io.py _play_in_sim)
+            self.bridge.apply_commands()
             self._lease_event.wait(0.005)
             if time.monotonic() >= repeat_at:  # a held clock is not a lost robot (heartbeats are wall clock)
                 repeat_at = time.monotonic() + HELD_REPEAT_S

@@ -191,6 +191,9 @@ def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: Sim
     stream in the simulator), the heartbeat, shutdown and the wall-clock budget."""
     duration = motion.trajectory.duration
     wall0 = time.monotonic()
+    # the clock stands until the simulator has the stream (it takes it while waiting), then runs
+    # to the stream's end: the motion starts and ends at the same sim time however loaded we are
+    pacer.reach(rospy.get_time())
     stream_id = streams.send(motion, 1.0 / STREAM_RATE, pacer.reach)
     while True:
         state = streams.wait(stream_id, 0.05)
