@@ -60,9 +60,10 @@ def _own_clock() -> None:
 
     Why: under ``/use_sim_time`` rospy subscribes every node to ``/clock``, this one too. Each
     tick then sent the clock to itself over TCP and woke a receive thread that competed with the
-    physics thread for the GIL: measured with py-spy, publishing ``/clock`` was 15 % of the
-    simulator's time, as much as the physics step. rospy keeps the subscriber in
-    ``rospy.impl.simtime`` (ROS 1 noetic and Debian 12's ros-comm alike)."""
+    physics thread for the GIL (py-spy put 15 % of the simulator's samples in publishing
+    ``/clock``, waits included; no wall-clock gain could be measured from this change alone).
+    rospy keeps the subscriber in ``rospy.impl.simtime`` (ROS 1 noetic and Debian 12's ros-comm
+    alike)."""
     from rospy.impl import simtime
 
     sub = getattr(simtime, "_clock_sub", None)
