@@ -175,7 +175,7 @@ def stream_trajectory(
     streams = sim_streams(limb.side) if lease is not None else None
     if streams is not None:  # sim time: the simulator plays the same set-points itself
         assert lease is not None
-        with lease.playing(), lease.pace() as pacer:
+        with lease.pace() as pacer:
             _play_in_sim(limb, motion, timeout, streams, pacer)
     elif lease is None:
         _stream(limb, motion, timeout, None)

@@ -66,7 +66,6 @@ class SimLease:
         self._released = False
         self._caps: dict[int, float] = {}  # pacer id -> sim time it lets the simulator reach
         self._holds: dict[int, float] = {}  # hold id -> the same, for a Hold (a stream comes first)
-        self._playing = 0  # motions the simulator plays for this process (holds do not count then)
         self._next_cap = 0
         self.lead = float(rospy.get_param("/baxter_sim/lease_lead", LEAD))
         with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
@@ -119,23 +118,6 @@ class SimLease:
             self._next_cap += 1
             return Hold(self, self._next_cap)
 
-    @contextlib.contextmanager
-    def playing(self) -> Iterator[None]:
-        """While the simulator plays a motion for this process (``robot/sim_stream.py``): holds
-        do not count, and the lease is renewed from ``/clock`` as usual."""
-        with self._lock:
-            self._playing += 1
-            self._report()
-        try:
-            yield
-        finally:
-            with self._lock:
-                self._playing -= 1
-                self._report()
-
-    def _holding(self) -> bool:
-        return bool(self._holds) and not self._playing
-
     def _set_cap(self, key: int, reach: Optional[float], hold: bool = False) -> None:
         """Let the simulator reach sim time ``reach`` for pacer (or ``hold``) ``key`` (None: it is done).
 
@@ -154,12 +136,12 @@ class SimLease:
     def _report(self, now: Optional[float] = None) -> None:
         """Publish how far the simulator may run (caller holds the lock): the time seen here
         (``now``, else ``rospy.get_time()``), or less: to the slowest pacer, else the earliest hold
-        (none counts while a motion plays). Never more than the time seen: a motion the simulator
+        (while a motion streams or plays, its pacer counts, not holds). Never more than the time seen: a motion the simulator
         plays up to a pacer's ``reach`` still keeps within the lead of this process's clock."""
         if self._released:
             return
         seen = rospy.get_time() if now is None else now
-        active = self._caps or (self._holds if self._holding() else {})
+        active = self._caps or self._holds
         observed = min(min(active.values()) - self.lead, seen) if active else seen
         if observed == self._sent:
             return
