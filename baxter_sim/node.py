@@ -275,11 +275,13 @@ class SimNode:
             # commands and streams take effect at the next tick anyway; taking them now lets a
             # client hold the clock until the simulator has its stream (robot/io.py _play_in_sim)
             self.bridge.apply_commands()
+            if self.kinect is not None:  # a client detecting with the clock held
+                self.kinect.serve_requests(self._stamp())
             self._lease_event.wait(0.005)
             if time.monotonic() >= repeat_at:  # a held clock is not a lost robot (heartbeats are wall clock)
                 repeat_at = time.monotonic() + HELD_REPEAT_S
-                self.latest_joints = self.bridge.publish(self._stamp())
-                self.grippers.publish(self.world.time, self._stamp())
+                self.latest_joints = self.bridge.publish(self._stamp(), force=True)
+                self.grippers.publish(self.world.time, self._stamp(), force=True)
         return waited
 
     def spin(self) -> None:

@@ -39,6 +39,34 @@ IO_OUTPUTS = [f"{loc}_{n}_light" for loc in NAVIGATORS for n in ("inner", "outer
 NOD_SECONDS = 1.0
 #: Commands (all topics) kept between two ticks.
 MAX_QUEUED = 500
+#: s of sim time between two messages of a state topic that did not change (20 Hz: the gripper
+#: state rate baxter_interface's ``gripper_action.py`` assumes). See :class:`OnChange`.
+UNCHANGED_PERIOD = 0.05
+
+
+class OnChange:
+    """Publish a slow-changing state topic (``/robot/state``, a gripper's state) when its content
+    changes, else every :data:`UNCHANGED_PERIOD` of sim time.
+
+    Why: the simulator sent ten messages per 10 ms tick, and the sends (~50 us each on loopback,
+    plus each receiver's decoding) were a large share of a sim-time run's CPU. These topics are
+    constant for seconds at a time; a reader still sees every change at the tick it happens, and
+    a message at least every 50 ms keeps any staleness check (3 s) far away. Joint states and
+    endpoint states stay at every tick (the contract's 100 Hz)."""
+
+    def __init__(self, period: float = UNCHANGED_PERIOD) -> None:
+        self.period = period
+        self._last: Any = None
+        self._at = -math.inf
+
+    def due(self, content: Any, now: float, force: bool = False) -> bool:
+        """Whether to publish ``content`` (hashable, without its stamp) at sim time ``now``;
+        ``force``: yes (the simulator repeats its state while its clock is held)."""
+        if force or content != self._last or now - self._at >= self.period - 1e-9 or now < self._at:
+            self._last, self._at = content, now
+            return True
+        return False
+
 
 Handler = Callable[[Any], None]
 
@@ -70,6 +98,7 @@ class SdkBridge:
         P = rospy.Publisher
         q = self._q
         self.pub_state = P("/robot/state", AssemblyState, queue_size=q)
+        self._state_gate = OnChange()
         self.pub_joints = P("/robot/joint_states", JointState, queue_size=q, tcp_nodelay=True)
         self.pub_endpoint = {
             s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=q, tcp_nodelay=True) for s in SIDES
@@ -205,14 +234,17 @@ class SdkBridge:
         self._next_io = 0.0  # publish the change at once
 
     # ----------------------------------------------------------------- publish
-    def publish(self, stamp: rospy.Time) -> dict[str, float]:
+    def publish(self, stamp: rospy.Time, force: bool = False) -> dict[str, float]:
         """Publish all state topics for the current tick; returns the joint positions by name.
 
         Messages are only built for topics that have subscribers (building genpy messages is a
-        large share of a tick in sim-time mode).
+        large share of a tick in sim-time mode); ``/robot/state`` only when it changed or every
+        :data:`UNCHANGED_PERIOD` (:class:`OnChange`; ``force``: now).
         """
         if self.pub_state.get_num_connections():
-            self.pub_state.publish(AssemblyState(**self.robot.fields()))
+            fields = self.robot.fields()
+            if self._state_gate.due(tuple(sorted(fields.items())), stamp.to_sec(), force):
+                self.pub_state.publish(AssemblyState(**fields))
         names, pos, vel, eff = self.world.joint_state()
         if self.pub_joints.get_num_connections():
             js = JointState(name=list(names), position=list(pos), velocity=list(vel), effort=list(eff))

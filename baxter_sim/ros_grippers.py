@@ -21,6 +21,7 @@ from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndE
 from iropro_baxter.core.baxter import SIDES
 
 from . import gripper_protocol as gp
+from .ros_bridge import OnChange
 
 #: Commands (both grippers) kept between two ticks; the SDK sends at most 100 per second.
 MAX_QUEUED = 200
@@ -53,6 +54,7 @@ class GripperBridge:
         self.pub_props = {
             s: rospy.Publisher(f"{ns[s]}/properties", EndEffectorProperties, queue_size=1, latch=True) for s in SIDES
         }
+        self._gates = {s: OnChange() for s in SIDES}
         self._dropped = 0
         for s in SIDES:
             rospy.Subscriber(
@@ -123,11 +125,18 @@ class GripperBridge:
             else:
                 proto.update(now, None)
 
-    def publish(self, now: float, stamp: rospy.Time) -> None:
+    def publish(self, now: float, stamp: rospy.Time, force: bool = False) -> None:
+        """Each gripper's state when it changed or every ``UNCHANGED_PERIOD`` (``OnChange``;
+        position and force count as changed from 0.05 %, physics jitters below that)."""
         for side in SIDES:
             if not self.pub_state[side].get_num_connections():
                 continue
             f = dict(self.protocols[side].state_fields(now))
+            content = tuple(
+                (k, round(v, 1) if k in ("position", "force") else v) for k, v in f.items() if k != "timestamp"
+            )
+            if not self._gates[side].due(content, now, force):
+                continue
             f["timestamp"] = stamp
             self.pub_state[side].publish(EndEffectorState(**f))
         if not self._props_sent:

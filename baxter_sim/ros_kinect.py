@@ -117,17 +117,33 @@ class KinectBridge:
 
     def tick(self, sim_time: float, stamp: rospy.Time) -> None:
         """Main thread: render if requested, or if the periodic rate is due and anyone listens."""
-        pending: list[tuple[rospy.Time, Future]] = []
-        while True:
-            try:
-                pending.append(self._jobs.get_nowait())
-            except queue.Empty:
-                break
+        pending = self._pending()
         due = self._period > 0 and sim_time >= self._next and self._wanted()
         if not pending and not due:
             return
         if self._period > 0:
             self._next = sim_time + self._period
+        self._render(pending, stamp)
+
+    def serve_requests(self, stamp: rospy.Time) -> None:
+        """Main thread, while the clock is held (``SimNode.wait_for_leases``): answer render
+        requests at once, from the world as it stands at ``stamp``. Why: a client that holds the
+        clock while it detects (``robot/sim_lease.py``) needs a cloud stamped at or after its
+        request, and the world does not change while no tick runs; waiting for the next tick would
+        wait for the hold to end."""
+        pending = self._pending()
+        if pending:
+            self._render(pending, stamp)
+
+    def _pending(self) -> list[tuple[rospy.Time, Future]]:
+        pending: list[tuple[rospy.Time, Future]] = []
+        while True:
+            try:
+                pending.append(self._jobs.get_nowait())
+            except queue.Empty:
+                return pending
+
+    def _render(self, pending: list[tuple[rospy.Time, Future]], stamp: rospy.Time) -> None:
         stamp = render_stamp(stamp, [arrived for arrived, _ in pending])
         try:
             frame = self.camera.render(self._world())

@@ -175,7 +175,7 @@ def instrument(stack: Any, run_dir: Path) -> Any:
     stack.world = TimedWorld(stack.world, px.io, rec)
     stack.planner = TimedPlanner(stack.planner, rec)
 
-    run, plan, plan_motions = px.run, px.plan, px._plan_motions
+    run, plan, plan_motions = px.run, px.plan, px.plan_motions
 
     def timed_run(program: Any, landmarks: Any, binding: Any = None, on_step: Any = None) -> None:
         with rec.phase("program", arm=program.arm, joints=_arm_joints(px.io)):
@@ -202,7 +202,7 @@ def instrument(stack: Any, run_dir: Path) -> Any:
 
     px.run = timed_run
     px.plan = timed_plan
-    px._plan_motions = rec.timed("planning", plan_motions, "motion planning")
+    px.plan_motions = rec.timed("planning", plan_motions, "motion planning")
     close = stack.close
 
     def timed_close() -> None:

@@ -187,6 +187,9 @@ def perception_world(
         from .robot.perception import detect_world
 
         detect = functools.partial(detect_world, timeout=timeout)
+    from .robot.sim_lease import held
+
+    detect = held(detect)  # the world stands still while it is perceived (baxter_sim renders while held)
     if keep_arms is None:
         keep_arms = os.environ.get(KEEP_ARMS_ENV, "1") != "0"
     view = None
@@ -336,6 +339,7 @@ def _hold_clock_while_computing(stack: Stack) -> None:
     from .robot.sim_lease import hold_during
 
     hold_during(stack.io, "solve_ik")
+    hold_during(stack.programs, "plan_with_grips", "plan_motions")  # a step's IK and motions: one hold, not dozens
     if stack.motion is not None:
         hold_during(stack.motion, "transit", "line")
     hold_during(stack.planner, "plan")

@@ -135,7 +135,7 @@ class ProgramExecutor:
 
         Each keyframe takes the equivalent grip that moves the joints least from the one before
         (the first from ``reference``, default where the arm is), leaving out the grips
-        ``avoid`` lists for its step index (see :meth:`_plan_with_grips`)."""
+        ``avoid`` lists for its step index (see :meth:`plan_with_grips`)."""
         targets: dict[int, Target] = {}
         steps = program.steps
         avoid = avoid or {}
@@ -217,7 +217,7 @@ class ProgramExecutor:
         Without this choice a perceived yaw near ±90° from the demonstration makes the wrist turn
         most of a revolution (past its limit it unwinds the long way round, sweeping the arm
         through the scene), and a side grasp would have to come from wherever the CUBE's frame
-        happens to point. The others are what :meth:`_plan_with_grips` falls back to.
+        happens to point. The others are what :meth:`plan_with_grips` falls back to.
         """
         solved: list[tuple[float, int, Pose, dict[str, float]]] = []
         for j, c in enumerate(grip_candidates(pose, turns, pivot)):  # a side grasp: only from the robot's side
@@ -253,10 +253,10 @@ class ProgramExecutor:
             scene = self.motion.scene(landmarks)
         except IroproError as e:
             raise ExecutionError(0, f"the planning scene could not be built: {e}; nothing was moved") from e
-        targets, ops = self._plan_with_grips(program, frames, bound, scene)
+        targets, ops = self.plan_with_grips(program, frames, bound, scene)
         self._execute(program, targets, bound, ops, on_step)
 
-    def _plan_with_grips(
+    def plan_with_grips(
         self,
         program: Program,
         frames: Mapping[str, Landmark],
@@ -300,9 +300,11 @@ class ProgramExecutor:
         also = f"; the {tried} other equivalent grip{'s' if tried > 1 else ''} tried failed too" if tried else ""
         raise ExecutionError(first.keyframe, first.cause + also + "; nothing was moved", first.what) from first
 
-    def _plan_motions(
+    def plan_motions(
         self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str], start: Start, moved: bool
     ) -> list[Op]:
+        """The motions of ``program`` from ``start`` (mid-program: after a grasp, from where the arm
+        is), as :class:`ExecutionError` naming the keyframe when one cannot be planned."""
         try:
             return plan_program(self.io, self.motion, program, targets, binding, start, self.approach)
         except PlanningFailed as e:
@@ -378,7 +380,7 @@ class ProgramExecutor:
                 q = self.io.joint_angles(arm)
                 scene = predict_grip(self.motion, op.scene, arm, q, True, False, op.reference)
                 start = Start(op.index + 1, q, scene, holding=True, retreat=(op.step, lower, q, op.allow))
-                return self._plan_motions(program, targets, binding, start, moved=True)
+                return self.plan_motions(program, targets, binding, start, moved=True)
         return None
 
     def _check(self, arm: str, k: int) -> None:

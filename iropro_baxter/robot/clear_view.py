@@ -26,6 +26,7 @@ from ..core.moves import leave_contact, resume_arm, retreat_paths, teleop_to
 from ..core.perception.occlusion import ArmView, Occlusion
 from ..core.ports import MotionPort, RobotIO
 from ..core.world import Landmark, Perceived
+from .sim_lease import held
 
 #: Region above the table in which an arm endpoint hides objects from the camera (base frame, m).
 TABLE_REGION = ((0.25, 1.2), (-0.7, 0.7), (-0.4, 0.35))
@@ -190,6 +191,7 @@ class ClearViewWorld:
             if any(abs(float(now.get(n, v)) - v) > MOVED for n, v in before.items()):
                 self.used.add(arm)
 
+    @held  # the occlusion rule is pure computation: the world stands still meanwhile
     def _in_the_way(
         self, view: ArmView, landmarks: Iterable[Landmark], parked: Collection[str]
     ) -> list[Occlusion | str]:

@@ -31,6 +31,7 @@ from ..core.baxter import SIDES
 from ..core.errors import IroproRobotError
 from ..core.world import Perceived
 from .perception import to_msg
+from .sim_lease import held
 
 #: topic → message type, recorded while a demonstration runs.
 TOPICS: dict[str, Any] = {
@@ -87,6 +88,7 @@ class BagRecording:
         if bag is not None:
             bag.close()
 
+    @held
     def finish(self, after: Perceived) -> str:
         """Write O2, stop recording and close the bag; returns its path."""
         self._write(AFTER, to_msg(after))
@@ -104,6 +106,7 @@ class BagRecorder:
     def __init__(self, topics: Optional[dict[str, Any]] = None) -> None:
         self.topics = dict(TOPICS if topics is None else topics)
 
+    @held  # opening the bag and subscribing: no sim time need pass meanwhile
     def start(self, path: str, arm: str, before: Perceived) -> BagRecording:
         return BagRecording(Path(path), before, self.topics)
 

@@ -30,13 +30,16 @@ idempotent) and released when ROS shuts down.
 from __future__ import annotations
 
 import contextlib
+import functools
 import threading
 import time
 import warnings
-from typing import Any, Iterator, Optional
+from typing import Any, Callable, Iterator, Optional, TypeVar
 
 import rospy
 from rosgraph_msgs.msg import Clock
+
+T = TypeVar("T")
 
 LEASE_TOPIC = "/baxter_sim/lease"
 #: s of sim time the observed clock must move before the next renewal (two 10 ms ticks, half the lead).
@@ -66,6 +69,7 @@ class SimLease:
         self._released = False
         self._caps: dict[int, float] = {}  # pacer id -> sim time it lets the simulator reach
         self._holds: dict[int, float] = {}  # hold id -> the same, for a Hold (a stream comes first)
+        self._waits = 0  # threads of this process waiting for the robot: holds do not count meanwhile
         self._next_cap = 0
         self.lead = float(rospy.get_param("/baxter_sim/lease_lead", LEAD))
         with warnings.catch_warnings():  # queue_size=None: published in the calling thread, no thread hop
@@ -118,6 +122,23 @@ class SimLease:
             self._next_cap += 1
             return Hold(self, self._next_cap)
 
+    @contextlib.contextmanager
+    def waiting(self) -> Iterator[None]:
+        """This process waits for the robot (sim time must pass): its holds do not count meanwhile.
+
+        Why: a hold is for pure computation, but computation may reach a wait it did not know of
+        (the first use of a gripper waits for its state topic). Held, that wait would stand until
+        the simulator gave the lease up as stuck (2 s of wall clock)."""
+        with self._lock:
+            self._waits += 1
+            self._report()
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._waits -= 1
+                self._report()
+
     def _set_cap(self, key: int, reach: Optional[float], hold: bool = False) -> None:
         """Let the simulator reach sim time ``reach`` for pacer (or ``hold``) ``key`` (None: it is done).
 
@@ -136,12 +157,13 @@ class SimLease:
     def _report(self, now: Optional[float] = None) -> None:
         """Publish how far the simulator may run (caller holds the lock): the time seen here
         (``now``, else ``rospy.get_time()``), or less: to the slowest pacer, else the earliest hold
-        (while a motion streams or plays, its pacer counts, not holds). Never more than the time seen: a motion the simulator
+        (while a motion streams or plays, its pacer counts, not holds; while a thread waits for
+        the robot, no hold counts). Never more than the time seen: a motion the simulator
         plays up to a pacer's ``reach`` still keeps within the lead of this process's clock."""
         if self._released:
             return
         seen = rospy.get_time() if now is None else now
-        active = self._caps or self._holds
+        active = self._caps or ({} if self._waits else self._holds)
         observed = min(min(active.values()) - self.lead, seen) if active else seen
         if observed == self._sent:
             return
@@ -234,8 +256,31 @@ def clock_held() -> Iterator[None]:
         yield
 
 
+@contextlib.contextmanager
+def time_passing() -> Iterator[None]:
+    """:meth:`SimLease.waiting` of this process's lease, or nothing (no lease)."""
+    lease = current_lease()
+    if lease is None:
+        yield
+        return
+    with lease.waiting():
+        yield
+
+
+def held(fn: Callable[..., T]) -> Callable[..., T]:
+    """``fn`` run with the clock held (:func:`clock_held`, looked up at each call: nothing is
+    held without a lease). Only for calls that never wait for sim time to pass (see :class:`Hold`)."""
+
+    @functools.wraps(fn)
+    def run_held(*args: Any, **kwargs: Any) -> T:
+        with clock_held():
+            return fn(*args, **kwargs)
+
+    return run_held
+
+
 def hold_during(obj: Any, *names: str) -> None:
-    """Run ``obj``'s methods ``names`` with the clock held (:func:`clock_held`), on this instance.
+    """Run ``obj``'s methods ``names`` with the clock held (:func:`held`), on this instance.
 
     For the product's pure computations behind a port (IK, motion and task planning: they call
     services and workers on the wall clock, never wait for sim time). Nothing happens without a
@@ -243,13 +288,7 @@ def hold_during(obj: Any, *names: str) -> None:
     if current_lease() is None:
         return
     for name in names:
-        method = getattr(obj, name)  # AttributeError names the stale entry
-
-        def held(*args: Any, _method: Any = method, **kwargs: Any) -> Any:
-            with clock_held():
-                return _method(*args, **kwargs)
-
-        setattr(obj, name, held)
+        setattr(obj, name, held(getattr(obj, name)))  # AttributeError names the stale entry
 
 
 _lease: Optional[SimLease] = None

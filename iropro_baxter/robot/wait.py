@@ -21,6 +21,7 @@ from typing import Callable, Optional
 import rospy
 
 from ..core.errors import IroproRobotError
+from .sim_lease import time_passing
 
 #: Wall-clock seconds without a state message after which the robot counts as lost. The robot and
 #: baxter_sim publish their state at 100 Hz; 3 s tolerates a heavily loaded machine.
@@ -93,6 +94,20 @@ def wait_for(
         RobotTimeout: after ``timeout`` seconds of ROS time and of wall time, naming ``what``.
         RobotLost: when ``heartbeat``'s topic is silent for longer than its ``lost_after``.
     """
+    if test():
+        return
+    with time_passing():  # held for a computation, this process's clock must run while it waits
+        _poll(test, timeout, what, rate, body, heartbeat)
+
+
+def _poll(
+    test: Callable[[], bool],
+    timeout: float,
+    what: str,
+    rate: float,
+    body: Optional[Callable[[], None]],
+    heartbeat: Optional[Heartbeat],
+) -> None:
     wall_deadline = time.monotonic() + timeout
     ros_elapsed, ros_last = 0.0, rospy.get_time()
     ros_moved = time.monotonic()

@@ -1,0 +1,115 @@
+"""Sim time, a held clock (``robot/sim_lease.py`` :class:`Hold`) and what still happens while it is held.
+
+* The simulator renders a requested cloud while held (``baxter_sim/ros_kinect.py``
+  ``serve_requests``): a process that holds the clock while it detects gets its cloud, stamped at
+  or after its request, and the clock has not moved.
+* A wait for the robot inside a hold lifts it (``SimLease.waiting``, used by ``robot/wait.py``):
+  the clock runs, and the simulator never has to give the lease up as stuck (2 s of wall clock).
+* Slow-changing state topics (``/robot/state``, the grippers' state) come when they change and
+  every 50 ms of sim time otherwise (``baxter_sim/ros_bridge.py`` :class:`OnChange`), and at
+  every held repeat; joint states stay at every tick.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from iropro_testbed.rosproc import PrivateMaster, Proc
+
+SCRIPT = r"""
+import json, time
+import rosgraph, rospy
+master = rosgraph.Master("/held")
+end = time.monotonic() + 90
+while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
+    assert time.monotonic() < end, "the simulator did not start"
+    time.sleep(0.1)
+rospy.init_node("held", disable_signals=True)
+from baxter_core_msgs.msg import AssemblyState, EndEffectorState
+from sensor_msgs.msg import JointState, PointCloud2
+from std_srvs.srv import Trigger
+from iropro_baxter.robot.sim_lease import clock_held, hold_sim_lease
+from iropro_baxter.robot.wait import wait_for
+lease = hold_sim_lease()
+clouds, grip, state, joints = [], [], [], []
+rospy.Subscriber("/camera/depth_registered/points", PointCloud2, lambda m: clouds.append(m.header.stamp.to_sec()), queue_size=5)
+rospy.Subscriber("/robot/end_effector/left_gripper/state", EndEffectorState, lambda m: grip.append((m.timestamp.to_sec(), m.position)), queue_size=500)
+rospy.Subscriber("/robot/state", AssemblyState, lambda m: state.append(rospy.get_time()), queue_size=500)
+rospy.Subscriber("/robot/joint_states", JointState, lambda m: joints.append(m.header.stamp.to_sec()), queue_size=500)
+wait_for(lambda: rospy.get_time() > 1.0 and grip and state and joints, 60, "the simulator's clock and state")
+rospy.wait_for_service("/camera/render", 30)
+render = rospy.ServiceProxy("/camera/render", Trigger)
+time.sleep(0.5)
+out = {}
+# 1. a render while held: the cloud comes, stamped at or after the request; the clock stands
+with clock_held():
+    c0 = rospy.get_time()
+    n = len(clouds)
+    resp = render()
+    end = time.monotonic() + 10
+    while len(clouds) == n and time.monotonic() < end:   # a plain wall-clock poll: no wait_for here
+        time.sleep(0.01)
+    time.sleep(0.3)
+    out["render"] = {"success": resp.success, "clouds": len(clouds) - n,
+                     "stamp_after_request": (clouds[-1] - c0) if len(clouds) > n else None,
+                     "clock_moved": rospy.get_time() - c0}
+# 2. a wait for sim time to pass, inside a hold: it lifts the hold
+with clock_held():
+    c1, w1 = rospy.get_time(), time.monotonic()
+    wait_for(lambda: rospy.get_time() >= c1 + 0.5, 20, "half a second of sim time")
+    out["wait"] = {"sim": rospy.get_time() - c1, "wall": time.monotonic() - w1}
+# 3. rates over 2 s of sim time at rest, then while the claw closes
+t0 = rospy.get_time()
+g0, s0, j0 = len(grip), len(state), len(joints)
+wait_for(lambda: rospy.get_time() >= t0 + 2.0, 30, "two seconds of sim time")
+out["rest"] = {"grip": len(grip) - g0, "state": len(state) - s0, "joints": len(joints) - j0}
+from iropro_baxter import compose
+io = compose.ros_robot_io()   # enabled, grippers calibrated
+io.gripper("left", False)     # open
+g1 = len(grip)
+io.gripper("left", True)      # the claw closes on nothing
+moving = grip[g1:]
+out["closing"] = {"n": len(moving), "first_position": moving[0][1] if moving else None,
+                  "last_position": moving[-1][1] if moving else None}
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def _beside_sim(tmp_path: Path) -> tuple[dict, str]:
+    with PrivateMaster(tmp_path / "ros") as master:
+        sim = Proc(
+            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect_rate:=0"],
+            master.env,
+            tmp_path / "sim.log",
+        )
+        try:
+            run = subprocess.run(
+                [sys.executable, "-c", SCRIPT], env=master.env, capture_output=True, text=True, timeout=240
+            )
+        finally:
+            sim.stop()
+        log = (tmp_path / "sim.log").read_text(errors="replace")
+    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
+    assert line, run.stdout[-2000:] + run.stderr[-3000:]
+    return json.loads(line[0][len("RESULT ") :]), log
+
+
+def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_change(tmp_path: Path) -> None:
+    out, log = _beside_sim(tmp_path)
+    print(out)
+    r = out["render"]
+    assert r["success"] and r["clouds"] == 1, r  # rendered while held (no tick needed)
+    assert r["stamp_after_request"] is not None and r["stamp_after_request"] >= 0.0, r
+    assert r["clock_moved"] <= 0.06, r  # the lead (40 ms) + rounding: the world stood still
+    w = out["wait"]
+    assert w["sim"] >= 0.5, w
+    assert "is stuck" not in log, log[-3000:]  # the hold was lifted, not given up after 2 s
+    rest = out["rest"]
+    assert rest["joints"] >= 190, rest  # every tick (100 Hz of sim time)
+    assert 30 <= rest["grip"] <= 60 and 30 <= rest["state"] <= 60, rest  # 20 Hz while nothing changes
+    c = out["closing"]
+    assert c["n"] >= 10, c  # every tick while the fingers move
+    assert c["last_position"] < c["first_position"], c
