@@ -51,6 +51,8 @@ def ros_env(port: int, home: Path) -> dict[str, str]:
         + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""),
         PATH=f"{ROOT / '.venv' / 'bin'}:{env.get('PATH', '')}",
         PYTHONUNBUFFERED="1",
+        # the product's numpy work is small matrices: one BLAS thread (launch/perception.launch)
+        OPENBLAS_NUM_THREADS=env.get("OPENBLAS_NUM_THREADS", "1"),
     )
     env.pop("ROS_IP", None)
     return env

@@ -8,6 +8,9 @@
   <arg name="config" default=""/>                          <!-- YAML of PerceptionConfig fields -->
   <arg name="self_filter" default="true"/>                 <!-- remove the arms' own points (/robot/joint_states) -->
   <node pkg="iropro_baxter" type="perception" name="perception" output="screen">
+    <!-- one BLAS thread: the pipeline's matrices are small (N x 3), and OpenBLAS's idle threads
+         spin on the cores the simulator and the product need (-25% of this node's CPU) -->
+    <env name="OPENBLAS_NUM_THREADS" value="1"/>
     <param name="cloud_topic" value="$(arg cloud_topic)"/>
     <param name="target_frame" value="$(arg target_frame)"/>
     <param name="trigger_service" value="$(arg trigger_service)"/>

@@ -24,6 +24,7 @@
          command="$(find iropro_baxter)/scripts/baxter_urdf --left $(arg left_gripper) --right $(arg right_gripper)"/>
 
   <node pkg="iropro_baxter" type="baxter_sim" name="baxter_sim" output="screen" required="true">
+    <env name="OPENBLAS_NUM_THREADS" value="1"/>  <!-- as perception.launch: small matrices, spinning threads -->
     <param name="scene" value="$(arg scene)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="sim_time" value="$(arg sim_time)"/>
