@@ -131,6 +131,28 @@ class PrivateMaster:
         wait_until(lambda: _has_param(master, "/run_id"), 20.0, f"roscore on port {self.port} to set /run_id")
         return self
 
+    def wait_for_rosout(self, timeout: float = 10.0) -> bool:
+        """Wait until roscore's ``/rosout`` node has registered (True), or ``timeout`` passed.
+
+        Why: rosout reads ``/use_sim_time`` when it starts and then takes every ``/clock``
+        message (100 a second of sim time) for nothing: it republishes each log with the stamp its
+        node gave it. Setting ``/use_sim_time`` only after it started keeps it on the wall clock."""
+        import rosgraph
+
+        master = rosgraph.Master("/probe", master_uri=self.env["ROS_MASTER_URI"])
+
+        def up() -> bool:
+            try:
+                return any(topic == "/rosout_agg" for topic, _nodes in master.getSystemState()[0])
+            except Exception:  # the master is still starting
+                return False
+
+        try:
+            wait_until(up, timeout, "rosout to start", period=0.05)
+        except TimeoutError:
+            return False
+        return True
+
     def export(self) -> None:
         os.environ.update(self.env)
 

@@ -151,6 +151,8 @@ class RunStack:
         self.master.__enter__()
         import rosgraph
 
+        if not self.realtime:
+            self.master.wait_for_rosout()  # rosout on the wall clock: no /clock for it (rosproc)
         # set before either launch: both read it when their nodes start, in either order
         rosgraph.Master("/iropro_run", master_uri=self.master_env["ROS_MASTER_URI"]).setParam(
             "/use_sim_time", not self.realtime
