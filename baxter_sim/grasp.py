@@ -84,6 +84,11 @@ def hold_riders(pb: Any, held: Sequence[int], objects: Sequence[int]) -> list[in
     return cids
 
 
+def _clamp(x: float, lo: float, hi: float) -> float:
+    """``x`` within [lo, hi] as a float (np.clip on a scalar costs ~15 us, four times a tick)."""
+    return min(max(float(x), lo), hi)
+
+
 class Claw:
     """Electric gripper fingers: two prismatic joints driven together (r mimics l x -1)."""
 
@@ -111,11 +116,15 @@ class Claw:
         self._both: set[int] = set()
         self._stall = 0
         self._letting_go = 0  # ticks left before the welds go, once the fingers open
-        self._apply()
+        self._sent: tuple[float, float] | None = None  # (target, force %) the finger motors have
+        self.apply()
 
-    def _apply(self) -> None:
+    def apply(self) -> None:
+        """Send the finger motors their target and force (again: after the physics step changed,
+        pybullet's motor impulses depend on it; ``SimWorld.step``)."""
         # setJointMotorControl2, not the array form: only it takes a per-joint maxVelocity
         # (changeDynamics(maxJointVelocity) would cap the whole robot).
+        self._sent = (self.target, self.force_pct)
         force = max(1.0, FINGER_MAX_FORCE * self.force_pct / 100.0)
         for j, target in zip(self.joints, (self.target, -self.target)):
             self.pb.setJointMotorControl2(
@@ -131,15 +140,16 @@ class Claw:
 
     def command(self, position_pct: float, force_pct: float) -> None:
         """Drive the fingers to ``position_pct`` (0 closed .. 100 open) with ``force_pct`` of max force."""
-        target = float(np.clip(position_pct, 0.0, 100.0)) / 100.0 * rm.FINGER_TRAVEL
-        self.force_pct = float(np.clip(force_pct, 0.0, 100.0))
+        target = _clamp(position_pct, 0.0, 100.0) / 100.0 * rm.FINGER_TRAVEL
+        self.force_pct = _clamp(force_pct, 0.0, 100.0)
         if self._cid is not None and target > self.position + 0.0005 and not self._letting_go:
             # Opening lets go of the object, but not on this tick: while held, the fingers
             # squeeze into it a little, and removing the weld then would pop it out of the
             # grip (a few mm to cm, enough to topple a tower). The fingers back off first.
             self._letting_go = RELEASE_TICKS
         self.target = target
-        self._apply()
+        if self._sent != (self.target, self.force_pct):  # the protocol repeats its request every tick
+            self.apply()
 
     @property
     def position(self) -> float:
@@ -209,9 +219,9 @@ class Claw:
         pct = 100.0 * self.position / rm.FINGER_TRAVEL
         gripping = self.grasped is not None
         moving = not gripping and abs(self.target - self.position) > 0.0005 and max(abs(v) for v in self.v) > 1e-3
-        force = float(np.clip(100.0 * abs(self.applied) / FINGER_MAX_FORCE, 0.0, 100.0))
+        force = _clamp(100.0 * abs(self.applied) / FINGER_MAX_FORCE, 0.0, 100.0)
         contact = self.grasped or self.contact
-        return FingerFeedback(float(np.clip(pct, 0.0, 100.0)), moving, contact, gripping, force)
+        return FingerFeedback(_clamp(pct, 0.0, 100.0), moving, contact, gripping, force)
 
 
 class Suction:

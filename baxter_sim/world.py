@@ -417,6 +417,8 @@ class SimWorld:
             self.pb.setPhysicsEngineParameter(fixedTimeStep=self.dt / n)
             self._n_sub = n
             self._applied = {s: None for s in rm.SIDES}
+            for claw in self.claws.values():
+                claw.apply()
         sides, sent = [], []
         for s, out in outs:
             args = self._arm_motor_args(s, out)
