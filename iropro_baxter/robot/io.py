@@ -164,6 +164,26 @@ def stream_trajectory(
 ) -> None:
     """Send ``motion``'s set-points to ``limb`` at :data:`STREAM_RATE` on ROS time, then command its
     last point until the arm is within ``threshold`` (see :meth:`RosRobotIO.follow_trajectory`)."""
+    lease = current_lease()
+    if lease is None:  # wall clock (a real robot): stream tick by tick
+        _check_stream(limb, motion, speed_ratio)
+        _stream(limb, motion, timeout, None)
+    else:
+        with lease.pace() as pacer:
+            # the clock stands from the call: the checks (and, on a loaded machine, waiting for a
+            # core) take no sim time, so a motion starts at the sim time it was asked for
+            pacer.reach(rospy.get_time())
+            _check_stream(limb, motion, speed_ratio)
+            streams = sim_streams(limb.side)
+            if streams is not None:  # the simulator plays the same set-points itself
+                _play_in_sim(limb, motion, timeout, streams, pacer)
+            else:
+                _stream(limb, motion, timeout, pacer)
+    limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
+
+
+def _check_stream(limb: Limb, motion: ArmTrajectory, speed_ratio: float) -> None:
+    """ValueError for another arm's or a too fast trajectory; MotionHalted while ``limb`` is halted."""
     if motion.arm != limb.side or any(not n.startswith(limb.side + "_") for n in motion.names):
         raise ValueError(
             f"trajectory: joints {list(motion.names)} are not the {limb.side} arm's; plan it for the {limb.side} arm"
@@ -171,18 +191,6 @@ def stream_trajectory(
     _check_speed(motion, speed_ratio)
     if limb.halted:
         raise MotionHalted(f"the {limb.side} arm is halted (stop requested): call resume() before moving it")
-    lease = current_lease()
-    streams = sim_streams(limb.side) if lease is not None else None
-    if streams is not None:  # sim time: the simulator plays the same set-points itself
-        assert lease is not None
-        with lease.pace() as pacer:
-            _play_in_sim(limb, motion, timeout, streams, pacer)
-    elif lease is None:
-        _stream(limb, motion, timeout, None)
-    else:
-        with lease.pace() as pacer:
-            _stream(limb, motion, timeout, pacer)
-    limb.move_to_joint_positions(motion.final(), timeout=timeout, threshold=threshold)
 
 
 def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: SimStreams, pacer: Pacer) -> None:

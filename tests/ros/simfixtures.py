@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
-from iropro_testbed.rosproc import Proc, first_message, wait_until
+from iropro_testbed.rosproc import PrivateMaster, Proc, first_message, wait_until
 
 GRASP_SCENE = Path(__file__).parent.parent / "data" / "grasp_scene.yaml"
 
@@ -27,3 +30,24 @@ def launch_sim(env: dict[str, str], log: Path, **args: str) -> Proc:
     if not proc.alive():
         raise RuntimeError(f"sim.launch exited:\n{proc.output()[-3000:]}")
     return proc
+
+
+def beside_sim_time_sim(tmp_path: Path, *args: str, launch: tuple[str, ...] = ("kinect:=false",)) -> tuple[dict, str]:
+    """Run ``python -c args...`` beside a sim-time simulator (``sim.launch`` with ``launch``
+    arguments) on a private roscore; its RESULT line (parsed) and the simulator's log."""
+    with PrivateMaster(tmp_path / "ros") as master:
+        sim = Proc(
+            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", *launch],
+            master.env,
+            tmp_path / "sim.log",
+        )
+        try:
+            run = subprocess.run(
+                [sys.executable, "-c", *args], env=master.env, capture_output=True, text=True, timeout=240
+            )
+        finally:
+            sim.stop()
+        log = (tmp_path / "sim.log").read_text(errors="replace")
+    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
+    assert line, run.stdout[-2000:] + run.stderr[-3000:]
+    return json.loads(line[0][len("RESULT ") :]), log

@@ -12,12 +12,9 @@
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
-from iropro_testbed.rosproc import PrivateMaster, Proc
+from simfixtures import beside_sim_time_sim
 
 SCRIPT = r"""
 import json, time
@@ -78,27 +75,8 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
-def _beside_sim(tmp_path: Path) -> tuple[dict, str]:
-    with PrivateMaster(tmp_path / "ros") as master:
-        sim = Proc(
-            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect_rate:=0"],
-            master.env,
-            tmp_path / "sim.log",
-        )
-        try:
-            run = subprocess.run(
-                [sys.executable, "-c", SCRIPT], env=master.env, capture_output=True, text=True, timeout=240
-            )
-        finally:
-            sim.stop()
-        log = (tmp_path / "sim.log").read_text(errors="replace")
-    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
-    assert line, run.stdout[-2000:] + run.stderr[-3000:]
-    return json.loads(line[0][len("RESULT ") :]), log
-
-
 def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_change(tmp_path: Path) -> None:
-    out, log = _beside_sim(tmp_path)
+    out, log = beside_sim_time_sim(tmp_path, SCRIPT, launch=("kinect_rate:=0",))
     print(out)
     r = out["render"]
     assert r["success"] and r["clouds"] == 1, r  # rendered while held (no tick needed)

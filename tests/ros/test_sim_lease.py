@@ -11,14 +11,10 @@ this runs on its own roscore and sim-time simulator. In wall-clock mode nothing 
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-
-from iropro_testbed.rosproc import PrivateMaster, Proc
+from simfixtures import beside_sim_time_sim
 
 pytestmark = pytest.mark.ros
 
@@ -91,29 +87,8 @@ print("RESULT " + json.dumps(out), flush=True)
 """
 
 
-def _beside_sim_time_sim(tmp_path: Path, *args: str) -> tuple[dict, str]:
-    """Run ``python -c args...`` beside a sim-time simulator on a private roscore; its RESULT
-    line (parsed) and the simulator's log."""
-    with PrivateMaster(tmp_path / "ros") as master:
-        sim = Proc(
-            ["roslaunch", "iropro_baxter", "sim.launch", "sim_time:=true", "tf:=false", "kinect:=false"],
-            master.env,
-            tmp_path / "sim.log",
-        )
-        try:
-            run = subprocess.run(
-                [sys.executable, "-c", *args], env=master.env, capture_output=True, text=True, timeout=240
-            )
-        finally:
-            sim.stop()
-        log = (tmp_path / "sim.log").read_text(errors="replace")
-    line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
-    assert line, run.stdout[-2000:] + run.stderr[-3000:]
-    return json.loads(line[0][len("RESULT ") :]), log
-
-
 def test_a_starved_lease_holder_holds_the_clock(tmp_path: Path) -> None:
-    r, log = _beside_sim_time_sim(tmp_path, DRIVER, HOLDER)
+    r, log = beside_sim_time_sim(tmp_path, DRIVER, HOLDER)
     print(r)  # the numbers, for the reliability table (pytest -s)
     # stopped 0.6 s of wall clock: /clock moved at most the lead (40 ms) + one tick of rounding
     assert max(r["stopped"]) <= 0.051, r
@@ -183,7 +158,7 @@ def test_a_streamed_trajectory_takes_its_planned_time_in_sim_time(tmp_path: Path
     motion takes its planned duration of sim time plus the arrival wait, not a multiple of it
     (the free-running simulator passed ~5-15 ticks per 10 ms wall tick of the stream, which
     advanced at most two ticks of plan: a 2 s motion took 10-20 s of sim time)."""
-    moves, _ = _beside_sim_time_sim(tmp_path, STREAMER)
+    moves, _ = beside_sim_time_sim(tmp_path, STREAMER)
     print(moves)
     for m in moves:
         assert m["planned"] > 1.0, m
@@ -227,7 +202,7 @@ def test_a_scenario_process_ending_without_rospy_shutdown_releases_its_lease(tmp
     """The scenario runner's child ends with ``_exit_now`` (no rospy shutdown: 0.6-1.0 s saved
     per run): its exit code is kept, its clock lease is released at once (the simulator does not
     wait out the 2 s grace for it)."""
-    r, log = _beside_sim_time_sim(tmp_path, EXIT_DRIVER, QUICK_EXIT)
+    r, log = beside_sim_time_sim(tmp_path, EXIT_DRIVER, QUICK_EXIT)
     assert r["code"] == 3 and r["held"] and r["released"], r
     assert "lease released by /quick" in log, log[-3000:]
     assert r["after"] > 0.2, r  # the clock runs on at once
@@ -306,7 +281,7 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
     The same motion played and streamed tick by tick takes the same sim time (give or take the
     simulator's lead) and stays on the planned path; ``IROPRO_SIM_STREAM=0`` streams; a halt ends a played stream (PREEMPTED) and the
     arm holds; a held clock (``sim_lease.clock_held``) stands still while the state topics repeat."""
-    out, _ = _beside_sim_time_sim(tmp_path, PLAYER)
+    out, _ = beside_sim_time_sim(tmp_path, PLAYER)
     print(out)
     played, streamed = out["moves"][0::2], out["moves"][1::2]
     assert all(m["played"] for m in played) and not any(m["played"] for m in streamed), out
