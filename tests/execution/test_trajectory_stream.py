@@ -139,14 +139,14 @@ class SteppedSim:
 
     def __init__(self) -> None:
         self.now = 100.0
-        self.reach: float | None = None  # latest time the pacer lets the clock show
+        self.limit: float | None = None  # latest time the pacer lets the clock show
         self.caps: list[float] = []
         self.closed = False
 
     def get_time(self) -> float:
-        if self.reach is None:
+        if self.limit is None:
             self.now += 0.05
-        elif self.now + 0.01 <= self.reach + 1e-9:
+        elif self.now + 0.01 <= self.limit + 1e-9:
             self.now = round(self.now + 0.01, 6)
         return self.now
 
@@ -159,11 +159,14 @@ class SteppedSim:
 
     def __exit__(self, *exc: object) -> None:
         self.closed = True
-        self.reach = None
+        self.limit = None
 
     def acted(self, at: float) -> None:
         self.caps.append(at)
-        self.reach = at + 0.01
+        self.limit = at + 0.01
+
+    def reach(self, until: float) -> None:  # the stream holds the clock from the call
+        self.limit = until
 
 
 def test_under_a_sim_lease_the_stream_paces_the_clock_and_runs_as_planned_in_sim_time(monkeypatch) -> None:  # type: ignore[no-untyped-def]
