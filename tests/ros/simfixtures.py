@@ -51,3 +51,17 @@ def beside_sim_time_sim(tmp_path: Path, *args: str, launch: tuple[str, ...] = ("
     line = [x for x in run.stdout.splitlines() if x.startswith("RESULT ")]
     assert line, run.stdout[-2000:] + run.stderr[-3000:]
     return json.loads(line[0][len("RESULT ") :]), log
+
+
+def sim_node_prelude(name: str) -> str:
+    """The start of a script run beside the simulator: wait until it is up, then ``init_node(name)``."""
+    return f"""
+import json, time
+import rosgraph, rospy
+master = rosgraph.Master("/{name}")
+end = time.monotonic() + 90
+while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
+    assert time.monotonic() < end, "the simulator did not start"
+    time.sleep(0.1)
+rospy.init_node("{name}", disable_signals=True)
+"""

@@ -14,17 +14,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from simfixtures import beside_sim_time_sim
+from simfixtures import beside_sim_time_sim, sim_node_prelude
 
-SCRIPT = r"""
-import json, time
-import rosgraph, rospy
-master = rosgraph.Master("/held")
-end = time.monotonic() + 90
-while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
-    assert time.monotonic() < end, "the simulator did not start"
-    time.sleep(0.1)
-rospy.init_node("held", disable_signals=True)
+SCRIPT = (
+    sim_node_prelude("held")
+    + r"""
 from baxter_core_msgs.msg import AssemblyState, EndEffectorState
 from sensor_msgs.msg import JointState, PointCloud2
 from std_srvs.srv import Trigger
@@ -73,6 +67,7 @@ out["closing"] = {"n": len(moving), "first_position": moving[0][1] if moving els
                   "last_position": moving[-1][1] if moving else None}
 print("RESULT " + json.dumps(out), flush=True)
 """
+)
 
 
 def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_change(tmp_path: Path) -> None:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from simfixtures import beside_sim_time_sim
+from simfixtures import beside_sim_time_sim, sim_node_prelude
 
 pytestmark = pytest.mark.ros
 
@@ -115,22 +115,8 @@ def test_wall_clock_mode_has_no_leases(sim, ros_node: str) -> None:  # type: ign
     assert LEASE_TOPIC not in [topic for topic, _nodes in subs]
 
 
-def _sim_node(name: str) -> str:
-    """The start of a script run beside the simulator: wait until it is up, then ``init_node(name)``."""
-    return f"""
-import json, time
-import rosgraph, rospy
-master = rosgraph.Master("/{name}")
-end = time.monotonic() + 90
-while not (master.hasParam("/use_sim_time") and master.hasParam("/robot_description")):
-    assert time.monotonic() < end, "the simulator did not start"
-    time.sleep(0.1)
-rospy.init_node("{name}", disable_signals=True)
-"""
-
-
 STREAMER = (
-    _sim_node("streamer")
+    sim_node_prelude("streamer")
     + r"""
 assert not rospy.rostime.is_wallclock()
 from iropro_baxter import compose
@@ -209,7 +195,7 @@ def test_a_scenario_process_ending_without_rospy_shutdown_releases_its_lease(tmp
 
 
 PLAYER = (
-    _sim_node("player")
+    sim_node_prelude("player")
     + r"""
 import os, threading
 from actionlib_msgs.msg import GoalStatus
