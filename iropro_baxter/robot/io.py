@@ -202,7 +202,13 @@ def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: Sim
     # the clock stands until the simulator has the stream (it takes it while waiting), then runs
     # to the stream's end: the motion starts and ends at the same sim time however loaded we are
     pacer.reach(rospy.get_time())
-    stream_id = streams.send(motion, 1.0 / STREAM_RATE, pacer.reach)
+    ends: list[float] = []
+
+    def on_active(end: float) -> None:
+        ends.append(end)
+        pacer.reach(end)
+
+    stream_id = streams.send(motion, 1.0 / STREAM_RATE, on_active)
     while True:
         state = streams.wait(stream_id, 0.05)
         if limb.halted:
@@ -210,10 +216,24 @@ def _play_in_sim(limb: Limb, motion: ArmTrajectory, timeout: float, streams: Sim
         if state is not None:
             status, text = state
             if status == GoalStatus.SUCCEEDED:
+                _clock_at_least(ends[-1] if ends else None)
                 return
             raise MotionTimeout(f"the simulator ended the {limb.side} arm's {duration:.1f} s trajectory: {text}", {})
         limb.heartbeat.check()
         _check_going(limb.side, duration, wall0, timeout)
+
+
+def _clock_at_least(end: Optional[float], wall_max: float = 1.0) -> None:
+    """Wait (at most ``wall_max`` s of wall clock) until this process's ROS time has reached
+    ``end``, the sim time at which a played stream ended. Why: the end state and ``/clock`` come on
+    different connections, and on a loaded machine the state can be handled first. Returning
+    then, the caller's clock read up to 3 ticks before the motion's end (a 0.89 s motion measured
+    0.88 s in CI); the clock is held at ``end``, so it gets there at once."""
+    if end is None:
+        return
+    stop = time.monotonic() + wall_max
+    while rospy.get_time() < end - 1e-6 and time.monotonic() < stop and not rospy.is_shutdown():
+        time.sleep(0.001)
 
 
 def _check_going(side: str, duration: float, wall0: float, timeout: float) -> None:
