@@ -51,8 +51,11 @@ class OnChange:
     Why: the simulator sent ten messages per 10 ms tick, and the sends (~50 us each on loopback,
     plus each receiver's decoding) were a large share of a sim-time run's CPU. These topics are
     constant for seconds at a time; a reader still sees every change at the tick it happens, and
-    a message at least every 50 ms keeps any staleness check (3 s) far away. Joint states and
-    endpoint states stay at every tick (the contract's 100 Hz)."""
+    a message at least every 50 ms keeps any staleness check (3 s) far away. An arm's endpoint
+    state goes the same way (:func:`endpoint_content`): one arm rests while the other moves, and
+    the two topics were 2 of the client's 4 messages a tick (-11 % of a Table I task 1 run's CPU
+    at one in five ticks). Joint states stay at every tick (the contract's 100 Hz, and the
+    client's heartbeat)."""
 
     def __init__(self, period: float = UNCHANGED_PERIOD) -> None:
         self.period = period
@@ -103,6 +106,7 @@ class SdkBridge:
         self.pub_endpoint = {
             s: P(f"/robot/limb/{s}/endpoint_state", EndpointState, queue_size=q, tcp_nodelay=True) for s in SIDES
         }
+        self._endpoint_gates = {s: OnChange() for s in SIDES}
         self.pub_head = P("/robot/head/head_state", HeadState, queue_size=q)
         self.pub_io = {
             n: P(f"/robot/digital_io/{n}/state", DigitalIOState, queue_size=1, latch=True)
@@ -238,8 +242,8 @@ class SdkBridge:
         """Publish all state topics for the current tick; returns the joint positions by name.
 
         Messages are only built for topics that have subscribers (building genpy messages is a
-        large share of a tick in sim-time mode); ``/robot/state`` only when it changed or every
-        :data:`UNCHANGED_PERIOD` (:class:`OnChange`; ``force``: now).
+        large share of a tick in sim-time mode); ``/robot/state`` and each arm's endpoint state
+        only when it changed or every :data:`UNCHANGED_PERIOD` (:class:`OnChange`; ``force``: now).
         """
         if self.pub_state.get_num_connections():
             fields = self.robot.fields()
@@ -252,7 +256,9 @@ class SdkBridge:
             self.pub_joints.publish(js)
         for side in SIDES:
             if self.pub_endpoint[side].get_num_connections():
-                self.pub_endpoint[side].publish(endpoint_msg(self.world.endpoint_state(side), stamp))
+                reading = self.world.endpoint_state(side)
+                if self._endpoint_gates[side].due(endpoint_content(reading), stamp.to_sec(), force):
+                    self.pub_endpoint[side].publish(endpoint_msg(reading, stamp))
         if self.pub_head.get_num_connections():
             pan, turning = self.world.head_state()
             self.pub_head.publish(
@@ -299,6 +305,20 @@ def validate_joint_command(msg: JointCommand, allowed: set[str]) -> str | None:
     if bad:
         return f"non-finite value (NaN or inf) for {bad}"
     return None
+
+
+def endpoint_content(reading: Any) -> tuple[float, ...]:
+    """What decides whether an endpoint state changed (:class:`OnChange`): position and
+    orientation to 1e-5 (10 um), twist to 1e-4 (0.1 mm/s), the wrench as is. A resting arm's
+    pose moves by less than that from tick to tick; a moving one by more every tick."""
+    pose = (*reading.position, *reading.orientation)
+    twist = (*reading.linear_velocity, *reading.angular_velocity)
+    return (
+        *(round(float(v), 5) for v in pose),
+        *(round(float(v), 4) for v in twist),
+        *map(float, reading.force),
+        *map(float, reading.torque),
+    )
 
 
 def endpoint_msg(reading: Any, stamp: rospy.Time) -> EndpointState:

@@ -5,9 +5,10 @@
   or after its request, and the clock has not moved.
 * A wait for the robot inside a hold lifts it (``SimLease.waiting``, used by ``robot/wait.py``):
   the clock runs, and the simulator never has to give the lease up as stuck (2 s of wall clock).
-* Slow-changing state topics (``/robot/state``, the grippers' state) come when they change and
-  every 50 ms of sim time otherwise (``baxter_sim/ros_bridge.py`` :class:`OnChange`), and at
-  every held repeat; joint states stay at every tick.
+* Slow-changing state topics (``/robot/state``, the grippers' state, an arm's endpoint state) come
+  when they change and every 50 ms of sim time otherwise (``baxter_sim/ros_bridge.py``
+  :class:`OnChange`), and at every held repeat; joint states stay at every tick. A moving arm's
+  endpoint state comes every tick, the resting arm's at 20 Hz.
 """
 
 from __future__ import annotations
@@ -19,13 +20,17 @@ from simfixtures import beside_sim_time_sim, sim_node_prelude
 SCRIPT = (
     sim_node_prelude("held")
     + r"""
-from baxter_core_msgs.msg import AssemblyState, EndEffectorState
+from baxter_core_msgs.msg import AssemblyState, EndEffectorState, EndpointState
 from sensor_msgs.msg import JointState, PointCloud2
 from std_srvs.srv import Trigger
 from iropro_baxter.robot.sim_lease import clock_held, hold_sim_lease
 from iropro_baxter.robot.wait import wait_for
 lease = hold_sim_lease()
 clouds, grip, state, joints = [], [], [], []
+ends = {"left": [], "right": []}
+for side in ends:
+    rospy.Subscriber(f"/robot/limb/{side}/endpoint_state", EndpointState,
+                     lambda m, s=side: ends[s].append((m.header.stamp.to_sec(), m.pose.position.x)), queue_size=500)
 rospy.Subscriber("/camera/depth_registered/points", PointCloud2, lambda m: clouds.append(m.header.stamp.to_sec()), queue_size=5)
 rospy.Subscriber("/robot/end_effector/left_gripper/state", EndEffectorState, lambda m: grip.append((m.timestamp.to_sec(), m.position)), queue_size=500)
 rospy.Subscriber("/robot/state", AssemblyState, lambda m: state.append(rospy.get_time()), queue_size=500)
@@ -54,9 +59,10 @@ with clock_held():
     out["wait"] = {"sim": rospy.get_time() - c1, "wall": time.monotonic() - w1}
 # 3. rates over 2 s of sim time at rest, then while the claw closes
 t0 = rospy.get_time()
-g0, s0, j0 = len(grip), len(state), len(joints)
+g0, s0, j0, l0, r0 = len(grip), len(state), len(joints), len(ends["left"]), len(ends["right"])
 wait_for(lambda: rospy.get_time() >= t0 + 2.0, 30, "two seconds of sim time")
-out["rest"] = {"grip": len(grip) - g0, "state": len(state) - s0, "joints": len(joints) - j0}
+out["rest"] = {"grip": len(grip) - g0, "state": len(state) - s0, "joints": len(joints) - j0,
+               "left_end": len(ends["left"]) - l0, "right_end": len(ends["right"]) - r0}
 from iropro_baxter import compose
 io = compose.ros_robot_io()   # enabled, grippers calibrated
 io.gripper("left", False)     # open
@@ -65,6 +71,19 @@ io.gripper("left", True)      # the claw closes on nothing
 moving = grip[g1:]
 out["closing"] = {"n": len(moving), "first_position": moving[0][1] if moving else None,
                   "last_position": moving[-1][1] if moving else None}
+# 4. the left arm moves: its endpoint state comes every tick, the resting right arm's at 20 Hz
+from iropro_baxter.core import baxter as rm
+from iropro_baxter.core.ports import ArmTrajectory
+from iropro_baxter.core.trajectory import time_parameterize
+names = tuple(rm.arm_joint_names("left"))
+here = [io.joint_angles("left")[n] for n in names]
+there = [v + 0.3 for v in here]
+motion = ArmTrajectory("left", names, time_parameterize([tuple(here), tuple(there)], 0.3), "test")
+l1, r1, t1 = len(ends["left"]), len(ends["right"]), rospy.get_time()
+io.follow_trajectory("left", motion)
+xs = [x for _t, x in ends["left"][l1:]]
+out["arm_moving"] = {"sim": rospy.get_time() - t1, "left_end": len(xs), "right_end": len(ends["right"]) - r1,
+                     "left_x_span": max(xs) - min(xs) if xs else 0.0}
 print("RESULT " + json.dumps(out), flush=True)
 """
 )
@@ -83,6 +102,12 @@ def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_chan
     rest = out["rest"]
     assert rest["joints"] >= 190, rest  # every tick (100 Hz of sim time)
     assert 30 <= rest["grip"] <= 60 and 30 <= rest["state"] <= 60, rest  # 20 Hz while nothing changes
+    assert 30 <= rest["left_end"] <= 60 and 30 <= rest["right_end"] <= 60, rest
     c = out["closing"]
     assert c["n"] >= 10, c  # every tick while the fingers move
     assert c["last_position"] < c["first_position"], c
+    m = out["arm_moving"]
+    ticks = m["sim"] / 0.01
+    assert m["left_x_span"] > 0.01, m  # the motion did move the endpoint
+    assert m["left_end"] >= 0.8 * ticks, m  # a moving arm's endpoint state: every tick
+    assert m["right_end"] <= 0.3 * ticks + 2, m  # the resting arm's: 20 Hz

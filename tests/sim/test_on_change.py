@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from baxter_sim.ros_bridge import UNCHANGED_PERIOD, OnChange
+from baxter_sim.ros_bridge import UNCHANGED_PERIOD, OnChange, endpoint_content
 
 
 def _sent(gate: OnChange, contents: list[object], dt: float = 0.01) -> list[int]:
@@ -26,3 +26,18 @@ def test_forced_and_backwards_time_publish() -> None:
     assert gate.due("x", 1.01, force=True)  # a held repeat: same time, same content, sent
     assert gate.due("x", 0.2)  # the clock went back (a restarted simulator): sent, not held for 0.8 s
     assert not gate.due("x", 0.21)
+
+
+def test_an_endpoint_state_changes_with_its_pose_not_with_rest_jitter() -> None:
+    from baxter_sim.world import EndpointReading
+
+    def reading(x: float, vx: float = 0.0, fz: float = 0.0) -> EndpointReading:
+        return EndpointReading(
+            (x, 0.2, 0.1), (0.0, 1.0, 0.0, 0.0), (vx, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, fz), (0.0,) * 3
+        )
+
+    rest = endpoint_content(reading(0.5))
+    assert endpoint_content(reading(0.5 + 2e-7, vx=3e-6)) == rest  # a holding arm's tick-to-tick jitter
+    assert endpoint_content(reading(0.5 + 3e-5)) != rest  # 30 um: it moved
+    assert endpoint_content(reading(0.5, vx=0.001)) != rest  # starting to move
+    assert endpoint_content(reading(0.5, fz=-1.5)) != rest  # picked something up
