@@ -18,6 +18,13 @@ A lease must never freeze the simulator for good, so it stops counting when
   moving (the client still renews it, but its ``/clock`` subscription is wedged). It counts again
   as soon as its time moves.
 
+**An awaited client** (``awaited``, the simulator's ``~lease_await``): the clock also stands while
+that holder has no lease at all, at start and between two of its leases; a test bed that runs
+one client after another (``iropro run``: one scenario process per run) sets it, so the world
+does not run on, unwatched, while the next client starts (7-19 s of sim time per run, ~15 % of a
+run's ticks, went that way). After ``await_max`` s of wall clock without it the simulator runs on
+(logged), until the holder has come and gone again.
+
 Pure (no rospy): :class:`LeaseBook` is told the wall time by its caller, so it is unit-tested
 with a fake clock; ``baxter_sim/node.py`` feeds it from the lease topic and asks it before each tick.
 Thread-safe: renewals come from a rospy callback thread, questions from the physics thread.
@@ -41,6 +48,8 @@ MAX_NAME = 200
 #: s of wall clock after which a silent (or stuck) lease stops counting. Below the clients' 3 s
 #: "robot lost" threshold, so a killed client never makes the others give the robot up.
 DEFAULT_GRACE = 2.0
+#: s of wall clock the clock stands for an awaited holder that has no lease before running on.
+DEFAULT_AWAIT_MAX = 30.0
 
 
 @dataclass
@@ -57,12 +66,16 @@ class LeaseBook:
 
     lead: float = DEFAULT_LEAD
     grace: float = DEFAULT_GRACE
+    awaited: str = ""  # a holder the clock waits for while it has no lease ('' = none)
+    await_max: float = DEFAULT_AWAIT_MAX
+    _absent_since: Optional[float] = None  # wall time since which the awaited holder has no lease
     _leases: dict[str, _Lease] = field(default_factory=dict)
     _notes: list[str] = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock)
 
     def __post_init__(self) -> None:
-        for name, value in (("lead", self.lead), ("grace", self.grace)):
+        self.awaited = self.awaited[:MAX_NAME]
+        for name, value in (("lead", self.lead), ("grace", self.grace), ("await_max", self.await_max)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"lease {name} must be a positive number of seconds, got {value!r}")
 
@@ -98,13 +111,14 @@ class LeaseBook:
 
     # ------------------------------------------------------------------ from the simulator
     def limit(self, wall: float, next_time: Optional[float] = None) -> float:
-        """The latest sim time ``/clock`` may show now (``math.inf``: no live lease, run free).
+        """The latest sim time ``/clock`` may show now (``math.inf``: no live lease, run free;
+        ``-math.inf``: no step at all, the awaited holder has no lease yet).
 
         ``next_time`` is the time the caller wants to step to: a lease holding that step back
         is timed for the *stuck* rule (None: only look). Expired leases are dropped here.
         """
         with self._lock:
-            bound = math.inf
+            bound = self._awaiting(wall)
             for holder, lease in list(self._leases.items()):
                 if wall - lease.renewed > self.grace:
                     del self._leases[holder]
@@ -130,6 +144,26 @@ class LeaseBook:
                     continue
                 bound = min(bound, allowed)
             return bound
+
+    def _awaiting(self, wall: float) -> float:
+        """``-math.inf`` while the awaited holder has had no lease for less than ``await_max`` s of
+        wall clock, else ``math.inf`` (caller holds the lock; expiry is checked first)."""
+        if not self.awaited:
+            return math.inf
+        lease = self._leases.get(self.awaited)
+        if lease is not None and wall - lease.renewed <= self.grace:
+            self._absent_since = None
+            return math.inf
+        if self._absent_since is None:
+            self._absent_since = wall
+        if wall - self._absent_since <= self.await_max:
+            return -math.inf
+        if self._absent_since != -math.inf:
+            self._notes.append(
+                f"no lease from {self.awaited} for {self.await_max:.0f} s of wall clock: running on without it"
+            )
+            self._absent_since = -math.inf  # given up until it comes and goes again
+        return math.inf
 
     def may_step(self, next_time: float, wall: float) -> bool:
         """Whether the simulator may step ``/clock`` to ``next_time`` now."""

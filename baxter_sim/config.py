@@ -25,6 +25,7 @@ class SimConfig:
     rate_factor: float = 0.0  # sim_time only: max sim seconds per wall second (0 = unlimited)
     lease_lead: float = 0.04  # sim_time only: max sim s of /clock beyond the slowest client lease
     lease_grace: float = 2.0  # sim_time only: wall s after which a silent or stuck lease stops counting
+    lease_await: str = ""  # sim_time only: a client (node name) the clock waits for while it has no lease
     seed: int = -1  # -1: take the scene's seed
     left_gripper: str = "electric"
     right_gripper: str = "suction"
@@ -69,6 +70,11 @@ class SimConfig:
             raise ValueError("parameter ~rate_factor must be >= 0 (0 = as fast as possible)")
         if not 0.01 <= cfg.lease_lead <= 10.0:  # also refuses NaN
             raise ValueError(f"parameter ~lease_lead={cfg.lease_lead}: give 0.01 (one tick) to 10 s of sim time")
+        if cfg.lease_await and not cfg.lease_await.startswith("/"):
+            raise ValueError(
+                f"parameter ~lease_await={cfg.lease_await!r}: give the client's node name with its "
+                "namespace (e.g. /iropro_scenario), or '' for none"
+            )
         if not 0.0 < cfg.lease_grace <= 60.0:
             raise ValueError(
                 f"parameter ~lease_grace={cfg.lease_grace}: give more than 0 and at most 60 s of wall clock"

@@ -14,7 +14,9 @@ and otherwise waits for a renewal (serving the main-thread services meanwhile). 
 that gets no CPU on a loaded machine finds the world as it left it, and a scenario's outcome does
 not depend on the load (issue 17 item 9). A lease silent for ``~lease_grace`` (2 s) of wall clock
 expires and a released one ends at once, so a killed client never freezes the simulator; with no
-lease it runs free as before. Wall-clock mode has no leases (a real robot does not wait).
+lease it runs free as before. ``~lease_await`` names a client the clock also waits for while it
+has no lease (at start and between two of its runs: ``iropro run``'s scenario process), at most
+30 s of wall clock at a time. Wall-clock mode has no leases (a real robot does not wait).
 
 Run: ``rosrun iropro_baxter baxter_sim _scene:=... _sim_time:=true`` or ``roslaunch iropro_baxter
 sim.launch``. Parameters: :class:`baxter_sim.config.SimConfig`.
@@ -96,7 +98,11 @@ class SimNode:
         rospy.set_param("/rethink/software_version", SOFTWARE_VERSION)
         if not rospy.has_param("/robot_description"):
             rospy.set_param("/robot_description", build_urdf(self.robot_cfg, mesh_uri="file"))
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True) if cfg.sim_time else None
+        # latched: a client that connects while the clock stands (``~lease_await``) still learns the
+        # time at once, and so can take the lease the clock waits for
+        self.clock_pub = (
+            rospy.Publisher("/clock", Clock, queue_size=None, tcp_nodelay=True, latch=True) if cfg.sim_time else None
+        )
         if self.clock_pub:
             _own_clock()
             self.clock_pub.publish(Clock(clock=rospy.Time(0)))
@@ -105,7 +111,7 @@ class SimNode:
         if cfg.sim_time:
             from iropro_msgs.msg import SimLease
 
-            self.leases = LeaseBook(lead=cfg.lease_lead, grace=cfg.lease_grace)
+            self.leases = LeaseBook(lead=cfg.lease_lead, grace=cfg.lease_grace, awaited=cfg.lease_await)
             rospy.Subscriber(LEASE_TOPIC, SimLease, self._on_lease, queue_size=None, tcp_nodelay=True)
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}

@@ -7,6 +7,7 @@
   <arg name="rate_factor" default="0.0"/>      <!-- sim_time only: cap on sim/wall speed, 0 = none -->
   <arg name="lease_lead" default="0.04"/>      <!-- sim_time only: max sim s of /clock beyond the slowest client lease -->
   <arg name="lease_grace" default="2.0"/>      <!-- sim_time only: wall s after which a silent lease stops counting -->
+  <arg name="lease_await" default=""/>         <!-- sim_time only: a client the clock waits for while it has no lease -->
   <arg name="seed" default="-1"/>
   <arg name="left_gripper" default="electric"/>
   <arg name="right_gripper" default="suction"/>
@@ -31,6 +32,7 @@
     <param name="rate_factor" value="$(arg rate_factor)"/>
     <param name="lease_lead" value="$(arg lease_lead)"/>
     <param name="lease_grace" value="$(arg lease_grace)"/>
+    <param name="lease_await" type="str" value="$(arg lease_await)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="left_gripper" value="$(arg left_gripper)"/>
     <param name="right_gripper" value="$(arg right_gripper)"/>

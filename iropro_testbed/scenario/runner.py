@@ -24,7 +24,7 @@ import yaml
 from iropro_baxter.core.baxter import SIDES
 from iropro_testbed.scenario.forkserver import FORKED, ForkServerDied, ForkServerError
 from iropro_testbed.scenario.format import Scenario, load_scenario
-from iropro_testbed.scenario.stack import RunStack, perception_config
+from iropro_testbed.scenario.stack import SCENARIO_NODE, RunStack, perception_config
 
 CHILD_TIMEOUT = 1800.0
 _T_MAIN = time.monotonic()  # when this module was imported: a child's start-up ends here
@@ -38,6 +38,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     from iropro_baxter import compose
     from iropro_baxter.robot import Robot
     from iropro_baxter.robot.perception import detect_world
+    from iropro_baxter.robot.sim_lease import hold_sim_lease
     from iropro_testbed.ground_truth_world import perceived_from_truth
     from iropro_testbed.sim_tools import ground_truth
 
@@ -47,7 +48,8 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     positions = scene_positions(scenario)
     truth_kw = {"positions": positions} if positions else {}
     t_node = time.monotonic()
-    rospy.init_node("iropro_scenario", disable_signals=True)
+    rospy.init_node(SCENARIO_NODE.lstrip("/"), disable_signals=True)
+    hold_sim_lease()  # first: the simulator's clock stands until this process has its lease
     Robot().enable(timeout=30.0)
     io = compose.ros_robot_io()
     t_stack = time.monotonic()

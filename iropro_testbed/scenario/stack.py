@@ -12,7 +12,10 @@ ready for each run instead:
   object names or clouds remembered);
 * the scenario itself runs in a new child process with a new, empty library, as before; the
   child is forked from the stack's fork server (``forkserver.py``: the child's imports are paid
-  once per stack, not per run).
+  once per stack, not per run);
+* in sim time the simulator's clock stands while no scenario process holds a lease
+  (``lease_await:=`` :data:`SCENARIO_NODE`): from the start until the first run's process takes
+  its lease and between two runs, where it had run on for 7-19 s of sim time each time.
 
 So every run starts from a fresh world and an empty library, whatever ran before
 (``tests/ros/test_stack_reuse.py`` runs a scenario after a failing one and alone and compares).
@@ -37,6 +40,9 @@ IK_SERVICE = "/ExternalTools/left/PositionKinematicsNode/IKService"
 DETECT_SERVICE = "/iropro/detect"
 RESET_SERVICE = "/baxter_sim/reset"
 RELOAD_SERVICE = "/iropro/perception/reload"
+#: The scenario process's node name: in sim time the simulator's clock stands while it has no
+#: lease (``~lease_await``): at the start and between runs nothing runs on unwatched.
+SCENARIO_NODE = "/iropro_scenario"
 #: s a launch may take to offer its service (a loaded 2-core machine takes ~30 s).
 START_TIMEOUT = 120.0
 
@@ -164,6 +170,7 @@ class RunStack:
                 "sim.launch",
                 f"scene:={scene}",
                 f"sim_time:={str(not self.realtime).lower()}",
+                f"lease_await:={'' if self.realtime else SCENARIO_NODE}",
                 "tf:=false",
                 "kinect_rate:=0",
                 f"kinect_noise:={str(scenario.noise).lower()}",

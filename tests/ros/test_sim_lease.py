@@ -285,3 +285,51 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
     assert halt["speed_after"] < 0.1, halt  # holding (tests/ros/test_safety.py times the stop itself)
     assert out["hold"]["clock_moved"] <= 0.06, out["hold"]
     assert out["hold"]["states_during"] >= 2, out["hold"]
+
+
+AWAITED = r"""
+import rospy, time
+rospy.init_node("awaited", disable_signals=True)
+from iropro_baxter.robot.sim_lease import hold_sim_lease
+assert hold_sim_lease() is not None
+t0 = rospy.get_time()
+end = time.monotonic() + 30
+while rospy.get_time() < t0 + 1.0 and time.monotonic() < end:   # one second of sim time passes
+    time.sleep(0.01)
+print("SAW", rospy.get_time() - t0, flush=True)
+"""
+
+AWAIT_DRIVER = r"""
+import json, subprocess, sys, time
+import rospy
+from rosgraph_msgs.msg import Clock
+rospy.init_node("driver", disable_signals=True)   # watches, holds no lease
+clock = [None]
+rospy.Subscriber("/clock", Clock, lambda m: clock.__setitem__(0, m.clock.to_sec()), queue_size=1)
+end = time.monotonic() + 90
+while clock[0] is None and time.monotonic() < end:   # latched: the standing clock is seen at once
+    time.sleep(0.01)
+out = {"first": clock[0]}
+time.sleep(1.0); out["before"] = clock[0]          # nobody yet: the clock stands
+runs = []
+for _ in range(2):
+    r = subprocess.run([sys.executable, "-c", sys.argv[1]], capture_output=True, text=True, timeout=120)
+    runs.append(float(r.stdout.split("SAW")[1].split()[0]) if "SAW" in r.stdout else r.stderr[-1500:])
+    c = clock[0]; time.sleep(1.0); runs.append(clock[0] - c)   # between two: it stands again
+out["runs"] = runs
+print("RESULT " + json.dumps(out), flush=True)
+"""
+
+
+def test_the_clock_stands_while_the_awaited_client_has_no_lease(tmp_path: Path) -> None:
+    """``lease_await:=/awaited`` (``iropro run`` names its scenario process): the clock stands
+    from the start until that client has taken its lease, runs while it holds it, and stands again
+    once it has gone, until the next one comes; ``/clock`` is latched, so a client that connects
+    to a standing clock learns the time (and can take the lease the clock waits for)."""
+    r, log = beside_sim_time_sim(tmp_path, AWAIT_DRIVER, AWAITED, launch=("kinect:=false", "lease_await:=/awaited"))
+    print(r)
+    assert r["first"] is not None and r["first"] <= 0.011 and r["before"] == r["first"], r
+    saw1, between1, saw2, between2 = r["runs"]
+    assert saw1 >= 1.0 and saw2 >= 1.0, r  # each client's second of sim time passed
+    assert between1 <= 0.06 and between2 <= 0.06, r  # nothing ran on without it
+    assert log.count("lease taken by /awaited") == 2 and log.count("lease released by /awaited") == 2, log[-3000:]

@@ -92,7 +92,8 @@ def test_one_stack_serves_a_sequence_of_scenes(tmp_path: Path) -> None:
     assert sorted(first["objects"]) == ["base1"] and sorted(tower["objects"]) == ["c1", "c2", "c3"], r
     # same scene, same seed: the same start poses (z read while the BASE settles: within 1 mm)
     assert again["objects"]["base1"] == pytest.approx(first["objects"]["base1"], abs=0.001), r
-    assert first["clock"] < tower["clock"] < again["clock"], r  # the clock never went back
+    # the clock never went back (it stands while no scenario process holds a lease: lease_await)
+    assert first["clock"] <= tower["clock"] <= again["clock"], r
     # perception: each run's positions and objects, nothing of the run before
     assert [t for _, t in first["detected"]].count("base") == 1, r
     assert [t for _, t in tower["detected"]].count("cube") == 3, r

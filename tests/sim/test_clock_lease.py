@@ -163,3 +163,46 @@ def test_simulator_parameters_are_checked(param: str, value: object) -> None:
         SimConfig.from_params({param: value})
     cfg = SimConfig.from_params({"lease_lead": 0.02, "lease_grace": 1.0})
     assert (cfg.lease_lead, cfg.lease_grace) == (0.02, 1.0)
+
+
+def test_the_clock_stands_for_an_awaited_client_until_it_has_a_lease_and_between_two() -> None:
+    """``~lease_await``: no step at all while the named client has no lease (other leases or
+    none); it counts as any lease once taken; released, the clock stands again; expired too."""
+    book = LeaseBook(lead=0.04, grace=2.0, awaited="/scenario")
+    assert not book.may_step(0.01, wall=0.0)  # at start: nobody yet
+    book.renew("/perception", 0.0, wall=0.1)
+    assert not book.may_step(0.01, wall=0.2)  # another client's lease does not do
+    book.renew("/scenario", 0.0, wall=0.3)
+    assert book.may_step(0.04, wall=0.3) and not book.may_step(0.05, wall=0.3)  # an ordinary lease now
+    book.renew("/perception", 50.0, wall=0.4)
+    book.renew("/scenario", 50.0, wall=0.4)
+    book.release("/scenario")
+    assert not book.may_step(50.01, wall=0.5)  # between two runs
+    book.renew("/scenario", 50.0, wall=1.0)  # the next run's process
+    assert book.may_step(50.01, wall=1.0)
+    assert not book.may_step(50.01, wall=3.1)  # it went silent: expired after the grace...
+    assert not book.may_step(50.01, wall=10.0)  # ...and the clock waits for it again
+    assert any("expired" in n for n in book.drain_notes())
+
+
+def test_an_awaited_client_that_never_comes_holds_the_clock_at_most_await_max() -> None:
+    book = LeaseBook(lead=0.04, grace=2.0, awaited="/scenario", await_max=30.0)
+    assert not book.may_step(0.01, wall=100.0)
+    assert not book.may_step(0.01, wall=129.9)
+    assert book.may_step(0.01, wall=130.1)  # given up on it: runs free
+    assert book.may_step(1e6, wall=131.0)
+    notes = book.drain_notes()
+    assert len(notes) == 1 and "no lease from /scenario for 30 s" in notes[0], notes
+    book.renew("/scenario", 7.0, wall=140.0)  # it came after all: an ordinary lease
+    assert not book.may_step(7.05, wall=140.0)
+    book.release("/scenario")
+    assert not book.may_step(7.01, wall=141.0)  # and waited for again once it has gone
+
+
+def test_lease_await_must_be_a_node_name() -> None:
+    assert SimConfig.from_params({"lease_await": "/iropro_scenario"}).lease_await == "/iropro_scenario"
+    assert SimConfig.from_params({}).lease_await == ""
+    with pytest.raises(ValueError, match="lease_await"):
+        SimConfig.from_params({"lease_await": "iropro_scenario"})
+    with pytest.raises(ValueError, match="await_max"):
+        LeaseBook(awaited="/x", await_max=0.0)
