@@ -68,7 +68,8 @@ def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]
     for r in res:
         if not r["ok"]:
             why = r.get("error") or "; ".join(f"{c['what']}: {c['detail']}" for c in r["checks"] if not c["ok"])
-            failed.append(f"  {r['scenario']} seed {r['seed']}: {why[:300]}")
+            logs = f" (logs: {r['workdir']})" if r.get("workdir") else ""
+            failed.append(f"  {r['scenario']} seed {r['seed']}: {why[:300]}{logs}")
     return row, failed, ok == len(res)
 
 

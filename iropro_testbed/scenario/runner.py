@@ -98,6 +98,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
             truth_raw=ground_truth,
             now=rospy.get_time,
             seed=seed,
+            log=rospy.loginfo,
         )
         res = session.run().to_dict()
     finally:

@@ -19,7 +19,7 @@ import math
 import re
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 from iropro_baxter.core.actions import edits
 from iropro_baxter.core.actions.program import PoseKeyframe
@@ -139,10 +139,22 @@ class Session:
     """Plays the operations of one scenario on the product's ``stack`` (an
     :class:`iropro_baxter.compose.Stack`: teacher, library, planner, world, robot IO, executors);
     ``truth`` (the ground truth as perceived), ``truth_raw`` and ``now`` are the test bed's (see
-    :func:`iropro_testbed.scenario.runner.run_one`)."""
+    :func:`iropro_testbed.scenario.runner.run_one`). ``log`` gets each line of the plan
+    executor's progress (the runner passes ``rospy.loginfo``: a failed run's steps are in its
+    node's log, ``ros/log/iropro_scenario.log``, and on ``/rosout``)."""
 
-    def __init__(self, scenario: Scenario, *, stack: Any, truth: Any, truth_raw: Any, now: Any, seed: int = 0) -> None:
-        self.s, self.stack = scenario, stack
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        stack: Any,
+        truth: Any,
+        truth_raw: Any,
+        now: Any,
+        seed: int = 0,
+        log: Callable[[str], None] = lambda _line: None,
+    ) -> None:
+        self.s, self.stack, self.log = scenario, stack, log
         self.teacher, self.lib, self.planner = stack.teacher, stack.library, stack.planner
         self.detect, self.io = stack.detect, stack.io
         self.motion = getattr(stack, "motion", None)  # every move planned and checked (None: unchecked fakes)
@@ -471,7 +483,13 @@ class Session:
         if op.execute == "none":
             return
         actions = self.lib.actions(DOMAIN)
-        ex = self.stack.plan_executor(domain, actions, mode=op.planner, timeout=30.0)
+        ex = self.stack.plan_executor(
+            domain,
+            actions,
+            mode=op.planner,
+            timeout=30.0,
+            progress=lambda i, n, msg: self.log(f"{self.s.name} {op.name} [{i}/{n}]: {msg}"),
+        )
         if not callable(getattr(ex, "run_program", None)):  # the check must never vanish silently
             raise RuntimeError(
                 "nothing disturbed: the plan executor has no run_program to watch; update "
