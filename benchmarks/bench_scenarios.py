@@ -2,7 +2,7 @@
 """Every shipped scenario, N seeds each: success rate, planning time, plan length, execution time,
 and the objects disturbed (moved, tilted or dropped by a step that was not meant to move them).
 
-Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs 2] [SCENARIO.yaml ...]
+Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs N] [SCENARIO.yaml ...]
 Each run is a full `iropro run` (own roscore, sim in sim-time mode, perception); see README.
 """
 
@@ -81,10 +81,12 @@ def main() -> int:
     ap.add_argument(
         "--jobs",
         type=int,
-        default=min(2, os.cpu_count() or 1),
-        help="scenarios run at once, each on its own stack (default: 2, or 1 on a 1-core machine; "
-        "outcomes do not depend on the load: sim-time leases; the wall-clock columns then include "
-        "the other runs' load). Measured: 6 scenarios x 3 seeds in 147 s with 2, 188 s with 1",
+        default=(os.cpu_count() or 1) + 1,
+        help="scenarios run at once, each on its own stack (default: one more than the cores, 3 on "
+        "the 2-core machine: a run waits on its own stack's messages and renders part of the time, "
+        "and a third stack fills those gaps; outcomes do not depend on the load: sim-time leases; "
+        "the wall-clock columns then include the other runs' load). Measured, 6 scenarios x 3 "
+        "seeds: 81-87 s with 3, 97-105 s with 2, 88 s with 4",
     )
     a = ap.parse_args()
     if a.jobs < 1:
