@@ -51,11 +51,6 @@ HEAD_MAX_SPEED: float = 2.0  # rad/s at speed_ratio 1 (the URDF's 10000 is a pla
 #: CUBE was let go on top (tower5 failed its "nothing else disturbed" check); 100 settles it to
 #: ~0.1 mm (tests/sim/test_tall_stack.py) for ~0.2 ms more physics per tick (bench_sim_core.py).
 SOLVER_ITERATIONS: int = 100
-#: m/s (rad/s) of velocity error at which the solver stops before its 100 iterations (pybullet's
-#: default 1e-7 is never reached with the arms' motors, so every step ran all 100). At 1e-5 (0.01
-#: mm/s) a still scene takes 0.13-0.14 ms a tick instead of 0.17-0.22; a swaying tower's errors are
-#: far above it, so it still gets every iteration it needs (tests/sim/test_tall_stack.py).
-SOLVER_RESIDUAL: float = 1e-5
 CONTACT_BREAKING_THRESHOLD: float = 0.02  # pybullet's default: contact points are kept up to this distance
 #: Objects at rest (Bullet: < ~0.2 m/s for 2 s) stop being simulated until something touches
 #: them: six resting objects' table contacts otherwise cost ~40 % of a step.
@@ -143,7 +138,6 @@ class SimWorld:
             fixedTimeStep=self.dt / self.substeps,
             numSubSteps=0,
             numSolverIterations=SOLVER_ITERATIONS,
-            solverResidualThreshold=SOLVER_RESIDUAL,
             deterministicOverlappingPairs=1,
         )
         self._n_sub = self.substeps
