@@ -21,8 +21,8 @@ A lease must never freeze the simulator for good, so it stops counting when
 **An awaited client** (``awaited``, the simulator's ``~lease_await``): the clock also stands while
 that holder has no lease at all, at start and between two of its leases; a test bed that runs
 one client after another (``iropro run``: one scenario process per run) sets it, so the world
-does not run on, unwatched, while the next client starts (7-19 s of sim time per run, ~15 % of a
-run's ticks, went that way). After ``await_max`` s of wall clock without it the simulator runs on
+does not run on, unwatched, while the next client starts (19 s of sim time before the first
+run and 6-8 s between runs went that way: 20-25 % of a Table I task 1 run's ticks). After ``await_max`` s of wall clock without it the simulator runs on
 (logged), until the holder has come and gone again.
 
 Pure (no rospy): :class:`LeaseBook` is told the wall time by its caller, so it is unit-tested
