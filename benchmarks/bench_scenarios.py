@@ -31,6 +31,25 @@ def disturbed_column(res: list[dict]) -> str:
     return f"{runs}/{len(res)} (max: {max(found)[1]})".replace("|", "/")
 
 
+def expected_cost(f: Path) -> float:
+    """A rough size of one run of ``f``, to start the runs longest first (a long scenario
+    started last keeps one stack busy while the others idle): ~12 s of sim time per
+    demonstration and ~7 s per plan step (its length bound, else 3 per solve that executes a
+    plan). A file that does not load sorts first, so its error shows at once."""
+    from iropro_testbed.scenario.format import Demonstrate, SolveProblem, load_scenario
+
+    try:
+        sc = load_scenario(f)
+    except Exception:
+        return float("inf")
+    steps = sum(
+        (o.expect_length or o.max_length or 3)
+        for o in sc.operations
+        if isinstance(o, SolveProblem) and o.execute != "none" and o.expect_plan
+    )
+    return 12.0 * sum(isinstance(o, Demonstrate) for o in sc.operations) + 7.0 * steps
+
+
 def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]:
     """One ``iropro run`` of ``f`` (``repeat`` seeds from ``seed``, one stack): its table row, the
     failed runs in words, and whether every run passed."""
@@ -99,7 +118,9 @@ def main() -> int:
     ]
     t0 = time.monotonic()
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        futures = [pool.submit(run_scenario, f, a.repeat, a.seed) for f in files]
+        order = sorted(files, key=expected_cost, reverse=True)  # longest first: no long tail at the end
+        by_file = {f: pool.submit(run_scenario, f, a.repeat, a.seed) for f in order}
+        futures = [by_file[f] for f in files]
         for fut in concurrent.futures.as_completed(futures):
             row, failed, _ok = fut.result()
             print("\n".join([*failed, row]), file=sys.stderr, flush=True)

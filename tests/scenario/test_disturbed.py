@@ -232,3 +232,24 @@ def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
         bench.disturbed_column([{"disturbed": [knock, tip]}, {"disturbed": []}, {"disturbed": [knock]}])
         == "2/3 (max: c3 moved 109 mm, tilted 90° during demonstration m)"
     )
+
+
+def test_the_bench_starts_the_longest_scenarios_first(tmp_path: Any) -> None:
+    """``bench_scenarios.expected_cost`` orders the runs: a long scenario started last kept one
+    stack busy at the end of the table while the others idled."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("bench_scenarios", root / "benchmarks" / "bench_scenarios.py")
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    sc = root / "scenarios"
+    cost = bench.expected_cost
+    assert cost(sc / "table1_task6_rebuild_house.yaml") > cost(sc / "table1_task3_rebuild_tower4.yaml")
+    assert cost(sc / "table1_task3_rebuild_tower4.yaml") > cost(sc / "table1_task1_tower3.yaml")
+    assert cost(sc / "table1_task1_tower3.yaml") > cost(sc / "study1_move_base.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [\n")
+    assert cost(bad) == float("inf")  # a broken file first: its error shows at once
