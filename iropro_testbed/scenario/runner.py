@@ -58,6 +58,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
 
     def detect_logged():  # type: ignore[no-untyped-def]
         p = detect_world(timeout=30.0)
+        truth = ground_truth()
         log.write(
             json.dumps(
                 {
@@ -68,11 +69,13 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
                         for n, l in p.landmarks.items()
                         if l.type != "position"
                     },
-                    # the simulator's poses, logged for diagnosis only (never used)
+                    # the simulator's poses and what each gripper holds (a weld), logged for
+                    # diagnosis only (never used): a CUBE that rose with an opened claw
                     "truth": {
                         n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
-                        for n, o in ground_truth()["objects"].items()
+                        for n, o in truth["objects"].items()
                     },
+                    "grasped": truth.get("grasped", {}),
                 }
             )
             + "\n"
