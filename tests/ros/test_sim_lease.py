@@ -208,8 +208,10 @@ from iropro_baxter.robot.limb import MotionHalted
 from iropro_baxter.robot.sim_lease import clock_held
 io = compose.ros_robot_io()
 names = tuple(rm.arm_joint_names("left"))
-states, seen = [], []
-rospy.Subscriber("/baxter_sim/limb/left/stream_state", GoalStatus, lambda m: states.append(m.status), queue_size=50)
+states, seen, stamps = [], [], []
+def on_state(m):
+    states.append(m.status); stamps.append(m.goal_id.stamp.to_sec())
+rospy.Subscriber("/baxter_sim/limb/left/stream_state", GoalStatus, on_state, queue_size=50)
 def on_joints(m):
     pos = dict(zip(m.name, m.position)); vel = dict(zip(m.name, m.velocity))
     seen.append((time.monotonic(), m.header.stamp.to_sec(), [pos[n] for n in names], max(abs(vel[n]) for n in names)))
@@ -248,10 +250,13 @@ while rospy.get_time() < t0 + 0.4 * long.duration:
     time.sleep(0.002)
 io.halt("left"); th.join(30)
 t_halt = rospy.get_time()
-while rospy.get_time() < t_halt + 0.3:
+# the sim time at which the simulator applied the hold (its PREEMPTED state's stamp): on a loaded
+# machine the hold can reach it after this process has seen the halt
+t_hold = max([t for st, t in zip(states[s0:], stamps[s0:]) if st == GoalStatus.PREEMPTED] or [t_halt])
+while rospy.get_time() < max(t_halt, t_hold) + 0.3:
     time.sleep(0.002)
 io.resume("left")
-out["halt"] = {"raised": err, "states": states[s0:], "speed_after": max(v for _w, t, _q, v in seen if t >= t_halt + 0.2)}
+out["halt"] = {"raised": err, "states": states[s0:], "speed_after": max(v for _w, t, _q, v in seen if t >= max(t_halt, t_hold) + 0.2)}
 # a held clock stands still, and the robot's state topics keep coming on the wall clock
 n0, c0 = len(seen), rospy.get_time()
 with clock_held():
@@ -282,7 +287,9 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
     halt = out["halt"]
     assert halt["raised"] and "halted" in halt["raised"][0], halt
     assert 2 in halt["states"], halt  # GoalStatus.PREEMPTED
-    assert halt["speed_after"] < 0.1, halt  # holding (tests/ros/test_safety.py times the stop itself)
+    assert halt["speed_after"] < 0.1, (
+        halt
+    )  # holding 0.2 s after the simulator applied the hold (tests/ros/test_safety.py times the stop itself)
     assert out["hold"]["clock_moved"] <= 0.06, out["hold"]
     assert out["hold"]["states_during"] >= 2, out["hold"]
 
