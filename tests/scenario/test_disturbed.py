@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -216,15 +217,22 @@ def test_the_check_is_on_by_default_and_opted_out_only_explicitly() -> None:
         parse_scenario({**GOOD, "expect": {"nothing_disturbed": "no"}})
 
 
-def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
-    import importlib.util
-    from pathlib import Path
+ROOT = Path(__file__).resolve().parents[2]
 
-    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_scenarios.py"
-    spec = importlib.util.spec_from_file_location("bench_scenarios", path)
+
+def _bench() -> Any:
+    """``benchmarks/bench_scenarios.py`` as a module (it is a script, not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_scenarios", ROOT / "benchmarks" / "bench_scenarios.py")
     assert spec is not None and spec.loader is not None
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
+    return bench
+
+
+def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
+    bench = _bench()
     knock = Disturbance("c2", "during step 2 (m c1 posA posB)", 17.0, 17.0, 0.0, 0.0).to_dict()
     tip = Disturbance("c3", "during demonstration m", 109.0, 109.0, 0.0, 90.0).to_dict()
     assert bench.disturbed_column([{"disturbed": []}, {"disturbed": []}]) == "none"
@@ -237,16 +245,8 @@ def test_the_benchmark_reports_disturbed_runs_and_the_worst() -> None:
 def test_the_bench_starts_the_longest_scenarios_first(tmp_path: Any) -> None:
     """``bench_scenarios.expected_cost`` orders the runs: a long scenario started last kept one
     stack busy at the end of the table while the others idled."""
-    import importlib.util
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[2]
-    spec = importlib.util.spec_from_file_location("bench_scenarios", root / "benchmarks" / "bench_scenarios.py")
-    assert spec is not None and spec.loader is not None
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
-    sc = root / "scenarios"
-    cost = bench.expected_cost
+    sc = ROOT / "scenarios"
+    cost = _bench().expected_cost
     assert cost(sc / "table1_task6_rebuild_house.yaml") > cost(sc / "table1_task3_rebuild_tower4.yaml")
     assert cost(sc / "table1_task3_rebuild_tower4.yaml") > cost(sc / "table1_task1_tower3.yaml")
     assert cost(sc / "table1_task1_tower3.yaml") > cost(sc / "study1_move_base.yaml")
