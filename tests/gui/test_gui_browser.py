@@ -61,13 +61,20 @@ def test_teach_solve_execute_and_diagnose_in_browser(gui, ctl, world, tmp_path: 
             _click(page, "Start demonstration")
             wait_for(lambda: ctl.actions_ed.demonstrating and demo.gizmo.visible)
             _click(page, "Open gripper")
+            page.get_by_text("Gripper opened").first.wait_for(timeout=10_000)
             x, y = DEFAULT_POSITIONS["posA"]
             q = top_down()
 
             def drag_to(xyz) -> None:  # type: ignore[no-untyped-def]
-                """What a gizmo release does: the panel's teleop job from the gizmo's pose."""
+                """What a gizmo release does: the panel's teleop job from the gizmo's pose. The
+                jobs before it (a click's) end first: each puts the gizmo back on the gripper."""
+                wait_for(lambda: not app.jobs.busy(), what="the jobs before the drag")
                 demo.gizmo.position = xyz
-                app.jobs.submit("Moving the arm", lambda job: demo._teleop()).wait(10)
+                job = app.jobs.submit("Moving the arm", lambda job: demo._teleop())
+                assert job.wait(60), "the teleop job did not end in 60 s"
+                assert job.state == "done" and job.result is True, (job.state, job.error)
+                reached = world.endpoint_pose("right")[0]
+                assert max(abs(a - b) for a, b in zip(reached, xyz)) < 0.01, (reached, xyz)
 
             demo.gizmo.wxyz = (q[3], q[0], q[1], q[2])
             drag_to((x, y, -0.10))
