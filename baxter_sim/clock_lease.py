@@ -22,8 +22,9 @@ A lease must never freeze the simulator for good, so it stops counting when
 that holder has no lease at all, at start and between two of its leases; a test bed that runs
 one client after another (``iropro run``: one scenario process per run) sets it, so the world
 does not run on, unwatched, while the next client starts (19 s of sim time before the first
-run and 6-8 s between runs went that way: 20-25 % of a Table I task 1 run's ticks). After ``await_max`` s of wall clock without it the simulator runs on
-(logged), until the holder has come and gone again.
+run and 6-8 s between runs went that way: 20-25 % of a Table I task 1 run's ticks). Each wait
+is logged as it starts, so a user who sees a standing clock reads why. After ``await_max`` s of
+wall clock without it the simulator runs on (logged), until the holder has come and gone again.
 
 Pure (no rospy): :class:`LeaseBook` is told the wall time by its caller, so it is unit-tested
 with a fake clock; ``baxter_sim/node.py`` feeds it from the lease topic and asks it before each tick.
@@ -156,6 +157,10 @@ class LeaseBook:
             return math.inf
         if self._absent_since is None:
             self._absent_since = wall
+            self._notes.append(
+                f"the clock stands: waiting for a lease from {self.awaited} (at most {self.await_max:.0f} s "
+                "of wall clock)"
+            )
         if wall - self._absent_since <= self.await_max:
             return -math.inf
         if self._absent_since != -math.inf:

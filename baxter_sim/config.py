@@ -26,6 +26,7 @@ class SimConfig:
     lease_lead: float = 0.04  # sim_time only: max sim s of /clock beyond the slowest client lease
     lease_grace: float = 2.0  # sim_time only: wall s after which a silent or stuck lease stops counting
     lease_await: str = ""  # sim_time only: a client (node name) the clock waits for while it has no lease
+    lease_await_max: float = 30.0  # sim_time only: wall s the clock waits for that client before running on
     seed: int = -1  # -1: take the scene's seed
     left_gripper: str = "electric"
     right_gripper: str = "suction"
@@ -74,6 +75,10 @@ class SimConfig:
             raise ValueError(
                 f"parameter ~lease_await={cfg.lease_await!r}: give the client's node name with its "
                 "namespace (e.g. /iropro_scenario), or '' for none"
+            )
+        if not 0.0 < cfg.lease_await_max <= 3600.0:  # also refuses NaN
+            raise ValueError(
+                f"parameter ~lease_await_max={cfg.lease_await_max}: give more than 0 and at most 3600 s of wall clock"
             )
         if not 0.0 < cfg.lease_grace <= 60.0:
             raise ValueError(

@@ -111,7 +111,9 @@ class SimNode:
         if cfg.sim_time:
             from iropro_msgs.msg import SimLease
 
-            self.leases = LeaseBook(lead=cfg.lease_lead, grace=cfg.lease_grace, awaited=cfg.lease_await)
+            self.leases = LeaseBook(
+                lead=cfg.lease_lead, grace=cfg.lease_grace, awaited=cfg.lease_await, await_max=cfg.lease_await_max
+            )
             rospy.Subscriber(LEASE_TOPIC, SimLease, self._on_lease, queue_size=None, tcp_nodelay=True)
         self.world = self._make_world()
         self.latest_joints: dict[str, float] = {}

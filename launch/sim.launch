@@ -8,6 +8,7 @@
   <arg name="lease_lead" default="0.04"/>      <!-- sim_time only: max sim s of /clock beyond the slowest client lease -->
   <arg name="lease_grace" default="2.0"/>      <!-- sim_time only: wall s after which a silent lease stops counting -->
   <arg name="lease_await" default=""/>         <!-- sim_time only: a client the clock waits for while it has no lease -->
+  <arg name="lease_await_max" default="30.0"/>  <!-- sim_time only: wall s the clock waits for that client, then runs on -->
   <arg name="seed" default="-1"/>
   <arg name="left_gripper" default="electric"/>
   <arg name="right_gripper" default="suction"/>
@@ -33,6 +34,7 @@
     <param name="lease_lead" value="$(arg lease_lead)"/>
     <param name="lease_grace" value="$(arg lease_grace)"/>
     <param name="lease_await" type="str" value="$(arg lease_await)"/>
+    <param name="lease_await_max" value="$(arg lease_await_max)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="left_gripper" value="$(arg left_gripper)"/>
     <param name="right_gripper" value="$(arg right_gripper)"/>

@@ -340,3 +340,5 @@ def test_the_clock_stands_while_the_awaited_client_has_no_lease(tmp_path: Path) 
     assert saw1 >= 1.0 and saw2 >= 1.0, r  # each client's second of sim time passed
     assert between1 <= 0.06 and between2 <= 0.06, r  # nothing ran on without it
     assert log.count("lease taken by /awaited") == 2 and log.count("lease released by /awaited") == 2, log[-3000:]
+    # the standing clock says why, once per wait: at start and after each of the two clients
+    assert log.count("the clock stands: waiting for a lease from /awaited (at most 30 s") == 3, log[-3000:]

@@ -156,13 +156,21 @@ def test_a_flood_of_holders_is_bounded() -> None:
 
 
 @pytest.mark.parametrize(
-    "param,value", [("lease_lead", 0.001), ("lease_lead", "nan"), ("lease_grace", 0.0), ("lease_grace", 1e9)]
+    "param,value",
+    [
+        ("lease_lead", 0.001),
+        ("lease_lead", "nan"),
+        ("lease_grace", 0.0),
+        ("lease_grace", 1e9),
+        ("lease_await_max", 0.0),
+        ("lease_await_max", "nan"),
+    ],
 )
 def test_simulator_parameters_are_checked(param: str, value: object) -> None:
     with pytest.raises(ValueError, match=f"~{param}=.*: give"):
         SimConfig.from_params({param: value})
-    cfg = SimConfig.from_params({"lease_lead": 0.02, "lease_grace": 1.0})
-    assert (cfg.lease_lead, cfg.lease_grace) == (0.02, 1.0)
+    cfg = SimConfig.from_params({"lease_lead": 0.02, "lease_grace": 1.0, "lease_await_max": 5})
+    assert (cfg.lease_lead, cfg.lease_grace, cfg.lease_await_max) == (0.02, 1.0, 5.0)
 
 
 def test_the_clock_stands_for_an_awaited_client_until_it_has_a_lease_and_between_two() -> None:
@@ -182,7 +190,10 @@ def test_the_clock_stands_for_an_awaited_client_until_it_has_a_lease_and_between
     assert book.may_step(50.01, wall=1.0)
     assert not book.may_step(50.01, wall=3.1)  # it went silent: expired after the grace...
     assert not book.may_step(50.01, wall=10.0)  # ...and the clock waits for it again
-    assert any("expired" in n for n in book.drain_notes())
+    notes = book.drain_notes()
+    assert any("expired" in n for n in notes)
+    # one note per wait: at start, between the runs, after the expiry; none while it lasts
+    assert sum(n.startswith("the clock stands: waiting for a lease from /scenario") for n in notes) == 3, notes
 
 
 def test_an_awaited_client_that_never_comes_holds_the_clock_at_most_await_max() -> None:
@@ -192,7 +203,9 @@ def test_an_awaited_client_that_never_comes_holds_the_clock_at_most_await_max() 
     assert book.may_step(0.01, wall=130.1)  # given up on it: runs free
     assert book.may_step(1e6, wall=131.0)
     notes = book.drain_notes()
-    assert len(notes) == 1 and "no lease from /scenario for 30 s" in notes[0], notes
+    assert len(notes) == 2, notes  # the wait as it starts (a standing clock says why), its end
+    assert "the clock stands: waiting for a lease from /scenario (at most 30 s" in notes[0], notes
+    assert "no lease from /scenario for 30 s" in notes[1], notes
     book.renew("/scenario", 7.0, wall=140.0)  # it came after all: an ordinary lease
     assert not book.may_step(7.05, wall=140.0)
     book.release("/scenario")
