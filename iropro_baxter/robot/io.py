@@ -82,9 +82,16 @@ class RosRobotIO:
         return self._limbs[arm]
 
     def gripper_of(self, arm: str) -> Gripper:
+        """``arm``'s gripper; an electric one is calibrated at first use only when it is not
+        calibrated yet (or in error). Why not always: a calibration is for a gripper that has
+        none (after a boot or a reboot); redoing it in every process cost 1.6 s of robot time per
+        program start (clear, then calibrate: the fingers open and close), and the
+        action servers never redo it either."""
         if arm not in self._grippers:
             g = Gripper(arm)
-            g.calibrate()
+            s = g.state()
+            if s.calibrated != 1 or s.error == 1:
+                g.calibrate()
             self._grippers[arm] = g
         return self._grippers[arm]
 

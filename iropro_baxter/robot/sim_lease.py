@@ -137,7 +137,19 @@ class SimLease:
         finally:
             with self._lock:
                 self._waits -= 1
+                if not self._waits:
+                    self._anchor_holds()
                 self._report()
+
+    def _anchor_holds(self) -> None:
+        """Holds count again from the time seen now (caller holds the lock; after a wait or a
+        motion). Why: a hold stands the clock for a computation; time that passed while this
+        process waited or moved was meant to pass, and from here the clock stands where it got to
+        (a hold taken before the wait would otherwise report its entry time, long gone)."""
+        if self._holds:
+            reach = rospy.get_time() + self.lead
+            for key, cap in self._holds.items():
+                self._holds[key] = max(cap, reach)
 
     def _set_cap(self, key: int, reach: Optional[float], hold: bool = False) -> None:
         """Let the simulator reach sim time ``reach`` for pacer (or ``hold``) ``key`` (None: it is done).
@@ -150,6 +162,8 @@ class SimLease:
             caps = self._holds if hold else self._caps
             if reach is None:
                 caps.pop(key, None)
+                if not hold and not self._caps and not self._waits:
+                    self._anchor_holds()  # the motion is over: a hold stands the clock at its end
             else:
                 caps[key] = reach
             self._report()
@@ -228,7 +242,12 @@ class Hold:
     computation and filled every subscriber's receive threads (a detection let 2.7 s of sim time
     pass). Held, the simulator goes at most its lead (40 ms) beyond the time seen at entry and then
     waits, repeating its state topics on the wall clock so no one takes it for a lost robot.
-    Only for work that does not itself wait for sim time to pass: that would wait for ever.
+    Time passes again while this process waits for the robot (``robot/wait.py`` ``wait_for``,
+    :meth:`SimLease.waiting`) or moves it (a :class:`Pacer`); after that the hold counts from the
+    time reached. So a hold may span a whole program (``iropro run`` holds its scenario: the world
+    moves only while the program waits or moves, never while it computes). A wait of another
+    kind (``rospy.sleep``, a loop on ``rospy.get_time``) inside a hold stands until the simulator
+    gives the lease up as stuck (2 s of wall clock).
 
     >>> with lease.hold():
     ...     result = pipeline(cloud)

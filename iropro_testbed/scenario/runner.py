@@ -38,7 +38,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     from iropro_baxter import compose
     from iropro_baxter.robot import Robot
     from iropro_baxter.robot.perception import detect_world
-    from iropro_baxter.robot.sim_lease import hold_sim_lease
+    from iropro_baxter.robot.sim_lease import clock_held, hold_sim_lease
     from iropro_testbed.ground_truth_world import perceived_from_truth
     from iropro_testbed.sim_tools import ground_truth
 
@@ -50,69 +50,75 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
     t_node = time.monotonic()
     rospy.init_node(SCENARIO_NODE.lstrip("/"), disable_signals=True)
     hold_sim_lease()  # first: the simulator's clock stands until this process has its lease
-    Robot().enable(timeout=30.0)
-    io = compose.ros_robot_io()
-    t_stack = time.monotonic()
+    # The world moves only while this program waits for the robot or moves it, never while it
+    # computes (set-up, inference, the test bed's own checks): robot/sim_lease.py Hold. In a
+    # Table I task 1 run 5.4-6.9 s of its ~35 s of sim time went by while this process computed.
+    with clock_held():
+        Robot().enable(timeout=30.0)
+        io = compose.ros_robot_io()
+        t_stack = time.monotonic()
 
-    log = open(library_path.parent / "detections.jsonl", "a")
+        log = open(library_path.parent / "detections.jsonl", "a")
 
-    def detect_logged():  # type: ignore[no-untyped-def]
-        p = detect_world(timeout=30.0)
-        truth = ground_truth()
-        log.write(
-            json.dumps(
-                {
-                    "t": rospy.get_time(),
-                    "atoms": sorted(map(str, p.state.atoms)),
-                    "landmarks": {
-                        n: [l.type, [round(c, 3) for c in l.position]]
-                        for n, l in p.landmarks.items()
-                        if l.type != "position"
-                    },
-                    # the simulator's poses and what each gripper holds (a weld), logged for
-                    # diagnosis only (never used): a CUBE that rose with an opened claw
-                    "truth": {
-                        n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
-                        for n, o in truth["objects"].items()
-                    },
-                    "grasped": truth.get("grasped", {}),
-                }
+        def detect_logged():  # type: ignore[no-untyped-def]
+            p = detect_world(timeout=30.0)
+            truth = ground_truth()
+            log.write(
+                json.dumps(
+                    {
+                        "t": rospy.get_time(),
+                        "atoms": sorted(map(str, p.state.atoms)),
+                        "landmarks": {
+                            n: [l.type, [round(c, 3) for c in l.position]]
+                            for n, l in p.landmarks.items()
+                            if l.type != "position"
+                        },
+                        # the simulator's poses and what each gripper holds (a weld), logged for
+                        # diagnosis only (never used): a CUBE that rose with an opened claw
+                        "truth": {
+                            n: [round(c, 3) for c in o["position"]] + [round(c, 3) for c in o["orientation"]]
+                            for n, o in truth["objects"].items()
+                        },
+                        "grasped": truth.get("grasped", {}),
+                    }
+                )
+                + "\n"
             )
-            + "\n"
-        )
-        log.flush()
-        return p
+            log.flush()
+            return p
 
-    if os.environ.get("IROPRO_TRACE"):  # diagnosis: object poses and endpoints at ~10 Hz (sim time), every motion plan
-        _start_trace(library_path.parent / "trace.jsonl", io)
-        os.environ.setdefault("IROPRO_MOTION_LOG", str(library_path.parent / "motions.jsonl"))
-    # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
-    stack = _instrumented(compose.ros_stack(library_path, io=io, detect=detect_logged), library_path.parent)
-    setup = [
-        ["child: ROS and product imports", t_node - t_setup],
-        ["child: ROS node, robot enabled", t_stack - t_node],
-        ["child: the product's stack (planner, motion, perception client)", time.monotonic() - t_stack],
-    ]
-    try:
-        session = Session(
-            scenario,
-            stack=stack,
-            truth=lambda: perceived_from_truth(ground_truth(), **truth_kw),
-            truth_raw=ground_truth,
-            now=rospy.get_time,
-            seed=seed,
-            log=rospy.loginfo,
-        )
-        res = session.run().to_dict()
-    finally:
-        t_close = time.monotonic()
-        stack.close()
-        library = getattr(stack, "library", None)
-        if library is not None:  # opened by ros_stack from the path: closed here, so SQLite ends
-            library.close()  # its WAL cleanly (the process ends without interpreter clean-up)
-    res["phases_s"] = [[k, round(v, 3)] for k, v in setup] + res["phases_s"]
-    res["phases_s"].append(["child: close", round(time.monotonic() - t_close, 3)])
-    return res
+        if os.environ.get(
+            "IROPRO_TRACE"
+        ):  # diagnosis: object poses and endpoints at ~10 Hz (sim time), every motion plan
+            _start_trace(library_path.parent / "trace.jsonl", io)
+            os.environ.setdefault("IROPRO_MOTION_LOG", str(library_path.parent / "motions.jsonl"))
+        # the product as the GUI builds it: perception (logged) behind a clear-view move, one planner
+        stack = _instrumented(compose.ros_stack(library_path, io=io, detect=detect_logged), library_path.parent)
+        setup = [
+            ["child: ROS and product imports", t_node - t_setup],
+            ["child: ROS node, robot enabled", t_stack - t_node],
+            ["child: the product's stack (planner, motion, perception client)", time.monotonic() - t_stack],
+        ]
+        try:
+            session = Session(
+                scenario,
+                stack=stack,
+                truth=lambda: perceived_from_truth(ground_truth(), **truth_kw),
+                truth_raw=ground_truth,
+                now=rospy.get_time,
+                seed=seed,
+                log=rospy.loginfo,
+            )
+            res = session.run().to_dict()
+        finally:
+            t_close = time.monotonic()
+            stack.close()
+            library = getattr(stack, "library", None)
+            if library is not None:  # opened by ros_stack from the path: closed here, so SQLite ends
+                library.close()  # its WAL cleanly (the process ends without interpreter clean-up)
+        res["phases_s"] = [[k, round(v, 3)] for k, v in setup] + res["phases_s"]
+        res["phases_s"].append(["child: close", round(time.monotonic() - t_close, 3)])
+        return res
 
 
 #: Environment variable ``FILE.py:FUNC`` (benchmarks only): FUNC(stack, run_dir) returns the

@@ -4,7 +4,8 @@
   ``serve_requests``): a process that holds the clock while it detects gets its cloud, stamped at
   or after its request, and the clock has not moved.
 * A wait for the robot inside a hold lifts it (``SimLease.waiting``, used by ``robot/wait.py``):
-  the clock runs, and the simulator never has to give the lease up as stuck (2 s of wall clock).
+  the clock runs, and the simulator never has to give the lease up as stuck (2 s of wall clock);
+  so does a motion (its pacer). After either, the hold stands the clock where it got to.
 * Slow-changing state topics (``/robot/state``, the grippers' state, an arm's endpoint state) come
   when they change and every 50 ms of sim time otherwise (``baxter_sim/ros_bridge.py``
   :class:`OnChange`), and at every held repeat; joint states stay at every tick. A moving arm's
@@ -26,6 +27,10 @@ from std_srvs.srv import Trigger
 from iropro_baxter.robot.sim_lease import clock_held, hold_sim_lease
 from iropro_baxter.robot.wait import wait_for
 lease = hold_sim_lease()
+from iropro_msgs.msg import SimLease
+reported = []   # the times this process's lease reported: never back, holds or not
+rospy.Subscriber("/baxter_sim/lease", SimLease,
+                 lambda m: reported.append(m.observed.to_sec()) if m.holder == rospy.get_name() else None, queue_size=1000)
 clouds, grip, state, joints = [], [], [], []
 ends = {"left": [], "right": []}
 for side in ends:
@@ -57,6 +62,9 @@ with clock_held():
     c1, w1 = rospy.get_time(), time.monotonic()
     wait_for(lambda: rospy.get_time() >= c1 + 0.5, 20, "half a second of sim time")
     out["wait"] = {"sim": rospy.get_time() - c1, "wall": time.monotonic() - w1}
+    c2 = rospy.get_time()
+    time.sleep(0.5)   # computing again: the hold counts from where the wait got to
+    out["wait"]["after"] = rospy.get_time() - c2
 # 3. rates over 2 s of sim time at rest, then while the claw closes
 t0 = rospy.get_time()
 g0, s0, j0, l0, r0 = len(grip), len(state), len(joints), len(ends["left"]), len(ends["right"])
@@ -84,6 +92,17 @@ io.follow_trajectory("left", motion)
 xs = [x for _t, x in ends["left"][l1:]]
 out["arm_moving"] = {"sim": rospy.get_time() - t1, "left_end": len(xs), "right_end": len(ends["right"]) - r1,
                      "left_x_span": max(xs) - min(xs) if xs else 0.0}
+# 5. a motion inside a hold runs (its pacer counts, not the hold); after it the clock stands again
+back = ArmTrajectory("left", names, time_parameterize([tuple(there), tuple(here)], 0.3), "test")
+with clock_held():
+    t2 = rospy.get_time()
+    io.follow_trajectory("left", back)
+    t3 = rospy.get_time()
+    time.sleep(0.5)
+    out["held_motion"] = {"sim": t3 - t2, "planned": back.duration, "after": rospy.get_time() - t3}
+time.sleep(0.3)
+out["lease_back"] = max([a - b for a, b in zip(reported, reported[1:])] + [0.0])
+out["lease_reports"] = len(reported)
 print("RESULT " + json.dumps(out), flush=True)
 """
 )
@@ -99,6 +118,12 @@ def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_chan
     w = out["wait"]
     assert w["sim"] >= 0.5, w
     assert "is stuck" not in log, log[-3000:]  # the hold was lifted, not given up after 2 s
+    assert w["after"] <= 0.06, w  # and holds again from the time the wait reached
+    h = out["held_motion"]
+    assert h["sim"] >= h["planned"] and h["after"] <= 0.06, h
+    # a hold taken before a wait or a motion counts from the time reached, not its entry's: the
+    # lease never reports more than the lead back (a pacer reports its set-point less the lead)
+    assert out["lease_reports"] > 50 and out["lease_back"] <= 0.04 + 1e-6, out
     rest = out["rest"]
     assert rest["joints"] >= 190, rest  # every tick (100 Hz of sim time)
     assert 30 <= rest["grip"] <= 60 and 30 <= rest["state"] <= 60, rest  # 20 Hz while nothing changes

@@ -198,6 +198,33 @@ def test_blocking_gripper_calls_are_acknowledged_fast(fresh_sim) -> None:
     assert time.monotonic() - t0 < 1.0
 
 
+def test_the_robot_io_calibrates_a_claw_only_when_it_needs_it(fresh_sim) -> None:
+    """A calibrated claw (the simulator boots calibrated, as a robot that ran before) is used as it
+    is: no clear and calibrate at every program start (1.6 s of robot time each); one that lost
+    its calibration is calibrated at first use."""
+    from baxter_core_msgs.msg import EndEffectorCommand
+
+    from iropro_baxter.robot import Gripper
+    from iropro_baxter.robot.io import RosRobotIO
+
+    sent: list[str] = []
+    sub = rospy.Subscriber(
+        "/robot/end_effector/left_gripper/command", EndEffectorCommand, lambda m: sent.append(m.command)
+    )
+    wait_until(lambda: sub.get_num_connections() > 0, 5.0, "the command topic")
+    io = RosRobotIO()
+    assert io.gripper_of("left").calibrated()
+    time.sleep(0.3)
+    assert "calibrate" not in sent and "clear_calibration" not in sent, sent
+    claw = Gripper("left")
+    assert claw.command(EndEffectorCommand.CMD_CLEAR_CALIBRATION, block=True, test=lambda: not claw.calibrated())
+    again = RosRobotIO()
+    assert again.gripper_of("left").calibrated()
+    time.sleep(0.3)
+    sub.unregister()
+    assert "calibrate" in sent, sent
+
+
 def test_ik_unreachable_is_invalid_and_does_not_move(fresh_sim) -> None:
     left = Limb("left")
     before = left.joint_angles()

@@ -253,10 +253,13 @@ t_halt = rospy.get_time()
 # the sim time at which the simulator applied the hold (its PREEMPTED state's stamp): on a loaded
 # machine the hold can reach it after this process has seen the halt
 t_hold = max([t for st, t in zip(states[s0:], stamps[s0:]) if st == GoalStatus.PREEMPTED] or [t_halt])
-while rospy.get_time() < max(t_halt, t_hold) + 0.3:
+while rospy.get_time() < max(t_halt, t_hold) + 0.6:
     time.sleep(0.002)
 io.resume("left")
-out["halt"] = {"raised": err, "states": states[s0:], "speed_after": max(v for _w, t, _q, v in seen if t >= max(t_halt, t_hold) + 0.2)}
+# the hold is the angles this process had seen, which under load are older than the simulator's
+# (0.1-0.13 rad/s 0.2 s after it beside 3 burners): the arm turns back to them, then holds
+after = [v for _w, t, _q, v in seen if t >= max(t_halt, t_hold) + 0.4]
+out["halt"] = {"raised": err, "states": states[s0:], "speed_after": max(after), "peak": max(v for _w, t, _q, v in seen if t0 <= t <= t_halt)}
 # a held clock stands still, and the robot's state topics keep coming on the wall clock
 n0, c0 = len(seen), rospy.get_time()
 with clock_held():
@@ -287,9 +290,8 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
     halt = out["halt"]
     assert halt["raised"] and "halted" in halt["raised"][0], halt
     assert 2 in halt["states"], halt  # GoalStatus.PREEMPTED
-    assert halt["speed_after"] < 0.1, (
-        halt
-    )  # holding 0.2 s after the simulator applied the hold (tests/ros/test_safety.py times the stop itself)
+    # holding 0.4 s after the simulator applied the hold (tests/ros/test_safety.py times the stop itself)
+    assert halt["speed_after"] < 0.1 < halt["peak"], halt
     assert out["hold"]["clock_moved"] <= 0.06, out["hold"]
     assert out["hold"]["states_during"] >= 2, out["hold"]
 
