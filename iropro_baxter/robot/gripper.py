@@ -16,7 +16,7 @@ from baxter_core_msgs.msg import EndEffectorCommand, EndEffectorProperties, EndE
 
 from ..core.baxter import SIDES
 from ..core.errors import IroproRobotError
-from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
+from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, await_connections, wait_for
 
 UI_TYPES = {
     EndEffectorProperties.SUCTION_CUP_GRIPPER: "suction",
@@ -49,6 +49,7 @@ class Gripper:
             rospy.Subscriber(f"{ns}/state", EndEffectorState, self._on_state, queue_size=1),
             rospy.Subscriber(f"{ns}/properties", EndEffectorProperties, self._on_props, queue_size=1),
         ]
+        await_connections([self._pub, *self._subs])  # no sim time while connecting; no lost command
         wait_for(lambda: self._state is not None, timeout, f"{ns}/state")
         wait_for(lambda: self._props is not None, timeout, f"{ns}/properties")
         if self.type() is None:

@@ -21,7 +21,7 @@ from std_msgs.msg import Float64
 
 from ..core import baxter
 from ..core.baxter import ARM_SUFFIXES, SIDES
-from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, wait_for
+from .wait import LOST_AFTER, Heartbeat, RobotLost, RobotTimeout, await_connections, wait_for
 
 NEUTRAL = dict(zip(ARM_SUFFIXES, baxter.NEUTRAL))  # joint suffix -> angle
 #: The SDK's arrival threshold (0.5 degree).
@@ -64,6 +64,7 @@ class Limb:
             rospy.Subscriber("/robot/joint_states", JointState, self._on_joints, queue_size=1, tcp_nodelay=True),
             rospy.Subscriber(f"{ns}/endpoint_state", EndpointState, self._on_endpoint, queue_size=1, tcp_nodelay=True),
         ]
+        await_connections([self._pub_cmd, *self._subs])  # no sim time while connecting
         wait_for(lambda: len(self._pos) == 7, timeout, f"{side} arm joint states on /robot/joint_states")
         wait_for(lambda: self._endpoint is not None, timeout, f"{ns}/endpoint_state")
 

@@ -16,13 +16,21 @@ holds a wait open (the wall-clock budget alone decides then).
 from __future__ import annotations
 
 import time
-from typing import Callable, Optional
+from typing import Any, Callable, Optional, Sequence
 
 import rospy
 
 from ..core.errors import IroproRobotError
-from .sim_lease import time_passing
+from .sim_lease import clock_held, current_lease, time_passing
 
+#: s of wall clock between two checks of a wait's condition in sim time (this process holds a
+#: clock lease); ``body`` still runs at the wait's ``rate``. Why: the simulator runs ~10x real
+#: time, so a 10 ms poll let ~0.1 s of sim time pass after the condition had come true (a gripper
+#: acknowledges a command within 1-2 ticks, and the wait read 0.12-0.14 s; an arm's arrival
+#: likewise): robot time and simulator ticks nobody needed, 20-30 waits a scenario run.
+SIM_POLL = 0.001
+#: s of wall clock :func:`await_connections` waits at most (a robot's topics connect in < 0.2 s).
+CONNECT_TIMEOUT = 2.0
 #: Wall-clock seconds without a state message after which the robot counts as lost. The robot and
 #: baxter_sim publish their state at 100 Hz; 3 s tolerates a heavily loaded machine.
 LOST_AFTER = 3.0
@@ -100,6 +108,25 @@ def wait_for(
         _poll(test, timeout, what, rate, body, heartbeat)
 
 
+def await_connections(endpoints: Sequence[Any], timeout: float = CONNECT_TIMEOUT) -> bool:
+    """Wait (wall clock, at most ``timeout`` s) until every rospy Publisher and Subscriber in
+    ``endpoints`` has a peer; True if they all do. Never raises: the waits for the first
+    messages after it name what is missing.
+
+    Why, and why with the clock held (:func:`~iropro_baxter.robot.sim_lease.clock_held`):
+    connecting to a topic takes wall time only (the master, then a TCP handshake), 0.1-0.2 s,
+    and a simulator that ran on meanwhile did 1-1.6 s of sim time nobody needed at every new
+    limb or gripper. And a command published before its subscriber is connected is lost (a
+    gripper's first configure, its first command until the next repeat)."""
+    end = time.monotonic() + timeout
+    with clock_held():
+        while not all(e.get_num_connections() > 0 for e in endpoints):
+            if time.monotonic() > end or rospy.is_shutdown():
+                return False
+            time.sleep(0.002)
+    return True
+
+
 def _poll(
     test: Callable[[], bool],
     timeout: float,
@@ -112,6 +139,8 @@ def _poll(
     ros_elapsed, ros_last = 0.0, rospy.get_time()
     ros_moved = time.monotonic()
     period = 1.0 / rate
+    check_every = min(period, SIM_POLL) if current_lease() is not None else period
+    body_due = 0.0
     while not test():
         if rospy.is_shutdown():
             raise RobotTimeout(f"ROS shut down while waiting for {what}")
@@ -125,6 +154,7 @@ def _poll(
             raise RobotTimeout(f"timed out after {timeout:.1f} s waiting for {what}")
         if heartbeat is not None:
             heartbeat.check()
-        if body is not None:
+        if body is not None and wall >= body_due:
             body()
-        time.sleep(period)
+            body_due = wall + period
+        time.sleep(check_every)
