@@ -21,14 +21,8 @@ from typing import Any, Callable, Optional, Sequence
 import rospy
 
 from ..core.errors import IroproRobotError
-from .sim_lease import clock_held, current_lease, time_passing
+from .sim_lease import clock_held, time_passing
 
-#: s of wall clock between two checks of a wait's condition in sim time (this process holds a
-#: clock lease); ``body`` still runs at the wait's ``rate``. Why: the simulator runs ~10x real
-#: time, so a 10 ms poll let ~0.1 s of sim time pass after the condition had come true (a gripper
-#: acknowledges a command within 1-2 ticks, and the wait read 0.12-0.14 s; an arm's arrival
-#: likewise): robot time and simulator ticks nobody needed, 20-30 waits a scenario run.
-SIM_POLL = 0.001
 #: s of wall clock :func:`await_connections` waits at most (a robot's topics connect in < 0.2 s).
 CONNECT_TIMEOUT = 2.0
 #: Wall-clock seconds without a state message after which the robot counts as lost. The robot and
@@ -139,8 +133,6 @@ def _poll(
     ros_elapsed, ros_last = 0.0, rospy.get_time()
     ros_moved = time.monotonic()
     period = 1.0 / rate
-    check_every = min(period, SIM_POLL) if current_lease() is not None else period
-    body_due = 0.0
     while not test():
         if rospy.is_shutdown():
             raise RobotTimeout(f"ROS shut down while waiting for {what}")
@@ -154,7 +146,6 @@ def _poll(
             raise RobotTimeout(f"timed out after {timeout:.1f} s waiting for {what}")
         if heartbeat is not None:
             heartbeat.check()
-        if body is not None and wall >= body_due:
+        if body is not None:
             body()
-            body_due = wall + period
-        time.sleep(check_every)
+        time.sleep(period)

@@ -136,12 +136,10 @@ def test_a_held_clock_still_renders_lets_waits_pass_and_slow_topics_come_on_chan
     assert rest["joints"] >= 190, rest  # every tick (100 Hz of sim time)
     assert 30 <= rest["grip"] <= 60 and 30 <= rest["state"] <= 60, rest  # 20 Hz while nothing changes
     assert 30 <= rest["left_end"] <= 60 and 30 <= rest["right_end"] <= 60, rest
-    # a wait checks its condition every 1 ms of wall clock in sim time: the acknowledgement comes
-    # within 1-2 ticks and the simulator runs at most its lead (40 ms) past this process's clock
-    # (0.02-0.07 s; a 10 ms poll read 0.12-0.14 s: ~10 ticks the simulator ran after the answer
-    # had come). A new gripper connects with the clock held: 1.6 s of sim time before, at the
-    # first command's acknowledgement (sent before the simulator had connected)
-    assert out["open_ack_sim"] <= 0.08 and out["first_use_sim"] <= 0.2, out
+    # a new gripper connects its topics with the clock held, then waits for its first state: 1.6 s
+    # of sim time went by before, at its first command's acknowledgement (that command had been
+    # sent before the simulator was connected, and only its repeat got through)
+    assert out["first_use_sim"] <= 0.3 and out["open_ack_sim"] <= 0.3, out
     c = out["closing"]
     assert c["n"] >= 10, c  # every tick while the fingers move
     assert c["last_position"] < c["first_position"], c
