@@ -3,7 +3,8 @@
 and the objects disturbed (moved, tilted or dropped by a step that was not meant to move them).
 
 Usage: python benchmarks/bench_scenarios.py [--repeat 10] [--seed 1] [--jobs N] [SCENARIO.yaml ...]
-Each run is a full `iropro run` (own roscore, sim in sim-time mode, perception); see README.
+Runs go in `--jobs` lanes, each one `iropro run` over its scenarios (one roscore, simulator in
+sim-time mode and perception for the lane, reset between runs); see README.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import os
 import statistics
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -50,29 +52,26 @@ def expected_cost(f: Path) -> float:
     return 12.0 * sum(isinstance(o, Demonstrate) for o in sc.operations) + 7.0 * steps
 
 
-def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]:
-    """One ``iropro run`` of ``f`` (``repeat`` seeds from ``seed``, one stack): its table row, the
-    failed runs in words, and whether every run passed."""
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "iropro_testbed.cli",
-            "run",
-            str(f),
-            "--repeat",
-            str(repeat),
-            "--seed",
-            str(seed),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-    )
-    try:
-        res = json.loads(out.stdout)
-    except ValueError:
-        return f"| {f.stem} | no result | - | - | - | - | - |", [f"{f.name}: no result\n{out.stderr[-2000:]}"], False
+def lanes(files: list[Path], jobs: int) -> list[list[Path]]:
+    """``files`` split into at most ``jobs`` lanes of about equal :func:`expected_cost`, each
+    longest first (the longest file goes to the least loaded lane, and so on).
+
+    Why lanes: each lane is one ``iropro run`` over its files, so one stack (roscore, simulator,
+    perception, fork server) serves all of them through the simulator's reset. One invocation per
+    scenario started 21 stacks for the table; 3 lanes start 3."""
+    out: list[list[Path]] = [[] for _ in range(max(1, min(jobs, len(files))))]
+    load = [0.0] * len(out)
+    for f in sorted(files, key=expected_cost, reverse=True):
+        k = min(range(len(out)), key=lambda i: (load[i], i))
+        out[k].append(f)
+        load[k] += expected_cost(f) if expected_cost(f) != float("inf") else 0.0
+    return [lane for lane in out if lane]
+
+
+def row_of(name: str, res: list[dict]) -> tuple[str, list[str], bool]:
+    """The table row of scenario ``name``'s runs, the failed runs in words, and whether all passed."""
+    if not res:
+        return f"| {name} | no result | - | - | - | - | - |", [f"{name}: no result"], False
     ok = sum(r["ok"] for r in res)
     lengths = sorted({n for r in res for n in r.get("plan_lengths", [])})
     plan_t = [t for r in res for t in r.get("planning_s", [])]
@@ -80,7 +79,7 @@ def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]
     wall_t = [r.get("execution_wall_s", 0.0) for r in res if r["ok"]]
     med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"  # noqa: E731
     row = (
-        f"| {res[0]['scenario']} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
+        f"| {name} | {ok}/{len(res)} | {','.join(map(str, lengths)) or '-'} | "
         f"{med(plan_t)} | {med(sim_t)} | {med(wall_t)} | {disturbed_column(res)} |"
     )
     failed = []
@@ -92,6 +91,48 @@ def run_scenario(f: Path, repeat: int, seed: int) -> tuple[str, list[str], bool]
     return row, failed, ok == len(res)
 
 
+def run_lane(files: list[Path], repeat: int, seed: int) -> dict[Path, tuple[str, list[str], bool]]:
+    """One ``iropro run`` of ``files`` (``repeat`` seeds each from ``seed``, one stack): per file,
+    its row, failed runs and whether all passed. Its per-run progress lines go to stderr as
+    they come."""
+    cmd = [sys.executable, "-m", "iropro_testbed.cli", "run", *map(str, files), "--repeat", str(repeat)]
+    proc = subprocess.Popen(
+        [*cmd, "--seed", str(seed), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    tail: list[str] = []
+
+    def relay() -> None:
+        assert proc.stderr is not None
+        for line in proc.stderr:
+            tail[:] = [*tail[-40:], line]
+            if line.startswith("iropro:"):
+                print(line.rstrip(), file=sys.stderr, flush=True)
+
+    reader = threading.Thread(target=relay, daemon=True)
+    reader.start()
+    stdout = proc.communicate()[0]
+    reader.join(5.0)
+    try:
+        res = json.loads(stdout)
+    except ValueError:
+        err = "".join(tail)[-2000:]
+        return {
+            f: (f"| {f.stem} | no result | - | - | - | - | - |", [f"{f.name}: no result\n{err}"], False) for f in files
+        }
+    names = {f: _scenario_name(f) for f in files}
+    return {f: row_of(names[f], [r for r in res if r["scenario"] == names[f]]) for f in files}
+
+
+def _scenario_name(f: Path) -> str:
+    """The ``name`` a scenario file gives its runs (the file's stem if it does not load)."""
+    from iropro_testbed.scenario.format import load_scenario
+
+    try:
+        return load_scenario(f).name
+    except Exception:
+        return f.stem
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenarios", nargs="*", type=Path)
@@ -101,7 +142,7 @@ def main() -> int:
         "--jobs",
         type=int,
         default=(os.cpu_count() or 1) + 1,
-        help="scenarios run at once, each on its own stack (default: one more than the cores, 3 on "
+        help="lanes run at once, each one iropro run (one stack) over its share of the scenarios (default: one more than the cores, 3 on "
         "the 2-core machine: a run waits on its own stack's messages and renders part of the time, "
         "and a third stack fills those gaps; outcomes do not depend on the load: sim-time leases; "
         "the wall-clock columns then include the other runs' load). Measured, 6 scenarios x 3 "
@@ -117,14 +158,14 @@ def main() -> int:
         "|---|---|---|---|---|---|---|",
     ]
     t0 = time.monotonic()
+    done: dict[Path, tuple[str, list[str], bool]] = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        order = sorted(files, key=expected_cost, reverse=True)  # longest first: no long tail at the end
-        by_file = {f: pool.submit(run_scenario, f, a.repeat, a.seed) for f in order}
-        futures = [by_file[f] for f in files]
+        futures = [pool.submit(run_lane, lane, a.repeat, a.seed) for lane in lanes(files, a.jobs)]
         for fut in concurrent.futures.as_completed(futures):
-            row, failed, _ok = fut.result()
-            print("\n".join([*failed, row]), file=sys.stderr, flush=True)
-        results = [fut.result() for fut in futures]  # the table in the files' order
+            for row, failed, _ok in fut.result().values():
+                print("\n".join([*failed, row]), file=sys.stderr, flush=True)
+            done.update(fut.result())
+    results = [done[f] for f in files]  # the table in the files' order
     rows += [row for row, _f, _ok in results]
     print("\n".join(rows))
     print(f"\n{len(files)} scenario(s) x {a.repeat} seed(s), {a.jobs} at a time: {time.monotonic() - t0:.0f} s")

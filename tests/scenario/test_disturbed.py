@@ -253,3 +253,31 @@ def test_the_bench_starts_the_longest_scenarios_first(tmp_path: Any) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: [\n")
     assert cost(bad) == float("inf")  # a broken file first: its error shows at once
+
+
+def test_the_bench_shares_one_stack_per_lane_and_balances_the_lanes() -> None:
+    """``bench_scenarios.lanes``: every scenario in exactly one of ``jobs`` lanes (one ``iropro
+    run``, so one stack, per lane: 3 stacks for the table instead of 21), longest first, and no
+    lane more than the longest scenario above the lightest (greedy to the least loaded lane)."""
+    bench = _bench()
+    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    out = bench.lanes(files, 3)
+    assert len(out) == 3 and sorted(f for lane in out for f in lane) == files
+    cost = bench.expected_cost
+    loads = [sum(cost(f) for f in lane) for lane in out]
+    assert max(loads) - min(loads) <= max(cost(f) for f in files), loads
+    for lane in out:
+        assert [cost(f) for f in lane] == sorted((cost(f) for f in lane), reverse=True)
+    assert [len(lane) for lane in bench.lanes(files[:2], 3)] == [1, 1]  # never an empty lane
+
+
+def test_the_bench_row_counts_a_scenarios_own_runs() -> None:
+    bench = _bench()
+    runs = [
+        {"scenario": "s", "seed": 1, "ok": True, "plan_lengths": [3], "planning_s": [0.2], "execution_sim_s": 5.0},
+        {"scenario": "s", "seed": 2, "ok": False, "error": "RuntimeError: boom", "workdir": "/tmp/x", "checks": []},
+    ]
+    row, failed, ok = bench.row_of("s", runs)
+    assert row.startswith("| s | 1/2 | 3 | 0.20 | 5.00 |") and not ok, row
+    assert failed == ["  s seed 2: RuntimeError: boom (logs: /tmp/x)"]
+    assert bench.row_of("t", [])[2] is False
