@@ -110,7 +110,9 @@ def run_lane(files: list[Path], repeat: int, seed: int) -> dict[Path, tuple[str,
 
     reader = threading.Thread(target=relay, daemon=True)
     reader.start()
-    stdout = proc.communicate()[0]
+    assert proc.stdout is not None
+    stdout = proc.stdout.read()  # not communicate(): it reads stderr too, beside the relay (it hung)
+    proc.wait()
     reader.join(5.0)
     try:
         res = json.loads(stdout)

@@ -80,6 +80,10 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
                             for n, o in truth["objects"].items()
                         },
                         "grasped": truth.get("grasped", {}),
+                        # and how far the claws are open and what touches the robot: a CUBE that
+                        # rose with an opened claw was not welded (session 15)
+                        "fingers": {n: round(v, 4) for n, v in (truth.get("joints") or {}).items() if "finger" in n},
+                        "robot_contacts": [c for c in truth.get("contacts", []) if "robot" in c],
                     }
                 )
                 + "\n"
