@@ -59,12 +59,13 @@ def lanes(files: list[Path], jobs: int) -> list[list[Path]]:
     Why lanes: each lane is one ``iropro run`` over its files, so one stack (roscore, simulator,
     perception, fork server) serves all of them through the simulator's reset. One invocation per
     scenario started 21 stacks for the table; 3 lanes start 3."""
+    cost = {f: expected_cost(f) for f in files}  # each file read once
     out: list[list[Path]] = [[] for _ in range(max(1, min(jobs, len(files))))]
     load = [0.0] * len(out)
-    for f in sorted(files, key=expected_cost, reverse=True):
+    for f in sorted(files, key=cost.__getitem__, reverse=True):
         k = min(range(len(out)), key=lambda i: (load[i], i))
         out[k].append(f)
-        load[k] += expected_cost(f) if expected_cost(f) != float("inf") else 0.0
+        load[k] += cost[f] if cost[f] != float("inf") else 0.0
     return [lane for lane in out if lane]
 
 
