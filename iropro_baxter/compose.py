@@ -266,6 +266,7 @@ def build_stack(
     unless one is given, reach-aware (at the world's latest detection) unless ``reach`` is False;
     every demonstration recorded by ``bags`` when given."""
     programs = program_executor(io, motion)
+    programs.hides = getattr(world, "hides", None)  # end each program out of the camera's way when it can
     if reach or motion is not None:
         remembering = world if isinstance(world, RememberingWorld) else RememberingWorld(world)
         world = remembering

@@ -175,3 +175,19 @@ def test_the_arm_about_to_move_reaches_the_world_source_from_teacher_and_executo
         assert told == ["right", "left"]
     finally:
         lib.close()
+
+
+def test_the_program_executor_asks_the_clear_view_worlds_rule_where_a_program_ends(tmp_path: Path) -> None:
+    """The world's ``hides`` (ClearViewWorld's occlusion rule) reaches the program executor, so
+    programs end out of the camera's way; a world without one leaves it unset."""
+    io = FakeRobotWorld({})
+    world = compose.perception_world(io, detect=lambda: None, keep_arms=False)  # type: ignore[arg-type,return-value]
+    lib = compose.open_library(tmp_path / "library.db")
+    try:
+        s = compose.build_stack(lib, io, world, RecordingPlanner(), reach=False)
+        assert s.programs.hides == world.hides  # type: ignore[attr-defined]
+        assert not s.programs.hides("left", io.joint_angles("left"), [])  # no view of the arms: never
+        plain = compose.build_stack(lib, io, io, RecordingPlanner(), reach=False)
+        assert plain.programs.hides is None
+    finally:
+        lib.close()

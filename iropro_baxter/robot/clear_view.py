@@ -16,7 +16,7 @@ over the table is moved, as iRoPro's "sense steps" did.
 
 from __future__ import annotations
 
-from typing import Callable, Collection, Iterable, Optional
+from typing import Callable, Collection, Iterable, Mapping, Optional, Sequence
 
 import rospy
 
@@ -178,6 +178,14 @@ class ClearViewWorld:
             if arm_over_table((pos[0], pos[1], pos[2])):
                 return True
         return False
+
+    def hides(self, arm: str, joints: Mapping[str, float], landmarks: Sequence[Landmark]) -> bool:
+        """Whether ``arm`` at ``joints`` would hide or touch one of ``landmarks`` (the rule a
+        detection moves an arm by; False without a view of the arms): what a program executor
+        asks to end its program out of the camera's way
+        (:mod:`iropro_baxter.execution.view_end`)."""
+        view = self.view()
+        return view is not None and bool(view.occlusions(joints, landmarks, arms=(arm,)))
 
     def _remember(self, p: Perceived) -> Perceived:
         self._last = p

@@ -72,6 +72,8 @@ def test_the_claw_swings_aside_clear_of_every_landmark(solver, view: ArmView) ->
     assert [label for label, _ in io.followed] == ["a pose out of the camera's view"]
     now = io.joint_angles("left")
     assert view.occlusions(now, PERCEIVED.landmarks.values(), arms=("left",)) == []
+    lms = list(PERCEIVED.landmarks.values())
+    assert world.hides("left", above, lms) and not world.hides("left", now, lms)  # the rule programs end by
     turned = {n for n in now if abs(now[n] - above[n]) > 1e-9}
     assert turned == {"left_s0"} and abs(now["left_s0"] - above["left_s0"]) <= cv.SWING_STEP * cv.SWING_STEPS + 1e-9
     to_neutral = svc.transit("left", above, NEUTRAL, svc.scene(), label="neutral")
