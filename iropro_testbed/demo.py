@@ -24,7 +24,32 @@ def library_arg() -> str:
     return f"library:={ros_home / 'iropro' / 'library.db'}"
 
 
+class Stopped(Exception):
+    """SIGTERM or SIGHUP (a supervisor, ``kill``, a closed terminal): stop like Ctrl-C."""
+
+
+def _on_stop_signal(signum: int, _frame: object) -> None:
+    raise Stopped(signal.Signals(signum).name)
+
+
+def _ignore_stop_signals() -> None:
+    """While stopping, a repeated signal (a process-group SIGTERM reaches us and make; a second
+    Ctrl-C) must not cut the cleanup short and leave roslaunch and its nodes running."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
+
+
 def main(argv: list[str] | None = None) -> int:
+    # before anything starts: a stop signal at any moment (even while roscore starts) cleans up
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _on_stop_signal)
+    try:
+        return _run(argv)
+    except (KeyboardInterrupt, Stopped):
+        return 0
+
+
+def _run(argv: list[str] | None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=None, help="scene YAML (default: baxter_sim/scenes/default.yaml)")
     ap.add_argument("--port", type=int, default=0, help="ROS master port (default: a free one)")
@@ -36,13 +61,14 @@ def main(argv: list[str] | None = None) -> int:
         cmd = ["roslaunch", "iropro_baxter", "iropro.launch", f"port:={args.gui_port}", library_arg()] + (
             [f"scene:={args.scene}"] if args.scene else []
         )
-        stack = Proc(cmd, master.env, home / "demo.log")
         master.export()
         import rospy
         from baxter_core_msgs.msg import AssemblyState
 
-        rospy.init_node("iropro_demo", anonymous=True, disable_signals=True)
+        stack: Proc | None = None
         try:
+            stack = Proc(cmd, master.env, home / "demo.log")
+            rospy.init_node("iropro_demo", anonymous=True, disable_signals=True)
             print(f"demo: starting the simulated Baxter (log: {home / 'demo.log'}) ...", flush=True)
             wait_until(
                 lambda: first_message("/robot/state", AssemblyState, 0.5) is not None or not stack.alive(),
@@ -74,14 +100,15 @@ def main(argv: list[str] | None = None) -> int:
                 flush=True,
             )
             deadline = time.monotonic() + args.seconds if args.seconds > 0 else None
-            signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
             while stack.alive() and (deadline is None or time.monotonic() < deadline):
                 time.sleep(0.5)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Stopped):
             pass
         finally:
+            _ignore_stop_signals()  # the master's exit below is covered too
+            if stack is not None:
+                stack.stop()  # first: whatever rospy's shutdown does, the launch and its nodes go
             rospy.signal_shutdown("demo stopped")
-            stack.stop()
     return 0
 
 

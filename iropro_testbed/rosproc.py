@@ -124,11 +124,15 @@ class PrivateMaster:
         import rosgraph
 
         self.proc = Proc(["roscore", "-p", str(self.port)], self.env, self.home / "roscore.log")
-        master = rosgraph.Master("/probe", master_uri=self.env["ROS_MASTER_URI"])
-        wait_until(master.is_online, 20.0, f"roscore on port {self.port}")
-        # roscore sets /run_id just after the master is up; a roslaunch started in between sets its
-        # own and then dies with "run_id on parameter server does not match declared run_id".
-        wait_until(lambda: _has_param(master, "/run_id"), 20.0, f"roscore on port {self.port} to set /run_id")
+        try:
+            master = rosgraph.Master("/probe", master_uri=self.env["ROS_MASTER_URI"])
+            wait_until(master.is_online, 20.0, f"roscore on port {self.port}")
+            # roscore sets /run_id just after the master is up; a roslaunch started in between sets
+            # its own and then dies with "run_id on parameter server does not match declared run_id".
+            wait_until(lambda: _has_param(master, "/run_id"), 20.0, f"roscore on port {self.port} to set /run_id")
+        except BaseException:  # a timeout, Ctrl-C or a stop signal while starting: no roscore left behind
+            self.proc.stop()
+            raise
         return self
 
     def wait_for_rosout(self, timeout: float = 10.0) -> bool:
