@@ -60,11 +60,11 @@ def test_a_group_sigterm_while_the_demo_starts_stops_every_part(tmp_path: Path) 
         finally:
             if demo.poll() is None:
                 os.killpg(demo.pid, signal.SIGKILL)
-    assert rc == 0, out.read_text()
     deadline = time.monotonic() + 10.0  # the nodes' exits are reaped by now, give /proc a moment
     while _running(marks) and time.monotonic() < deadline:
         time.sleep(0.2)
     left = _running(marks)
     for line in left:  # never leave them to the next test
         os.kill(int(line.split(":")[0]), signal.SIGKILL)
+    assert rc == 0, out.read_text()  # a stop, not a death by the signal (-15)
     assert left == [], f"left running after the SIGTERM: {left}\n{out.read_text()[-2000:]}"
