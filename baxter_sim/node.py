@@ -166,6 +166,7 @@ class SimNode:
             "time": self.world.time,
             "objects": objs,
             "contacts": [list(c) for c in self.world.contacts()],
+            "robot_touches": [list(c) for c in self.world.robot_touches()],
             "grasped": {s: self.world.grasped(s) for s in SIDES},
             "joints": self.latest_joints,
         }

@@ -531,6 +531,19 @@ class SimWorld:
             pairs.add(tuple(sorted((a, b))))
         return sorted(pairs)  # type: ignore[arg-type]
 
+    def robot_touches(self) -> list[tuple[str, str, float, float]]:
+        """(object, robot link, deepest contact distance m (< 0: penetration), total normal force N)
+        of every object touching the robot, sorted: which finger or palm holds what (diagnosis)."""
+        link_of = {i: n for n, i in self.link_index.items()}
+        found: dict[tuple[str, str], list[float]] = {}
+        for c in self.pb.getContactPoints(bodyA=self.robot):
+            name = self.names.get(c[2])
+            if name is None:
+                continue
+            entry = found.setdefault((name, link_of.get(c[3], str(c[3]))), [0.0, 0.0])
+            entry[0], entry[1] = min(entry[0], float(c[8])), entry[1] + float(c[9])
+        return sorted((o, link, round(d, 4), round(f, 2)) for (o, link), (d, f) in found.items())
+
     def grasped(self, side: str) -> str | None:
         """Name of the object welded to ``side``'s gripper, if any."""
         if side in self.claws:

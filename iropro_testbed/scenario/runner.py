@@ -84,6 +84,7 @@ def run_one(path: Path, seed: int, library_path: Path) -> dict[str, Any]:
                         # rose with an opened claw was not welded (session 15)
                         "fingers": {n: round(v, 4) for n, v in (truth.get("joints") or {}).items() if "finger" in n},
                         "robot_contacts": [c for c in truth.get("contacts", []) if "robot" in c],
+                        "robot_touches": truth.get("robot_touches", []),  # object, link, depth, force
                     }
                 )
                 + "\n"

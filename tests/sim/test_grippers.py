@@ -35,6 +35,8 @@ def claw_pick(w: SimWorld, obj: str, yaw: float) -> float:
             break
     fb = w.finger_feedback("left")
     assert fb.gripping and fb.contact_object == obj and not fb.moving and w.grasped("left") == obj
+    touches = {(o, link) for o, link, _, force in w.robot_touches() if force > 0}  # both fingers squeeze it
+    assert {link for o, link in touches if o == obj} >= {"l_gripper_l_finger", "l_gripper_r_finger"}, touches
     linear_move(w, "left", (x, y, z), (x, y, z + 0.10), yaw)
     return w.objects()[obj].position[2] - z
 
