@@ -65,6 +65,7 @@ class GripperBridge:
                 tcp_nodelay=True,
             )
         self._props_sent = False
+        self._claw_target: dict[str, float] = {}  # the last finger target sent to each claw (%)
 
     def _receive(self, side: str, msg: EndEffectorCommand) -> None:
         """Subscriber callback (rospy's thread): queue for the main loop, bounded."""
@@ -77,6 +78,7 @@ class GripperBridge:
         """Fresh protocols for a fresh world (scene reset)."""
         self.world = world
         self.protocols = {s: make_protocol(self.kinds[s]) for s in SIDES}
+        self._claw_target.clear()
         self._inbox.clear()
         self._props_sent = False
 
@@ -117,6 +119,7 @@ class GripperBridge:
             if kind == "electric":
                 req = proto.update(now, self.world.finger_feedback(side))
                 if req is not None:
+                    self._note_claw(side, req.position_pct)
                     self.world.set_fingers(side, req.position_pct, req.force_pct)
             elif kind == "suction":
                 req = proto.update(now, self.world.suction_feedback(side))
@@ -124,6 +127,22 @@ class GripperBridge:
                     self.world.set_suction(side, req.on)
             else:
                 proto.update(now, None)
+
+    def _note_claw(self, side: str, target: float) -> None:
+        """Log where a claw is told to close or open, and what it holds and touches then: one line
+        per command, so a grasp that missed or a CUBE that stayed with an opened claw can be told
+        apart in the simulator's log (the protocol repeats its request every tick: only changes)."""
+        last = self._claw_target.get(side)
+        self._claw_target[side] = target
+        if last is None or abs(target - last) < 10.0:
+            return
+        p = self.world.endpoint_state(side).position
+        fb = self.world.finger_feedback(side)
+        rospy.loginfo(
+            f"baxter_sim: {side} claw {'closes' if target < last else 'opens'} at endpoint "
+            f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}), fingers {fb.position_pct:.0f}% open, "
+            f"holding {self.world.grasped(side) or 'nothing'}, touching {fb.contact_object or 'nothing'}"
+        )
 
     def publish(self, now: float, stamp: rospy.Time, force: bool = False) -> None:
         """Each gripper's state when it changed or every ``UNCHANGED_PERIOD`` (``OnChange``;

@@ -59,10 +59,19 @@ def test_suction_lifts_cube_10cm_and_holds_through_fast_move(fresh_sim) -> None:
 
 
 def test_claw_lifts_roof_10cm(fresh_sim) -> None:
-    z0 = ground_truth()["objects"]["roof1"]["position"][2]
+    x, y, z0 = ground_truth()["objects"]["roof1"]["position"]
     pos = _pick_and_lift("left", "roof1", grasp_dz=0.0, yaw=-math.pi / 2)  # fingers across the 4 cm side
     assert pos[2] - z0 == pytest.approx(0.10, abs=0.015)
     assert Gripper("left").gripping()
+    # the simulator's log says where the claw closed and what it touched (a missed grasp, told apart)
+    import re
+
+    closes = re.findall(
+        r"left claw closes at endpoint \(([-\d.]+), ([-\d.]+), ([-\d.]+)\).*touching (\S+)", fresh_sim.output()
+    )
+    assert closes, fresh_sim.output()[-2000:]
+    cx, cy, cz, touching = closes[-1]
+    assert np.hypot(float(cx) - x, float(cy) - y) < 0.01 and abs(float(cz) - z0) < 0.01
 
 
 def rospy_sleep(seconds: float) -> None:
