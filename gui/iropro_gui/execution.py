@@ -103,7 +103,9 @@ def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bo
     finally:
         ed.executor = None
     ed.report = report
-    text = ("Done: " if report.success else "") + report.english()  # english() starts "the goal holds"
+    # the steps in the plan's words ("action1: move obj2 from posB onto posC"), not as PDDL
+    words = dict(zip(map(str, res.steps), ed.plan_sentences()))
+    text = ("Done: " if report.success else "") + report.english(words)  # english() starts "the goal holds"
     ctl.say("execution", text.strip())
     if not report.success:
         note_refusal(text.strip())  # the job's failure says why

@@ -34,6 +34,8 @@ SCALE = 0.18
 DROP_COLOR = (255, 140, 0)
 
 Surface = Callable[[Sequence[float]], tuple[float, Optional[str]]]
+#: What the gripper at a point carries: (its name, the z of its bottom), or None.
+HeldBottom = Callable[[Sequence[float]], Optional[tuple[str, float]]]
 #: Where on the drop line (bottom, top, text) its label overlaps no other label; None: nowhere.
 LabelSpot = Callable[[Sequence[float], Sequence[float], str], Optional[Sequence[float]]]
 
@@ -55,6 +57,7 @@ class TeachGizmo:
         self.grip_q: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
         self.turning = False
         self.surface: Surface = lambda p: (p[2], None)
+        self.held_bottom: HeldBottom = lambda p: None
         self.label_spot: LabelSpot = lambda bottom, top, text: bottom
         self._label_free = False
         self.drop = scene.add_line_segments(
@@ -106,11 +109,20 @@ class TeachGizmo:
         return p, q  # type: ignore[return-value]
 
     def show_drop(self, p: Sequence[float]) -> str:
-        """Draw the line straight down from ``p`` to the surface below; returns its words."""
+        """Draw the line straight down from ``p`` to the surface below; returns its words. Holding
+        something, the line starts at the carried object's bottom and says its height, as the
+        tab does ("obj2 0.4 cm above posB"): the gripper's own height (3.4 cm, a claw holding a
+        CUBE 2 cm below its top) beside the tab's 0.4 cm read as a contradiction."""
         z, name = self.surface(p)
-        d = max(0.0, float(p[2]) - z)
-        self.drop.points = np.array([[[p[0], p[1], p[2]], [p[0], p[1], z]]], np.float32)
-        text = f"{cm(d)} down to {name}" if name else f"{cm(d)} down to the table"
+        held = self.held_bottom(p)
+        top = float(p[2]) if held is None else float(held[1])
+        d = top - z
+        self.drop.points = np.array([[[p[0], p[1], top], [p[0], p[1], z]]], np.float32)
+        where = name or "the table"
+        if held is None:
+            text = f"{cm(max(0.0, d))} down to {where}"
+        else:  # the tab's words: "... above posB" or "... below the top of posB"
+            text = f"{held[0]} {cm(d)} above {where}" if d >= 0 else f"{held[0]} {cm(-d)} below the top of {where}"
         spot = self.label_spot((float(p[0]), float(p[1]), float(z)), tuple(float(c) for c in p[:3]), text)
         if spot is not None:  # the label goes up the line as far as it must to cover no other label
             self.drop_label.position = tuple(float(c) for c in spot)

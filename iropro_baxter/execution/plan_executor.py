@@ -109,9 +109,13 @@ class ExecutionReport:
     def success(self) -> bool:
         return self.goal_holds and not self.cancelled and not self.aborted
 
-    def english(self) -> str:
-        lines = [self.message, f"steps done: {len(self.done)}" + (f" ({', '.join(self.done)})" if self.done else "")]
-        lines += [f"skipped: {s}" for s in self.skipped]
+    def english(self, words: Optional[Mapping[str, str]] = None) -> str:
+        """The report as lines of text; ``words`` names steps (their PDDL text, as in ``done``)
+        in words, e.g. the GUI's "action1: move obj2 from posB onto posC" (others stay as they are)."""
+        say = (lambda s: words.get(s, s)) if words else (lambda s: s)
+        done = f" ({', '.join(map(say, self.done))})" if self.done else ""
+        lines = [self.message, f"steps done: {len(self.done)}{done}"]
+        lines += [f"skipped: {say(s)}" for s in self.skipped]
         lines += [f"problem: {f.english()}" for f in self.failures]
         lines += [f"goal not reached: {g}" for g in self.unmet_goals]
         return "\n".join(lines)

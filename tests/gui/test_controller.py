@@ -141,6 +141,9 @@ def test_problem_solve_simulate_execute(ctl, world) -> None:  # type: ignore[no-
     job = JobRunner().submit("execute", lambda job: pe.execute(job, confirm=False))
     assert job.wait(30) and job.result is True, (job.error, ctl.message("execution"))
     assert "the goal holds" in ctl.message("execution")
+    # the steps done in the plan's words, not as PDDL ("(action1 base1 posB posM)")
+    assert "steps done: 1 (action1: move base1 from posB onto posM)" in ctl.message("execution")
+    assert "(action1 " not in ctl.message("execution")
     assert Atom("on", ("base1", "posM")) in world.detect().state.atoms
     assert pe.undo() and pe.undo() and len(pe.draft.goals) == 0 and pe.draft.atoms
 

@@ -297,3 +297,25 @@ def test_the_drop_label_goes_up_its_line_off_the_other_labels(gui) -> None:  # t
     assert spot is not None and spot[2] > bottom[2] and spot[:2] == pytest.approx(bottom[:2])
     assert not any(overlaps(box(spot), b) for b in boxes)
     assert app.scene.label_spot(bottom, bottom, text) is None  # no room on a line of no length: no label
+
+
+def test_holding_something_the_drop_line_starts_at_its_bottom_and_says_its_height() -> None:
+    """A claw holds a CUBE 2 cm below its top: the line and its label measure the CUBE's bottom
+    (what the tab says: "its bottom is 0.4 cm above posB"), not the gripper's 3.4 cm."""
+    import viser
+
+    from iropro_gui.gizmo import TeachGizmo
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        g = TeachGizmo(server.scene, lambda pose: None, lambda p: None)
+        g.surface = lambda p: (0.10, "posB")
+        p = (0.76, -0.01, 0.134)  # the endpoint 3.4 cm above posB's top
+        assert g.show_drop(p) == "3.4 cm down to posB"
+        assert g.drop.points[0, :, 2] == pytest.approx([0.134, 0.10])
+        g.held_bottom = lambda q: ("obj2", q[2] - 0.03)  # the CUBE's bottom 3 cm below the endpoint
+        assert g.show_drop(p) == "obj2 0.4 cm above posB"
+        assert g.drop.points[0, :, 2] == pytest.approx([0.104, 0.10])
+        assert g.show_drop((0.76, -0.01, 0.128)) == "obj2 0.2 cm below the top of posB"
+    finally:
+        server.stop()

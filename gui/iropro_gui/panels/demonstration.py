@@ -92,6 +92,7 @@ class DemonstrationTab:
         self.steps = Section(gui, tab, "What will be saved", 5, self._build_steps)
         self.teach = TeachGizmo(app.server.scene, self._released, self._dragged)
         self.teach.surface = self._surface
+        self.teach.held_bottom = self._held_bottom
         self.teach.label_spot = app.scene.label_spot  # the drop label kept off the scene's labels
         self.gizmo = self.teach.handle  # the viser handle (tests drag it and read its pose)
         self._binding: dict[str, Any] = {}
@@ -171,6 +172,11 @@ class DemonstrationTab:
         held = self.assist.held()
         z, name = T.surface_below(p, self.assist.landmarks(), exclude=(held.name,) if held else ())
         return z, name
+
+    def _held_bottom(self, p: Any) -> Any:
+        """(name, bottom z) of what the demonstration holds with the gripper at ``p``, or None."""
+        held = self.assist.held()
+        return None if held is None else (held.name, float(p[2]) - held.grip_z - held.height)
 
     def _arm_pick(self) -> None:
         """Listen for one click in the 3D view. Only then: while viser listens for scene clicks
