@@ -119,10 +119,11 @@ class TeachGizmo:
         d = top - z
         self.drop.points = np.array([[[p[0], p[1], top], [p[0], p[1], z]]], np.float32)
         where = name or "the table"
-        if held is None:
-            text = f"{cm(max(0.0, d))} down to {where}"
-        else:  # the tab's words: "... above posB" or "... below the top of posB"
-            text = f"{held[0]} {cm(d)} above {where}" if d >= 0 else f"{held[0]} {cm(-d)} below the top of {where}"
+        who = "" if held is None else f"{held[0]} "
+        if d < 0:  # the tab's words: a claw round a CUBE is "2.1 cm below the top of obj2", not "0.0 cm down"
+            text = f"{who}{cm(-d)} below the top of {where}"
+        else:
+            text = f"{cm(d)} down to {where}" if held is None else f"{who}{cm(d)} above {where}"
         spot = self.label_spot((float(p[0]), float(p[1]), float(z)), tuple(float(c) for c in p[:3]), text)
         if spot is not None:  # the label goes up the line as far as it must to cover no other label
             self.drop_label.position = tuple(float(c) for c in spot)

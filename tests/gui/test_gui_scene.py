@@ -313,6 +313,7 @@ def test_holding_something_the_drop_line_starts_at_its_bottom_and_says_its_heigh
         p = (0.76, -0.01, 0.134)  # the endpoint 3.4 cm above posB's top
         assert g.show_drop(p) == "3.4 cm down to posB"
         assert g.drop.points[0, :, 2] == pytest.approx([0.134, 0.10])
+        assert g.show_drop((0.76, -0.01, 0.079)) == "2.1 cm below the top of posB"  # a claw round a CUBE's top
         g.held_bottom = lambda q: ("obj2", q[2] - 0.03)  # the CUBE's bottom 3 cm below the endpoint
         assert g.show_drop(p) == "obj2 0.4 cm above posB"
         assert g.drop.points[0, :, 2] == pytest.approx([0.104, 0.10])
