@@ -61,7 +61,13 @@ def run_plan(ed: ProblemEditor, job: Any, confirm: bool, mode: str = "ff") -> bo
     ctl = ed.ctl
     res, draft = ed.result, ed.draft
     if draft is None or res is None or not res.ok:
-        ctl.say("execution", "There is no plan to execute yet: press Solve problem (2. Goal State) first")
+        text = (
+            "There is no plan to execute: no plan reaches this goal; open the Debug tab to see why"
+            if res is not None
+            else "There is no plan to execute yet: press Solve problem (2. Goal State) first"
+        )
+        ctl.say("execution", text)
+        note_refusal(text)  # the status line says it too (not "press Detect world objects ...")
         return False
     domain_name = ctl.need_domain()
     domain = ctl.library.domain(domain_name)

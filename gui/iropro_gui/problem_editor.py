@@ -272,6 +272,13 @@ class ProblemEditor:
             return []
         return [f"Action {i}: {s.action}({', '.join(s.args)})" for i, s in enumerate(self.result.steps, 1)]
 
+    def no_plan_text(self) -> str:
+        """What the plan box says with no plan: before a solve, how to get one; after a solve
+        that found none, where the reason is (it said "add goals and press Solve" then too)."""
+        if self.result is not None and not self.result.ok:
+            return "No plan: the Debug tab says why and offers fixes"
+        return "No plan yet: add goals and press Solve (2. Goal State)"
+
     def plan_sentences(self) -> list[str]:
         """The plan in words ("action1: move base1 from posB onto posM"), one per step."""
         if self.result is None or not self.result.ok:
@@ -281,8 +288,10 @@ class ProblemEditor:
     def diagnosis(self) -> Any:
         return None if self.result is None else self.result.diagnosis
 
-    def apply_fix(self, finding: int, fix: int) -> bool:
-        """One click on a diagnosis fix: change the action or the problem as the fix says."""
+    def apply_fix(self, finding: int, fix: int, solving: bool = False) -> bool:
+        """One click on a diagnosis fix: change the action or the problem as the fix says;
+        ``solving``: the caller solves again at once (the Debug panel), so the message does not
+        ask the user to."""
         with self.ctl.guard("debug"):
             diag = self.diagnosis()
             if diag is None:
@@ -310,7 +319,7 @@ class ProblemEditor:
                 raise IroproInputError(f"{f.text}: delete it in the goal list (2. Goal State)")
             else:  # teach_action
                 raise IroproInputError(f"{f.text}: do this in the Actions tab (+ new action)")
-            self.ctl.say("debug", f"Done: {f.text}. Press Solve again.")
+            self.ctl.say("debug", f"Done: {f.text}." + (" Solved again with it." if solving else " Press Solve again."))
             return True
         return False
 

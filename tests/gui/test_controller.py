@@ -186,13 +186,26 @@ def test_failing_problem_shows_diagnosis_and_one_click_fix(ctl) -> None:  # type
     pe.new()
     pe.detect()
     pe.add_goal("cube1", False, "on", "posM")  # the action only moves BASEs
+    assert pe.no_plan_text().startswith("No plan yet: add goals")
     assert not pe.solve("ff")
+    assert pe.no_plan_text() == "No plan: the Debug tab says why and offers fixes"
     assert "Baxter couldn't find a way to achieve the goal" in ctl.message("plan")
+    # Execute with no plan: refused in words that fit (not "press Detect world objects ...")
+    from iropro_gui.app import next_step
+
+    job = JobRunner().submit("Executing the plan", lambda job: pe.execute(job, confirm=False))
+    assert job.wait(10) and job.result is False
+    assert job.error == "There is no plan to execute: no plan reaches this goal; open the Debug tab to see why"
+    assert "Detect world objects" not in next_step(job.title, job.error)
     diag = pe.diagnosis()
     fixes = [(i, j, fx) for i, f in enumerate(diag.findings) for j, fx in enumerate(f.fixes)]
     i, j, fx = next(x for x in fixes if x[2].kind == "change_parameter_type")
     assert "from BASE to OBJECT" in fx.text
     assert pe.apply_fix(i, j) and "Press Solve again" in ctl.message("debug")
+    pe.undo_fix()
+    assert pe.apply_fix(i, j, solving=True) and ctl.message("debug").endswith(
+        "Solved again with it."
+    )  # the Debug panel
     assert ctl.action_rows()[0][1] == "action1(OBJECT, POSITION, POSITION)"
     assert pe.solve("ff") and pe.plan_lines() == ["Action 1: action1(cube1, posC, posM)"]
     pe.sim_move(+1)

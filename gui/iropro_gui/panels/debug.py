@@ -59,7 +59,7 @@ class DebugPanel:
             )
 
     def _fix(self, finding: int, fix: int) -> bool:
-        return self.ed.apply_fix(finding, fix) and self.ed.solve(self.problems.mode_value())
+        return self.ed.apply_fix(finding, fix, solving=True) and self.ed.solve(self.problems.mode_value())
 
     def _undo(self) -> bool:
         if not self.ed.undo_fix():

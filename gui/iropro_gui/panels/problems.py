@@ -147,7 +147,7 @@ class ProblemsPanel:
     def _build_plan(self) -> None:
         lines = self.ed.plan_lines()
         if not lines:
-            self.gui.add_markdown("*No plan yet: add goals and press Solve (2. Goal State)*")
+            self.gui.add_markdown(f"*{self.ed.no_plan_text()}*")
             return
         words = self.ed.plan_sentences()
         self.gui.add_markdown(
