@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "motion"))
 from motionkit import ik_solver  # noqa: E402
 
 from iropro_baxter.core import baxter as rm  # noqa: E402
-from iropro_baxter.core.actions.program import GripperStep, JointKeyframe, PoseKeyframe, Program  # noqa: E402
+from iropro_baxter.core.actions.program import JointKeyframe, Program  # noqa: E402
 from iropro_baxter.core.geometry import top_down  # noqa: E402
 from iropro_baxter.core.perception.occlusion import ArmView  # noqa: E402
 from iropro_baxter.core.perception.robot_body import RobotBody  # noqa: E402
@@ -31,18 +31,12 @@ from iropro_baxter.execution import view_end as ve  # noqa: E402
 from iropro_baxter.execution.program_executor import ProgramExecutor  # noqa: E402
 from iropro_baxter.execution.program_motions import Move, Op, PlanningFailed, Target  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+# the same rig: a kinematic arm, the simulator's IK and the real checks; the same pick and place
+from test_planned_motion import PICK_PLACE, POSITIONS, _perceived, _rig  # noqa: E402
+
 Q = top_down(0.0)
 NAMES = tuple(rm.arm_joint_names("left"))
-PICK_PLACE = Program(
-    "left",
-    (
-        GripperStep(False),
-        PoseKeyframe("obj", ((0.0, 0.0, -0.02), Q)),
-        GripperStep(True),
-        PoseKeyframe("to", ((0.0, 0.0, -0.015), Q)),
-        GripperStep(False),
-    ),
-)
 LM = [Landmark("posM", "position", (0.656, 0.05, -0.22), dims=(0.05, 0.05, 0.005))]
 
 
@@ -151,8 +145,6 @@ def view() -> ArmView:
 
 
 def test_the_claw_places_on_posa_with_its_elbow_out_of_the_kinects_view(solver, view: ArmView) -> None:  # type: ignore[no-untyped-def]
-    from test_planned_motion import POSITIONS, _perceived, _rig  # the same rig: a kinematic arm, real IK and checks
-
     assert "posA" in POSITIONS
     perceived = _perceived(
         {
