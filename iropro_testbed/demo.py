@@ -24,12 +24,12 @@ def library_arg() -> str:
     return f"library:={ros_home / 'iropro' / 'library.db'}"
 
 
-class Stopped(Exception):
+class _Stopped(Exception):
     """SIGTERM or SIGHUP (a supervisor, ``kill``, a closed terminal): stop like Ctrl-C."""
 
 
 def _on_stop_signal(signum: int, _frame: object) -> None:
-    raise Stopped(signal.Signals(signum).name)
+    raise _Stopped(signal.Signals(signum).name)
 
 
 def _ignore_stop_signals() -> None:
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(sig, _on_stop_signal)
     try:
         return _run(argv)
-    except (KeyboardInterrupt, Stopped):
+    except (KeyboardInterrupt, _Stopped):
         return 0
 
 
@@ -102,7 +102,7 @@ def _run(argv: list[str] | None) -> int:
             deadline = time.monotonic() + args.seconds if args.seconds > 0 else None
             while stack.alive() and (deadline is None or time.monotonic() < deadline):
                 time.sleep(0.5)
-        except (KeyboardInterrupt, Stopped):
+        except (KeyboardInterrupt, _Stopped):
             pass
         finally:
             _ignore_stop_signals()  # the master's exit below is covered too

@@ -281,8 +281,11 @@ def test_the_simulator_plays_a_motion_as_the_stream_would_and_a_halt_ends_it(tmp
     assert all(m["played"] for m in played) and not any(m["played"] for m in streamed), out
     for p, s in zip(played, streamed):
         # the simulator runs up to its 40 ms lead ahead of the client: the played stream may start
-        # that much later, and its end be seen that much later, than the lockstep stream's
-        assert -0.05 <= p["sim"] - s["sim"] <= 2 * 0.04 + 0.1, (p, s)
+        # that much later, and its end be seen that much later, than the lockstep stream's. The
+        # lockstep stream (the fallback) may take longer instead: under make test's load its end
+        # came 0.19 s of sim time after the played one's (the client's polls, each a lead apart)
+        assert p["sim"] - s["sim"] <= 2 * 0.04 + 0.1, (p, s)
+        assert s["planned"] <= s["sim"] <= s["planned"] + 0.5, s
         assert p["planned"] <= p["sim"] <= p["planned"] + 0.3, p
         # played: the plan's own set-points, one per tick (0.002 rad behind the path, load or not);
         # the lockstep stream lags more, and more under load (0.007-0.023 rad seen)
