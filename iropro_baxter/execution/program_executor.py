@@ -53,7 +53,7 @@ from ..core.poses import (
 )
 from ..core.world import Landmark
 from .program_motions import Grip, Move, Op, PlanningFailed, Start, Target, plan_program, predict_grip
-from .view_end import Hides, clear_of_view
+from .view_end import Hides, end_clear_of_view
 
 #: m back along the tool axis (a grasp) or above (a release) a grasp point is approached from.
 APPROACH_HEIGHT = 0.10
@@ -277,7 +277,7 @@ class ProgramExecutor:
     ) -> tuple[dict[int, Target], list[Op]]:
         """Every motion of ``program``, planned with the cheapest equivalent grips, else with others;
         with ``landmarks`` (the detection it runs on) and :attr:`hides`, ending out of the
-        camera's way when it can (:meth:`_clear_of_view`).
+        camera's way when it can (:func:`~iropro_baxter.execution.view_end.end_clear_of_view`).
 
         A grip half a turn from the cheapest (a ROOF's, a box's; a CUBE's quarter turns) grips the
         object the same way, but its fingers and wrist are elsewhere: next to another object one
@@ -313,47 +313,15 @@ class ProgramExecutor:
                 continue
             if landmarks is None or self.hides is None:
                 return targets, ops
-            return self._clear_of_view(program, targets, ops, landmarks, binding, scene, reference)
+            start = Start(0, reference, scene)
+            alt, alt_ops, changed = end_clear_of_view(
+                self.io, self.motion, self.approach, program, targets, ops, landmarks, binding, start, self.hides
+            )
+            self.ended_clear += changed
+            return alt, alt_ops
         assert first is not None
         also = f"; the {tried} other equivalent grip{'s' if tried > 1 else ''} tried failed too" if tried else ""
         raise ExecutionError(first.keyframe, first.cause + also + "; nothing was moved", first.what) from first
-
-    def _clear_of_view(
-        self,
-        program: Program,
-        targets: dict[int, Target],
-        ops: list[Op],
-        landmarks: Mapping[str, Landmark],
-        binding: Mapping[str, str],
-        scene: Optional[PlanningScene],
-        reference: Mapping[str, float],
-    ) -> tuple[dict[int, Target], list[Op]]:
-        """The plan, or one of the same program whose end leaves the camera's view free
-        (:func:`~iropro_baxter.execution.view_end.clear_of_view`: the last grasp point solved
-        again with the elbow elsewhere, its approach point found as :meth:`plan` does)."""
-        assert self.hides is not None
-        arm, steps = program.arm, program.steps
-
-        def resolve(i: int, seed: Mapping[str, float]) -> Optional[Target]:
-            t, nxt = targets[i], steps[i + 1]
-            if not isinstance(nxt, GripperStep):
-                return None
-            cands = approach_candidates(t.pose, self.approach, nxt.close)
-            found = free_approach(self.io, self.motion, arm, cands, seed, scene)
-            if found is None or found[2] is not None:  # no free approach point from there
-                return None
-            sol = self.io.solve_ik(arm, t.pose, found[1])  # the line down continues from it
-            return None if sol is None else Target(t.pose, dict(sol), (found[0], found[1]), t.grip, t.spare)
-
-        def plan(alt: Mapping[int, Target]) -> list[Op]:
-            return plan_program(self.io, self.motion, program, alt, binding, Start(0, reference, scene), self.approach)
-
-        alt, alt_ops, changed = clear_of_view(
-            program, targets, ops, list(landmarks.values()), self.hides, resolve, plan
-        )
-        if changed:
-            self.ended_clear += 1
-        return alt, alt_ops
 
     def plan_motions(
         self, program: Program, targets: Mapping[int, Target], binding: Mapping[str, str], start: Start, moved: bool

@@ -24,8 +24,10 @@ from typing import Callable, Mapping, Optional, Sequence
 
 from ..core.actions.program import GripperStep, PoseKeyframe, Program
 from ..core.baxter import joint_limits
+from ..core.moves import approach_candidates, free_approach
+from ..core.ports import MotionPort, RobotIO
 from ..core.world import Landmark
-from .program_motions import Move, Op, PlanningFailed, Target
+from .program_motions import Move, Op, PlanningFailed, Start, Target, plan_program
 
 #: s of arm motion a program may add to end out of the camera's view. The swing aside it saves
 #: took 0.45-0.9 s of motion plus its stop (tests/motion/test_swing_aside.py, the robot-time
@@ -135,4 +137,49 @@ def clear_of_view(
     return dict(targets), ops, False
 
 
-__all__ = ["VIEW_BUDGET", "Hides", "clear_of_view", "elbow_seeds", "end_joints", "last_grasp_point", "motion_time"]
+def end_clear_of_view(
+    io: RobotIO,
+    motion: MotionPort,
+    approach: float,
+    program: Program,
+    targets: Mapping[int, Target],
+    ops: list[Op],
+    landmarks: Mapping[str, Landmark],
+    binding: Mapping[str, str],
+    start: Start,
+    hides: Hides,
+) -> tuple[dict[int, Target], list[Op], bool]:
+    """:func:`clear_of_view` for a program executor's plan: a grasp point is solved again as the
+    executor solves one (its approach point among
+    :func:`~iropro_baxter.core.moves.approach_candidates`, free in ``start``'s scene, from the
+    seed; the grasp point's joints from there, so the line down continues from it), and the
+    program planned again from ``start`` (:func:`~.program_motions.plan_program`)."""
+    arm, steps = program.arm, program.steps
+
+    def resolve(i: int, seed: Mapping[str, float]) -> Optional[Target]:
+        t, nxt = targets[i], steps[i + 1]
+        if not isinstance(nxt, GripperStep):
+            return None
+        cands = approach_candidates(t.pose, approach, nxt.close)
+        found = free_approach(io, motion, arm, cands, seed, start.scene)
+        if found is None or found[2] is not None:  # no free approach point from there
+            return None
+        sol = io.solve_ik(arm, t.pose, found[1])
+        return None if sol is None else Target(t.pose, dict(sol), (found[0], found[1]), t.grip, t.spare)
+
+    def plan(alt: Mapping[int, Target]) -> list[Op]:
+        return plan_program(io, motion, program, alt, binding, start, approach)
+
+    return clear_of_view(program, targets, ops, list(landmarks.values()), hides, resolve, plan)
+
+
+__all__ = [
+    "VIEW_BUDGET",
+    "Hides",
+    "clear_of_view",
+    "end_clear_of_view",
+    "elbow_seeds",
+    "end_joints",
+    "last_grasp_point",
+    "motion_time",
+]
