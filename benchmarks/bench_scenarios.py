@@ -69,10 +69,19 @@ def lanes(files: list[Path], jobs: int) -> list[list[Path]]:
     return [lane for lane in out if lane]
 
 
+def no_result(name: str, detail: str = "") -> tuple[str, list[str], bool]:
+    """The row of a scenario that gave no result (``detail``: what the lane printed)."""
+    return (
+        f"| {name} | no result | - | - | - | - | - |",
+        [f"{name}: no result" + (f"\n{detail}" if detail else "")],
+        False,
+    )
+
+
 def row_of(name: str, res: list[dict]) -> tuple[str, list[str], bool]:
     """The table row of scenario ``name``'s runs, the failed runs in words, and whether all passed."""
     if not res:
-        return f"| {name} | no result | - | - | - | - | - |", [f"{name}: no result"], False
+        return no_result(name)
     ok = sum(r["ok"] for r in res)
     lengths = sorted({n for r in res for n in r.get("plan_lengths", [])})
     plan_t = [t for r in res for t in r.get("planning_s", [])]
@@ -119,9 +128,7 @@ def run_lane(files: list[Path], repeat: int, seed: int) -> dict[Path, tuple[str,
         res = json.loads(stdout)
     except ValueError:
         err = "".join(tail)[-2000:]
-        return {
-            f: (f"| {f.stem} | no result | - | - | - | - | - |", [f"{f.name}: no result\n{err}"], False) for f in files
-        }
+        return {f: no_result(f.stem, err) for f in files}
     names = {f: _scenario_name(f) for f in files}
     return {f: row_of(names[f], [r for r in res if r["scenario"] == names[f]]) for f in files}
 

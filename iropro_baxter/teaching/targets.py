@@ -56,6 +56,10 @@ class Held:
     height: float
     grip_z: float
 
+    def bottom(self, endpoint_z: float) -> float:
+        """The z of the carried object's bottom with the endpoint at ``endpoint_z``."""
+        return endpoint_z - self.grip_z - self.height
+
 
 def top_z(lm: Landmark) -> float:
     """The z of a landmark's top face (a position: its mark's top)."""
@@ -214,8 +218,7 @@ def where_in_words(point: Sequence[float], landmarks: Mapping[str, Landmark], he
     side = math.hypot(point[0] - lm.position[0], point[1] - lm.position[1])
     what = f"{lm.name} ({'position' if lm.type == 'position' else lm.type.upper()})"
     if held is not None:
-        bottom = point[2] - held.grip_z - held.height
-        up = bottom - top_z(lm)
+        up = held.bottom(point[2]) - top_z(lm)
         subject = f"Holding {held.name}: its bottom is"
     else:
         up = point[2] - top_z(lm)

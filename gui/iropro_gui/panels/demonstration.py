@@ -176,7 +176,7 @@ class DemonstrationTab:
     def _held_bottom(self, p: Any) -> Any:
         """(name, bottom z) of what the demonstration holds with the gripper at ``p``, or None."""
         held = self.assist.held()
-        return None if held is None else (held.name, float(p[2]) - held.grip_z - held.height)
+        return None if held is None else (held.name, held.bottom(float(p[2])))
 
     def _arm_pick(self) -> None:
         """Listen for one click in the 3D view. Only then: while viser listens for scene clicks
